@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.21)
+project(accumcl VERSION 0.1.0 DESCRIPTION "OpenCL emulation of accumulation-buffer and T-buffer motion blur" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ACCUMCL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ACCUMCL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+
+find_package(OpenCLHeaders REQUIRED)
+find_package(OpenCLHeadersCpp REQUIRED)
+find_package(OpenCL REQUIRED)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+# OpenImageIO's CMake config on Debian 12 references /usr/include/opencv4 (see
+# shared/NOTES.md); its pkg-config file is sound.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+# --- kernels embedded as raw strings --------------------------------------
+file(GLOB ACCUMCL_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+set(ACCUMCL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${ACCUMCL_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${ACCUMCL_EMBEDDED} "-DFILES=${ACCUMCL_KERNEL_FILES}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  DEPENDS ${ACCUMCL_KERNEL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
+
+# --- the library ------------------------------------------------------------
+file(GLOB ACCUMCL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/src/*.cpp)
+add_library(accumcl STATIC ${ACCUMCL_SOURCES} ${ACCUMCL_EMBEDDED})
+add_library(accumcl::accumcl ALIAS accumcl)
+set_target_properties(accumcl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME accumcl)
+target_include_directories(accumcl PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/host/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(accumcl PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_compile_definitions(accumcl PUBLIC
+  CL_TARGET_OPENCL_VERSION=300 CL_HPP_TARGET_OPENCL_VERSION=120
+  CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_compile_definitions(accumcl PRIVATE
+  ACCUMCL_RANDOM123_INCLUDE_DIR="${RANDOM123_INCLUDE_DIR}")
+target_link_libraries(accumcl
+  PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
+  PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+
+# --- the command ------------------------------------------------------------
+file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/*.cpp)
+add_executable(accumcl_cli ${ACCUMCL_CLI_SOURCES})
+set_target_properties(accumcl_cli PROPERTIES OUTPUT_NAME accumcl)
+target_link_libraries(accumcl_cli PRIVATE accumcl::accumcl CLI11::CLI11)
+
+# --- install + exported package ---------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS accumcl EXPORT accumclTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS accumcl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY host/include/accumcl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT accumclTargets NAMESPACE accumcl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accumcl)
+configure_package_config_file(cmake/accumclConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/accumclConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accumcl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/accumclConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/accumclConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/accumclConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accumcl)
+
+if(ACCUMCL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

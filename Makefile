@@ -1,0 +1,47 @@
+# Thin wrapper: `make demo` and `make test` each install what is missing,
+# configure, build, and then run the demo or the test suite.
+PRESET ?= default
+JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
+
+# Debian 12 packages, by name.
+DEPS = cmake g++ make pkg-config \
+       pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo \
+       libopenimageio-dev openimageio-tools \
+       libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
+       libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib
+
+.PHONY: all deps configure build test demo bench clean
+
+all: build
+
+deps:
+	@missing=""; \
+	for p in $(DEPS); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$missing"; \
+	  if [ "$$(id -u)" -eq 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  $$SUDO apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
+	else \
+	  echo "make deps: all Debian packages present"; \
+	fi
+
+configure: deps
+	cmake --preset $(PRESET)
+
+build: configure
+	cmake --build --preset $(PRESET) -j $(JOBS)
+
+test: build
+	ctest --preset $(PRESET) -j $(JOBS)
+
+demo: build
+	./examples/demo.sh build
+
+bench: build
+	./tests/bench/run_benchmarks.sh build
+
+clean:
+	rm -rf build

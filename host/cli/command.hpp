@@ -1,0 +1,38 @@
+// Each subcommand lives in its own cmd_<name>.cpp and registers itself here;
+// main.cpp parses the command line and runs the one that was chosen.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace accumcl::cli {
+
+struct Subcommand {
+  CLI::App* app = nullptr;
+  std::function<int()> run;  // returns the exit status
+};
+
+// Adds the subcommand to `root`, binding its options to state the runner owns.
+using SubcommandSetup = std::function<Subcommand(CLI::App& root)>;
+
+// `order` fixes where it appears in --help.
+bool register_subcommand(int order, SubcommandSetup setup);
+
+std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry();
+
+// Prints "accumcl: note: ..." to stderr.
+void note(const std::string& message);
+// Prints "accumcl: warning: ..." to stderr.
+void warn(const std::string& message);
+
+}  // namespace accumcl::cli
+
+#define ACCUMCL_CONCAT_INNER(a, b) a##b
+#define ACCUMCL_CONCAT(a, b) ACCUMCL_CONCAT_INNER(a, b)
+#define ACCUMCL_REGISTER_SUBCOMMAND(order, setup)                                  \
+  static const bool ACCUMCL_CONCAT(accumcl_registered_, __LINE__) [[maybe_unused]] = \
+      ::accumcl::cli::register_subcommand(order, setup)

@@ -1,0 +1,87 @@
+// The `accumcl` command: parses the command line, runs one subcommand, and
+// turns every failure into one line on stderr and an exit status:
+// 0 success, 2 bad input, 1 runtime failure.
+#include "command.hpp"
+
+#include "accumcl/device.hpp"
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace accumcl::cli {
+
+std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry() {
+  static std::vector<std::pair<int, SubcommandSetup>> registry;
+  return registry;
+}
+
+bool register_subcommand(int order, SubcommandSetup setup) {
+  subcommand_registry().emplace_back(order, std::move(setup));
+  return true;
+}
+
+void note(const std::string& message) { std::cerr << "accumcl: note: " << message << "\n"; }
+void warn(const std::string& message) { std::cerr << "accumcl: warning: " << message << "\n"; }
+
+}  // namespace accumcl::cli
+
+namespace {
+
+std::string first_line(const std::string& s) {
+  const auto nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace accumcl;
+  CLI::App app{"accumcl: accumulation-buffer and T-buffer motion blur on OpenCL"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Show help for every subcommand");
+
+  auto& registry = cli::subcommand_registry();
+  std::stable_sort(registry.begin(), registry.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<cli::Subcommand> subs;
+  for (auto& [order, setup] : registry) subs.push_back(setup(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "accumcl: " << first_line(e.what()) << " (see accumcl --help)\n";
+    return 2;
+  }
+
+  try {
+    for (const cli::Subcommand& s : subs)
+      if (s.app->parsed()) return s.run();
+    std::cerr << "accumcl: no subcommand given (see accumcl --help)\n";
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
+    return 2;
+  } catch (const BuildError& e) {
+    std::cerr << "accumcl: " << e.what() << "\n";
+    return 1;
+  } catch (const DeviceError& e) {
+    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
+    return 1;
+  } catch (const cl::Error& e) {
+    std::cerr << "accumcl: " << e.what() << " failed: " << cl_error_name(e.err()) << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "accumcl: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,86 @@
+// The OpenCL device layer: the only part of accumcl that talks to OpenCL
+// platforms and builds programs.
+#pragma once
+
+#include <CL/opencl.hpp>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accumcl {
+
+// "CL_OUT_OF_RESOURCES" for -5, "CL_UNKNOWN_ERROR(-1234)" for codes it does not know.
+std::string cl_error_name(cl_int code);
+
+// Throws DeviceError("<call> failed: <CL_NAME>") when code != CL_SUCCESS.
+void check_cl(cl_int code, std::string_view call);
+
+// Turns a cl::Error from the C++ bindings into a DeviceError with the name.
+[[noreturn]] void rethrow_cl(const cl::Error& e);
+
+struct DeviceInfo {
+  int index = -1;               // flat index over all platforms, as --device takes it
+  std::string platform;
+  std::string platform_version;
+  std::string name;
+  std::string version;          // CL_DEVICE_VERSION
+  std::string driver_version;
+  cl_device_type type = 0;
+  unsigned compute_units = 0;
+  std::uint64_t global_mem = 0;
+  std::uint64_t max_alloc = 0;
+  std::size_t max_work_group = 0;
+  bool fp64 = false;
+  bool fp16 = false;
+};
+
+// Every device of every platform, in platform order. Throws DeviceError with
+// an installation hint when no platform exists.
+std::vector<DeviceInfo> list_devices();
+
+std::string device_type_name(cl_device_type type);
+
+// The source of kernels/<name> (e.g. "accum.cl"): from $ACCUMCL_KERNEL_DIR when
+// that is set, else the copy embedded at build time.
+std::string kernel_source(const std::string& name);
+
+class Device {
+ public:
+  // index >= 0: that device; index < 0: $ACCUMCL_DEVICE if set, else the first
+  // CPU device (PoCL), else the first device of any type.
+  static Device open(int index = -1);
+
+  const DeviceInfo& info() const { return impl_->info; }
+  const cl::Device& device() const { return impl_->device; }
+  const cl::Context& context() const { return impl_->context; }
+  // In order, with profiling enabled.
+  const cl::CommandQueue& queue() const { return impl_->queue; }
+
+  // Builds the concatenation of the named kernel files with `options`
+  // (plus the Random123 include path). Cached per (names, options).
+  cl::Program program(const std::vector<std::string>& kernel_files,
+                      const std::string& options = "") const;
+
+  // Builds a program from source text (not cached). Throws BuildError with the
+  // build log on failure.
+  cl::Program build_source(const std::string& source, const std::string& options = "") const;
+
+ private:
+  struct Impl {
+    DeviceInfo info;
+    cl::Device device;
+    cl::Context context;
+    cl::CommandQueue queue;
+    std::mutex mutex;
+    std::map<std::string, cl::Program> programs;
+  };
+  explicit Device(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace accumcl

@@ -1,0 +1,66 @@
+// Image files, through OpenImageIO. The only module that includes it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace accumcl {
+
+// Linear float pixels, interleaved, rows top to bottom.
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<float> pixels;  // width * height * channels
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.0f)
+      : width(w), height(h), channels(c), pixels(static_cast<std::size_t>(w) * h * c, fill) {}
+  float& at(int x, int y, int c) {
+    return pixels[(static_cast<std::size_t>(y) * width + x) * channels + c];
+  }
+  float at(int x, int y, int c) const {
+    return pixels[(static_cast<std::size_t>(y) * width + x) * channels + c];
+  }
+};
+
+enum class Transfer { Linear, Srgb };
+
+struct WriteOptions {
+  Transfer transfer = Transfer::Linear;  // applied before 8/16-bit quantisation only
+};
+
+// What a file holds, without reading the pixels.
+struct ImageSpec {
+  int width = 0, height = 0, channels = 0;
+  int bits = 0;       // bits per channel of the stored format
+  bool is_float = false;
+};
+
+// Reads any format OpenImageIO knows, converting to linear float (8-bit k ->
+// k/255, 16-bit k -> k/65535). Throws InputError naming the path.
+Image read_image(const std::string& path);
+ImageSpec read_image_spec(const std::string& path);
+
+// Writes by extension: .exr and .tif/.tiff as float32 (negative values and
+// full precision kept), .png/.ppm/.pgm/.jpg as 8-bit. 8-bit outputs clamp to [0,1] and
+// round to nearest (q = floor(v*255 + 0.5)). The file is written under a
+// temporary name in the same directory and renamed, so no half-written file
+// is left under `path`. Throws IoError on failure, InputError for an unknown
+// extension.
+void write_image(const std::string& path, const Image& image, const WriteOptions& options = {});
+
+// True when `path`'s extension is written as 8-bit integers.
+bool is_8bit_format(const std::string& path);
+
+// Quantises as 8-bit outputs do: clamp to [0,1], round to nearest.
+std::uint8_t quantize_unorm8(float v);
+float srgb_encode(float linear);
+
+// Expands a frame PATTERN: runs of '#' (zero-padded to the run's length) or
+// one printf-style %d / %0Nd. A pattern with neither is an InputError.
+std::string frame_path(const std::string& pattern, std::int64_t frame);
+bool has_frame_placeholder(const std::string& pattern);
+
+}  // namespace accumcl

@@ -1,0 +1,60 @@
+// Sample schedules: the passes (t_i, w_i, dx_i, dy_i) of one frame, from a
+// temporal filter. Pure maths, no OpenCL. Formulas: shared/DESIGN.md,
+// "Sample schedules", and docs/schedules.md.
+#pragma once
+
+#include "accumcl/filter.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accumcl {
+
+enum class Weighting { Weighted, Importance };
+enum class PointSet { Grid, Jitter, Random, Sobol };
+enum class Normalize { Sum, Exact };
+enum class Scramble { Owen, DigitalShift };  // for PointSet::Sobol
+
+struct ScheduleOptions {
+  std::int64_t samples = 1;  // N >= 1
+  Weighting weighting = Weighting::Weighted;
+  PointSet points = PointSet::Grid;
+  Scramble scramble = Scramble::Owen;
+  std::uint64_t seed = 0;
+  Normalize normalize = Normalize::Sum;
+  // Draw (t, x, y) jointly: each pass carries its own spatial offset (dx, dy)
+  // drawn from `spatial` (radius in pixels); the rasterizer then point-samples.
+  bool joint = false;
+  std::shared_ptr<const Filter> spatial;
+};
+
+struct Pass {
+  double t = 0;       // time offset from the frame centre, in frames
+  double weight = 0;  // w_i
+  double dx = 0;      // spatial offset in pixels (0 unless joint)
+  double dy = 0;
+};
+
+struct Schedule {
+  std::vector<Pass> passes;
+  std::vector<std::string> notes;  // e.g. "comb: one pass, --samples ignored"
+};
+
+// The schedule of output frame `frame`. Random draws are keyed by
+// (seed, frame, pass, dimension), so it does not depend on other frames.
+// Throws InputError for N < 1 or an inconsistent option set.
+Schedule make_schedule(const Filter& filter, const ScheduleOptions& options, std::int64_t frame);
+
+// Parsers for the command-line words; throw InputError naming the word.
+Weighting parse_weighting(std::string_view s);
+PointSet parse_points(std::string_view s);
+Normalize parse_normalize(std::string_view s);
+Scramble parse_scramble(std::string_view s);
+std::string to_string(Weighting w);
+std::string to_string(PointSet p);
+std::string to_string(Normalize n);
+
+}  // namespace accumcl

@@ -1,0 +1,282 @@
+#include "accumcl/device.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace accumcl {
+namespace detail {
+const std::map<std::string, std::string>& embedded_kernels();
+}
+
+std::string cl_error_name(cl_int code) {
+  switch (code) {
+#define ACCUMCL_CL_CASE(x) \
+  case x:                  \
+    return #x;
+    ACCUMCL_CL_CASE(CL_SUCCESS)
+    ACCUMCL_CL_CASE(CL_DEVICE_NOT_FOUND)
+    ACCUMCL_CL_CASE(CL_DEVICE_NOT_AVAILABLE)
+    ACCUMCL_CL_CASE(CL_COMPILER_NOT_AVAILABLE)
+    ACCUMCL_CL_CASE(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+    ACCUMCL_CL_CASE(CL_OUT_OF_RESOURCES)
+    ACCUMCL_CL_CASE(CL_OUT_OF_HOST_MEMORY)
+    ACCUMCL_CL_CASE(CL_PROFILING_INFO_NOT_AVAILABLE)
+    ACCUMCL_CL_CASE(CL_MEM_COPY_OVERLAP)
+    ACCUMCL_CL_CASE(CL_IMAGE_FORMAT_MISMATCH)
+    ACCUMCL_CL_CASE(CL_IMAGE_FORMAT_NOT_SUPPORTED)
+    ACCUMCL_CL_CASE(CL_BUILD_PROGRAM_FAILURE)
+    ACCUMCL_CL_CASE(CL_MAP_FAILURE)
+    ACCUMCL_CL_CASE(CL_MISALIGNED_SUB_BUFFER_OFFSET)
+    ACCUMCL_CL_CASE(CL_EXEC_STATUS_ERROR_FOR_EVENTS_IN_WAIT_LIST)
+    ACCUMCL_CL_CASE(CL_COMPILE_PROGRAM_FAILURE)
+    ACCUMCL_CL_CASE(CL_LINKER_NOT_AVAILABLE)
+    ACCUMCL_CL_CASE(CL_LINK_PROGRAM_FAILURE)
+    ACCUMCL_CL_CASE(CL_DEVICE_PARTITION_FAILED)
+    ACCUMCL_CL_CASE(CL_KERNEL_ARG_INFO_NOT_AVAILABLE)
+    ACCUMCL_CL_CASE(CL_INVALID_VALUE)
+    ACCUMCL_CL_CASE(CL_INVALID_DEVICE_TYPE)
+    ACCUMCL_CL_CASE(CL_INVALID_PLATFORM)
+    ACCUMCL_CL_CASE(CL_INVALID_DEVICE)
+    ACCUMCL_CL_CASE(CL_INVALID_CONTEXT)
+    ACCUMCL_CL_CASE(CL_INVALID_QUEUE_PROPERTIES)
+    ACCUMCL_CL_CASE(CL_INVALID_COMMAND_QUEUE)
+    ACCUMCL_CL_CASE(CL_INVALID_HOST_PTR)
+    ACCUMCL_CL_CASE(CL_INVALID_MEM_OBJECT)
+    ACCUMCL_CL_CASE(CL_INVALID_IMAGE_FORMAT_DESCRIPTOR)
+    ACCUMCL_CL_CASE(CL_INVALID_IMAGE_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_SAMPLER)
+    ACCUMCL_CL_CASE(CL_INVALID_BINARY)
+    ACCUMCL_CL_CASE(CL_INVALID_BUILD_OPTIONS)
+    ACCUMCL_CL_CASE(CL_INVALID_PROGRAM)
+    ACCUMCL_CL_CASE(CL_INVALID_PROGRAM_EXECUTABLE)
+    ACCUMCL_CL_CASE(CL_INVALID_KERNEL_NAME)
+    ACCUMCL_CL_CASE(CL_INVALID_KERNEL_DEFINITION)
+    ACCUMCL_CL_CASE(CL_INVALID_KERNEL)
+    ACCUMCL_CL_CASE(CL_INVALID_ARG_INDEX)
+    ACCUMCL_CL_CASE(CL_INVALID_ARG_VALUE)
+    ACCUMCL_CL_CASE(CL_INVALID_ARG_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_KERNEL_ARGS)
+    ACCUMCL_CL_CASE(CL_INVALID_WORK_DIMENSION)
+    ACCUMCL_CL_CASE(CL_INVALID_WORK_GROUP_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_WORK_ITEM_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_GLOBAL_OFFSET)
+    ACCUMCL_CL_CASE(CL_INVALID_EVENT_WAIT_LIST)
+    ACCUMCL_CL_CASE(CL_INVALID_EVENT)
+    ACCUMCL_CL_CASE(CL_INVALID_OPERATION)
+    ACCUMCL_CL_CASE(CL_INVALID_GL_OBJECT)
+    ACCUMCL_CL_CASE(CL_INVALID_BUFFER_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_MIP_LEVEL)
+    ACCUMCL_CL_CASE(CL_INVALID_GLOBAL_WORK_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_PROPERTY)
+    ACCUMCL_CL_CASE(CL_INVALID_IMAGE_DESCRIPTOR)
+    ACCUMCL_CL_CASE(CL_INVALID_COMPILER_OPTIONS)
+    ACCUMCL_CL_CASE(CL_INVALID_LINKER_OPTIONS)
+    ACCUMCL_CL_CASE(CL_INVALID_DEVICE_PARTITION_COUNT)
+    ACCUMCL_CL_CASE(CL_INVALID_PIPE_SIZE)
+    ACCUMCL_CL_CASE(CL_INVALID_DEVICE_QUEUE)
+    ACCUMCL_CL_CASE(CL_INVALID_SPEC_ID)
+    ACCUMCL_CL_CASE(CL_MAX_SIZE_RESTRICTION_EXCEEDED)
+#undef ACCUMCL_CL_CASE
+    case -1001:
+      return "CL_PLATFORM_NOT_FOUND_KHR";
+    default:
+      return "CL_UNKNOWN_ERROR(" + std::to_string(code) + ")";
+  }
+}
+
+void check_cl(cl_int code, std::string_view call) {
+  if (code != CL_SUCCESS)
+    throw DeviceError(std::string(call) + " failed: " + cl_error_name(code));
+}
+
+void rethrow_cl(const cl::Error& e) {
+  throw DeviceError(std::string(e.what()) + " failed: " + cl_error_name(e.err()));
+}
+
+namespace {
+
+const char* kNoPlatform =
+    "no OpenCL platform found: install one, e.g. `apt-get install pocl-opencl-icd` for the CPU";
+
+std::vector<cl::Platform> platforms_or_throw() {
+  std::vector<cl::Platform> platforms;
+  cl_int err = CL_SUCCESS;
+  try {
+    err = cl::Platform::get(&platforms);
+  } catch (const cl::Error& e) {
+    err = e.err();
+  }
+  if (err == -1001 || platforms.empty()) throw DeviceError(kNoPlatform);
+  check_cl(err, "clGetPlatformIDs");
+  return platforms;
+}
+
+DeviceInfo describe(const cl::Platform& p, const cl::Device& d, int index) {
+  DeviceInfo info;
+  info.index = index;
+  info.platform = p.getInfo<CL_PLATFORM_NAME>();
+  info.platform_version = p.getInfo<CL_PLATFORM_VERSION>();
+  info.name = d.getInfo<CL_DEVICE_NAME>();
+  info.version = d.getInfo<CL_DEVICE_VERSION>();
+  info.driver_version = d.getInfo<CL_DRIVER_VERSION>();
+  info.type = d.getInfo<CL_DEVICE_TYPE>();
+  info.compute_units = d.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+  info.global_mem = d.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+  info.max_alloc = d.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+  info.max_work_group = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+  info.fp64 = d.getInfo<CL_DEVICE_DOUBLE_FP_CONFIG>() != 0;
+  const std::string ext = d.getInfo<CL_DEVICE_EXTENSIONS>();
+  info.fp16 = ext.find("cl_khr_fp16") != std::string::npos;
+  // Strip the trailing NULs some drivers leave in strings.
+  for (std::string* s : {&info.platform, &info.platform_version, &info.name, &info.version,
+                         &info.driver_version})
+    while (!s->empty() && s->back() == '\0') s->pop_back();
+  return info;
+}
+
+struct Found {
+  cl::Platform platform;
+  cl::Device device;
+  int index;
+};
+
+std::vector<Found> all_devices() {
+  std::vector<Found> out;
+  for (const cl::Platform& p : platforms_or_throw()) {
+    std::vector<cl::Device> devs;
+    try {
+      p.getDevices(CL_DEVICE_TYPE_ALL, &devs);
+    } catch (const cl::Error& e) {
+      if (e.err() == CL_DEVICE_NOT_FOUND) continue;
+      rethrow_cl(e);
+    }
+    for (const cl::Device& d : devs) out.push_back({p, d, static_cast<int>(out.size())});
+  }
+  return out;
+}
+
+std::string build_log(const cl::Program& program, const cl::Device& device) {
+  try {
+    return program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
+  } catch (const cl::Error&) {
+    return "(no build log)";
+  }
+}
+
+}  // namespace
+
+std::string device_type_name(cl_device_type type) {
+  if (type & CL_DEVICE_TYPE_CPU) return "CPU";
+  if (type & CL_DEVICE_TYPE_GPU) return "GPU";
+  if (type & CL_DEVICE_TYPE_ACCELERATOR) return "accelerator";
+  if (type & CL_DEVICE_TYPE_CUSTOM) return "custom";
+  return "other";
+}
+
+std::vector<DeviceInfo> list_devices() {
+  try {
+    std::vector<DeviceInfo> out;
+    for (const Found& f : all_devices()) out.push_back(describe(f.platform, f.device, f.index));
+    return out;
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+std::string kernel_source(const std::string& name) {
+  if (const char* dir = std::getenv("ACCUMCL_KERNEL_DIR"); dir && *dir) {
+    const std::string path = std::string(dir) + "/" + name;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw DeviceError("ACCUMCL_KERNEL_DIR is set but " + path + " cannot be read");
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  const auto& k = detail::embedded_kernels();
+  auto it = k.find(name);
+  if (it == k.end()) throw DeviceError("no embedded kernel named " + name);
+  return it->second;
+}
+
+Device Device::open(int index) {
+  try {
+    const std::vector<Found> devs = all_devices();
+    if (devs.empty()) throw DeviceError("no OpenCL device found on any platform");
+    if (index < 0) {
+      if (const char* env = std::getenv("ACCUMCL_DEVICE"); env && *env) {
+        char* end = nullptr;
+        const long v = std::strtol(env, &end, 10);
+        if (*end != '\0' || v < 0)
+          throw InputError(std::string("ACCUMCL_DEVICE: expected a device index, got '") + env + "'");
+        index = static_cast<int>(v);
+      }
+    }
+    const Found* pick = nullptr;
+    if (index >= 0) {
+      if (index >= static_cast<int>(devs.size()))
+        throw InputError("--device " + std::to_string(index) + ": only " +
+                         std::to_string(devs.size()) + " device(s); see `accumcl devices`");
+      pick = &devs[index];
+    } else {
+      for (const Found& f : devs)
+        if (f.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) {
+          pick = &f;
+          break;
+        }
+      if (!pick) pick = &devs.front();
+    }
+    auto impl = std::make_shared<Impl>();
+    impl->info = describe(pick->platform, pick->device, pick->index);
+    impl->device = pick->device;
+    impl->context = cl::Context(pick->device);
+    impl->queue = cl::CommandQueue(impl->context, pick->device, CL_QUEUE_PROFILING_ENABLE);
+    return Device(std::move(impl));
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+cl::Program Device::build_source(const std::string& source, const std::string& options) const {
+  cl::Program program;
+  try {
+    program = cl::Program(impl_->context, source);
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+  const std::string opts =
+      "-I" + std::string(ACCUMCL_RANDOM123_INCLUDE_DIR) + " -cl-std=CL1.2 " + options;
+  try {
+    program.build(std::vector<cl::Device>{impl_->device}, opts.c_str());
+  } catch (const cl::BuildError& e) {
+    throw BuildError("OpenCL program build failed (options: " + opts + "):",
+                     build_log(program, impl_->device));
+  } catch (const cl::Error& e) {
+    if (e.err() == CL_BUILD_PROGRAM_FAILURE)
+      throw BuildError("OpenCL program build failed (options: " + opts + "):",
+                       build_log(program, impl_->device));
+    rethrow_cl(e);
+  }
+  return program;
+}
+
+cl::Program Device::program(const std::vector<std::string>& kernel_files,
+                            const std::string& options) const {
+  std::string key;
+  for (const std::string& f : kernel_files) key += f + ";";
+  key += "|" + options;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (auto it = impl_->programs.find(key); it != impl_->programs.end()) return it->second;
+  }
+  std::string source;
+  for (const std::string& f : kernel_files) source += kernel_source(f) + "\n";
+  cl::Program p = build_source(source, options);
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->programs.emplace(key, p);
+  return p;
+}
+
+}  // namespace accumcl

@@ -1,0 +1,167 @@
+#include "accumcl/image_io.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+
+namespace accumcl {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+bool is_float_format(const std::string& ext) {
+  return ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".hdr" || ext == ".pfm";
+}
+
+bool is_8bit_ext(const std::string& ext) {
+  return ext == ".png" || ext == ".ppm" || ext == ".pgm" || ext == ".pnm" || ext == ".jpg" ||
+         ext == ".jpeg" || ext == ".bmp" || ext == ".tga";
+}
+
+}  // namespace
+
+bool is_8bit_format(const std::string& path) { return is_8bit_ext(lower_extension(path)); }
+
+std::uint8_t quantize_unorm8(float v) {
+  if (!(v > 0.0f)) return 0;  // also maps NaN to 0
+  if (v >= 1.0f) return 255;
+  return static_cast<std::uint8_t>(std::floor(v * 255.0f + 0.5f));
+}
+
+float srgb_encode(float x) {
+  if (x <= 0.0031308f) return 12.92f * x;
+  return 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+}
+
+ImageSpec read_image_spec(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path + ": no such file");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& s = in->spec();
+  ImageSpec out;
+  out.width = s.width;
+  out.height = s.height;
+  out.channels = s.nchannels;
+  out.bits = static_cast<int>(s.format.size() * 8);
+  out.is_float = s.format.is_floating_point();
+  in->close();
+  return out;
+}
+
+Image read_image(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path + ": no such file");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& s = in->spec();
+  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
+    throw InputError(path + ": unsupported image layout");
+  Image img(s.width, s.height, s.nchannels);
+  if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+    throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+  in->close();
+  return img;
+}
+
+void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+  const std::string ext = lower_extension(path);
+  const bool eight = is_8bit_ext(ext);
+  if (!eight && !is_float_format(ext))
+    throw InputError(path + ": unknown image extension '" + ext +
+                     "' (use .exr, .tif, .png, .ppm, .pgm or .jpg)");
+  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) * image.height * image.channels)
+    throw IoError(path + ": refusing to write an empty or inconsistent image");
+  for (float v : image.pixels)
+    if (std::isnan(v)) throw IoError(path + ": refusing to write an image that holds NaN");
+
+  const fs::path final_path(path);
+  const fs::path dir = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!dir.empty() && !fs::exists(dir)) fs::create_directories(dir, ec);
+  static std::atomic<unsigned> counter{0};
+  std::string tmp_name = ".";
+  tmp_name += final_path.stem().string();
+  tmp_name += ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  tmp_name += final_path.extension().string();
+  const fs::path tmp = dir / tmp_name;
+
+  auto out = OIIO::ImageOutput::create(tmp.string());
+  if (!out) throw IoError(path + ": no writer for this format (" + OIIO::geterror() + ")");
+  OIIO::ImageSpec spec(image.width, image.height, image.channels,
+                       eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+  if (ext == ".exr") spec.attribute("compression", "zip");
+  bool ok = out->open(tmp.string(), spec);
+  if (ok) {
+    if (eight) {
+      std::vector<std::uint8_t> q(image.pixels.size());
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        float v = image.pixels[i];
+        // Alpha (4th channel) is never transfer-encoded.
+        const bool alpha = image.channels == 4 && i % 4 == 3;
+        if (options.transfer == Transfer::Srgb && !alpha) v = srgb_encode(std::clamp(v, 0.0f, 1.0f));
+        q[i] = quantize_unorm8(v);
+      }
+      ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
+    } else {
+      ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+    }
+  }
+  std::string err = ok ? "" : out->geterror();
+  if (!out->close() && ok) {
+    ok = false;
+    err = out->geterror();
+  }
+  out.reset();
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw IoError(path + ": write failed (" + err + ")");
+  }
+  fs::rename(tmp, final_path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(path + ": cannot rename temporary file into place (" + ec.message() + ")");
+  }
+}
+
+bool has_frame_placeholder(const std::string& pattern) {
+  static const std::regex printf_re("%0?[0-9]*d");
+  return pattern.find('#') != std::string::npos || std::regex_search(pattern, printf_re);
+}
+
+std::string frame_path(const std::string& pattern, std::int64_t frame) {
+  static const std::regex printf_re("%(0?)([0-9]*)d");
+  std::smatch m;
+  if (std::regex_search(pattern, m, printf_re)) {
+    const int width = m[2].length() ? std::stoi(m[2].str()) : 0;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, m[1].length() ? "%0*lld" : "%*lld", width,
+                  static_cast<long long>(frame));
+    return m.prefix().str() + buf + m.suffix().str();
+  }
+  // The last run of '#' is the frame number.
+  const auto end = pattern.find_last_of('#');
+  if (end == std::string::npos)
+    throw InputError("output pattern '" + pattern + "' has no frame placeholder (use #### or %04d)");
+  auto begin = end;
+  while (begin > 0 && pattern[begin - 1] == '#') --begin;
+  const int width = static_cast<int>(end - begin + 1);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%0*lld", width, static_cast<long long>(frame));
+  return pattern.substr(0, begin) + buf + pattern.substr(end + 1);
+}
+
+}  // namespace accumcl

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared helpers: the OpenCL fixture and a runner for the `accumcl` command.
+add_library(accumcl_testing INTERFACE)
+target_include_directories(accumcl_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(accumcl_testing INTERFACE accumcl::accumcl GTest::gtest GTest::gtest_main)
+target_compile_definitions(accumcl_testing INTERFACE
+  ACCUMCL_CLI_PATH="$<TARGET_FILE:accumcl_cli>"
+  ACCUMCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ACCUMCL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+target_include_directories(accumcl_testing INTERFACE ${RANDOM123_INCLUDE_DIR})
+
+# One executable per suite, tests/test_<name>.cpp. Extra libraries a suite
+# needs are set below by name.
+file(GLOB ACCUMCL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS ACCUMCL_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE accumcl_testing)
+  add_dependencies(${name} accumcl_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Suites with extra dependencies.
+include(${CMAKE_CURRENT_SOURCE_DIR}/extra_deps.cmake OPTIONAL)
+
+if(ACCUMCL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
