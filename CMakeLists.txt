@@ -42,6 +42,9 @@ add_custom_command(
 file(GLOB ACCUMCL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/src/*.cpp)
 add_library(accumcl STATIC ${ACCUMCL_SOURCES} ${ACCUMCL_EMBEDDED})
 add_library(accumcl::accumcl ALIAS accumcl)
+# The accumulation-buffer references must equal the kernels bit for bit: no a*b+c -> FMA.
+set_source_files_properties(host/src/accum_buffer.cpp host/src/reference_accum.cpp host/src/tbuffer.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(accumcl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME accumcl)
 target_include_directories(accumcl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/host/include>
@@ -61,6 +64,7 @@ file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host
 add_executable(accumcl_cli ${ACCUMCL_CLI_SOURCES})
 set_target_properties(accumcl_cli PROPERTIES OUTPUT_NAME accumcl)
 target_link_libraries(accumcl_cli PRIVATE accumcl::accumcl CLI11::CLI11)
+target_compile_definitions(accumcl_cli PRIVATE ACCUMCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # --- install + exported package ---------------------------------------------
 include(CMakePackageConfigHelpers)

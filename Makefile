@@ -8,7 +8,7 @@ DEPS = cmake g++ make pkg-config \
        pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo \
        libopenimageio-dev openimageio-tools \
        libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
-       libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib
+       libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib
 
 .PHONY: all deps configure build test demo bench clean
 

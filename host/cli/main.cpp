@@ -47,6 +47,18 @@ int main(int argc, char** argv) {
   std::vector<cli::Subcommand> subs;
   for (auto& [order, setup] : registry) subs.push_back(setup(app));
 
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const cli::Subcommand& s : subs) {
+      known = known || s.app->check_name(argv[1]);
+      names += (names.empty() ? "" : ", ") + s.app->get_name();
+    }
+    if (!known) {
+      std::cerr << "accumcl: unknown subcommand '" << argv[1] << "' (choose from: " << names << ")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

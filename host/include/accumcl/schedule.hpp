@@ -29,7 +29,13 @@ struct ScheduleOptions {
   // drawn from `spatial` (radius in pixels); the rasterizer then point-samples.
   bool joint = false;
   std::shared_ptr<const Filter> spatial;
+  // Added to every t_i (frames): --shutter-offset; e.g. 0.5 with box:width=1
+  // gives a shutter that opens at the frame time instead of centred on it.
+  double shutter_offset = 0;
 };
+
+// The largest --samples accepted (N passes take 32 bytes each).
+inline constexpr std::int64_t kMaxSamples = 10'000'000;
 
 struct Pass {
   double t = 0;       // time offset from the frame centre, in frames
@@ -56,5 +62,6 @@ Scramble parse_scramble(std::string_view s);
 std::string to_string(Weighting w);
 std::string to_string(PointSet p);
 std::string to_string(Normalize n);
+std::string to_string(Scramble s);
 
 }  // namespace accumcl

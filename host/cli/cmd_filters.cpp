@@ -1,0 +1,227 @@
+// accumcl filters: the temporal filters' figures, their sampled curves (CSV)
+// and a plot of h(t) beside H(f), as in Figure 1 of the paper.
+//
+// CSV layout (one sample per row, "long" form so filters of different radius
+// need no common grid); the filter's spec is always quoted, since specs hold
+// commas:
+//   filter,curve,x,value
+//   "box:width=1",h,-0.625,0        curve h: x = t in frames, value = h(t)
+//   "box:width=1",H,0.005,0.99996   curve H: x = f in cycles/frame, value = H(f)
+//   "comb",delta,0,1                the comb: a unit impulse at t = 0
+// Values carry 17 significant digits.
+#include "command.hpp"
+
+#include "accumcl/error.hpp"
+#include "accumcl/filter.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace accumcl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Options {
+  std::vector<std::string> specs;
+  std::string csv;
+  std::string plot;
+  double fmax = 4.0;
+  int samples = 801;
+};
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// The first f > 0 where |H(f)| < 1/2: scan in steps of 1/(32 R) up to
+// 256/R, then bisect the step where it first drops. None for the comb (and
+// for any filter whose |H| stays above 1/2 that far).
+std::optional<double> half_frequency(const Filter& filter) {
+  if (filter.IsComb()) return std::nullopt;
+  const double r = filter.Radius();
+  const double step = 1.0 / (32.0 * r);
+  double lo = 0.0;
+  for (int i = 1; i <= 256 * 32; ++i) {
+    const double f = step * i;
+    if (std::abs(filter.FrequencyResponse(f)) < 0.5) {
+      double hi = f;
+      for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (std::abs(filter.FrequencyResponse(mid)) < 0.5 ? hi : lo) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }
+    lo = f;
+  }
+  return std::nullopt;
+}
+
+void print_table(const std::vector<std::shared_ptr<const Filter>>& filters) {
+  std::size_t width = 4;
+  for (const auto& f : filters) width = std::max(width, f->Spec().size());
+  const char* heads[] = {"radius", "int|h|", "neg.area", "H(0.5)", "H(1)", "H(2)", "H(3)", "f(|H|<0.5)"};
+  std::printf("%-*s", static_cast<int>(width), "spec");
+  for (const char* h : heads) std::printf("  %12s", h);
+  std::printf("\n");
+  for (const auto& f : filters) {
+    std::printf("%-*s", static_cast<int>(width), f->Spec().c_str());
+    const double neg = std::max(0.0, f->NegativeArea());
+    const double cols[] = {f->Radius(),
+                           f->AbsIntegral(),
+                           neg < 1e-15 ? 0.0 : neg,
+                           f->FrequencyResponse(0.5),
+                           f->FrequencyResponse(1.0),
+                           f->FrequencyResponse(2.0),
+                           f->FrequencyResponse(3.0)};
+    // Magnitudes below 5e-15 are rounding noise of an exact zero (sinc at an
+    // integer, say) and print as 0.
+    for (double v : cols) std::printf("  %12s", fmt("%.6g", std::abs(v) < 5e-15 ? 0.0 : v).c_str());
+    const std::optional<double> half = half_frequency(*f);
+    std::printf("  %12s\n", half ? fmt("%.6g", *half).c_str() : "none");
+  }
+}
+
+void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter>>& filters,
+               const Options& opt) {
+  out << "filter,curve,x,value\n";
+  auto row = [&](const std::string& spec, const char* curve, double x, double v) {
+    out << '"' << spec << "\"," << curve << ',' << fmt("%.17g", x) << ',' << fmt("%.17g", v) << '\n';
+  };
+  for (const auto& f : filters) {
+    const std::string spec = f->Spec();
+    if (f->IsComb()) {
+      row(spec, "delta", 0.0, 1.0);
+    } else {
+      // t over 1.25 times the support, plus both edges from either side so a
+      // box plots as a box.
+      const double r = f->Radius();
+      std::vector<double> ts;
+      const int n = opt.samples;
+      for (int i = 0; i < n; ++i) ts.push_back(-1.25 * r + 2.5 * r * i / (n - 1));
+      for (double e : {-r, r}) {
+        ts.push_back(e);
+        ts.push_back(std::nextafter(e, 2.0 * e));
+      }
+      std::sort(ts.begin(), ts.end());
+      ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+      for (double t : ts) row(spec, "h", t, f->Evaluate(t));
+    }
+    for (int i = 0; i < opt.samples; ++i) {
+      const double fr = opt.fmax * i / (opt.samples - 1);
+      row(spec, "H", fr, f->FrequencyResponse(fr));
+    }
+  }
+  if (!out) throw IoError("writing the filter CSV failed");
+}
+
+fs::path plot_script() {
+  std::vector<fs::path> candidates;
+  if (const char* share = std::getenv("ACCUMCL_SHARE_DIR"); share && *share) {
+    candidates.push_back(fs::path(share) / "plot_filters.py");
+    candidates.push_back(fs::path(share) / "examples" / "plot_filters.py");
+  }
+#ifdef ACCUMCL_SOURCE_DIR
+  candidates.push_back(fs::path(ACCUMCL_SOURCE_DIR) / "examples" / "plot_filters.py");
+#endif
+  for (const fs::path& p : candidates)
+    if (fs::is_regular_file(p)) return p;
+  throw IoError("cannot find plot_filters.py (set ACCUMCL_SHARE_DIR to the folder that holds it)");
+}
+
+// Runs `python script csv png`, without a shell.
+void run_plot(const fs::path& csv, const std::string& png) {
+  const char* env_python = std::getenv("ACCUMCL_PYTHON");
+  const std::string python = env_python && *env_python ? env_python : "/usr/bin/python3";
+  const std::string script = plot_script().string();
+  const std::string csv_s = csv.string();
+  std::vector<char*> argv{const_cast<char*>(python.c_str()), const_cast<char*>(script.c_str()),
+                          const_cast<char*>(csv_s.c_str()), const_cast<char*>(png.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (rc != 0) throw IoError("cannot run " + python + " for --plot: " + std::strerror(rc));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw IoError("waiting for " + python + " failed");
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw IoError("plotting with " + python + " " + script + " failed (python3-matplotlib installed?)");
+}
+
+Subcommand setup(CLI::App& root) {
+  auto opt = std::make_shared<Options>();
+  CLI::App* app = root.add_subcommand(
+      "filters", "Print each temporal filter's radius, integral of |h|, negative area and H(f)");
+  app->add_option("--filter", opt->specs,
+                  "Filter spec NAME[:key=value,...] (repeatable; default: every filter with its defaults)");
+  CLI::Option* csv =
+      app->add_option("--csv", opt->csv, "Write the sampled h(t) and H(f) as CSV to FILE (no FILE or '-': stdout)")
+          ->expected(0, 1);
+  app->add_option("--plot", opt->plot, "Draw h(t) beside H(f) into FILE.png (needs /usr/bin/python3 with matplotlib)");
+  app->add_option("--fmax", opt->fmax, "Largest frequency of the sampled H(f), cycles/frame")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--samples", opt->samples, "Samples per curve in the CSV and the plot")
+      ->check(CLI::Range(3, 1000000));
+  return {app, [opt, csv] {
+            std::vector<std::string> specs = opt->specs;
+            if (specs.empty())
+              for (const std::string& name : filter_names())
+                if (parse_filter(name)->Name() == name) specs.push_back(name);  // aliases left out
+            std::vector<std::shared_ptr<const Filter>> filters;
+            for (const std::string& s : specs) {
+              std::string message;
+              filters.push_back(parse_filter(s, &message));
+              if (!message.empty()) note(message);
+            }
+            const bool csv_stdout = csv->count() > 0 && (opt->csv.empty() || opt->csv == "-");
+            if (!csv_stdout) print_table(filters);
+            std::fflush(stdout);
+            if (csv_stdout) {
+              write_csv(std::cout, filters, *opt);
+            } else if (csv->count() > 0) {
+              std::ofstream out(opt->csv);
+              if (!out) throw IoError("cannot write " + opt->csv);
+              write_csv(out, filters, *opt);
+            }
+            if (!opt->plot.empty()) {
+              const fs::path tmp =
+                  fs::temp_directory_path() / ("accumcl-filters-" + std::to_string(::getpid()) + ".csv");
+              {
+                std::ofstream out(tmp);
+                if (!out) throw IoError("cannot write " + tmp.string());
+                write_csv(out, filters, *opt);
+              }
+              try {
+                run_plot(tmp, opt->plot);
+              } catch (...) {
+                fs::remove(tmp);
+                throw;
+              }
+              fs::remove(tmp);
+              if (!csv_stdout) std::cout << "wrote " << opt->plot << "\n";
+            }
+            return 0;
+          }};
+}
+
+}  // namespace
+ACCUMCL_REGISTER_SUBCOMMAND(20, setup);
+}  // namespace accumcl::cli

@@ -1,0 +1,115 @@
+#include "schedule_options.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+namespace accumcl::cli {
+
+std::int64_t parse_integer_option(const std::string& option, const std::string& value,
+                                  std::int64_t lo, std::int64_t hi) {
+  const std::string range = " (want a whole number from " + std::to_string(lo) + " to " +
+                            std::to_string(hi) + ")";
+  char* end = nullptr;
+  errno = 0;
+  const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || std::isnan(x))
+    throw InputError(option + ": '" + value + "' is not a number" + range);
+  if (x != std::floor(x) || x < static_cast<double>(lo) || x > static_cast<double>(hi))
+    throw InputError(option + ": '" + value + "' is out of range" + range);
+  // Whole numbers beyond 2^53 are not exact as doubles: read them as integers.
+  if (std::fabs(x) > 9007199254740992.0) {
+    errno = 0;
+    const long long v = std::strtoll(value.c_str(), &end, 0);
+    if (errno || *end != '\0') throw InputError(option + ": '" + value + "' is not exact" + range);
+    return v;
+  }
+  return static_cast<std::int64_t>(x);
+}
+
+double parse_finite_option(const std::string& option, const std::string& value) {
+  char* end = nullptr;
+  const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(x))
+    throw InputError(option + ": '" + value + "' is not a finite number");
+  return x;
+}
+
+namespace {
+
+std::uint64_t parse_seed(const std::string& value) {
+  // Decimal or 0x-hexadecimal, 0 .. 2^64 - 1.
+  const bool ok = !value.empty() && value[0] != '-' && value[0] != '+' && value[0] != ' ';
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = ok ? std::strtoull(value.c_str(), &end, 0) : 0;
+  if (!ok || errno || *end != '\0')
+    throw InputError("--seed: '" + value + "' is not a whole number from 0 to 2^64-1");
+  return v;
+}
+
+template <class F>
+auto with_option(const char* option, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(std::string(option) + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+ScheduleArgs::ScheduleArgs(CLI::App& app, Defaults defaults) {
+  filter_ = defaults.filter;
+  if (defaults.samples > 0) samples_ = std::to_string(defaults.samples);
+  auto* filter = app.add_option("--filter", filter_, "Temporal filter NAME[:key=value,...] (see accumcl filters)")
+                     ->type_name("SPEC");
+  if (defaults.filter.empty()) filter->required();
+  else filter->capture_default_str();
+  auto* samples = app.add_option("--samples", samples_, "Passes per frame, N >= 1")->type_name("N");
+  if (defaults.samples <= 0) samples->required();
+  else samples->capture_default_str();
+  app.add_option("--weighting", weighting_, "weighted (t on the points, w ~ h(t)) or importance (t ~ |h|, w = sign/N)")
+      ->type_name("W")
+      ->capture_default_str();
+  app.add_option("--points", points_, "grid, jitter, random or sobol")->type_name("P")->capture_default_str();
+  app.add_option("--seed", seed_, "Seed of the random numbers (0 .. 2^64-1)")->type_name("S")->capture_default_str();
+  app.add_option("--normalize", normalize_, "sum (weights sum to 1) or exact (unbiased Monte Carlo weights)")
+      ->type_name("sum|exact")
+      ->capture_default_str();
+  app.add_option("--scramble", scramble_, "Sobol' scrambling: owen or shift")->type_name("owen|shift")->capture_default_str();
+  app.add_flag("--joint", joint_, "Draw (t, x, y) together: each pass gets its own spatial offset");
+  app.add_option("--spatial", spatial_, "Spatial filter, radius in pixels")->type_name("SPEC")->capture_default_str();
+  app.add_option("--spatial-samples", spatial_samples_, "Spatial samples per pixel in the rasterizer")
+      ->type_name("S")
+      ->capture_default_str();
+  app.add_option("--shutter-offset", shutter_offset_, "Frames added to every sample time")->type_name("FRAMES")->capture_default_str();
+}
+
+ScheduleSetup ScheduleArgs::resolve() const {
+  ScheduleSetup s;
+  std::string note;
+  s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
+  if (!note.empty()) s.notes.push_back(note);
+  s.options.samples = parse_integer_option("--samples", samples_, 1, kMaxSamples);
+  s.options.weighting = with_option("--weighting", [&] { return parse_weighting(weighting_); });
+  s.options.points = with_option("--points", [&] { return parse_points(points_); });
+  s.options.seed = parse_seed(seed_);
+  s.options.normalize = with_option("--normalize", [&] { return parse_normalize(normalize_); });
+  s.options.scramble = with_option("--scramble", [&] { return parse_scramble(scramble_); });
+  s.options.joint = joint_;
+  note.clear();
+  s.options.spatial = with_option("--spatial", [&] { return parse_filter(spatial_, &note); });
+  if (!note.empty() && joint_) s.notes.push_back(note);
+  s.spatial_samples = static_cast<int>(parse_integer_option("--spatial-samples", spatial_samples_, 1, 1 << 16));
+  if (joint_ && s.spatial_samples != 1)
+    throw InputError("--spatial-samples: --joint gives each pass its own spatial offset and point-samples; "
+                     "leave --spatial-samples at 1");
+  s.options.shutter_offset = parse_finite_option("--shutter-offset", shutter_offset_);
+  return s;
+}
+
+}  // namespace accumcl::cli

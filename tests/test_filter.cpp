@@ -1,0 +1,557 @@
+// Temporal filters against their definitions: integrals and frequency
+// responses against adaptive quadrature written here, closed forms where the
+// maths gives one, the inverse CDF by round trip, parsing, and the command.
+#include "accumcl/error.hpp"
+#include "accumcl/filter.hpp"
+#include "cli_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using accumcl::Filter;
+using accumcl::InputError;
+using accumcl::parse_filter;
+constexpr double kPi = std::numbers::pi;
+
+// ---------------------------------------------------------------------------
+// Adaptive Simpson with Richardson extrapolation (Lyness), independent of the
+// library's Gauss-Legendre code. The interval is cut at `cuts` (kinks of the
+// integrand known from the definition) and into 64 starting pieces.
+
+double simpson_step(const std::function<double(double)>& f, double a, double b, double fa, double fm,
+                    double fb, double whole, double tol, int depth) {
+  const double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
+  const double flm = f(lm), frm = f(rm);
+  const double left = (m - a) / 6.0 * (fa + 4.0 * flm + fm);
+  const double right = (b - m) / 6.0 * (fm + 4.0 * frm + fb);
+  const double delta = left + right - whole;
+  if (depth <= 0 || std::abs(delta) <= 15.0 * tol) return left + right + delta / 15.0;
+  return simpson_step(f, a, m, fa, flm, fm, left, 0.5 * tol, depth - 1) +
+         simpson_step(f, m, b, fm, frm, fb, right, 0.5 * tol, depth - 1);
+}
+
+double quad(const std::function<double(double)>& f, double a, double b, double tol = 1e-13,
+            std::vector<double> cuts = {}) {
+  std::vector<double> pts{a};
+  for (double c : cuts)
+    if (c > a && c < b) pts.push_back(c);
+  pts.push_back(b);
+  std::sort(pts.begin(), pts.end());
+  double total = 0.0;
+  const int pieces = 64;
+  const double piece_tol = tol / (pieces * static_cast<double>(pts.size()));
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k)
+    for (int i = 0; i < pieces; ++i) {
+      const double lo = pts[k] + (pts[k + 1] - pts[k]) * i / pieces;
+      const double hi = pts[k] + (pts[k + 1] - pts[k]) * (i + 1) / pieces;
+      const double fa = f(lo), fb = f(hi), fm = f(0.5 * (lo + hi));
+      total += simpson_step(f, lo, hi, fa, fm, fb, (hi - lo) / 6.0 * (fa + 4.0 * fm + fb), piece_tol, 50);
+    }
+  return total;
+}
+
+// Kinks of h from its definition: the ends of the support, t = 0 (triangle),
+// the joins of the cubic pieces at |t| = R/2, Lanczos's zeros at the integers.
+std::vector<double> kinks(const Filter& f) {
+  const double r = f.Radius();
+  std::vector<double> c{-r, 0.0, r};
+  if (f.Name() == "bspline" || f.Name() == "catmull-rom" || f.Name() == "mitchell") {
+    c.push_back(-0.5 * r);
+    c.push_back(0.5 * r);
+  }
+  if (f.Name() == "lanczos")
+    for (double k = 1.0; k < r; k += 1.0) {
+      c.push_back(k);
+      c.push_back(-k);
+    }
+  return c;
+}
+
+// Filters with their defaults and with other parameters, covering every class.
+const std::vector<std::string>& specs() {
+  static const std::vector<std::string> s{
+      "box",          "box:width=0.5",          "triangle",
+      "tent:radius=3", "gaussian",               "gaussian:sigma=0.2",
+      "gaussian:sigma=0.5,radius=0.4",           "gaussian:sigma=2,radius=1",
+      "bspline",      "catmull-rom",            "catmull-rom:radius=1",
+      "mitchell",     "mitchell:b=0,c=1",       "mitchell:b=0.5,c=0.8,radius=3",
+      "mitchell:b=1.5,c=0",                     "lanczos",
+      "lanczos:a=3",  "lanczos:a=2.5",          "lanczos:a=0.7"};
+  return s;
+}
+
+std::string trace(const std::string& spec) { return "filter " + spec; }
+
+// ---------------------------------------------------------------------------
+
+TEST(Filter, IntegralsMatchQuadrature) {
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    auto h = [&](double t) { return f->Evaluate(t); };
+    const double integral = quad(h, -r, r, 1e-13, kinks(*f));
+    const double abs_integral = quad([&](double t) { return std::abs(h(t)); }, -r, r, 1e-13, kinks(*f));
+    const double negative = quad([&](double t) { return std::max(0.0, -h(t)); }, -r, r, 1e-13, kinks(*f));
+    EXPECT_NEAR(integral, 1.0, 1e-9);
+    EXPECT_NEAR(f->Integral(), 1.0, 1e-12);
+    EXPECT_NEAR(f->AbsIntegral(), abs_integral, 1e-9);
+    EXPECT_NEAR(f->NegativeArea(), negative, 1e-9);
+    EXPECT_GE(f->AbsIntegral(), 1.0 - 1e-12);
+  }
+}
+
+TEST(Filter, NonNegativeFiltersHaveNoNegativeArea) {
+  for (const char* spec : {"box", "triangle", "gaussian", "bspline", "gaussian:sigma=3"}) {
+    SCOPED_TRACE(spec);
+    const auto f = parse_filter(spec);
+    EXPECT_NEAR(f->AbsIntegral(), 1.0, 1e-14);
+    EXPECT_NEAR(f->NegativeArea(), 0.0, 1e-14);
+  }
+}
+
+TEST(Filter, CatmullRomLobesInClosedForm) {
+  // On 1 <= x <= 2, k(x) = -(x - 1)(x - 2)^2 / 2, whose integral is -1/24;
+  // both lobes together: 1/12 below zero, so the integral of |h| is 7/6.
+  for (const char* spec : {"catmull-rom", "catmull-rom:radius=5", "mitchell:b=0,c=0.5"}) {
+    SCOPED_TRACE(spec);
+    const auto f = parse_filter(spec);
+    EXPECT_NEAR(f->NegativeArea(), 1.0 / 12.0, 1e-14);
+    EXPECT_NEAR(f->AbsIntegral(), 7.0 / 6.0, 1e-14);
+  }
+}
+
+TEST(Filter, ZeroPastTheRadius) {
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    for (double t : {r * (1.0 + 1e-12), std::nextafter(r, 2.0 * r + 1.0), r + 0.01, r + 0.5, 10.0 * r, 1e9}) {
+      EXPECT_EQ(f->Evaluate(t), 0.0) << "t = " << t;
+      EXPECT_EQ(f->Evaluate(-t), 0.0) << "t = " << -t;
+      EXPECT_EQ(f->AbsCdf(-t), 0.0);
+      EXPECT_EQ(f->AbsCdf(t), 1.0);
+    }
+    // Inside, somewhere it is positive, and it is even.
+    EXPECT_GT(f->Evaluate(0.0), 0.0);
+    for (double t : {0.1 * r, 0.37 * r, 0.8 * r}) EXPECT_EQ(f->Evaluate(t), f->Evaluate(-t));
+  }
+}
+
+TEST(Filter, AbsCdfMatchesQuadrature) {
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    auto absh = [&](double t) { return std::abs(f->Evaluate(t)); };
+    for (double x : {-0.999, -0.8, -0.45, -0.1, 0.0, 0.2, 0.5, 0.77, 0.9999}) {
+      const double t = x * r;
+      const double expected = quad(absh, -r, t, 1e-13, kinks(*f)) / f->AbsIntegral();
+      EXPECT_NEAR(f->AbsCdf(t), expected, 1e-9) << "t = " << t;
+    }
+  }
+}
+
+// u on a grid of 10^4 points plus values within 1e-12 (and closer) of 0 and 1.
+std::vector<double> round_trip_points() {
+  std::vector<double> u;
+  for (int i = 0; i < 10000; ++i) u.push_back((i + 0.5) / 10000.0);
+  for (double e : {1e-300, 1e-16, 1e-15, 1e-13, 1e-12, 2e-12, 1e-10, 1e-8, 1e-6}) {
+    u.push_back(e);
+    u.push_back(1.0 - e);
+  }
+  u.push_back(0.0);
+  u.push_back(0.5);
+  u.push_back(1.0);
+  std::sort(u.begin(), u.end());
+  return u;
+}
+
+TEST(Filter, InverseAbsCdfRoundTrip) {
+  const std::vector<double> us = round_trip_points();
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    double previous = -r;
+    double worst_abs = 0.0, worst_rel = 0.0;
+    for (double u : us) {
+      const double t = f->InverseAbsCdf(u);
+      ASSERT_GE(t, -r);
+      ASSERT_LE(t, r);
+      ASSERT_GE(t, previous) << "not monotone at u = " << u;
+      previous = t;
+      const double back = f->AbsCdf(t);
+      worst_abs = std::max(worst_abs, std::abs(back - u));
+      // Near either end the tail itself must come back to a relative 1e-9,
+      // so u = 1e-12 does not land on u = 0. Slack: t itself is a double, so
+      // F(t) cannot be nearer u than F's step between neighbouring doubles.
+      const double tail = std::min(u, 1.0 - u);
+      if (tail > 0.0 && tail < 1e-3) {
+        const double back_tail = u < 0.5 ? back : 1.0 - back;
+        const double step = std::max(std::abs(f->AbsCdf(std::nextafter(t, 2.0 * r)) - back),
+                                     std::abs(back - f->AbsCdf(std::nextafter(t, -2.0 * r))));
+        const double slack = 4.0 * step + 1e-300;
+        worst_rel = std::max(worst_rel, std::abs(back_tail - tail) / (1e-9 * tail + slack));
+      }
+    }
+    EXPECT_LE(worst_abs, 1e-13);
+    EXPECT_LE(worst_rel, 1.0);
+    EXPECT_EQ(f->InverseAbsCdf(0.0), -r);
+    EXPECT_EQ(f->InverseAbsCdf(1.0), r);
+    EXPECT_NEAR(f->InverseAbsCdf(0.5), 0.0, 1e-12 * r);
+  }
+}
+
+TEST(Filter, InverseAbsCdfIsAccurateInT) {
+  // t -> F(t) -> F^-1 comes back to t wherever the density is not tiny.
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    double worst = 0.0;
+    for (int i = 1; i < 1000; ++i) {
+      const double t = -r + 2.0 * r * i / 1000.0;
+      if (std::abs(f->Evaluate(t)) < 1e-3) continue;
+      worst = std::max(worst, std::abs(f->InverseAbsCdf(f->AbsCdf(t)) - t));
+    }
+    EXPECT_LE(worst, 1e-9 * r);
+  }
+}
+
+TEST(Filter, FrequencyResponseMatchesQuadrature) {
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->Radius();
+    for (double fr : {0.0, 0.1, 0.5, 1.0, 2.0, 3.0, 5.5}) {
+      const double w = 2.0 * kPi * fr;
+      const double expected =
+          quad([&](double t) { return f->Evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, kinks(*f));
+      EXPECT_NEAR(f->FrequencyResponse(fr), expected, 1e-6) << "f = " << fr;
+      EXPECT_NEAR(f->FrequencyResponse(-fr), f->FrequencyResponse(fr), 1e-15);
+    }
+    EXPECT_NEAR(f->FrequencyResponse(0.0), 1.0, 1e-12);
+  }
+}
+
+double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(kPi * x) / (kPi * x); }
+
+TEST(Filter, FrequencyResponseClosedForms) {
+  // The 180-degree shutter's reversed fence: H(3) = sin(3 pi/2) / (3 pi/2).
+  EXPECT_NEAR(parse_filter("box:width=0.5")->FrequencyResponse(3.0), -2.0 / (3.0 * kPi), 1e-14);
+  const auto box = parse_filter("box:width=0.8");
+  const auto tri = parse_filter("triangle:radius=1.5");
+  const auto bsp = parse_filter("bspline:radius=3");  // four unit boxes convolved, scaled
+  const auto wide = parse_filter("gaussian:sigma=0.3,radius=4.5");  // truncation below 1e-40
+  for (double fr : {0.05, 0.3, 0.9, 1.7, 2.5, 4.0, 11.0}) {
+    SCOPED_TRACE(fr);
+    EXPECT_NEAR(box->FrequencyResponse(fr), sinc(0.8 * fr), 1e-14);
+    EXPECT_NEAR(tri->FrequencyResponse(fr), std::pow(sinc(1.5 * fr), 2), 1e-14);
+    EXPECT_NEAR(bsp->FrequencyResponse(fr), std::pow(sinc(1.5 * fr), 4), 1e-13);
+    EXPECT_NEAR(wide->FrequencyResponse(fr), std::exp(-2.0 * kPi * kPi * 0.09 * fr * fr), 1e-13);
+  }
+}
+
+TEST(Filter, ClosedFormCdfs) {
+  const auto box = parse_filter("box:width=2");
+  const auto tri = parse_filter("triangle:radius=2");
+  for (double t : {-0.9, -0.3, 0.0, 0.4, 0.95}) {
+    EXPECT_NEAR(box->AbsCdf(t), (t + 1.0) / 2.0, 1e-15);
+    const double expected_tri = t <= 0 ? (t + 2) * (t + 2) / 8.0 : 1.0 - (2 - t) * (2 - t) / 8.0;
+    EXPECT_NEAR(tri->AbsCdf(t), expected_tri, 1e-15);
+  }
+  // Gaussian: (erf(t / sigma sqrt2) + erf(R / sigma sqrt2)) / (2 erf(R / sigma sqrt2)).
+  const auto g = parse_filter("gaussian:sigma=0.4,radius=1");
+  const double s2 = 0.4 * std::sqrt(2.0);
+  for (double t : {-0.99, -0.5, 0.0, 0.3, 0.999})
+    EXPECT_NEAR(g->AbsCdf(t), (std::erf(t / s2) + std::erf(1.0 / s2)) / (2.0 * std::erf(1.0 / s2)), 1e-14);
+}
+
+TEST(Filter, Comb) {
+  for (const char* spec : {"comb", "COMB"}) {
+    const auto f = parse_filter(spec);
+    EXPECT_EQ(f->Name(), "comb");
+    EXPECT_EQ(f->Spec(), "comb");
+    EXPECT_TRUE(f->IsComb());
+    EXPECT_EQ(f->Radius(), 0.0);
+    EXPECT_EQ(f->Evaluate(0.0), 0.0);
+    EXPECT_EQ(f->Integral(), 1.0);
+    EXPECT_EQ(f->AbsIntegral(), 1.0);
+    EXPECT_EQ(f->NegativeArea(), 0.0);
+    for (double fr : {0.0, 0.5, 3.0, 1e6}) EXPECT_EQ(f->FrequencyResponse(fr), 1.0);
+    for (double u : {0.0, 1e-12, 0.5, 1.0}) EXPECT_EQ(f->InverseAbsCdf(u), 0.0);
+    EXPECT_EQ(f->AbsCdf(-1e-9), 0.0);
+    EXPECT_EQ(f->AbsCdf(0.0), 1.0);
+  }
+}
+
+void expect_input_error(const std::string& spec, const std::string& token) {
+  SCOPED_TRACE("spec '" + spec + "'");
+  try {
+    parse_filter(spec);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(token), std::string::npos) << e.what();
+  }
+}
+
+TEST(Filter, ParseErrorsNameTheBadToken) {
+  expect_input_error("gaussian:sigma=-1", "sigma=-1");
+  expect_input_error("box:widht=2", "widht");
+  expect_input_error("nosuch", "nosuch");
+  expect_input_error("nosuch:width=1", "nosuch");
+  expect_input_error("gaussian:sigma=nan", "sigma=nan");
+  expect_input_error("gaussian:sigma=inf", "sigma=inf");
+  expect_input_error("gaussian:sigma=-inf", "sigma=-inf");
+  expect_input_error("box:width=1e999", "width=1e999");
+  expect_input_error("box:width=abc", "width=abc");
+  expect_input_error("box:width=2x", "width=2x");
+  expect_input_error("box:width=", "width=");
+  expect_input_error("box:width", "width");
+  expect_input_error("box:width=1,width=2", "width");
+  expect_input_error("triangle:radius=-0", "radius=-0");
+  expect_input_error("mitchell:b=-0.1", "b=-0.1");
+  expect_input_error("comb:radius=1", "radius");
+  expect_input_error("lanczos:a=1e6", "a=1e6");
+  expect_input_error("", "empty");
+}
+
+TEST(Filter, DegenerateBecomesTheComb) {
+  for (const char* spec : {"gaussian:sigma=0", "box:width=0", "triangle:radius=0", "gaussian:sigma=1e-9",
+                           "gaussian:radius=0", "bspline:radius=0", "mitchell:radius=1e-12", "lanczos:a=0",
+                           "box:width=1e-7"}) {
+    SCOPED_TRACE(spec);
+    std::string note;
+    const auto f = parse_filter(spec, &note);
+    EXPECT_TRUE(f->IsComb());
+    EXPECT_EQ(f->Spec(), "comb");
+    EXPECT_NE(note.find("comb"), std::string::npos) << note;
+    EXPECT_NE(note.find(spec), std::string::npos) << note;
+    EXPECT_NO_THROW(parse_filter(spec));  // a note is optional
+  }
+  std::string note = "stale";
+  EXPECT_FALSE(parse_filter("gaussian:sigma=1e-3", &note)->IsComb());
+  EXPECT_TRUE(note.empty());
+}
+
+TEST(Filter, SpecRoundTripsAndFillsDefaults) {
+  EXPECT_EQ(parse_filter("gaussian")->Spec(), "gaussian:sigma=0.5,radius=1.5");
+  EXPECT_EQ(parse_filter("box")->Spec(), "box:width=1");
+  EXPECT_EQ(parse_filter("bartlett")->Spec(), "triangle:radius=1");
+  EXPECT_EQ(parse_filter("tent:radius=2")->Name(), "triangle");
+  EXPECT_EQ(parse_filter("bspline")->Spec(), "bspline:radius=2");
+  EXPECT_EQ(parse_filter("catmull-rom")->Spec(), "catmull-rom:radius=2");
+  EXPECT_EQ(parse_filter("lanczos")->Spec(), "lanczos:a=2");
+  EXPECT_EQ(parse_filter(" Gaussian : Sigma = 0.25 ")->Spec(), "gaussian:sigma=0.25,radius=0.75");
+  EXPECT_EQ(parse_filter("gaussian:radius=2,sigma=1")->Spec(), "gaussian:sigma=1,radius=2");
+  for (const std::string& spec : specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const auto g = parse_filter(f->Spec());
+    EXPECT_EQ(g->Spec(), f->Spec());
+    EXPECT_EQ(g->Name(), f->Name());
+    EXPECT_EQ(g->Radius(), f->Radius());
+    for (double x : {0.0, 0.13, 0.5, 0.71, 0.99}) EXPECT_EQ(g->Evaluate(x * f->Radius()), f->Evaluate(x * f->Radius()));
+  }
+  // Mitchell's default thirds survive the text.
+  const auto m = parse_filter(parse_filter("mitchell")->Spec());
+  const auto third = parse_filter("mitchell:b=0.3333333333333333333,c=0.33333333333333333333");
+  EXPECT_EQ(m->Evaluate(0.7), third->Evaluate(0.7));
+}
+
+TEST(Filter, NamesAllParse) {
+  const std::vector<std::string>& names = accumcl::filter_names();
+  for (const char* want : {"comb", "box", "triangle", "gaussian", "bspline", "catmull-rom", "mitchell",
+                           "lanczos", "bartlett", "tent"})
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  for (const std::string& n : names) EXPECT_NO_THROW(parse_filter(n)) << n;
+}
+
+TEST(Filter, RadiusOfAThousandFrames) {
+  for (const char* spec : {"triangle:radius=1000", "box:width=2000", "gaussian:sigma=300,radius=1000",
+                           "bspline:radius=1000", "mitchell:radius=1000", "catmull-rom:radius=1000",
+                           "lanczos:a=1000"}) {
+    SCOPED_TRACE(spec);
+    const auto f = parse_filter(spec);
+    ASSERT_EQ(f->Radius(), 1000.0);
+    const double r = f->Radius();
+    std::vector<double> cuts{-r, -r / 2, 0.0, r / 2, r};
+    if (f->Name() != "lanczos") {
+      EXPECT_NEAR(quad([&](double t) { return f->Evaluate(t); }, -r, r, 1e-12, cuts), 1.0, 1e-9);
+      for (double fr : {0.0003, 0.002}) {
+        const double w = 2 * kPi * fr;
+        EXPECT_NEAR(f->FrequencyResponse(fr),
+                    quad([&](double t) { return f->Evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, cuts), 1e-6);
+      }
+    }
+    EXPECT_NEAR(f->Integral(), 1.0, 1e-12);
+    double previous = -r;
+    for (int i = 0; i <= 1000; ++i) {
+      const double u = i / 1000.0;
+      const double t = f->InverseAbsCdf(u);
+      EXPECT_GE(t, previous);
+      previous = t;
+      EXPECT_NEAR(f->AbsCdf(t), u, 1e-12);
+    }
+    EXPECT_EQ(f->Evaluate(1000.5), 0.0);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The command
+
+using accumcl::testing::run_cli;
+using accumcl::testing::slurp;
+using accumcl::testing::temp_dir;
+
+std::vector<std::string> words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+// The table row whose first word is `spec`.
+std::vector<std::string> row_for(const std::string& out, const std::string& spec) {
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    const auto w = words(line);
+    if (!w.empty() && w[0] == spec) return w;
+  }
+  return {};
+}
+
+std::string g6(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+TEST(FiltersCommand, ListsEveryFilterWithDefaults) {
+  const auto r = run_cli("filters");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* spec : {"comb", "box:width=1", "triangle:radius=1", "gaussian:sigma=0.5,radius=1.5",
+                           "bspline:radius=2", "catmull-rom:radius=2",
+                           "mitchell:b=0.3333333333333333,c=0.3333333333333333,radius=2", "lanczos:a=2"})
+    EXPECT_EQ(row_for(r.out, spec).size(), 9u) << spec << "\n" << r.out;
+  const auto cr = row_for(r.out, "catmull-rom:radius=2");
+  ASSERT_EQ(cr.size(), 9u);
+  EXPECT_EQ(cr[1], "2");
+  EXPECT_EQ(cr[2], g6(7.0 / 6.0));
+  EXPECT_EQ(cr[3], g6(1.0 / 12.0));
+  EXPECT_EQ(row_for(r.out, "comb").back(), "none");
+}
+
+TEST(FiltersCommand, BoxHalfWidthFigures) {
+  const auto r = run_cli("filters --filter box:width=0.5 --filter triangle");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto box = row_for(r.out, "box:width=0.5");
+  ASSERT_EQ(box.size(), 9u) << r.out;
+  EXPECT_EQ(box[1], "0.25");
+  EXPECT_EQ(box[4], g6(std::sin(kPi * 0.25) / (kPi * 0.25)));  // H(0.5)
+  EXPECT_EQ(box[7], g6(-2.0 / (3.0 * kPi)));                    // H(3)
+  // |sinc(w f)| first reaches 1/2 where sin(x)/x = 1/2, x = pi w f, x in (1.5, 2).
+  double lo = 1.5, hi = 2.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::sin(mid) / mid > 0.5 ? lo : hi) = mid;
+  }
+  EXPECT_EQ(box[8], g6(lo / (kPi * 0.5)));
+  EXPECT_TRUE(row_for(r.out, "gaussian:sigma=0.5,radius=1.5").empty());
+}
+
+TEST(FiltersCommand, BadSpecExitsTwoNamingTheToken) {
+  for (const auto& [spec, token] : std::vector<std::pair<std::string, std::string>>{
+           {"box:widht=2", "widht"}, {"nosuch", "nosuch"}, {"gaussian:sigma=-1", "sigma=-1"},
+           {"gaussian:sigma=nan", "sigma=nan"}}) {
+    const auto r = run_cli("filters --filter '" + spec + "'");
+    EXPECT_EQ(r.status, 2) << spec;
+    EXPECT_NE(r.err.find(token), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+}
+
+TEST(FiltersCommand, DegenerateSpecNotesTheComb) {
+  const auto r = run_cli("filters --filter gaussian:sigma=0");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("note"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("comb"), std::string::npos) << r.err;
+  EXPECT_EQ(row_for(r.out, "comb").size(), 9u) << r.out;
+}
+
+TEST(FiltersCommand, CsvHoldsTheSampledCurves) {
+  const std::string dir = temp_dir("filters_csv");
+  const std::string path = dir + "/curves.csv";
+  const auto r = run_cli("filters --filter box:width=0.5 --filter gaussian --filter comb --csv '" + path + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream in(slurp(path));
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "filter,curve,x,value");
+  std::map<std::string, std::map<std::string, int>> counts;
+  // The truncated Gaussian's normaliser: sigma sqrt(2 pi) erf(R / sigma sqrt2).
+  const double gauss_norm = 0.5 * std::sqrt(2.0 * kPi) * std::erf(1.5 / (0.5 * std::sqrt(2.0)));
+  while (std::getline(in, line)) {
+    // "spec",curve,x,value: the spec is quoted because specs hold commas.
+    ASSERT_EQ(line[0], '"') << line;
+    const std::size_t close = line.find('"', 1);
+    ASSERT_NE(close, std::string::npos) << line;
+    std::vector<std::string> cell{line.substr(1, close - 1)};
+    std::istringstream cs(line.substr(close + 2));
+    for (std::string c; std::getline(cs, c, ',');) cell.push_back(c);
+    ASSERT_EQ(cell.size(), 4u) << line;
+    const double x = std::stod(cell[2]), v = std::stod(cell[3]);
+    ++counts[cell[0]][cell[1]];
+    if (cell[0] == "box:width=0.5" && cell[1] == "H") {
+      EXPECT_NEAR(v, x == 0 ? 1.0 : std::sin(kPi * 0.5 * x) / (kPi * 0.5 * x), 1e-14) << line;
+    } else if (cell[0] == "box:width=0.5" && cell[1] == "h") {
+      EXPECT_EQ(v, std::abs(x) <= 0.25 ? 2.0 : 0.0) << line;
+    } else if (cell[0] == "gaussian:sigma=0.5,radius=1.5" && cell[1] == "h") {
+      const double expected = std::abs(x) <= 1.5 ? std::exp(-2.0 * x * x) / gauss_norm : 0.0;
+      EXPECT_NEAR(v, expected, 1e-14) << line;
+    } else if (cell[0] == "comb") {
+      EXPECT_NE(cell[1], "h");
+      if (cell[1] == "delta") {
+        EXPECT_EQ(x, 0.0);
+      }
+      if (cell[1] == "H") {
+        EXPECT_EQ(v, 1.0);
+      }
+    }
+  }
+  EXPECT_GE(counts["box:width=0.5"]["h"], 100);
+  EXPECT_GE(counts["box:width=0.5"]["H"], 100);
+  EXPECT_GE(counts["gaussian:sigma=0.5,radius=1.5"]["h"], 100);
+  EXPECT_EQ(counts["comb"]["delta"], 1);
+  EXPECT_EQ(counts["comb"]["h"], 0);
+
+  // No file: the CSV goes to stdout, without the table.
+  const auto s = run_cli("filters --filter triangle --csv");
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_EQ(s.out.rfind("filter,curve,x,value\n", 0), 0u) << s.out.substr(0, 200);
+  EXPECT_EQ(s.out.find("radius  "), std::string::npos);
+}
+
+TEST(FiltersCommand, PlotWritesAPng) {
+  const std::string dir = temp_dir("filters_plot");
+  const std::string png = dir + "/filters.png";
+  const auto r = run_cli("filters --filter comb --filter box:width=0.5 --filter gaussian --plot '" + png + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string bytes = slurp(png);
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+}
+
+}  // namespace

@@ -1,0 +1,678 @@
+// Sample schedules against their definitions (DESIGN.md "Sample schedules").
+// Reference values come from the formulas written here: the filters' h(t) and
+// a numerical CDF of |h| inverted by bisection, independent of the library's
+// filters.
+#include "accumcl/error.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/schedule.hpp"
+#include "cli_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <numbers>
+#include <sstream>
+
+namespace accumcl {
+namespace {
+
+using testing::run_cli;
+
+// An analytic triangle of radius R, (1 - |t|/R)/R, with its exact CDF and
+// inverse: a filter the tests control completely.
+class Triangle final : public Filter {
+ public:
+  explicit Triangle(double r) : r_(r) {}
+  std::string Name() const override { return "test-triangle"; }
+  std::string Spec() const override { return "test-triangle:radius=" + std::to_string(r_); }
+  double Radius() const override { return r_; }
+  double Evaluate(double t) const override {
+    return std::fabs(t) <= r_ ? (1 - std::fabs(t) / r_) / r_ : 0.0;
+  }
+  double Integral() const override { return 1; }
+  double AbsIntegral() const override { return 1; }
+  double AbsCdf(double t) const override {
+    if (t <= -r_) return 0;
+    if (t >= r_) return 1;
+    const double x = t / r_;
+    return x < 0 ? 0.5 * (1 + x) * (1 + x) : 1 - 0.5 * (1 - x) * (1 - x);
+  }
+  double InverseAbsCdf(double u) const override {
+    return u < 0.5 ? r_ * (std::sqrt(2 * u) - 1) : r_ * (1 - std::sqrt(2 * (1 - u)));
+  }
+  double FrequencyResponse(double) const override { return 0; }
+
+ private:
+  double r_;
+};
+
+// h = 3/2 on |t| < 1/2 and -1/2 on 1/2 <= |t| <= 1: integral 1, integral of |h| 2.
+class Lobed final : public Filter {
+ public:
+  std::string Name() const override { return "test-lobed"; }
+  std::string Spec() const override { return "test-lobed"; }
+  double Radius() const override { return 1; }
+  double Evaluate(double t) const override {
+    const double a = std::fabs(t);
+    return a < 0.5 ? 1.5 : (a <= 1 ? -0.5 : 0.0);
+  }
+  double Integral() const override { return 1; }
+  double AbsIntegral() const override { return 2; }
+  double AbsCdf(double t) const override {
+    if (t <= -1) return 0;
+    if (t < -0.5) return 0.25 * (t + 1);
+    if (t < 0.5) return 0.125 + 0.75 * (t + 0.5);
+    if (t < 1) return 0.875 + 0.25 * (t - 0.5);
+    return 1;
+  }
+  double InverseAbsCdf(double u) const override {
+    if (u < 0.125) return -1 + 4 * u;
+    if (u < 0.875) return -0.5 + (u - 0.125) / 0.75;
+    return 0.5 + 4 * (u - 0.875);
+  }
+  double FrequencyResponse(double) const override { return 0; }
+};
+
+// A numerical CDF of |h| (composite Simpson with a break at each kink) and its
+// inverse by bisection: the quantiles the importance grid must hit.
+class Quantiles {
+ public:
+  Quantiles(std::function<double(double)> h, double r, std::vector<double> kinks)
+      : h_(std::move(h)), r_(r), kinks_(std::move(kinks)) {
+    total_ = integral(r_);
+  }
+  double cdf(double t) const { return integral(t) / total_; }
+  double quantile(double u) const {
+    double lo = -r_, hi = r_;
+    for (int i = 0; i < 200 && hi - lo > 1e-15 * r_; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (cdf(mid) < u ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+
+ private:
+  double simpson(double a, double b) const {
+    const int n = 400;
+    const double step = (b - a) / n;
+    // The ends are taken just inside, so a jump of h at a break is seen from the right side.
+    double s = std::fabs(h_(std::nextafter(a, b))) + std::fabs(h_(std::nextafter(b, a)));
+    for (int i = 1; i < n; ++i) s += (i % 2 ? 4 : 2) * std::fabs(h_(a + i * step));
+    return s * step / 3;
+  }
+  double integral(double t) const {
+    double a = -r_, s = 0;
+    for (double k : kinks_)
+      if (k < t && k > a) s += simpson(a, k), a = k;
+    return s + (t > a ? simpson(a, t) : 0.0);
+  }
+  std::function<double(double)> h_;
+  double r_;
+  std::vector<double> kinks_;
+  double total_;
+};
+
+double triangle_h(double t, double r) { return std::fabs(t) <= r ? (1 - std::fabs(t) / r) / r : 0; }
+
+// Sum of the weights in long double, compensated.
+double weight_sum(const Schedule& s) {
+  long double sum = 0, c = 0;
+  for (const Pass& p : s.passes) {
+    const long double y = p.weight - c, t = sum + y;
+    c = (t - sum) - y;
+    sum = t;
+  }
+  return static_cast<double>(sum);
+}
+
+ScheduleOptions opts(std::int64_t n, Weighting w, PointSet p) {
+  ScheduleOptions o;
+  o.samples = n;
+  o.weighting = w;
+  o.points = p;
+  return o;
+}
+
+bool same(const Schedule& a, const Schedule& b) {
+  if (a.passes.size() != b.passes.size()) return false;
+  for (std::size_t i = 0; i < a.passes.size(); ++i) {
+    const Pass &x = a.passes[i], &y = b.passes[i];
+    if (std::memcmp(&x.t, &y.t, sizeof(double)) || std::memcmp(&x.weight, &y.weight, sizeof(double)) ||
+        std::memcmp(&x.dx, &y.dx, sizeof(double)) || std::memcmp(&x.dy, &y.dy, sizeof(double)))
+      return false;
+  }
+  return true;
+}
+
+// --- definitions --------------------------------------------------------
+
+TEST(Schedule, WeightedGridIsTheMidpointRule) {
+  for (double r : {0.5, 1.0, 3.0}) {
+    const Triangle tri(r);
+    for (std::int64_t n : {1, 2, 7, 64}) {
+      const Schedule s = make_schedule(tri, opts(n, Weighting::Weighted, PointSet::Grid), 0);
+      ASSERT_EQ(s.passes.size(), static_cast<std::size_t>(n));
+      double hsum = 0;
+      for (std::int64_t i = 0; i < n; ++i) hsum += triangle_h(-r + 2 * r * (i + 0.5) / n, r);
+      for (std::int64_t i = 0; i < n; ++i) {
+        const double t = -r + 2 * r * (i + 0.5) / n;
+        EXPECT_NEAR(s.passes[i].t, t, 1e-15 * r) << "n " << n << " i " << i;
+        EXPECT_NEAR(s.passes[i].weight, triangle_h(t, r) / hsum, 1e-15);
+        EXPECT_EQ(s.passes[i].dx, 0.0);
+        EXPECT_EQ(s.passes[i].dy, 0.0);
+      }
+      EXPECT_NEAR(weight_sum(s), 1.0, 1e-15);
+    }
+  }
+}
+
+TEST(Schedule, ImportanceGridTimesAreTheQuantilesOfAbsH) {
+  const double r = 2;
+  const Triangle tri(r);
+  const Quantiles q([r](double t) { return triangle_h(t, r); }, r, {0.0});
+  for (std::int64_t n : {1, 4, 33}) {
+    const Schedule s = make_schedule(tri, opts(n, Weighting::Importance, PointSet::Grid), 0);
+    ASSERT_EQ(s.passes.size(), static_cast<std::size_t>(n));
+    for (std::int64_t i = 0; i < n; ++i) {
+      EXPECT_NEAR(s.passes[i].t, q.quantile((i + 0.5) / n), 1e-12) << "n " << n << " i " << i;
+      EXPECT_EQ(s.passes[i].weight, 1.0 / n);  // a non-negative filter: every w = 1/N
+    }
+  }
+}
+
+TEST(Schedule, ImportanceWeightsCarryTheSignOfH) {
+  const Lobed lobed;
+  const auto h = [](double t) { const double a = std::fabs(t); return a < 0.5 ? 1.5 : (a <= 1 ? -0.5 : 0.0); };
+  const Quantiles q(h, 1, {-0.5, 0.5});
+  const std::int64_t n = 16;
+  ScheduleOptions o = opts(n, Weighting::Importance, PointSet::Grid);
+  const Schedule sum = make_schedule(lobed, o, 0);
+  o.normalize = Normalize::Exact;
+  const Schedule exact = make_schedule(lobed, o, 0);
+  double ssum = 0;
+  std::vector<double> sign(n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double t = q.quantile((i + 0.5) / n);
+    EXPECT_NEAR(sum.passes[i].t, t, 1e-12);
+    sign[i] = h(t) < 0 ? -1 : 1;
+    ssum += sign[i];
+  }
+  EXPECT_EQ(ssum, 8.0);  // 2 of 16 quantiles in each outer lobe (mass 1/8 each): 12 - 4
+  for (std::int64_t i = 0; i < n; ++i) {
+    EXPECT_DOUBLE_EQ(sum.passes[i].weight, sign[i] / ssum);
+    EXPECT_DOUBLE_EQ(exact.passes[i].weight, sign[i] * 2.0 / n);  // s_i * integral|h| / N
+  }
+  EXPECT_NEAR(weight_sum(sum), 1.0, 1e-15);
+}
+
+TEST(Schedule, ExactWeightedWeightsAreTheMonteCarloEstimator) {
+  const double r = 1.5;
+  const Triangle tri(r);
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol}) {
+    ScheduleOptions o = opts(40, Weighting::Weighted, p);
+    o.normalize = Normalize::Exact;
+    o.seed = 99;
+    const Schedule s = make_schedule(tri, o, 3);
+    for (const Pass& pass : s.passes) {
+      EXPECT_GE(pass.t, -r);
+      EXPECT_LE(pass.t, r);
+      EXPECT_NEAR(pass.weight, 2 * r * triangle_h(pass.t, r) / 40, 1e-15) << to_string(p);
+    }
+  }
+}
+
+TEST(Schedule, ExactWeightsAreUnbiased) {
+  // E[sum_i w_i g(t_i)] = integral of h g for the randomised point sets. With
+  // g = cos(pi t): the triangle (R = 1) gives (sin(pi/2)/(pi/2))^2 = 4/pi^2 and
+  // the lobed filter 1.5 * 2/pi - 0.5 * 2 * (-1/pi) = 4/pi. Jointly, with the
+  // lobed filter in x and y, the expectation is the product.
+  const Triangle tri(1);
+  const Lobed lobed;
+  const auto g = [](double t) { return std::cos(std::numbers::pi * t); };
+  struct Case {
+    const Filter* f;
+    double expected;
+  };
+  for (const Case& c : {Case{&tri, 4 / (std::numbers::pi * std::numbers::pi)}, Case{&lobed, 4 / std::numbers::pi}})
+    for (Weighting w : {Weighting::Weighted, Weighting::Importance})
+      for (PointSet p : {PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+        for (bool joint : {false, true}) {
+          ScheduleOptions o = opts(8, w, p);
+          o.normalize = Normalize::Exact;
+          o.joint = joint;
+          o.spatial = std::make_shared<Lobed>();
+          o.seed = 2024;
+          const int frames = 3000;
+          double mean = 0, m2 = 0;
+          for (int k = 0; k < frames; ++k) {
+            double est = 0;
+            for (const Pass& pass : make_schedule(*c.f, o, k).passes)
+              est += pass.weight * g(pass.t) * (joint ? g(pass.dx) * g(pass.dy) : 1.0);
+            const double d = est - mean;
+            mean += d / (k + 1);
+            m2 += d * (est - mean);
+          }
+          const double se = std::sqrt(m2 / (frames - 1) / frames);
+          const double expected = c.expected * (joint ? 16 / (std::numbers::pi * std::numbers::pi) : 1.0);
+          EXPECT_NEAR(mean, expected, 5 * se + 1e-12)
+              << c.f->Name() << " " << to_string(w) << " " << to_string(p) << (joint ? " joint" : "");
+        }
+}
+
+TEST(Schedule, JitterPutsOneTimeInEachStratum) {
+  const double r = 1;
+  const Triangle tri(r);
+  const std::int64_t n = 50;
+  const Schedule s = make_schedule(tri, opts(n, Weighting::Weighted, PointSet::Jitter), 0);
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double u = (s.passes[i].t + r) / (2 * r);
+    EXPECT_GE(u, i / double(n) - 1e-15);
+    EXPECT_LE(u, (i + 1) / double(n) + 1e-15);
+  }
+}
+
+TEST(Schedule, SobolTimesAreStratifiedForPowersOfTwo) {
+  const double r = 1;
+  const Triangle tri(r);
+  for (Scramble sc : {Scramble::Owen, Scramble::DigitalShift})
+    for (int k : {0, 3, 6, 10}) {
+      const std::int64_t n = std::int64_t{1} << k;
+      ScheduleOptions o = opts(n, Weighting::Weighted, PointSet::Sobol);
+      o.scramble = sc;
+      o.seed = 5;
+      const Schedule s = make_schedule(tri, o, 2);
+      std::vector<double> u;
+      for (const Pass& p : s.passes) u.push_back((p.t + r) / (2 * r));
+      std::sort(u.begin(), u.end());
+      for (std::int64_t i = 0; i < n; ++i) {
+        EXPECT_GE(u[i], i / double(n) - 1e-15) << to_string(sc) << " k " << k;
+        EXPECT_LE(u[i], (i + 1) / double(n) + 1e-15) << to_string(sc) << " k " << k;
+      }
+    }
+}
+
+TEST(Schedule, JointDrawsSpatialOffsetsThroughTheSpatialInverseCdf) {
+  const Triangle tri(1);
+  const auto spatial = std::make_shared<Triangle>(1.5);
+  const std::int64_t n = 64;
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol}) {
+    ScheduleOptions o = opts(n, Weighting::Importance, p);
+    o.joint = true;
+    o.spatial = spatial;
+    o.seed = 11;
+    const Schedule s = make_schedule(tri, o, 0);
+    ASSERT_EQ(s.passes.size(), static_cast<std::size_t>(n));
+    std::vector<double> fx, fy;
+    for (const Pass& pass : s.passes) {
+      EXPECT_LE(std::fabs(pass.dx), 1.5);
+      EXPECT_LE(std::fabs(pass.dy), 1.5);
+      EXPECT_EQ(pass.weight, 1.0 / n);
+      fx.push_back(spatial->AbsCdf(pass.dx) * n);
+      fy.push_back(spatial->AbsCdf(pass.dy) * n);
+    }
+    // x and y are drawn from different dimensions, not the same numbers.
+    EXPECT_NE(fx, fy) << to_string(p);
+    if (p == PointSet::Random) continue;
+    // grid, jitter and sobol put one offset in each of n strata per axis (the
+    // grid at the stratum's midpoint; a Latin hypercube for jitter; a
+    // (0,1)-sequence for sobol with n = 2^6).
+    std::sort(fx.begin(), fx.end());
+    std::sort(fy.begin(), fy.end());
+    for (std::int64_t i = 0; i < n; ++i) {
+      if (p == PointSet::Grid) {
+        EXPECT_NEAR(fx[i], i + 0.5, 1e-9);
+        EXPECT_NEAR(fy[i], i + 0.5, 1e-9);
+        continue;
+      }
+      EXPECT_GE(fx[i], i - 1e-9) << to_string(p);
+      EXPECT_LE(fx[i], i + 1 + 1e-9) << to_string(p);
+      EXPECT_GE(fy[i], i - 1e-9) << to_string(p);
+      EXPECT_LE(fy[i], i + 1 + 1e-9) << to_string(p);
+    }
+  }
+}
+
+TEST(Schedule, JointWeightsIncludeTheSpatialSignAndArea) {
+  const Triangle tri(1);
+  ScheduleOptions o = opts(32, Weighting::Weighted, PointSet::Random);
+  o.joint = true;
+  o.spatial = std::make_shared<Lobed>();
+  o.normalize = Normalize::Exact;
+  const Schedule s = make_schedule(tri, o, 0);
+  const auto h = [](double t) { const double a = std::fabs(t); return a < 0.5 ? 1.5 : (a <= 1 ? -0.5 : 0.0); };
+  int negative = 0;
+  for (const Pass& p : s.passes) {
+    const double sx = h(p.dx) < 0 ? -1 : 1, sy = h(p.dy) < 0 ? -1 : 1;
+    negative += sx * sy < 0;
+    EXPECT_NEAR(p.weight, 2 * triangle_h(p.t, 1) * 2 * 2 * sx * sy / 32, 1e-15);
+  }
+  EXPECT_GT(negative, 0);
+}
+
+TEST(Schedule, ShutterOffsetShiftsEveryTime) {
+  const Triangle tri(0.5);
+  ScheduleOptions o = opts(8, Weighting::Importance, PointSet::Grid);
+  const Schedule centred = make_schedule(tri, o, 0);
+  o.shutter_offset = 0.5;
+  const Schedule shifted = make_schedule(tri, o, 0);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_DOUBLE_EQ(shifted.passes[i].t, centred.passes[i].t + 0.5);
+    EXPECT_EQ(shifted.passes[i].weight, centred.passes[i].weight);
+  }
+}
+
+// --- reproducibility ------------------------------------------------------
+
+TEST(Schedule, ReplayingOneFrameGivesTheSameSchedule) {
+  const Triangle tri(1);
+  const auto spatial = std::make_shared<Triangle>(1.5);
+  for (PointSet p : {PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+    for (Scramble sc : {Scramble::Owen, Scramble::DigitalShift})
+      for (bool joint : {false, true}) {
+        if (p != PointSet::Sobol && sc == Scramble::DigitalShift) continue;
+        ScheduleOptions o = opts(24, Weighting::Weighted, p);
+        o.scramble = sc;
+        o.joint = joint;
+        o.spatial = spatial;
+        o.seed = 0xfeedull;
+        std::vector<Schedule> in_order;
+        for (std::int64_t k = 0; k <= 6; ++k) in_order.push_back(make_schedule(tri, o, k));
+        const std::string what = to_string(p) + (joint ? " joint " : " ") + std::to_string(int(sc));
+        EXPECT_TRUE(same(make_schedule(tri, o, 6), in_order[6])) << what;
+        EXPECT_TRUE(same(make_schedule(tri, o, 3), in_order[3])) << what;
+        // Frames differ from each other, and seeds change them.
+        EXPECT_FALSE(same(in_order[5], in_order[6])) << what;
+        ScheduleOptions other = o;
+        other.seed = 0xfeefull;
+        EXPECT_FALSE(same(make_schedule(tri, other, 6), in_order[6])) << what;
+      }
+}
+
+TEST(Schedule, GridIsTheSameEveryFrame) {
+  const Triangle tri(1);
+  const ScheduleOptions o = opts(9, Weighting::Importance, PointSet::Grid);
+  EXPECT_TRUE(same(make_schedule(tri, o, 0), make_schedule(tri, o, 17)));
+}
+
+// --- edges ------------------------------------------------------------------
+
+TEST(Schedule, OneSample) {
+  const Triangle tri(1);
+  for (Weighting w : {Weighting::Weighted, Weighting::Importance}) {
+    const Schedule s = make_schedule(tri, opts(1, w, PointSet::Grid), 0);
+    ASSERT_EQ(s.passes.size(), 1u);
+    EXPECT_NEAR(s.passes[0].t, 0.0, 1e-15);  // the midpoint and the median
+    EXPECT_EQ(s.passes[0].weight, 1.0);
+  }
+  const Schedule r = make_schedule(tri, opts(1, Weighting::Weighted, PointSet::Random), 4);
+  ASSERT_EQ(r.passes.size(), 1u);
+  EXPECT_EQ(r.passes[0].weight, 1.0);
+}
+
+TEST(Schedule, AMillionSamplesInBoundedTimeAndMemory) {
+  const Triangle tri(1);
+  const std::int64_t n = 1'000'000;
+  const auto spatial = std::make_shared<Triangle>(1.5);
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+    for (Weighting w : {Weighting::Weighted, Weighting::Importance}) {
+      ScheduleOptions o = opts(n, w, p);
+      o.joint = p == PointSet::Sobol || p == PointSet::Jitter;
+      o.spatial = spatial;
+      const auto start = std::chrono::steady_clock::now();
+      const Schedule s = make_schedule(tri, o, 1);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ASSERT_EQ(s.passes.size(), static_cast<std::size_t>(n));
+      EXPECT_EQ(s.passes.capacity(), static_cast<std::size_t>(n));  // O(N) memory
+      EXPECT_NEAR(weight_sum(s), 1.0, 1e-12) << to_string(p) << " " << to_string(w);
+      // Linear time: under 0.5 s each on an idle 2-core machine; the bound is
+      // loose for a loaded one and still catches anything quadratic.
+      EXPECT_LT(seconds, 10.0) << to_string(p) << " " << to_string(w);
+    }
+}
+
+TEST(Schedule, RejectsBadOptions) {
+  const Triangle tri(1);
+  EXPECT_THROW(make_schedule(tri, opts(0, Weighting::Weighted, PointSet::Grid), 0), InputError);
+  EXPECT_THROW(make_schedule(tri, opts(-3, Weighting::Weighted, PointSet::Grid), 0), InputError);
+  EXPECT_THROW(make_schedule(tri, opts(kMaxSamples + 1, Weighting::Weighted, PointSet::Grid), 0), InputError);
+  ScheduleOptions o = opts(4, Weighting::Weighted, PointSet::Grid);
+  o.shutter_offset = std::nan("");
+  EXPECT_THROW(make_schedule(tri, o, 0), InputError);
+  o.shutter_offset = 0;
+  o.joint = true;  // no spatial filter
+  EXPECT_THROW(make_schedule(tri, o, 0), InputError);
+}
+
+TEST(Schedule, WeightsThatCancelAreRefusedUnderSum) {
+  // Weighted grid N = 2 on the lobed filter: t = +-0.5, h = -0.5 each, sum -1:
+  // a negative sum is still normalised (Σw = 1).
+  const Lobed lobed;
+  const Schedule s = make_schedule(lobed, opts(2, Weighting::Weighted, PointSet::Grid), 0);
+  EXPECT_NEAR(weight_sum(s), 1.0, 1e-15);
+  // h = 1 on |t| < 1/2, -1 outside: the grid N = 4 (t = +-0.25, +-0.75) sums
+  // to exactly 0, which "sum" cannot normalise; "exact" can.
+  class Cancel final : public Filter {
+   public:
+    std::string Name() const override { return "cancel"; }
+    std::string Spec() const override { return "cancel"; }
+    double Radius() const override { return 1; }
+    double Evaluate(double t) const override { return std::fabs(t) < 0.5 ? 1.0 : -1.0; }
+    double Integral() const override { return 0; }
+    double AbsIntegral() const override { return 2; }
+    double AbsCdf(double t) const override { return (t + 1) / 2; }
+    double InverseAbsCdf(double u) const override { return 2 * u - 1; }
+    double FrequencyResponse(double) const override { return 0; }
+  } cancel;
+  EXPECT_THROW(make_schedule(cancel, opts(4, Weighting::Weighted, PointSet::Grid), 0), InputError);
+  ScheduleOptions o = opts(4, Weighting::Weighted, PointSet::Grid);
+  o.normalize = Normalize::Exact;
+  const Schedule e = make_schedule(cancel, o, 0);
+  EXPECT_EQ(e.passes[0].weight, -2.0 / 4);  // 2R h(t) / N
+  EXPECT_EQ(e.passes[1].weight, 2.0 / 4);
+}
+
+TEST(Schedule, ParsersAcceptTheirWordsAndNameBadOnes) {
+  EXPECT_EQ(parse_weighting("weighted"), Weighting::Weighted);
+  EXPECT_EQ(parse_weighting("importance"), Weighting::Importance);
+  EXPECT_EQ(parse_points("grid"), PointSet::Grid);
+  EXPECT_EQ(parse_points("jitter"), PointSet::Jitter);
+  EXPECT_EQ(parse_points("random"), PointSet::Random);
+  EXPECT_EQ(parse_points("sobol"), PointSet::Sobol);
+  EXPECT_EQ(parse_normalize("sum"), Normalize::Sum);
+  EXPECT_EQ(parse_normalize("exact"), Normalize::Exact);
+  EXPECT_EQ(parse_scramble("owen"), Scramble::Owen);
+  EXPECT_EQ(parse_scramble("shift"), Scramble::DigitalShift);
+  for (Weighting w : {Weighting::Weighted, Weighting::Importance}) EXPECT_EQ(parse_weighting(to_string(w)), w);
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+    EXPECT_EQ(parse_points(to_string(p)), p);
+  try {
+    parse_points("halton");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("halton"), std::string::npos);
+  }
+  EXPECT_THROW(parse_weighting("Weighted "), InputError);
+  EXPECT_THROW(parse_normalize(""), InputError);
+  EXPECT_THROW(parse_scramble("xor"), InputError);
+}
+
+// --- with the library's filters ----------------------------------------------
+
+TEST(ScheduleWithFilters, GaussianImportanceGridHitsTheQuantiles) {
+  const auto g = parse_filter("gaussian:sigma=0.5");
+  const double sigma = 0.5, r = 1.5;
+  const Quantiles q([&](double t) { return std::fabs(t) <= r ? std::exp(-t * t / (2 * sigma * sigma)) : 0.0; }, r, {});
+  const std::int64_t n = 32;
+  const Schedule s = make_schedule(*g, opts(n, Weighting::Importance, PointSet::Grid), 0);
+  for (std::int64_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(s.passes[i].t, q.quantile((i + 0.5) / n), 1e-6) << i;  // DESIGN: 1e-6 in t
+    EXPECT_EQ(s.passes[i].weight, 1.0 / n);
+  }
+}
+
+TEST(ScheduleWithFilters, TinySigmaIsTheComb) {
+  std::string note;
+  const auto g = parse_filter("gaussian:sigma=1e-9", &note);
+  const Schedule s = make_schedule(*g, opts(16, Weighting::Importance, PointSet::Sobol), 0);
+  ASSERT_EQ(s.passes.size(), 1u);
+  EXPECT_EQ(s.passes[0].t, 0.0);
+  EXPECT_EQ(s.passes[0].weight, 1.0);
+  ASSERT_EQ(s.notes.size(), 1u);
+  EXPECT_NE(s.notes[0].find("--samples 16 ignored"), std::string::npos);
+}
+
+TEST(ScheduleWithFilters, RadiusOfAThousandFrames) {
+  const double r = 1000;
+  const auto f = parse_filter("triangle:radius=1000");
+  const std::int64_t n = 100;
+  const Schedule w = make_schedule(*f, opts(n, Weighting::Weighted, PointSet::Grid), 0);
+  double hsum = 0;
+  for (std::int64_t i = 0; i < n; ++i) hsum += triangle_h(-r + 2 * r * (i + 0.5) / n, r);
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double t = -r + 2 * r * (i + 0.5) / n;
+    EXPECT_NEAR(w.passes[i].t, t, 1e-12 * r);
+    EXPECT_NEAR(w.passes[i].weight, triangle_h(t, r) / hsum, 1e-14);
+  }
+  const Quantiles q([r](double t) { return triangle_h(t, r); }, r, {0.0});
+  const Schedule imp = make_schedule(*f, opts(n, Weighting::Importance, PointSet::Grid), 0);
+  for (std::int64_t i = 0; i < n; ++i) EXPECT_NEAR(imp.passes[i].t, q.quantile((i + 0.5) / n), 1e-6 * r);
+  const auto g = parse_filter("gaussian:sigma=300,radius=1000");
+  const Schedule gs = make_schedule(*g, opts(n, Weighting::Importance, PointSet::Sobol), 0);
+  for (const Pass& p : gs.passes) EXPECT_LE(std::fabs(p.t), r);
+  EXPECT_NEAR(weight_sum(gs), 1.0, 1e-14);
+}
+
+TEST(ScheduleWithFilters, AMillionGaussianImportanceSamples) {
+  const auto g = parse_filter("gaussian:sigma=0.5");
+  const ScheduleOptions o = opts(1'000'000, Weighting::Importance, PointSet::Sobol);
+  const auto start = std::chrono::steady_clock::now();
+  const Schedule s = make_schedule(*g, o, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_NEAR(weight_sum(s), 1.0, 1e-12);
+  for (const Pass& p : s.passes) ASSERT_LE(std::fabs(p.t), 1.5);
+  EXPECT_LT(seconds, 10.0);  // linear; see AMillionSamplesInBoundedTimeAndMemory
+}
+
+// --- the command ------------------------------------------------------------
+
+std::vector<std::vector<double>> parse_csv(const std::string& out, std::string* header) {
+  std::istringstream in(out);
+  std::string line;
+  std::getline(in, *header);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) row.push_back(std::strtod(cell.c_str(), nullptr));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(ScheduleCli, PrintsTheCsvOfTheDefinition) {
+  const auto r = run_cli("schedule --filter triangle:radius=1 --samples 8");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string header;
+  const auto rows = parse_csv(r.out, &header);
+  EXPECT_EQ(header, "index,t,weight,dx,dy");
+  ASSERT_EQ(rows.size(), 8u);
+  double hsum = 0;
+  for (int i = 0; i < 8; ++i) hsum += triangle_h(-1 + 2 * (i + 0.5) / 8, 1);
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_EQ(rows[i].size(), 5u);
+    EXPECT_EQ(rows[i][0], i);
+    EXPECT_NEAR(rows[i][1], -1 + 2 * (i + 0.5) / 8, 1e-15);
+    EXPECT_NEAR(rows[i][2], triangle_h(rows[i][1], 1) / hsum, 1e-15);
+    EXPECT_EQ(rows[i][3], 0.0);
+    EXPECT_EQ(rows[i][4], 0.0);
+  }
+}
+
+TEST(ScheduleCli, SeventeenDigitsRoundTrip) {
+  const auto r = run_cli("schedule --filter gaussian --samples 5 --weighting importance --points random --seed 3 --frame 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string header;
+  const auto rows = parse_csv(r.out, &header);
+  ScheduleOptions o = opts(5, Weighting::Importance, PointSet::Random);
+  o.seed = 3;
+  const Schedule s = make_schedule(*parse_filter("gaussian"), o, 2);
+  ASSERT_EQ(rows.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(rows[i][1], s.passes[i].t);
+    EXPECT_EQ(rows[i][2], s.passes[i].weight);
+  }
+}
+
+TEST(ScheduleCli, FramesAreReproducibleAndDiffer) {
+  const std::string base = "schedule --filter box --samples 6 --points jitter --seed 7 --joint";
+  const auto a = run_cli(base + " --frame 4"), b = run_cli(base + " --frame 4"), c = run_cli(base + " --frame 5");
+  ASSERT_EQ(a.status, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+  std::string header;
+  const auto rows = parse_csv(a.out, &header);
+  ASSERT_EQ(rows.size(), 6u);
+  for (const auto& row : rows) {
+    EXPECT_NE(row[3], 0.0);  // joint: gaussian:sigma=1 offsets
+    EXPECT_LE(std::fabs(row[3]), 3.0);
+    EXPECT_LE(std::fabs(row[4]), 3.0);
+  }
+}
+
+TEST(ScheduleCli, AcceptsExponentSamplesAndNegativeFrames) {
+  const auto r = run_cli("schedule --filter box --samples 1e3 --points random --frame -3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string header;
+  const auto rows = parse_csv(r.out, &header);
+  ASSERT_EQ(rows.size(), 1000u);
+  ScheduleOptions o = opts(1000, Weighting::Weighted, PointSet::Random);
+  const Schedule s = make_schedule(*parse_filter("box"), o, -3);
+  EXPECT_EQ(rows[999][1], s.passes[999].t);
+}
+
+TEST(ScheduleCli, CombIsOnePassWithANote) {
+  const auto r = run_cli("schedule --filter gaussian:sigma=0 --samples 9");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string header;
+  const auto rows = parse_csv(r.out, &header);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0][1], 0.0);
+  EXPECT_EQ(rows[0][2], 1.0);
+  EXPECT_NE(r.err.find("note"), std::string::npos) << r.err;
+}
+
+TEST(ScheduleCli, BadOptionsExitTwoWithOneLine) {
+  const char* bad[] = {
+      "schedule --samples 4",  // no --filter
+      "schedule --filter box --samples 0",
+      "schedule --filter box --samples -3",
+      "schedule --filter box --samples 2.5",
+      "schedule --filter box --samples 4 --weighting heavy",
+      "schedule --filter box --samples 4 --points halton",
+      "schedule --filter box --samples 4 --seed -1",
+      "schedule --filter box --samples 4 --shutter-offset nan",
+      "schedule --filter nosuch --samples 4",
+      "schedule --filter gaussian:sigma=nan --samples 4",
+      "schedule --filter box --samples 4 --joint --spatial gaussian:sigma=nan",
+      "schedule --filter box --samples 4 --spatial-samples 0",
+      "schedule --filter box --samples 4 --joint --spatial-samples 4",  // joint point-samples
+  };
+  for (const char* args : bad) {
+    const auto r = run_cli(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+  const auto nan = run_cli("schedule --filter gaussian:sigma=nan --samples 4");
+  EXPECT_NE(nan.err.find("sigma=nan"), std::string::npos) << nan.err;
+  const auto samples = run_cli("schedule --filter box --samples 0");
+  EXPECT_NE(samples.err.find("--samples"), std::string::npos) << samples.err;
+}
+
+}  // namespace
+}  // namespace accumcl
