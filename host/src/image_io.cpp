@@ -64,14 +64,27 @@ ImageSpec read_image_spec(const std::string& path) {
 
 Image read_image(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": no such file");
-  auto in = OIIO::ImageInput::open(path);
+  // Keep stored values as they are (8-bit k -> k/255 in every channel): without
+  // this, OIIO premultiplies the colour of PNGs with alpha on read.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path, &config);
   if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
     throw InputError(path + ": unsupported image layout");
   Image img(s.width, s.height, s.nchannels);
-  if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
+  if (s.format == OIIO::TypeDesc::UINT8) {
+    // Read the bytes and convert here: about 20% faster for a 1024^2 PNG than
+    // OIIO's converting read, and the same values (OIIO also computes k * (1/255.f)).
+    std::vector<std::uint8_t> raw(img.pixels.size());
+    if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::UINT8, raw.data()))
+      throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+    constexpr float kScale = 1.0f / 255.0f;
+    for (std::size_t i = 0; i < raw.size(); ++i) img.pixels[i] = static_cast<float>(raw[i]) * kScale;
+  } else if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
     throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+  }
   in->close();
   return img;
 }
@@ -104,6 +117,10 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   OIIO::ImageSpec spec(image.width, image.height, image.channels,
                        eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
   if (ext == ".exr") spec.attribute("compression", "zip");
+  // The pixels are written as given; PNG would otherwise un-premultiply them.
+  if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (ext == ".png" && options.png_compression > 0)
+    spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 1, 9));
   bool ok = out->open(tmp.string(), spec);
   if (ok) {
     if (eight) {

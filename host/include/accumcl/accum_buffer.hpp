@@ -9,6 +9,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/image_io.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -46,6 +47,25 @@ struct Rect {
 // for kernels of other modules that accumulate (the renderer's fused path).
 std::string accum_build_options(const AccumConfig& config);
 
+// Bytes of accumulation storage per colour element (fp32c keeps a (hi, lo) pair).
+std::size_t accum_bytes_per_element(AccumFormat format);
+
+// The `scale` argument of acc_return / acc_return_value in accum_ops.cl for
+// RETURN v: v/32767 for snorm16 (as Mesa computes it, in float), v otherwise.
+float accum_return_scale(AccumFormat format, float value);
+
+// The colour-buffer conversions shared by kernels and references.
+// unorm8_from_float: Mesa's float_to_ubyte (0 for v <= 0 or NaN, 255 for
+// v >= 1, else v*(255/256) + 32768 in float, whose low mantissa byte is
+// round(v*255)). unorm8_to_float: k * (1.0f/255.0f), as Mesa unpacks RGBA8.
+std::uint8_t unorm8_from_float(float v);
+float unorm8_to_float(std::uint8_t k);
+
+// IEEE binary16, round to nearest even (overflow to infinity, subnormals kept,
+// every NaN to the quiet NaN 0x7e00 with the sign kept).
+std::uint16_t float_to_half(float v);
+float half_to_float(std::uint16_t h);
+
 class AccumBuffer {
  public:
   AccumBuffer(const Device& device, const AccumConfig& config);
@@ -72,6 +92,9 @@ class AccumBuffer {
 
   void set_scissor(std::optional<Rect> rect);
 
+  // The ops, as glAccum (docs/accum.md gives each format's arithmetic).
+  // CLEAR clamps v to [-1, 1] as glClearAccum does; as in Mesa, ACCUM 0,
+  // ADD 0 and MULT 1 are not run. Ops are enqueued; finish() waits.
   void clear(float value);   // CLEAR v
   void accum(float weight);  // ACCUM w: acc += w * colour
   void load(float weight);   // LOAD w:  acc  = w * colour
@@ -80,13 +103,23 @@ class AccumBuffer {
   void ret(float value);     // RETURN v: colour = v * acc (clamped for unorm8)
   void finish() const;
 
+  // Enqueues ACCUM w and returns its event (for profiling, e.g. benchmarks).
+  cl::Event enqueue_accum(float weight);
+
  private:
-  const Device& device_;
+  // The rectangle ops cover (scissor clipped to the buffer), as
+  // (base index, row length, global size); false when it is empty.
+  bool op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const;
+  cl::Event run(cl::Kernel& kernel, bool with_color, float value);
+
+  Device device_;  // a shared handle
   AccumConfig config_;
   std::optional<Rect> scissor_;
+  std::size_t elements_ = 0;  // width * height * channels
   cl::Buffer color_;
   cl::Buffer accum_;
   cl::Program program_;
+  cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
 };
 
 // The plain C++ model of the same arithmetic, on host memory.
@@ -107,11 +140,19 @@ class ReferenceAccumBuffer {
   void ret(float value);
 
  private:
+  template <class Op>
+  void for_each_in_rect(Op op);
+  float color_at(std::size_t i) const;
+
   AccumConfig config_;
   std::optional<Rect> scissor_;
   std::vector<float> color_f_;
   std::vector<std::uint8_t> color_u8_;
-  std::vector<std::uint8_t> accum_;  // storage of the accum format
+  // Storage of the accum format (only the vector of the chosen format is used).
+  std::vector<float> acc_f32_;   // fp32; fp32c as interleaved (hi, lo)
+  std::vector<double> acc_f64_;
+  std::vector<std::uint16_t> acc_f16_;
+  std::vector<std::int16_t> acc_s16_;
 };
 
 }  // namespace accumcl

@@ -29,6 +29,10 @@ enum class Transfer { Linear, Srgb };
 
 struct WriteOptions {
   Transfer transfer = Transfer::Linear;  // applied before 8/16-bit quantisation only
+  // zlib level 1 (fastest) to 9 (smallest) for PNG; 0 keeps OpenImageIO's
+  // default (6, adaptive filters: about 6x slower than 1 at 1024^2, files
+  // about 20% smaller). Lossless either way.
+  int png_compression = 0;
 };
 
 // What a file holds, without reading the pixels.

@@ -1,0 +1,342 @@
+// The emulated accumulation buffer on the OpenCL device: format parsing, the
+// shared colour conversions, and AccumBuffer, whose ops run kernels/accum.cl.
+// Compiled with -ffp-contract=off (CMakeLists.txt): the conversions must equal
+// the kernels' bit for bit.
+#include "accumcl/accum_buffer.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace accumcl {
+
+ColorFormat parse_color_format(std::string_view s) {
+  if (s == "fp32") return ColorFormat::Fp32;
+  if (s == "unorm8") return ColorFormat::Unorm8;
+  throw InputError("unknown colour format '" + std::string(s) + "' (expected fp32 or unorm8)");
+}
+
+AccumFormat parse_accum_format(std::string_view s) {
+  if (s == "fp32") return AccumFormat::Fp32;
+  if (s == "fp64") return AccumFormat::Fp64;
+  if (s == "fp32c") return AccumFormat::Fp32c;
+  if (s == "fp16") return AccumFormat::Fp16;
+  if (s == "snorm16") return AccumFormat::Snorm16;
+  throw InputError("unknown accumulation format '" + std::string(s) +
+                   "' (expected fp32, fp64, fp32c, fp16 or snorm16)");
+}
+
+Overflow parse_overflow(std::string_view s) {
+  if (s == "wrap") return Overflow::Wrap;
+  if (s == "saturate") return Overflow::Saturate;
+  throw InputError("unknown overflow policy '" + std::string(s) + "' (expected wrap or saturate)");
+}
+
+std::string to_string(ColorFormat f) { return f == ColorFormat::Fp32 ? "fp32" : "unorm8"; }
+
+std::string to_string(AccumFormat f) {
+  switch (f) {
+    case AccumFormat::Fp32: return "fp32";
+    case AccumFormat::Fp64: return "fp64";
+    case AccumFormat::Fp32c: return "fp32c";
+    case AccumFormat::Fp16: return "fp16";
+    case AccumFormat::Snorm16: return "snorm16";
+  }
+  return "?";
+}
+
+std::string to_string(Overflow o) { return o == Overflow::Wrap ? "wrap" : "saturate"; }
+
+std::string accum_build_options(const AccumConfig& config) {
+  std::string o;
+  switch (config.accum) {
+    case AccumFormat::Fp32: o = "-DACC_FMT_FP32"; break;
+    case AccumFormat::Fp64: o = "-DACC_FMT_FP64"; break;
+    case AccumFormat::Fp32c: o = "-DACC_FMT_FP32C"; break;
+    case AccumFormat::Fp16: o = "-DACC_FMT_FP16"; break;
+    case AccumFormat::Snorm16: o = "-DACC_FMT_SNORM16"; break;
+  }
+  if (config.color == ColorFormat::Unorm8) o += " -DACC_COLOR_UNORM8";
+  if (config.overflow == Overflow::Saturate) o += " -DACC_OVERFLOW_SATURATE";
+  return o;
+}
+
+std::size_t accum_bytes_per_element(AccumFormat format) {
+  switch (format) {
+    case AccumFormat::Fp32: return 4;
+    case AccumFormat::Fp64: return 8;
+    case AccumFormat::Fp32c: return 8;
+    case AccumFormat::Fp16: return 2;
+    case AccumFormat::Snorm16: return 2;
+  }
+  return 4;
+}
+
+float accum_return_scale(AccumFormat format, float value) {
+  return format == AccumFormat::Snorm16 ? value / 32767.0f : value;
+}
+
+std::uint8_t unorm8_from_float(float v) {
+  if (!(v > 0.0f)) return 0;
+  if (v >= 1.0f) return 255;
+  const float t = v * (255.0f / 256.0f) + 32768.0f;
+  return static_cast<std::uint8_t>(std::bit_cast<std::uint32_t>(t) & 0xffu);
+}
+
+float unorm8_to_float(std::uint8_t k) { return static_cast<float>(k) * (1.0f / 255.0f); }
+
+std::uint16_t float_to_half(float v) {
+  const std::uint32_t x = std::bit_cast<std::uint32_t>(v);
+  const auto sign = static_cast<std::uint16_t>((x >> 16) & 0x8000u);
+  const std::uint32_t ax = x & 0x7fffffffu;
+  if (ax >= 0x7f800000u) return sign | (ax == 0x7f800000u ? 0x7c00u : 0x7e00u);  // inf, NaN
+  const std::uint32_t e = ax >> 23;  // biased float exponent
+  if (e >= 143) return sign | 0x7c00u;  // >= 2^16: infinity
+  std::uint32_t mant = (ax & 0x7fffffu) | 0x800000u;
+  std::uint32_t q, shift;
+  if (e >= 113) {  // a normal half: exponent e - 112, 10 mantissa bits
+    q = ((e - 112) << 10) | ((mant >> 13) & 0x3ffu);
+    shift = 13;
+  } else {  // a subnormal half, in units of 2^-24 (or zero)
+    if (e < 102) return sign;  // below 2^-25: rounds to zero
+    shift = 126 - e;           // 14 .. 24
+    q = mant >> shift;
+  }
+  const std::uint32_t rem = mant & ((1u << shift) - 1u);
+  const std::uint32_t half = 1u << (shift - 1);
+  if (rem > half || (rem == half && (q & 1u))) ++q;  // carries into the exponent as it should
+  return static_cast<std::uint16_t>(sign | q);
+}
+
+float half_to_float(std::uint16_t h) {
+  const std::uint32_t sign = (static_cast<std::uint32_t>(h) & 0x8000u) << 16;
+  const std::uint32_t e = (h >> 10) & 0x1fu;
+  const std::uint32_t m = h & 0x3ffu;
+  if (e == 0) {
+    const float f = std::ldexp(static_cast<float>(m), -24);
+    return sign ? -f : f;
+  }
+  if (e == 31) return std::bit_cast<float>(sign | 0x7f800000u | (m << 13));
+  return std::bit_cast<float>(sign | ((e + 112) << 23) | (m << 13));
+}
+
+// ---- AccumBuffer -------------------------------------------------------------
+
+namespace {
+
+void check_config(const AccumConfig& c) {
+  if (c.width <= 0 || c.height <= 0)
+    throw InputError("accumulation buffer: size " + std::to_string(c.width) + "x" +
+                     std::to_string(c.height) + " must be positive");
+  if (c.channels < 1 || c.channels > 4)
+    throw InputError("accumulation buffer: " + std::to_string(c.channels) +
+                     " channels (expected 1 to 4)");
+  const double n = static_cast<double>(c.width) * c.height * c.channels;
+  if (n >= 4294967295.0)
+    throw InputError("accumulation buffer: " + std::to_string(c.width) + "x" +
+                     std::to_string(c.height) + "x" + std::to_string(c.channels) +
+                     " elements is too large");
+}
+
+std::size_t color_bytes(ColorFormat f) { return f == ColorFormat::Fp32 ? 4 : 1; }
+
+float clear_value(float v) {
+  if (std::isnan(v)) return 0.0f;
+  return std::clamp(v, -1.0f, 1.0f);  // glClearAccum clamps to [-1, 1]
+}
+
+}  // namespace
+
+AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
+    : device_(device), config_(config) {
+  check_config(config);
+  if (config.accum == AccumFormat::Fp64 && !device.info().fp64)
+    throw DeviceError("--accum fp64: device '" + device.info().name + "' has no cl_khr_fp64");
+  elements_ = static_cast<std::size_t>(config.width) * config.height * config.channels;
+  try {
+    color_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * color_bytes(config.color));
+    accum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
+                        elements_ * accum_bytes_per_element(config.accum));
+    program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(config));
+    k_clear_ = cl::Kernel(program_, "accum_clear");
+    k_accum_ = cl::Kernel(program_, "accum_accum");
+    k_load_ = cl::Kernel(program_, "accum_load");
+    k_add_ = cl::Kernel(program_, "accum_add");
+    k_mult_ = cl::Kernel(program_, "accum_mult");
+    k_return_ = cl::Kernel(program_, "accum_return");
+    const cl_uchar zero = 0;
+    device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
+    device_.queue().enqueueFillBuffer(accum_, zero, 0,
+                                      elements_ * accum_bytes_per_element(config.accum));
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+void AccumBuffer::upload_color(const Image& image) {
+  if (image.width != config_.width || image.height != config_.height ||
+      image.channels != config_.channels)
+    throw InputError("colour image " + std::to_string(image.width) + "x" +
+                     std::to_string(image.height) + "x" + std::to_string(image.channels) +
+                     " does not match the buffer's " + std::to_string(config_.width) + "x" +
+                     std::to_string(config_.height) + "x" + std::to_string(config_.channels));
+  try {
+    if (config_.color == ColorFormat::Fp32) {
+      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_ * 4, image.pixels.data());
+    } else {
+      std::vector<std::uint8_t> q(elements_);
+      for (std::size_t i = 0; i < elements_; ++i) q[i] = unorm8_from_float(image.pixels[i]);
+      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_, q.data());
+    }
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+Image AccumBuffer::download_color() const {
+  Image out(config_.width, config_.height, config_.channels);
+  try {
+    if (config_.color == ColorFormat::Fp32) {
+      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_ * 4, out.pixels.data());
+    } else {
+      std::vector<std::uint8_t> q(elements_);
+      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_, q.data());
+      for (std::size_t i = 0; i < elements_; ++i) out.pixels[i] = unorm8_to_float(q[i]);
+    }
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> AccumBuffer::download_accum_raw() const {
+  std::vector<std::uint8_t> raw(elements_ * accum_bytes_per_element(config_.accum));
+  try {
+    device_.queue().enqueueReadBuffer(accum_, CL_TRUE, 0, raw.size(), raw.data());
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+  return raw;
+}
+
+namespace detail {
+// Decodes raw accumulation storage into colour units (shared with the reference).
+std::vector<double> decode_accum(AccumFormat format, const std::uint8_t* raw, std::size_t n) {
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    switch (format) {
+      case AccumFormat::Fp32: {
+        float f;
+        std::memcpy(&f, raw + 4 * i, 4);
+        out[i] = f;
+        break;
+      }
+      case AccumFormat::Fp64: std::memcpy(&out[i], raw + 8 * i, 8); break;
+      case AccumFormat::Fp32c: {
+        float p[2];
+        std::memcpy(p, raw + 8 * i, 8);
+        out[i] = static_cast<double>(p[0]) + static_cast<double>(p[1]);
+        break;
+      }
+      case AccumFormat::Fp16: {
+        std::uint16_t h;
+        std::memcpy(&h, raw + 2 * i, 2);
+        out[i] = half_to_float(h);
+        break;
+      }
+      case AccumFormat::Snorm16: {
+        std::int16_t s;
+        std::memcpy(&s, raw + 2 * i, 2);
+        out[i] = s / 32767.0;
+        break;
+      }
+    }
+  }
+  return out;
+}
+}  // namespace detail
+
+std::vector<double> AccumBuffer::download_accum() const {
+  const std::vector<std::uint8_t> raw = download_accum_raw();
+  return detail::decode_accum(config_.accum, raw.data(), elements_);
+}
+
+void AccumBuffer::set_scissor(std::optional<Rect> rect) { scissor_ = rect; }
+
+bool AccumBuffer::op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const {
+  int x0 = 0, y0 = 0, x1 = config_.width, y1 = config_.height;
+  if (scissor_) {
+    x0 = std::max(x0, scissor_->x);
+    y0 = std::max(y0, scissor_->y);
+    x1 = std::min(x1, scissor_->x + std::max(scissor_->width, 0));
+    y1 = std::min(y1, scissor_->y + std::max(scissor_->height, 0));
+  }
+  if (x1 <= x0 || y1 <= y0) return false;
+  const std::size_t c = static_cast<std::size_t>(config_.channels);
+  row = static_cast<std::size_t>(config_.width) * c;
+  base = static_cast<std::size_t>(y0) * row + static_cast<std::size_t>(x0) * c;
+  if (x0 == 0 && x1 == config_.width)  // whole rows: one contiguous 1-D range
+    global = cl::NDRange(static_cast<std::size_t>(y1 - y0) * row, 1);
+  else
+    global = cl::NDRange(static_cast<std::size_t>(x1 - x0) * c, static_cast<std::size_t>(y1 - y0));
+  return true;
+}
+
+cl::Event AccumBuffer::run(cl::Kernel& kernel, bool with_color, float value) {
+  std::size_t base = 0, row = 0;
+  cl::NDRange global;
+  cl::Event event;
+  if (!op_range(base, row, global)) return event;
+  try {
+    cl_uint arg = 0;
+    kernel.setArg(arg++, accum_);
+    if (with_color) kernel.setArg(arg++, color_);
+    kernel.setArg(arg++, static_cast<cl_uint>(base));
+    kernel.setArg(arg++, static_cast<cl_uint>(row));
+    kernel.setArg(arg++, value);
+    // Whole-row ranges get explicit work-groups of 1024 work-items, which
+    // PoCL vectorises well; other rectangles let the driver choose.
+    const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;
+    device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
+                                         rows ? cl::NDRange(1024, 1) : cl::NullRange, nullptr, &event);
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+  return event;
+}
+
+void AccumBuffer::clear(float value) { run(k_clear_, false, clear_value(value)); }
+
+void AccumBuffer::accum(float weight) {
+  if (weight != 0.0f) run(k_accum_, true, weight);
+}
+
+cl::Event AccumBuffer::enqueue_accum(float weight) { return run(k_accum_, true, weight); }
+
+void AccumBuffer::load(float weight) { run(k_load_, true, weight); }
+
+void AccumBuffer::add(float value) {
+  if (value != 0.0f) run(k_add_, false, value);
+}
+
+void AccumBuffer::mult(float value) {
+  if (value != 1.0f) run(k_mult_, false, value);
+}
+
+void AccumBuffer::ret(float value) {
+  run(k_return_, true, accum_return_scale(config_.accum, value));
+}
+
+void AccumBuffer::finish() const {
+  try {
+    device_.queue().finish();
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+}  // namespace accumcl

@@ -1,0 +1,73 @@
+// accum.cl: the accumulation-buffer op kernels and the T-buffer kernels.
+// Built after kernels/accum_ops.cl (Device::program({"accum_ops.cl",
+// "accum.cl"}, accum_build_options(config))), whose functions hold the
+// arithmetic.
+//
+// Every op kernel runs over a rectangle (the scissor box): global size
+// (rect_width*channels, rect_height); element (gx, gy) is the flat index
+//   base + gy*row + gx,  base = rect_y*row + rect_x*channels,  row = width*channels.
+
+#ifndef ACC_STRIDE
+#error "build kernels/accum_ops.cl before kernels/accum.cl"
+#endif
+
+inline size_t acc_rect_index(uint base, uint row) {
+  return (size_t)base + (size_t)get_global_id(1) * row + get_global_id(0);
+}
+
+__kernel void accum_clear(__global acc_t* acc, uint base, uint row, float v) {
+  acc_clear(acc, acc_rect_index(base, row), v);
+}
+
+__kernel void accum_accum(__global acc_t* acc, __global const color_t* col, uint base, uint row,
+                          float w) {
+  const size_t i = acc_rect_index(base, row);
+  acc_accum(acc, i, acc_color_read(col, i), w);
+}
+
+__kernel void accum_load(__global acc_t* acc, __global const color_t* col, uint base, uint row,
+                         float w) {
+  const size_t i = acc_rect_index(base, row);
+  acc_load(acc, i, acc_color_read(col, i), w);
+}
+
+__kernel void accum_add(__global acc_t* acc, uint base, uint row, float v) {
+  acc_add(acc, acc_rect_index(base, row), v);
+}
+
+__kernel void accum_mult(__global acc_t* acc, uint base, uint row, float v) {
+  acc_mult(acc, acc_rect_index(base, row), v);
+}
+
+__kernel void accum_return(__global const acc_t* acc, __global color_t* col, uint base, uint row,
+                           float scale) {
+  acc_return(acc, col, acc_rect_index(base, row), scale);
+}
+
+// ---- T-buffer ----------------------------------------------------------------
+// M sub-buffers of 8-bit colour, `n` elements each, stored one after another.
+
+// Quantises the colour buffer into sub-buffer `index` (round to nearest).
+__kernel void tbuffer_commit(__global const color_t* col, __global uchar* sub, uint index,
+                             uint n) {
+  const size_t i = get_global_id(0);
+#ifdef ACC_COLOR_UNORM8
+  sub[(size_t)index * n + i] = col[i];
+#else
+  sub[(size_t)index * n + i] = acc_to_unorm8(col[i]);
+#endif
+}
+
+// Scan-out: the equal-weight average of the M sub-buffers, rounded to the
+// nearest 8-bit value with halves rounded up: (sum + M/2) / M.
+__kernel void tbuffer_scanout(__global const uchar* sub, uint m, uint n, __global color_t* col) {
+  const size_t i = get_global_id(0);
+  uint sum = 0;
+  for (uint k = 0; k < m; ++k) sum += sub[(size_t)k * n + i];
+  const uchar q = (uchar)((sum + m / 2) / m);
+#ifdef ACC_COLOR_UNORM8
+  col[i] = q;
+#else
+  col[i] = acc_from_unorm8(q);
+#endif
+}

@@ -1,0 +1,146 @@
+// `accumcl accum`: averaging images as glAccum does, the formats, and the
+// exit-2 cases that name the op.
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/image_io.hpp"
+#include "cli_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <random>
+
+namespace accumcl {
+namespace {
+
+using testing::run_cli;
+using testing::temp_dir;
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+struct Frames {
+  std::string dir;
+  std::vector<std::vector<std::uint8_t>> bytes;  // per frame, the 8-bit values written
+};
+
+Frames write_frames(const std::string& name, int n, int w, int h, int c) {
+  Frames f{temp_dir(name), {}};
+  std::mt19937 rng(42);
+  for (int k = 0; k < n; ++k) {
+    Image im(w, h, c);
+    std::vector<std::uint8_t> b(im.pixels.size());
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      b[i] = static_cast<std::uint8_t>(rng() & 0xff);
+      im.pixels[i] = b[i] / 255.0f;
+    }
+    write_image(f.dir + "/f" + std::to_string(k) + ".png", im);
+    f.bytes.push_back(b);
+  }
+  return f;
+}
+
+TEST(AccumCommand, AveragesFourImagesLikeGlAccum) {
+  const Frames f = write_frames("accum_avg", 4, 9, 5, 3);
+  const std::string d = f.dir;
+  const auto r = run_cli("accum --color unorm8 --accum snorm16 clear:0 accum:0.25:" + d + "/f0.png accum:0.25:" +
+                         d + "/f1.png accum:0.25:" + d + "/f2.png accum:0.25:" + d + "/f3.png return:1:" + d +
+                         "/avg.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const Image out = read_image(d + "/avg.png");
+  ASSERT_EQ(out.width, 9);
+  ASSERT_EQ(out.channels, 3);
+  const float scale = 0.25f * 32767.0f;  // Mesa: value * 32767 once, then colour * scale
+  for (std::size_t i = 0; i < out.pixels.size(); ++i) {
+    // Mesa's arithmetic written out: each pass adds (GLshort)(c * scale), c = b * (1/255);
+    // RETURN 1 packs acc/32767 to 8 bits, rounding to nearest.
+    int acc = 0;
+    for (const auto& b : f.bytes) acc += static_cast<int>(static_cast<float>(b[i]) * (1.0f / 255.0f) * scale);
+    const float v = static_cast<float>(acc) * (1.0f / 32767.0f);
+    const int expect = static_cast<int>(std::lround(v * 255.0f));
+    const int got = static_cast<int>(std::lround(out.pixels[i] * 255.0f));
+    EXPECT_EQ(got, expect) << "element " << i;
+    // ... and within one step of the exact average, which truncation only lowers.
+    double exact = 0;
+    for (const auto& b : f.bytes) exact += b[i] / 4.0;
+    EXPECT_LE(std::abs(got - exact), 1.0) << "element " << i;
+  }
+}
+
+TEST(AccumCommand, Fp64AverageIsExactToFloatPrecision) {
+  const Frames f = write_frames("accum_fp64", 4, 6, 4, 1);
+  const std::string d = f.dir;
+  const auto r = run_cli("accum --accum fp64 clear:0 load:0.25:" + d + "/f0.png accum:0.25:" + d +
+                         "/f1.png accum:0.25:" + d + "/f2.png accum:0.25:" + d + "/f3.png return:1:" + d +
+                         "/avg.exr");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Image out = read_image(d + "/avg.exr");
+  for (std::size_t i = 0; i < out.pixels.size(); ++i) {
+    double exact = 0;
+    for (const auto& b : f.bytes) exact += (b[i] / 255.0) / 4.0;
+    EXPECT_NEAR(out.pixels[i], exact, 1e-6) << "element " << i;
+  }
+}
+
+TEST(AccumCommand, ChannelsKeepsTheFirstChannels) {
+  const Frames f = write_frames("accum_channels", 1, 4, 3, 3);
+  const auto r = run_cli("accum --channels 1 load:1:" + f.dir + "/f0.png return:1:" + f.dir + "/g.exr");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Image out = read_image(f.dir + "/g.exr");
+  ASSERT_EQ(out.channels, 1);
+  for (int i = 0; i < 12; ++i) EXPECT_NEAR(out.pixels[i], f.bytes[0][3 * i] / 255.0f, 1e-6);
+}
+
+TEST(AccumCommand, WarnsOnceWhenSnorm16CannotRepresentTheWeight) {
+  const Frames f = write_frames("accum_warn", 1, 4, 3, 3);
+  const std::string in = f.dir + "/f0.png";
+  // 0.005 * (1/255) * 32767 = 0.64 < 1.
+  const auto r = run_cli("accum --accum snorm16 clear:0 accum:0.005:" + in + " accum:0.005:" + in +
+                         " accum:0.005:" + in + " return:1:" + f.dir + "/o.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("snorm16"), std::string::npos) << r.err;
+  // 0.01 * (1/255) * 32767 = 1.28: representable, no warning.
+  const auto ok = run_cli("accum --accum snorm16 accum:0.01:" + in + " return:1:" + f.dir + "/o.png");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
+}
+
+TEST(AccumCommand, BadInputExits2NamingTheOp) {
+  const Frames f = write_frames("accum_bad", 1, 4, 3, 3);
+  const std::string d = f.dir;
+  write_image(d + "/big.png", Image(5, 3, 3, 0.5f));
+  std::ofstream(d + "/junk.png") << "this is not a PNG file\n";
+  const std::string a = "accum:0.5:" + d + "/f0.png";
+  struct Case {
+    std::string args, must_name;
+  };
+  const Case cases[] = {
+      {"accum clear:0 " + a + " accum:0.5:" + d + "/big.png return:1:" + d + "/o.png", "op 3"},  // size mismatch
+      {"accum " + a + " accum:0.5:" + d + "/missing.png", "op 2"},
+      {"accum " + a + " load:1:" + d + "/junk.png", "op 2"},
+      {"accum " + a + " accum:abc:" + d + "/f0.png", "op 2"},
+      {"accum " + a + " accum:0.5", "op 2"},
+      {"accum " + a + " frobnicate:1", "op 2"},
+      {"accum " + a + " clear", "op 2"},
+      {"accum " + a + " mult:nan", "op 2"},
+      {"accum " + a + " return:1:", "op 2"},
+      {"accum --accum fp8 " + a, "--accum"},
+      {"accum --color unorm16 " + a, "--color"},
+      {"accum --overflow clamp " + a, "--overflow"},
+      {"accum --channels 5 " + a, "--channels"},
+      {"accum clear:0 return:1:" + d + "/o.png", "input image"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_cli(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_EQ(lines(r.err), 1) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.must_name), std::string::npos) << c.args << "\n" << r.err;
+  }
+  EXPECT_FALSE(std::ifstream(d + "/o.png").good()) << "a failed command wrote its output";
+}
+
+}  // namespace
+}  // namespace accumcl
