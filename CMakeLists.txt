@@ -71,6 +71,7 @@ include(CMakePackageConfigHelpers)
 install(TARGETS accumcl EXPORT accumclTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS accumcl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY host/include/accumcl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES examples/plot_filters.py DESTINATION ${CMAKE_INSTALL_DATADIR}/accumcl)
 install(EXPORT accumclTargets NAMESPACE accumcl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accumcl)
 configure_package_config_file(cmake/accumclConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/accumclConfig.cmake

@@ -71,3 +71,23 @@ __kernel void tbuffer_scanout(__global const uchar* sub, uint m, uint n, __globa
   col[i] = acc_from_unorm8(q);
 #endif
 }
+
+// ---- ACCUM from another buffer -----------------------------------------------
+// AccumBuffer::accum_from / accum_from_unorm8: ACCUM w with the colour read from
+// `src` (any buffer of the same layout) instead of the colour buffer; the same
+// acc_accum arithmetic.
+
+__kernel void accum_accum_from(__global acc_t* acc, __global const color_t* src, uint base,
+                               uint row, float w) {
+  const size_t i = acc_rect_index(base, row);
+  acc_accum(acc, i, acc_color_read(src, i), w);
+}
+
+// 8-bit values k read as acc_from_unorm8(k) = k * (1.0f/255.0f) whatever the
+// colour format: what ACCUM gives after uploading k/255 into an fp32 colour
+// buffer (or k itself into a unorm8 one).
+__kernel void accum_accum_from_unorm8(__global acc_t* acc, __global const uchar* src, uint base,
+                                      uint row, float w) {
+  const size_t i = acc_rect_index(base, row);
+  acc_accum(acc, i, acc_from_unorm8(src[i]), w);
+}

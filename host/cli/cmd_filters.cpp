@@ -140,6 +140,10 @@ fs::path plot_script() {
     candidates.push_back(fs::path(share) / "plot_filters.py");
     candidates.push_back(fs::path(share) / "examples" / "plot_filters.py");
   }
+  // An installed command finds it in <prefix>/share/accumcl beside bin/.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "accumcl" / "plot_filters.py");
 #ifdef ACCUMCL_SOURCE_DIR
   candidates.push_back(fs::path(ACCUMCL_SOURCE_DIR) / "examples" / "plot_filters.py");
 #endif

@@ -168,6 +168,8 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
     k_add_ = cl::Kernel(program_, "accum_add");
     k_mult_ = cl::Kernel(program_, "accum_mult");
     k_return_ = cl::Kernel(program_, "accum_return");
+    k_accum_from_ = cl::Kernel(program_, "accum_accum_from");
+    k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
     const cl_uchar zero = 0;
     device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
     device_.queue().enqueueFillBuffer(accum_, zero, 0,
@@ -316,6 +318,34 @@ void AccumBuffer::accum(float weight) {
 }
 
 cl::Event AccumBuffer::enqueue_accum(float weight) { return run(k_accum_, true, weight); }
+
+cl::Event AccumBuffer::run_from(cl::Kernel& kernel, const cl::Buffer& src, float value) {
+  std::size_t base = 0, row = 0;
+  cl::NDRange global;
+  cl::Event event;
+  if (!op_range(base, row, global)) return event;
+  try {
+    kernel.setArg(0, accum_);
+    kernel.setArg(1, src);
+    kernel.setArg(2, static_cast<cl_uint>(base));
+    kernel.setArg(3, static_cast<cl_uint>(row));
+    kernel.setArg(4, value);
+    const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;  // as run()
+    device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
+                                         rows ? cl::NDRange(1024, 1) : cl::NullRange, nullptr, &event);
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+  return event;
+}
+
+void AccumBuffer::accum_from(const cl::Buffer& colour, float weight) {
+  if (weight != 0.0f) run_from(k_accum_from_, colour, weight);
+}
+
+void AccumBuffer::accum_from_unorm8(const cl::Buffer& bytes, float weight) {
+  if (weight != 0.0f) run_from(k_accum_from_unorm8_, bytes, weight);
+}
 
 void AccumBuffer::load(float weight) { run(k_load_, true, weight); }
 

@@ -89,6 +89,32 @@ Image read_image(const std::string& path) {
   return img;
 }
 
+ImageSpec read_image_into(const std::string& path,
+                          const std::function<void*(const ImageSpec&, std::size_t)>& dest) {
+  if (!fs::exists(path)) throw InputError(path + ": no such file");
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // as read_image
+  auto in = OIIO::ImageInput::open(path, &config);
+  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& s = in->spec();
+  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
+    throw InputError(path + ": unsupported image layout");
+  ImageSpec out;
+  out.width = s.width;
+  out.height = s.height;
+  out.channels = s.nchannels;
+  const bool bytes = s.format == OIIO::TypeDesc::UINT8;
+  out.bits = bytes ? 8 : 32;
+  out.is_float = !bytes;
+  const std::size_t n = static_cast<std::size_t>(s.width) * s.height * s.nchannels;
+  void* data = dest(out, n * (bytes ? 1 : sizeof(float)));
+  if (!in->read_image(0, 0, 0, s.nchannels, bytes ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT,
+                      data))
+    throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+  in->close();
+  return out;
+}
+
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
   const std::string ext = lower_extension(path);
   const bool eight = is_8bit_ext(ext);
@@ -116,7 +142,8 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   if (!out) throw IoError(path + ": no writer for this format (" + OIIO::geterror() + ")");
   OIIO::ImageSpec spec(image.width, image.height, image.channels,
                        eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  if (ext == ".exr") spec.attribute("compression", "zip");
+  if (ext == ".exr")
+    spec.attribute("compression", options.exr_compression.empty() ? "zip" : options.exr_compression);
   // The pixels are written as given; PNG would otherwise un-premultiply them.
   if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
   if (ext == ".png" && options.png_compression > 0)

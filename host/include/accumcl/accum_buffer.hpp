@@ -106,11 +106,24 @@ class AccumBuffer {
   // Enqueues ACCUM w and returns its event (for profiling, e.g. benchmarks).
   cl::Event enqueue_accum(float weight);
 
+  // ACCUM w with the colour read from `colour` instead of the colour buffer:
+  // a buffer of the colour buffer's format and layout (width*height*channels
+  // floats, or uchars for Unorm8). The same arithmetic, scissor and skip of
+  // ACCUM 0 as accum(); the colour buffer is left as it is. Lets one decoded
+  // frame on the device feed several accumulation buffers without uploads.
+  void accum_from(const cl::Buffer& colour, float weight);
+  // ACCUM w from 8-bit values k (width*height*channels uchars), each read as
+  // unorm8_to_float(k) = k/255 whatever the colour format: bit for bit
+  // upload_color(an image of k/255) + accum(w) for an Fp32 colour buffer.
+  void accum_from_unorm8(const cl::Buffer& bytes, float weight);
+
  private:
   // The rectangle ops cover (scissor clipped to the buffer), as
   // (base index, row length, global size); false when it is empty.
   bool op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const;
   cl::Event run(cl::Kernel& kernel, bool with_color, float value);
+  // run() for a kernel (acc, src, base, row, value) reading `src`.
+  cl::Event run_from(cl::Kernel& kernel, const cl::Buffer& src, float value);
 
   Device device_;  // a shared handle
   AccumConfig config_;
@@ -120,6 +133,7 @@ class AccumBuffer {
   cl::Buffer accum_;
   cl::Program program_;
   cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
+  cl::Kernel k_accum_from_, k_accum_from_unorm8_;
 };
 
 // The plain C++ model of the same arithmetic, on host memory.

@@ -1,7 +1,9 @@
 // Image files, through OpenImageIO. The only module that includes it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,9 @@ struct WriteOptions {
   // default (6, adaptive filters: about 6x slower than 1 at 1024^2, files
   // about 20% smaller). Lossless either way.
   int png_compression = 0;
+  // OpenEXR compression of .exr files ("none", "rle", "zips", "zip", "piz",
+  // any OpenImageIO accepts); empty keeps "zip".
+  std::string exr_compression;
 };
 
 // What a file holds, without reading the pixels.
@@ -46,6 +51,12 @@ struct ImageSpec {
 // k/255, 16-bit k -> k/65535). Throws InputError naming the path.
 Image read_image(const std::string& path);
 ImageSpec read_image_spec(const std::string& path);
+// Reads straight into memory that dest(spec, bytes) returns (at least `bytes`
+// bytes, interleaved): 8-bit unsigned files as their stored values k (bits 8,
+// is_float false: to be read as k/255, as read_image converts them), every
+// other file as the floats read_image gives. Returns the spec it passed.
+ImageSpec read_image_into(const std::string& path,
+                          const std::function<void*(const ImageSpec&, std::size_t)>& dest);
 
 // Writes by extension: .exr and .tif/.tiff as float32 (negative values and
 // full precision kept), .png/.ppm/.pgm/.jpg as 8-bit. 8-bit outputs clamp to [0,1] and

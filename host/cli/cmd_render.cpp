@@ -1,0 +1,189 @@
+// accumcl render SCENE.json --out PATTERN: renders a scene's frames through
+// the emulated accumulation buffer (or T-buffer). docs/render.md.
+#include "buffer_options.hpp"
+#include "command.hpp"
+#include "schedule_options.hpp"
+
+#include "accumcl/device.hpp"
+#include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/renderer.hpp"
+#include "accumcl/scene.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace accumcl::cli {
+namespace {
+
+struct RenderArgs {
+  std::string scene;
+  std::string out;
+  std::string frames;
+  std::string transfer = "linear";
+  bool fused = false;
+  bool quiet = false;
+  int device = -1;
+  CLI::App* app = nullptr;
+  std::unique_ptr<ScheduleArgs> schedule;
+  std::unique_ptr<BufferArgs> buffer;
+};
+
+// "A-B" or "A" (integers, possibly negative).
+void parse_frames(const std::string& s, std::int64_t& first, std::int64_t& last) {
+  const auto bad = [&] {
+    return InputError("--frames " + s + ": expected FIRST-LAST or FRAME (integers, FIRST <= LAST)");
+  };
+  const std::size_t dash = s.find('-', 1);
+  try {
+    std::size_t used = 0;
+    if (dash == std::string::npos) {
+      first = last = std::stoll(s, &used);
+      if (used != s.size()) throw bad();
+    } else {
+      const std::string a = s.substr(0, dash), b = s.substr(dash + 1);
+      first = std::stoll(a, &used);
+      if (used != a.size()) throw bad();
+      last = std::stoll(b, &used);
+      if (used != b.size()) throw bad();
+    }
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (last < first) throw bad();
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
+  else std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  return buf;
+}
+
+void progress(std::int64_t done, std::int64_t total, double elapsed) {
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(kWidth * done / std::max<std::int64_t>(total, 1));
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(kWidth, ' ');
+  const double eta = done > 0 ? elapsed / double(done) * double(total - done) : 0.0;
+  std::fprintf(stderr, "\r[%s] %lld/%lld frames, %s elapsed, ETA %s  ", bar.c_str(),
+               static_cast<long long>(done), static_cast<long long>(total),
+               seconds(elapsed).c_str(), done > 0 ? seconds(eta).c_str() : "?");
+  std::fflush(stderr);
+}
+
+int run(const RenderArgs& a) {
+  ScheduleSetup sched = a.schedule->resolve();
+  const BufferSetup buf = a.buffer->resolve();
+  Transfer transfer;
+  if (a.transfer == "linear") transfer = Transfer::Linear;
+  else if (a.transfer == "srgb") transfer = Transfer::Srgb;
+  else throw InputError("--transfer " + a.transfer + ": expected linear or srgb");
+
+  Scene scene = load_scene(a.scene);
+  std::int64_t first = scene.first_frame, last = scene.last_frame;
+  if (!a.frames.empty()) parse_frames(a.frames, first, last);
+  if (first != last && !has_frame_placeholder(a.out))
+    throw InputError("--out " + a.out + ": several frames need a frame number in the pattern "
+                     "(#### or %04d)");
+  auto out_path = [&](std::int64_t k) {
+    return has_frame_placeholder(a.out) ? frame_path(a.out, k) : a.out;
+  };
+  {
+    const std::string p = out_path(first);
+    const auto dot = p.find_last_of('.');
+    if (dot == std::string::npos || p.find('/', dot) != std::string::npos)
+      throw InputError("--out " + a.out + ": needs an extension (.exr, .png, .tif, ...)");
+  }
+
+  RenderOptions o;
+  o.filter = sched.filter;
+  o.schedule = sched.options;
+  o.spatial = sched.options.spatial;
+  // The rasterizer's default is the paper's 16 samples per pixel.
+  o.spatial_samples = a.app->count("--spatial-samples") ? sched.spatial_samples
+                                                          : (o.schedule.joint ? 1 : kDefaultSpatialSamples);
+  o.accum = buf.config;
+  o.hardware = parse_hardware(buf.hardware);
+  o.fused = a.fused;
+
+  for (const std::string& n : sched.notes) note(n);
+  const Device device = Device::open(a.device);
+  Renderer renderer(device, std::move(scene), o);
+  {
+    const Schedule s = renderer.schedule(first);
+    for (const std::string& n : s.notes) note(n);
+    if (!o.hardware.buffers) {
+      std::vector<double> w;
+      for (const Pass& p : s.passes) w.push_back(p.weight);
+      for (const std::string& m : weight_warnings(renderer.config().accum, w)) warn(m);
+    }
+  }
+
+  const bool show = !a.quiet && ::isatty(STDERR_FILENO);
+  const std::int64_t total = last - first + 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::int64_t passes = 0;
+  WriteOptions wo;
+  wo.transfer = transfer;
+  for (std::int64_t k = first; k <= last; ++k) {
+    if (show) progress(k - first, total, elapsed());
+    const Image img = renderer.render(k);
+    passes += renderer.last_passes();
+    write_image(out_path(k), img, wo);
+  }
+  const double sec = elapsed();
+  if (show) {
+    progress(total, total, sec);
+    std::fprintf(stderr, "\n");
+  }
+  if (!a.quiet) {
+    const Scene& s = renderer.scene();
+    const double pixel_passes = double(s.width) * s.height * double(passes);
+    const auto spp = renderer.spatial_pattern().size();
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "rendered %lld frame%s (%dx%d, %lld passes, %zu spatial sample%s per pixel) in "
+                  "%.2f s: %.3g pixel-passes/s, %.3g samples/s\n",
+                  static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
+                  static_cast<long long>(passes), spp, spp == 1 ? "" : "s", sec,
+                  pixel_passes / std::max(sec, 1e-9),
+                  pixel_passes * double(spp) / std::max(sec, 1e-9));
+    std::cout << line << "output: " << (total == 1 ? out_path(first) : a.out) << "\n";
+  }
+  return 0;
+}
+
+Subcommand setup(CLI::App& root) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* app = root.add_subcommand("render", "Render a scene's frames with motion blur");
+  a->app = app;
+  app->add_option("scene", a->scene, "Scene file (JSON; see docs/render.md)")->required()->type_name("SCENE.json");
+  app->add_option("--out", a->out, "Output PATTERN: out/fence.####.exr (format by extension)")
+      ->required()
+      ->type_name("PATTERN");
+  app->add_option("--frames", a->frames, "Frames to render, FIRST-LAST or FRAME (default: the scene's)")
+      ->type_name("A-B");
+  a->schedule = std::make_unique<ScheduleArgs>(*app, ScheduleArgs::Defaults{"box", 16});
+  if (CLI::Option* s = app->get_option_no_throw("--spatial-samples"))
+    s->default_str(std::to_string(kDefaultSpatialSamples) + " (1 with --joint)");
+  a->buffer = std::make_unique<BufferArgs>(*app);
+  app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");
+  app->add_option("--device", a->device, "OpenCL device index (see accumcl devices)")->type_name("N");
+  app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
+  app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")
+      ->type_name("linear|srgb")
+      ->capture_default_str();
+  return {app, [a] { return run(*a); }};
+}
+
+}  // namespace
+ACCUMCL_REGISTER_SUBCOMMAND(40, setup);
+}  // namespace accumcl::cli

@@ -1,0 +1,98 @@
+// The rasterizer (kernels/raster.cl) and its host side: the spatial filter's
+// per-pixel sample pattern, the per-pass object records, and the kernels that
+// draw one pass into a colour buffer or every pass of a frame at once.
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/device.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/scene.hpp"
+#include "accumcl/schedule.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace accumcl {
+
+// One spatial sample: offset from the pixel centre (px) and weight.
+struct SpatialSample {
+  double dx = 0;
+  double dy = 0;
+  double weight = 0;
+};
+
+// The per-pixel pattern of `samples` points of a separable spatial filter
+// h(x)h(y): the centred Hammersley (0,2)-net u_i = ((i+0.5)/S, phi_2(i) + 0.5/S)
+// (phi_2 the base-2 radical inverse), mapped per axis through the inverse CDF
+// of |h|; weights s_i / sum s_j with s_i the sign of h(dx) h(dy), so that they
+// sum to 1. Each axis sees S distinct offsets. A null filter or the comb gives
+// one sample at the centre. Throws InputError for samples < 1 or when the
+// signed weights cancel.
+std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples);
+
+inline constexpr int kRecordFloats = 16;
+
+// One record of kRecordFloats floats per object, the object's state at
+// absolute time `time` (frames), in the layout kernels/raster.cl reads.
+// Positions, angles and fence phases are computed in double and rounded once.
+std::vector<float> pack_objects(const Scene& scene, double time);
+
+class Rasterizer {
+ public:
+  // `config` gives the colour format, the channels and (for the fused
+  // kernel) the accumulation format; its width and height must be the scene's.
+  Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config);
+
+  const Scene& scene() const { return scene_; }
+  int channels() const { return config_.channels; }
+  const AccumConfig& config() const { return config_; }
+
+  void set_pattern(const std::vector<SpatialSample>& pattern);
+  // The passes of output frame `frame` (absolute time frame + t_i, offsets
+  // dx_i, dy_i); uploads one set of object records per pass.
+  void set_passes(std::int64_t frame, const std::vector<Pass>& passes);
+  int num_passes() const { return num_passes_; }
+
+  // Enqueues pass `pass` into `color` (width*height*channels, of the colour
+  // format given at construction).
+  void rasterize(int pass, const cl::Buffer& color);
+  // Enqueues the rasterize-only kernel over every pass into `out`
+  // (width*height*channels floats): the benchmark's floor.
+  void rasterize_only(const cl::Buffer& out);
+  // Enqueues the fused kernel: CLEAR 0, ACCUM w_i of every pass, RETURN v
+  // (return_scale = accum_return_scale(format, v)), into the given
+  // accumulation and colour buffers (an AccumBuffer's).
+  void fused(const cl::Buffer& accum, const cl::Buffer& color, float return_scale);
+  // Enqueues the fused T-buffer kernel: every pass quantised to 8 bits, the
+  // scan-out average of them written to `color` (a TBuffer's).
+  void fused_tbuffer(const cl::Buffer& color);
+
+  // Sets arguments 0..10 of a kernel with raster()'s leading signature
+  // (records, num_objects, pass or pass count, pass offsets, pattern, pattern
+  // size, points, texels, background, width, height); returns the next index.
+  int set_scene_args(cl::Kernel& kernel, int pass_or_count) const;
+
+  // The program options for accum_ops.cl + raster.cl.
+  std::string build_options() const;
+
+ private:
+  const Device& device_;
+  Scene scene_;
+  AccumConfig config_;
+  cl::Program program_;
+  cl::Kernel raster_;
+  cl::Kernel raster_only_;
+  cl::Kernel fused_;
+  cl::Kernel fused_tbuffer_;
+  cl::Buffer records_;
+  cl::Buffer pass_offsets_;
+  cl::Buffer pattern_;
+  cl::Buffer points_;
+  cl::Buffer texels_;
+  std::size_t records_capacity_ = 0;
+  std::size_t offsets_capacity_ = 0;
+  int pattern_size_ = 0;
+  int num_passes_ = 0;
+};
+
+}  // namespace accumcl

@@ -1,0 +1,38 @@
+// The plain C++ reference renderer: the scene evaluated in double precision,
+// straight from the Scene (not from the kernels' records), for the tests.
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/rasterizer.hpp"
+#include "accumcl/scene.hpp"
+#include "accumcl/schedule.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace accumcl {
+
+// The scene's colour (r, g, b; grey scenes repeat it) at point (x, y) and
+// absolute time `time`: objects painted in order over the background.
+std::array<double, 3> reference_shade(const Scene& scene, double x, double y, double time);
+
+// One pass: pixel (i, j) = sum_k w_k shade(i + 0.5 + dx + ox_k, j + 0.5 + dy + oy_k),
+// in double. `channels` values per pixel, interleaved.
+std::vector<double> reference_pass(const Scene& scene, const std::vector<SpatialSample>& pattern,
+                                   double time, double dx, double dy, int channels);
+
+// The ideal frame: sum_i w_i pass_i, in double, with no colour quantisation
+// and no accumulation format.
+std::vector<double> reference_render_ideal(const Scene& scene, const Schedule& schedule,
+                                           const std::vector<SpatialSample>& pattern,
+                                           std::int64_t frame, int channels);
+
+// The emulated frame in plain C++: each pass rounded to float and put through
+// ReferenceAccumBuffer (CLEAR 0, ACCUM w_i, RETURN 1) with `config`'s formats.
+Image reference_render(const Scene& scene, const Schedule& schedule,
+                       const std::vector<SpatialSample>& pattern, std::int64_t frame,
+                       const AccumConfig& config);
+
+}  // namespace accumcl

@@ -1,0 +1,88 @@
+// The renderer: scene + temporal filter + schedule + spatial filter +
+// accumulation buffer -> frames. A frame's way: make_schedule -> per pass,
+// rasterize into the colour buffer and ACCUM it with the pass weight ->
+// RETURN 1 -> the image (the faithful multi-pass emulation), or the fused
+// kernel that does the same arithmetic in one launch (--fused).
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/device.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/rasterizer.hpp"
+#include "accumcl/scene.hpp"
+#include "accumcl/schedule.hpp"
+#include "accumcl/tbuffer.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace accumcl {
+
+// --hardware accum | tbuffer:M (M = 2, 4 or 8).
+struct Hardware {
+  enum class Kind { Accum, TBuffer } kind = Kind::Accum;
+  int buffers = 0;  // M, for the T-buffer
+};
+Hardware parse_hardware(std::string_view s);  // InputError naming the word
+std::string to_string(const Hardware& h);
+
+// The paper's spatial filter: Gaussian, sigma = 1 px, radius 3 px.
+inline constexpr const char* kDefaultSpatialFilter = "gaussian:sigma=1";
+inline constexpr int kDefaultSpatialSamples = 16;
+
+struct RenderOptions {
+  std::shared_ptr<const Filter> filter;   // temporal; null: the comb
+  ScheduleOptions schedule;               // its `spatial` is overwritten by `spatial` below
+  std::shared_ptr<const Filter> spatial;  // null: kDefaultSpatialFilter
+  int spatial_samples = kDefaultSpatialSamples;  // per pixel; 1 with --joint
+  // Colour and accumulation formats; width and height come from the scene,
+  // channels = 0 means the scene's (1 for grey scenes, else 3).
+  AccumConfig accum{0, 0, 0};
+  Hardware hardware;
+  bool fused = false;
+};
+
+class Renderer {
+ public:
+  // Throws InputError when the options contradict each other (a weighted
+  // schedule on the T-buffer) or the buffers would not fit the device.
+  Renderer(const Device& device, Scene scene, RenderOptions options);
+  ~Renderer();
+
+  const Scene& scene() const { return rasterizer_.scene(); }
+  const RenderOptions& options() const { return options_; }
+  const AccumConfig& config() const { return config_; }
+  const std::vector<SpatialSample>& spatial_pattern() const { return pattern_; }
+
+  // The schedule of output frame `frame` (the filter centred at t = frame).
+  Schedule schedule(std::int64_t frame) const;
+  // Renders one frame. The result has config().channels channels.
+  Image render(std::int64_t frame);
+  // Passes of the last frame rendered (each point-samples every pixel
+  // spatial_pattern().size() times).
+  std::int64_t last_passes() const { return last_passes_; }
+
+  // For the benchmark: enqueue one frame without reading it back, on the
+  // given path (multi-pass, fused, or only the rasterize-only kernel).
+  enum class Path { MultiPass, Fused, RasterOnly };
+  void enqueue(std::int64_t frame, Path path);
+  void finish() const;
+
+ private:
+
+  const Device& device_;
+  RenderOptions options_;
+  AccumConfig config_;
+  std::vector<SpatialSample> pattern_;
+  Rasterizer rasterizer_;
+  std::unique_ptr<AccumBuffer> accum_;  // --hardware accum
+  std::unique_ptr<TBuffer> tbuffer_;     // --hardware tbuffer:M
+  std::unique_ptr<cl::Buffer> raster_only_out_;
+  std::int64_t last_passes_ = 0;
+};
+
+}  // namespace accumcl

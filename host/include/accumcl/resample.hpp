@@ -1,0 +1,168 @@
+// Temporal resampling of a rendered frame sequence (`accumcl resample`):
+// output frame k is the filter-weighted sum of the input frames whose times
+// fall in the filter's support around k / out_rate. docs/resample.md.
+//
+// Times: input frame j lies at j / in_rate seconds, output frame k at
+// (k + shutter_offset) / out_rate. The filter's time is in OUTPUT frames,
+//   t_j = (j / in_rate - (k + offset) / out_rate) * out_rate,
+// and input j is a tap of output k when |t_j| <= Radius() and h(t_j) != 0.
+// Weights: Normalize::Sum gives w_j = h(t_j) / sum h(t_i) (a still sequence
+// is reproduced exactly); Normalize::Exact the quadrature weights
+// w_j = h(t_j) * out_rate / in_rate. The comb takes the nearest input frame.
+//
+// The weights (plan_*) are pure maths; resample_sequence() runs a plan on the
+// device through AccumBuffer, streaming the inputs through a ring of decoded
+// frames bounded by the filter's support.
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/device.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/schedule.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accumcl {
+
+// A frame rate as a ratio num/den ("240", "23.976", "24000/1001").
+struct Rate {
+  double num = 0;
+  double den = 1;
+  double value() const { return num / den; }
+};
+// Throws InputError naming the text unless it is a finite rate > 0.
+Rate parse_rate(std::string_view text);
+std::string to_string(const Rate& r);
+
+// What happens where a filter's support reaches past the sequence's ends:
+// Renormalize: weights over the frames that exist; Clamp: the first/last frame
+// stands in for the frames before/after it; Strict: such output frames are
+// refused (left out of the default range, an error when asked for).
+enum class EdgeMode { Renormalize, Clamp, Strict };
+EdgeMode parse_edge_mode(std::string_view s);  // "renormalize" | "clamp" | "strict"
+std::string to_string(EdgeMode e);
+
+struct FrameRange {
+  std::int64_t first = 0;
+  std::int64_t last = -1;  // inclusive; last < first is empty
+  std::int64_t size() const { return last < first ? 0 : last - first + 1; }
+  bool contains(std::int64_t f) const { return f >= first && f <= last; }
+};
+// "A-B" (A <= B, integers, either may be negative: "-5--1") or "A".
+FrameRange parse_frame_range(std::string_view text);
+
+// The input frames: a range, and which frames inside it exist.
+struct InputSequence {
+  std::string pattern;  // for messages; may be empty
+  FrameRange range;
+  std::vector<std::int64_t> missing;  // sorted, inside range
+  bool exists(std::int64_t f) const;
+  std::int64_t present_count() const { return range.size() - static_cast<std::int64_t>(missing.size()); }
+};
+
+// Finds the frames of PATTERN on disk: every file in the pattern's directory
+// whose name is frame_path(pattern, n) for an integer n >= 0. With `range`,
+// only that range is used and every frame in it is expected. Throws
+// InputError when nothing matches.
+InputSequence discover_sequence(const std::string& pattern,
+                                const std::optional<FrameRange>& range = std::nullopt);
+
+struct ResampleParams {
+  Rate in_rate{240, 1};
+  Rate out_rate{24, 1};
+  double shutter_offset = 0;  // in output frames
+  EdgeMode edges = EdgeMode::Renormalize;
+  Normalize normalize = Normalize::Sum;
+  bool allow_missing = false;
+};
+
+// t_j of input frame j for output frame k, in output frames.
+double filter_time(const ResampleParams& p, std::int64_t input, std::int64_t output);
+
+struct Tap {
+  std::int64_t frame = 0;  // input frame number
+  double weight = 0;
+};
+
+struct OutputPlan {
+  std::int64_t frame = 0;   // output frame number
+  std::vector<Tap> taps;    // increasing input frame, each frame once
+};
+
+// The input frames j (any integers, existing or not) that are taps of output
+// k: |t_j| <= R and h(t_j) != 0, in increasing order; for the comb, the
+// nearest input frame (ties go to the later one).
+std::vector<std::int64_t> support_frames(const Filter& filter, const ResampleParams& p,
+                                         std::int64_t output);
+
+// True when every tap of output k lies inside the sequence's range.
+bool support_complete(const Filter& filter, const ResampleParams& p, const InputSequence& seq,
+                      std::int64_t output);
+
+// The weights of output k. Throws InputError naming the frame for a missing
+// input in the middle (unless allow_missing), an incomplete support under
+// Strict, or a support with no usable frame.
+OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const InputSequence& seq,
+                       std::int64_t output);
+
+// The output frames produced by default: those whose centre
+// (k + offset) / out_rate lies within [first / in_rate, last / in_rate];
+// under Strict, further narrowed to those whose support is complete.
+// `dropped` (optional) receives how many Strict left out.
+FrameRange default_output_frames(const Filter& filter, const ResampleParams& p,
+                                 const InputSequence& seq, std::int64_t* dropped = nullptr);
+
+std::vector<OutputPlan> plan_outputs(const Filter& filter, const ResampleParams& p,
+                                     const InputSequence& seq, const FrameRange& outputs);
+
+struct ResampleStats {
+  std::int64_t outputs = 0;
+  std::int64_t inputs_decoded = 0;
+  std::int64_t taps = 0;            // accumulate operations
+  std::size_t peak_ring_frames = 0; // most decoded frames held at once
+  double seconds = 0;               // wall time of the whole run
+  double mix_seconds = 0;           // main thread in clear/upload/accum/return/download
+  double wait_seconds = 0;          // main thread waiting for decoded frames
+};
+
+struct ResampleRun {
+  AccumFormat accum = AccumFormat::Fp32;
+  int decode_threads = 0;  // 0: chosen from the hardware
+  // The input pattern, to name files in messages (may be empty).
+  std::string pattern;
+  // Where the input frames come from, one of:
+  //  - `files` set: frame j is read from frame_path(files, j) (read_image_into:
+  //    straight into memory the device reads in place; 8-bit files stay
+  //    bytes, accumulated as k/255 exactly as read_image converts them);
+  //  - else `load`: returns frame j as an Image (copied once to the device).
+  // Either is called once per frame, from worker threads. Every frame must
+  // have the size and channel count of the first (InputError naming it), at
+  // most 4 channels.
+  std::string files;
+  std::function<Image(std::int64_t)> load;
+  // Receives output frame k (on the calling thread, in order).
+  std::function<void(std::int64_t, Image&&)> store;
+  // Called after each output with (done, total).
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+// Runs the plans in order on the device: each output frame is CLEAR 0, then
+// per tap ACCUM w (AccumBuffer::accum_from / accum_from_unorm8, reading the
+// decoded input frame where it lies: the same arithmetic as upload + ACCUM),
+// then RETURN 1. Each input frame is decoded once, put on the device once,
+// and held only while an output that is being mixed, or the next one, uses it.
+ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
+                                const ResampleRun& run);
+
+// A loader for resample_sequence: reads frame_path(pattern, j) and checks that
+// every frame has the size and channel count of the first (InputError naming
+// the frame otherwise; at most 4 channels).
+std::function<Image(std::int64_t)> file_loader(const std::string& pattern);
+
+}  // namespace accumcl

@@ -1,0 +1,237 @@
+// The rasterizer: evaluates a scene at one pass's time with the spatial
+// filter's per-pixel samples, and writes the colour buffer (multi-pass path),
+// or loops over every pass and accumulates per pixel with the accumulation
+// buffer's own arithmetic (fused path, also for the T-buffer), or only
+// rasterizes (the benchmark's floor).
+//
+// The host (host/src/rasterizer.cpp) does the motion: for each pass it writes
+// one record of RECORD_FLOATS floats per object holding that object's state
+// at the pass's time (positions, angles and fence phases reduced in double
+// precision), so the kernel only point-samples. The spatial pattern (dx, dy,
+// weight) comes as a buffer too; see make_spatial_pattern in rasterizer.hpp.
+//
+// Build: Device::program({"accum_ops.cl", "raster.cl"}, accum_build_options(config)
+// + " -DCHANNELS=n"): the colour buffer's type and conversions (color_t,
+// acc_color_write) and the fused kernel's accumulation arithmetic come from
+// kernels/accum_ops.cl, so every path quantises and accumulates exactly as
+// the accumulation buffer's own ops do.
+#pragma OPENCL FP_CONTRACT OFF
+
+#ifndef CHANNELS
+#define CHANNELS 3
+#endif
+#define RECORD_FLOATS 16
+
+#define OBJ_FENCE 0
+#define OBJ_STAR 1
+#define OBJ_WHEEL 2
+#define OBJ_POLYGON 3
+#define OBJ_IMAGE 4
+
+inline float raster_frac(float v) { return v - floor(v); }
+
+// Even-odd point-in-polygon test in the polygon's local frame.
+inline int raster_inside_polygon(__global const float2* pts, int n, float x, float y) {
+  int inside = 0;
+  float2 a = pts[n - 1];
+  for (int i = 0; i < n; ++i) {
+    const float2 b = pts[i];
+    if ((b.y > y) != (a.y > y)) {
+      const float xc = b.x + (y - b.y) * (a.x - b.x) / (a.y - b.y);
+      if (x < xc) inside = !inside;
+    }
+    a = b;
+  }
+  return inside;
+}
+
+// The scene's colour at (x, y) for one pass: objects painted in order over the
+// background. `rec` points at the pass's first object record.
+inline float4 raster_shade(__global const float* rec, int num_objects,
+                           __global const float2* points, __global const float* texels,
+                           float4 background, float x, float y) {
+  float4 c = background;
+  for (int o = 0; o < num_objects; ++o) {
+    __global const float* r = rec + RECORD_FLOATS * o;
+    const int type = (int)r[0];
+    const float4 oc = (float4)(r[1], r[2], r[3], 1.0f);
+    if (type == OBJ_FENCE) {
+      // s: distance along the fence's normal from a slat's left edge.
+      // m = s mod P: floor(s/P) from the host's 1/P (cheaper than fmod, and
+      // the result is corrected into [0, P)).
+      const float s = (x * r[4] + y * r[5]) - r[6];
+      float m = s - r[7] * floor(s * r[9]);
+      if (m < 0.0f) m += r[7];
+      if (m >= r[7]) m -= r[7];
+      if (m < r[8]) c = oc;
+    } else if (type == OBJ_STAR) {
+      const float dx = x - r[4], dy = y - r[5];
+      if (dx * dx + dy * dy <= r[7]) {
+        const float u = (0.5f * atan2pi(dy, dx) - r[6]) * r[8];
+        if (raster_frac(u) < 0.5f) c = oc;
+      }
+    } else if (type == OBJ_WHEEL) {
+      const float dx = x - r[4], dy = y - r[5];
+      const float rad = sqrt(dx * dx + dy * dy);
+      if (rad <= r[7]) {
+        int in = rad >= r[10] || rad <= r[11];
+        if (!in) {
+          const float u = (0.5f * atan2pi(dy, dx) - r[6]) * r[8];
+          const float d = 2.0f * (u - rint(u)) / r[8];  // angle to the nearest spoke, half-turns
+          in = rad * fabs(sinpi(d)) <= r[9] && cospi(d) >= 0.0f;
+        }
+        if (in) c = oc;
+      }
+    } else if (type == OBJ_POLYGON) {
+      const float dx = x - r[4], dy = y - r[5];
+      const float lx = dx * r[6] + dy * r[7];
+      const float ly = dy * r[6] - dx * r[7];
+      if (lx >= r[10] && lx <= r[12] && ly >= r[11] && ly <= r[13] &&
+          raster_inside_polygon(points + as_int(r[8]), (int)r[9], lx, ly))
+        c = oc;
+    } else if (type == OBJ_IMAGE) {
+      const float dx = x - r[4], dy = y - r[5];
+      const float w = r[8], h = r[9];
+      const float lx = (dx * r[6] + dy * r[7]) + 0.5f * w;
+      const float ly = (dy * r[6] - dx * r[7]) + 0.5f * h;
+      if (lx >= 0.0f && ly >= 0.0f && lx < w && ly < h) {
+        const int ch = (int)r[11];
+        const int iw = (int)w, ih = (int)h;
+        const int tx = min((int)lx, iw - 1), ty = min((int)ly, ih - 1);
+        __global const float* t = texels + as_int(r[10]) + (ty * iw + tx) * ch;
+        float4 tc;
+        float alpha = 1.0f;
+        if (ch <= 2) {
+          tc = (float4)(t[0], t[0], t[0], 1.0f);
+          if (ch == 2) alpha = t[1];
+        } else {
+          tc = (float4)(t[0], t[1], t[2], 1.0f);
+          if (ch == 4) alpha = t[3];
+        }
+        c = c * (1.0f - alpha) + tc * alpha;
+      }
+    }
+  }
+  return c;
+}
+
+// The filtered colour of pixel (px, py) in pass `pass`: the weighted sum over
+// the spatial pattern, in pattern order.
+inline float4 raster_pixel(__global const float* records, int num_objects, int pass,
+                           __global const float4* pass_offsets, __global const float4* pattern,
+                           int pattern_size, __global const float2* points,
+                           __global const float* texels, float4 background, int px, int py) {
+  __global const float* rec = records + (size_t)pass * num_objects * RECORD_FLOATS;
+  const float4 po = pass_offsets[pass];
+  const float cx = ((float)px + 0.5f) + po.x;
+  const float cy = ((float)py + 0.5f) + po.y;
+  float4 sum = (float4)(0.0f);
+  for (int j = 0; j < pattern_size; ++j) {
+    const float4 s = pattern[j];
+    sum += s.z * raster_shade(rec, num_objects, points, texels, background, cx + s.x, cy + s.y);
+  }
+  return sum;
+}
+
+inline void raster_store(__global color_t* color, size_t base, float4 v) {
+  const float c[4] = {v.x, v.y, v.z, v.w};
+  for (int k = 0; k < CHANNELS; ++k) acc_color_write(color, base + k, c[k]);
+}
+
+// Multi-pass path: one pass into the colour buffer (width*height*CHANNELS,
+// interleaved), which ACCUM then reads.
+__kernel void raster(__global const float* records, int num_objects, int pass,
+                     __global const float4* pass_offsets, __global const float4* pattern,
+                     int pattern_size, __global const float2* points,
+                     __global const float* texels, float4 background, int width, int height,
+                     __global color_t* color) {
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  const float4 v = raster_pixel(records, num_objects, pass, pass_offsets, pattern, pattern_size,
+                                points, texels, background, px, py);
+  raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
+}
+
+// Benchmark floor: every pass of the frame rasterized per pixel, summed in a
+// register without weights, quantisation or accumulation format, written once.
+__kernel void raster_only(__global const float* records, int num_objects, int num_passes,
+                          __global const float4* pass_offsets, __global const float4* pattern,
+                          int pattern_size, __global const float2* points,
+                          __global const float* texels, float4 background, int width,
+                          int height, __global float* out) {
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  for (int p = 0; p < num_passes; ++p) {
+    const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                  points, texels, background, px, py);
+    const float c[4] = {v.x, v.y, v.z, v.w};
+    for (int k = 0; k < CHANNELS; ++k) sum[k] += c[k];
+  }
+  const size_t base = ((size_t)py * width + px) * CHANNELS;
+  for (int k = 0; k < CHANNELS; ++k) out[base + k] = sum[k];
+}
+
+// Fused path: CLEAR 0, then per pass the same colour (quantised as the colour
+// buffer would hold it) ACCUMulated with the pass weight in pass order, then
+// RETURN: the multi-pass path's arithmetic without its intermediate buffers.
+// The per-pixel accumulator lives in `acc` (the accumulation buffer) so that
+// every format's own storage and rounding apply. ACCUM 0 is skipped, as the
+// host's AccumBuffer skips it.
+__kernel void raster_fused(__global const float* records, int num_objects, int num_passes,
+                           __global const float4* pass_offsets, __global const float4* pattern,
+                           int pattern_size, __global const float2* points,
+                           __global const float* texels, float4 background, int width,
+                           int height, __global acc_t* acc, __global color_t* color,
+                           float return_scale) {
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  const size_t base = ((size_t)py * width + px) * CHANNELS;
+  for (int k = 0; k < CHANNELS; ++k) acc_clear(acc, base + k, 0.0f);
+  for (int p = 0; p < num_passes; ++p) {
+    const float w = pass_offsets[p].z;
+    if (w == 0.0f) continue;
+    const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                  points, texels, background, px, py);
+    const float c[4] = {v.x, v.y, v.z, v.w};
+    for (int k = 0; k < CHANNELS; ++k) {
+#ifdef ACC_COLOR_UNORM8
+      const float ck = acc_from_unorm8(acc_to_unorm8(c[k]));
+#else
+      const float ck = c[k];
+#endif
+      acc_accum(acc, base + k, ck, w);
+    }
+  }
+  for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
+}
+
+// Fused T-buffer (--hardware tbuffer:M): each of the M passes quantised to
+// 8 bits as tbuffer_commit does, then the scan-out of kernels/accum.cl,
+// (sum + M/2) / M, written in the colour format.
+__kernel void raster_fused_tbuffer(__global const float* records, int num_objects,
+                                   int num_passes, __global const float4* pass_offsets,
+                                   __global const float4* pattern, int pattern_size,
+                                   __global const float2* points, __global const float* texels,
+                                   float4 background, int width, int height,
+                                   __global color_t* color) {
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  const size_t base = ((size_t)py * width + px) * CHANNELS;
+  uint sum[4] = {0u, 0u, 0u, 0u};
+  for (int p = 0; p < num_passes; ++p) {
+    const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                  points, texels, background, px, py);
+    const float c[4] = {v.x, v.y, v.z, v.w};
+    for (int k = 0; k < CHANNELS; ++k) sum[k] += acc_to_unorm8(c[k]);
+  }
+  const uint m = (uint)num_passes;
+  for (int k = 0; k < CHANNELS; ++k) {
+    const uchar q = (uchar)((sum[k] + m / 2) / m);
+#ifdef ACC_COLOR_UNORM8
+    color[base + k] = q;
+#else
+    color[base + k] = acc_from_unorm8(q);
+#endif
+  }
+}

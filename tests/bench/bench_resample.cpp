@@ -1,0 +1,377 @@
+// accumcl resample against ffmpeg's tmix, end to end, and the mix alone
+// against a two-thread C++ multiply-add loop, all measured in this run.
+//
+//   bench_resample [--dir DIR] [--outputs N] [--size S] [--reps R] [--keep]
+//                  [--baseline CLI]   (also time another accumcl binary, e.g. an
+//                                      older build, with the default options)
+//
+// The work (docs/performance.md, "Resample"): an S x S RGB sequence (1024 by
+// default) at 480 fps resampled to 24 fps (20 input frames per output frame)
+// with the triangle filter (radius 1 output frame: 39 non-zero taps per
+// output), from PNG and from EXR files on disk to files of the same format.
+//   accumcl: accumcl resample --filter triangle --edges clamp (PNG: the default
+//            zlib level 2, and --png-compression 0, OpenImageIO's level 6; EXR:
+//            the default zip, and --exr-compression none, which is what
+//            ffmpeg's EXR encoder writes)
+//   ffmpeg:  tmix=frames=39:weights='1 2 .. 20 .. 2 1':enable='eq(mod(n,20),19)',
+//            select='eq(mod(n,20),19)' -fps_mode passthrough
+// tmix's window trails (test_resample_ffmpeg.cpp explains the alignment), so
+// output n = 20k + 19 is accumcl's output k; the sequence has 20 M + 20 frames
+// and both write the same M + 1 outputs (N = M + 1 = 4 by default: 80 input
+// frames). Each command runs R times (2 by default) after one warm-up run;
+// min and median wall times are printed. The inputs are generated once (about
+// a minute) and kept in DIR; the whole run takes about two minutes.
+//
+// The mix alone: one output frame of 39 taps from decoded frames held in
+// memory, through AccumBuffer as resample does it: CLEAR, 39 x ACCUM from the
+// frame where it lies (accum_from on a CL_MEM_USE_HOST_PTR buffer of floats,
+// or accum_from_unorm8 on the PNG's bytes), RETURN, download; as resample did
+// it before (39 x (upload_color + ACCUM)); the ACCUM kernels alone (OpenCL
+// event time); and the two-thread C++ loops acc[i] += w * src_j[i] over the
+// same 39 frames (floats, and bytes read as k * (1/255.f)), and over one
+// 4096^2 x 4 buffer as bench_accum measures it. Bytes are counted as the
+// loop's three streams: read src, read acc, write acc (12 bytes per element
+// and tap from floats, 9 from bytes).
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/device.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/resample.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <memory>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using accumcl::Image;
+
+double now_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+
+struct Stat {
+  double min = 0, median = 0;
+};
+
+Stat stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {v.front(), v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2])};
+}
+
+Stat time_runs(int reps, const std::function<void()>& f, bool warm_up = true) {
+  if (warm_up) f();
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    const double t0 = now_s();
+    f();
+    t.push_back(now_s() - t0);
+  }
+  return stats(t);
+}
+
+void run_or_die(const std::string& cmd) {
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "bench_resample: command failed: %s\n", cmd.c_str());
+    std::exit(1);
+  }
+}
+
+// A render-like frame: a gradient, a fence moving 7/20 px per frame, a disc,
+// and a little deterministic noise.
+Image make_frame(int size, int j) {
+  Image img(size, size, 3);
+  const double shift = 0.35 * j;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double fx = std::fmod(x + shift, 16.0) < 8.0 ? 1.0 : 0.0;
+      const double dx = x - size * 0.5 - 2.0 * j, dy = y - size * 0.5;
+      const double disc = dx * dx + dy * dy < size * size / 16.0 ? 1.0 : 0.0;
+      std::uint32_t h = static_cast<std::uint32_t>(x * 73856093u ^ y * 19349663u ^ j * 83492791u);
+      h ^= h >> 13;
+      h *= 0x5bd1e995u;
+      h ^= h >> 15;
+      const double noise = (h & 1023u) / 1023.0 * 0.03;
+      const double base = static_cast<double>(y) / size;
+      img.at(x, y, 0) = static_cast<float>(0.2 + 0.5 * fx * (1 - disc) + 0.25 * disc + noise);
+      img.at(x, y, 1) = static_cast<float>(0.3 * base + 0.4 * fx + noise);
+      img.at(x, y, 2) = static_cast<float>(0.6 * (1 - base) * (1 - fx) + 0.3 * disc + noise);
+    }
+  return img;
+}
+
+// Two threads, acc += w_j * src_j for each source in turn.
+template <class T>
+double cpp_loop_seconds(std::vector<float>& acc, const std::vector<const T*>& srcs,
+                        const std::vector<float>& w) {
+  const std::size_t n = acc.size();
+  auto work = [&](std::size_t lo, std::size_t hi) {
+    float* a = acc.data();
+    for (std::size_t s = 0; s < srcs.size(); ++s) {
+      const T* src = srcs[s];
+      const float ws = w[s];
+      if constexpr (std::is_same_v<T, float>) {
+        for (std::size_t i = lo; i < hi; ++i) a[i] += ws * src[i];
+      } else {
+        for (std::size_t i = lo; i < hi; ++i) a[i] += ws * (static_cast<float>(src[i]) * (1.0f / 255.0f));
+      }
+    }
+  };
+  const double t0 = now_s();
+  std::thread t(work, 0, n / 2);
+  work(n / 2, n);
+  t.join();
+  benchmark::DoNotOptimize(acc.data());
+  benchmark::ClobberMemory();
+  return now_s() - t0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dir = "/tmp/accumcl_bench_resample";
+  int outputs = 4;  // M + 1
+  int size = 1024;
+  int reps = 2;
+  bool keep = false;
+  std::string baseline;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+    if (a == "--dir") dir = next();
+    else if (a == "--outputs") outputs = std::max(2, std::atoi(next().c_str()));
+    else if (a == "--size") size = std::max(64, std::atoi(next().c_str()));
+    else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--keep") keep = true;
+    else if (a == "--baseline") baseline = next();
+    else {
+      std::printf("usage: bench_resample [--dir DIR] [--outputs M+1] [--size S] [--reps R] [--keep] "
+                  "[--baseline CLI]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  const int ratio = 20, half = 19, taps = 2 * half + 1;
+  const int frames = ratio * (outputs - 1) + half + 1;
+  fs::create_directories(dir);
+  std::string weights;
+  for (int d = -half; d <= half; ++d) {
+    if (!weights.empty()) weights += ' ';
+    weights += std::to_string(ratio - std::abs(d));
+  }
+  const bool have_ffmpeg = std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
+  std::printf("bench_resample: %dx%d RGB, %d input frames at 480 fps -> %d output frames at 24 fps, "
+              "triangle (%d taps), %d runs after a warm-up, files in %s\n",
+              size, size, frames, outputs, taps, reps, dir.c_str());
+
+  // The sequences.
+  // The sequences, written on two threads and kept between runs (same size).
+  const double g0 = now_s();
+  auto generate = [&](int parity) {
+    for (int j = parity; j < frames; j += 2) {
+      const std::string png = accumcl::frame_path(dir + "/in.####.png", j);
+      const std::string exr = accumcl::frame_path(dir + "/in.####.exr", j);
+      if (fs::exists(png) && fs::exists(exr) && accumcl::read_image_spec(png).width == size) continue;
+      const Image img = make_frame(size, j);
+      accumcl::write_image(png, img);
+      accumcl::write_image(exr, img);
+    }
+  };
+  for (int j = frames; fs::exists(accumcl::frame_path(dir + "/in.####.png", j)); ++j) {
+    fs::remove(accumcl::frame_path(dir + "/in.####.png", j));  // left by a longer run
+    fs::remove(accumcl::frame_path(dir + "/in.####.exr", j));
+  }
+  {
+    std::thread t(generate, 1);
+    generate(0);
+    t.join();
+  }
+  std::printf("  inputs ready in %.1f s\n\n", now_s() - g0);
+
+  struct Row {
+    std::string what;
+    Stat s;
+  };
+  std::vector<Row> e2e;
+  for (const std::string ext : {"png", "exr"}) {
+    const std::string in = dir + "/in.####." + ext;
+    const std::string args = " resample --in '" + in + "' --in-rate 480 --out '" + dir + "/ac.####." +
+                             ext + "' --out-rate 24 --filter triangle --edges clamp --quiet";
+    const std::string ac = std::string("'") + ACCUMCL_CLI_PATH + "'" + args;
+    if (!baseline.empty())
+      e2e.push_back({"baseline accumcl resample (" + baseline + "), " + ext,
+                     time_runs(reps, [&] { run_or_die("'" + baseline + "'" + args); })});
+    e2e.push_back({"accumcl resample, " + ext, time_runs(reps, [&] { run_or_die(ac); })});
+    if (ext == "png")
+      e2e.push_back({"accumcl resample --png-compression 0 (OpenImageIO's level 6), png",
+                     time_runs(reps, [&] { run_or_die(ac + " --png-compression 0"); })});
+    else
+      e2e.push_back({"accumcl resample --exr-compression none (as ffmpeg writes), exr",
+                     time_runs(reps, [&] { run_or_die(ac + " --exr-compression none"); })});
+    if (have_ffmpeg) {
+      const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
+      const std::string ff = "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir +
+                             "/in.%04d." + ext + "' -vf \"tmix=frames=" + std::to_string(taps) +
+                             ":weights='" + weights + "':enable='" + sel + "',select='" + sel +
+                             "'\" -fps_mode passthrough -start_number 0 '" + dir + "/ff.%04d." + ext + "'";
+      e2e.push_back({"ffmpeg tmix, " + ext, time_runs(reps, [&] { run_or_die(ff); })});
+      // Same answer: every 8-bit value within 1 (a check, not a timing).
+      if (ext == "png") {
+        const Image a = accumcl::read_image(accumcl::frame_path(dir + "/ac.####.png", 1));
+        const Image b = accumcl::read_image(accumcl::frame_path(dir + "/ff.%04d.png", 1));
+        float worst = 0;
+        for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
+        std::printf("  check: output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", worst * 255.0f);
+      }
+    }
+  }
+
+  // The mix alone.
+  const accumcl::Device device = accumcl::Device::open();
+  std::vector<Image> src;
+  for (int j = 0; j < taps; ++j) src.push_back(accumcl::read_image(accumcl::frame_path(dir + "/in.####.exr", ratio + j - half)));
+  const std::size_t elems = src[0].pixels.size();
+  // The same frames as resample holds them: page-aligned host memory wrapped
+  // in CL_MEM_USE_HOST_PTR buffers, floats (from the EXR files) and bytes
+  // (from the PNG files, read_image_into).
+  struct Aligned {
+    void* p = nullptr;
+    explicit Aligned(std::size_t bytes) : p(std::aligned_alloc(4096, (bytes + 4095) / 4096 * 4096)) {}
+    ~Aligned() { std::free(p); }
+  };
+  std::vector<std::unique_ptr<Aligned>> host_f, host_u8;
+  std::vector<cl::Buffer> dev_f, dev_u8;
+  for (int j = 0; j < taps; ++j) {
+    host_f.push_back(std::make_unique<Aligned>(elems * 4));
+    std::memcpy(host_f.back()->p, src[j].pixels.data(), elems * 4);
+    dev_f.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems * 4, host_f.back()->p);
+    host_u8.push_back(std::make_unique<Aligned>(elems));
+    accumcl::read_image_into(accumcl::frame_path(dir + "/in.####.png", ratio + j - half),
+                             [&](const accumcl::ImageSpec&, std::size_t) { return host_u8.back()->p; });
+    dev_u8.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems, host_u8.back()->p);
+  }
+  std::vector<float> w;
+  double wsum = 0;
+  for (int d = -half; d <= half; ++d) wsum += ratio - std::abs(d);
+  for (int d = -half; d <= half; ++d) w.push_back(static_cast<float>((ratio - std::abs(d)) / wsum));
+  accumcl::AccumConfig cfg;
+  cfg.width = size;
+  cfg.height = size;
+  cfg.channels = 3;
+  accumcl::AccumBuffer acc(device, cfg);
+  Image result;
+  const Stat mix_f = time_runs(reps + 2, [&] {
+    acc.clear(0.0f);
+    for (int j = 0; j < taps; ++j) acc.accum_from(dev_f[j], w[j]);
+    acc.ret(1.0f);
+    result = acc.download_color();
+  });
+  const Stat mix_u8 = time_runs(reps + 2, [&] {
+    acc.clear(0.0f);
+    for (int j = 0; j < taps; ++j) acc.accum_from_unorm8(dev_u8[j], w[j]);
+    acc.ret(1.0f);
+    result = acc.download_color();
+  });
+  const Stat mix_old = time_runs(reps + 2, [&] {
+    acc.clear(0.0f);
+    for (int j = 0; j < taps; ++j) {
+      acc.upload_color(src[j]);
+      acc.accum(w[j]);
+    }
+    acc.ret(1.0f);
+    result = acc.download_color();
+  });
+  const Stat upload = time_runs(reps + 2, [&] {
+    for (int j = 0; j < taps; ++j) acc.upload_color(src[j]);
+    acc.finish();
+  });
+  acc.upload_color(src[half]);
+  std::vector<double> kernel_t;
+  for (int r = 0; r < reps + 3; ++r) {
+    double total = 0;
+    for (int j = 0; j < taps; ++j) {
+      cl::Event e = acc.enqueue_accum(w[j]);
+      e.wait();
+      total += 1e-9 * static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                                          e.getProfilingInfo<CL_PROFILING_COMMAND_START>());
+    }
+    if (r > 0) kernel_t.push_back(total);
+  }
+  const Stat kernel = stats(kernel_t);
+
+  std::vector<const float*> ptrs;
+  for (const Image& s : src) ptrs.push_back(s.pixels.data());
+  std::vector<const std::uint8_t*> ptrs_u8;
+  for (const auto& h : host_u8) ptrs_u8.push_back(static_cast<const std::uint8_t*>(h->p));
+  std::vector<float> host_acc(elems, 0.0f);
+  std::vector<double> loop_t, loop_u8_t;
+  for (int r = 0; r < reps + 3; ++r) {
+    const double t = cpp_loop_seconds(host_acc, ptrs, w);
+    if (r > 0) loop_t.push_back(t);
+    const double t8 = cpp_loop_seconds(host_acc, ptrs_u8, w);
+    if (r > 0) loop_u8_t.push_back(t8);
+  }
+  const Stat loop = stats(loop_t), loop_u8 = stats(loop_u8_t);
+  std::vector<float> big_src(std::size_t{4096} * 4096 * 4, 0.5f), big_acc(big_src.size(), 0.0f);
+  std::vector<double> big_t;
+  for (int r = 0; r < reps + 3; ++r) {
+    const double t = cpp_loop_seconds(big_acc, std::vector<const float*>{big_src.data()}, {0.25f});
+    if (r > 0) big_t.push_back(t);
+  }
+  const Stat big = stats(big_t);
+
+  const double bytes_f = static_cast<double>(elems) * 12.0 * taps;  // per output frame
+  const double bytes_u8 = static_cast<double>(elems) * 9.0 * taps;
+  auto gbs = [](double bytes, double s) { return bytes / s / 1e9; };
+  const double loop_gbs = gbs(bytes_f, loop.min);
+  const double loop_u8_gbs = gbs(bytes_u8, loop_u8.min);
+  const double big_gbs = gbs(static_cast<double>(big_src.size()) * 12.0, big.min);
+
+  std::printf("\n| end to end (%d outputs) | min s | median s | output fps (min) |\n| --- | --- | --- | --- |\n", outputs);
+  for (const Row& r : e2e)
+    std::printf("| %s | %.2f | %.2f | %.2f |\n", r.what.c_str(), r.s.min, r.s.median, outputs / r.s.min);
+  // Each accumcl row against the ffmpeg row of its format.
+  for (const Row& a : e2e) {
+    if (a.what.rfind("ffmpeg", 0) == 0) continue;
+    const std::string ext = a.what.substr(a.what.size() - 3);
+    for (const Row& f : e2e)
+      if (f.what == "ffmpeg tmix, " + ext)
+        std::printf("| speed-up of %s | %.2fx (median %.2fx) | | target >= 2x |\n", a.what.c_str(),
+                    f.s.min / a.s.min, f.s.median / a.s.median);
+  }
+  std::printf("\n| mix of one output frame (%d taps; bytes counted per element and tap: 12 from floats, 9 from bytes) "
+              "| min ms | median ms | GB/s (min) | of the C++ loop, same frames and source type | of the C++ loop, 4096^2x4 |\n"
+              "| --- | --- | --- | --- | --- | --- |\n",
+              taps);
+  auto row = [&](const char* what, const Stat& s, double bytes, double ref_gbs) {
+    std::printf("| %s | %.1f | %.1f | %.1f | %.0f%% | %.0f%% |\n", what, 1e3 * s.min, 1e3 * s.median,
+                gbs(bytes, s.min), 100.0 * gbs(bytes, s.min) / ref_gbs, 100.0 * gbs(bytes, s.min) / big_gbs);
+  };
+  row("resample's mix, float frames: CLEAR, 39 x accum_from, RETURN, download", mix_f, bytes_f, loop_gbs);
+  row("resample's mix, 8-bit frames: CLEAR, 39 x accum_from_unorm8, RETURN, download", mix_u8, bytes_u8, loop_u8_gbs);
+  row("before: CLEAR, 39 x (upload_color + ACCUM), RETURN, download", mix_old, bytes_f, loop_gbs);
+  row("ACCUM kernels alone (event time; one colour buffer, cache-resident)", kernel, bytes_f, loop_gbs);
+  row("uploads alone (upload_color: clEnqueueWriteBuffer)", upload, bytes_f, loop_gbs);
+  row("two-thread C++ loop, same 39 float frames", loop, bytes_f, loop_gbs);
+  row("two-thread C++ loop, same 39 8-bit frames (k * (1/255.f))", loop_u8, bytes_u8, loop_u8_gbs);
+  std::printf("| two-thread C++ loop, one 4096^2x4 buffer (bench_accum's) | %.1f | %.1f | %.1f | | 100%% |\n",
+              1e3 * big.min, 1e3 * big.median, big_gbs);
+  if (!keep) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("ac.", 0) == 0 || n.rfind("ff.", 0) == 0) fs::remove(e.path());
+    }
+  }
+  return 0;
+}

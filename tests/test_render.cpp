@@ -1,0 +1,338 @@
+// The renderer: the spatial pattern, star/wheel/polygon/image against the
+// plain C++ reference renderer, still scenes reproduce the comb image, and
+// the fused kernel equals the multi-pass path.
+#include "accumcl/error.hpp"
+#include "accumcl/reference_renderer.hpp"
+#include "accumcl/renderer.hpp"
+#include "accumcl/tbuffer.hpp"
+#include "device_fixture.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace accumcl {
+namespace {
+
+using testing::DeviceTest;
+
+Scene star_scene(double vx, int w = 48, int h = 40) {
+  Scene s;
+  s.width = w;
+  s.height = h;
+  SceneObject o;
+  o.type = ObjectType::Star;
+  o.position = {w * 0.5 + 0.21, h * 0.5 - 0.13};
+  o.radius = 17;
+  o.spokes = 12;
+  o.motion.velocity = {vx, 0};
+  s.objects.push_back(o);
+  s.channels = required_channels(s);
+  return s;
+}
+
+Scene wheel_scene(double omega) {
+  Scene s;
+  s.width = 40;
+  s.height = 40;
+  s.background = {0.2f, 0.2f, 0.2f};
+  SceneObject o;
+  o.type = ObjectType::Wheel;
+  o.position = {20.3, 19.8};
+  o.radius = 16;
+  o.spokes = 6;
+  o.spoke_width = 2.5;
+  o.rim_width = 3;
+  o.hub_radius = 3;
+  o.color = {1.0f, 0.9f, 0.5f};
+  o.motion.angular_velocity = omega;
+  s.objects.push_back(o);
+  s.channels = required_channels(s);
+  return s;
+}
+
+Scene mixed_scene() {
+  Scene s = star_scene(2.0, 40, 32);
+  s.background = {0.0f, 0.1f, 0.3f};
+  SceneObject fence;
+  fence.type = ObjectType::Fence;
+  fence.period = 6;
+  fence.duty = 0.3;
+  fence.angle = 0.1;
+  fence.color = {0.6f, 0.6f, 0.6f};
+  fence.motion.velocity = {1.5, 0.5};
+  s.objects.insert(s.objects.begin(), fence);
+  SceneObject poly;
+  poly.type = ObjectType::Polygon;
+  poly.position = {12, 10};
+  poly.points = {{-6, -5}, {7, -4}, {1, 6}, {0, 0.5}};
+  poly.color = {1.0f, 0.0f, 0.0f};
+  poly.motion.velocity = {1.0, 0.7};
+  poly.motion.angular_velocity = 0.03;
+  s.objects.push_back(poly);
+  SceneObject img;
+  img.type = ObjectType::Image;
+  img.image = Image(5, 3, 4);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) {
+      img.image.at(x, y, 0) = 0.2f * x;
+      img.image.at(x, y, 1) = 0.3f * y;
+      img.image.at(x, y, 2) = 0.5f;
+      img.image.at(x, y, 3) = (x + y) % 2 ? 1.0f : 0.5f;
+    }
+  img.position = {28.5, 24.25};
+  img.angle = 0.05;
+  img.motion.velocity = {-1.0, 0};
+  s.objects.push_back(img);
+  s.channels = required_channels(s);
+  return s;
+}
+
+RenderOptions opts(const std::string& filter, std::int64_t n, int spatial_samples,
+                   PointSet points = PointSet::Grid, Weighting w = Weighting::Weighted) {
+  RenderOptions o;
+  o.filter = parse_filter(filter);
+  o.schedule.samples = n;
+  o.schedule.points = points;
+  o.schedule.weighting = w;
+  o.schedule.seed = 3;
+  o.spatial_samples = spatial_samples;
+  return o;
+}
+
+struct Diff {
+  double max = 0;
+  double mean = 0;
+  double over = 0;  // fraction of values off by more than 1e-4
+};
+
+Diff diff(const Image& a, const Image& b) {
+  Diff d;
+  EXPECT_EQ(a.pixels.size(), b.pixels.size());
+  int over = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    const double e = std::fabs(double(a.pixels[i]) - double(b.pixels[i]));
+    d.max = std::max(d.max, e);
+    d.mean += e;
+    if (e > 1e-4) ++over;
+  }
+  d.mean /= double(a.pixels.size());
+  d.over = double(over) / double(a.pixels.size());
+  return d;
+}
+
+TEST(SpatialPattern, IsAStratifiedNetWithUnitWeight) {
+  const auto g = parse_filter("gaussian:sigma=1");
+  for (int s : {1, 4, 16, 256}) {
+    const auto p = make_spatial_pattern(g.get(), s);
+    ASSERT_EQ(p.size(), std::size_t(s));
+    double sum = 0;
+    std::set<double> xs, ys;
+    for (const SpatialSample& q : p) {
+      sum += q.weight;
+      xs.insert(q.dx);
+      ys.insert(q.dy);
+      EXPECT_LE(std::fabs(q.dx), g->Radius());
+      EXPECT_LE(std::fabs(q.dy), g->Radius());
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_EQ(xs.size(), std::size_t(s)) << "distinct x offsets, S=" << s;
+    EXPECT_EQ(ys.size(), std::size_t(s)) << "distinct y offsets, S=" << s;
+    // Each axis is stratified: the k-th smallest offset lies in the k-th
+    // quantile interval of the filter.
+    int k = 0;
+    for (double x : xs) {
+      const double u = g->AbsCdf(x);
+      EXPECT_GE(u, double(k) / s - 1e-9);
+      EXPECT_LE(u, double(k + 1) / s + 1e-9);
+      ++k;
+    }
+  }
+  // S = 1 with the box is point sampling at the pixel centre.
+  const auto centre = make_spatial_pattern(parse_filter("box:width=1").get(), 1);
+  ASSERT_EQ(centre.size(), 1u);
+  EXPECT_EQ(centre[0].dx, 0.0);
+  EXPECT_EQ(centre[0].dy, 0.0);
+  EXPECT_EQ(centre[0].weight, 1.0);
+  EXPECT_THROW(make_spatial_pattern(g.get(), 0), InputError);
+}
+
+class Render : public DeviceTest {};
+
+void expect_matches_reference(const Device& device, const Scene& scene, const RenderOptions& o,
+                              std::int64_t frame, const std::string& what) {
+  Renderer r(device, scene, o);
+  const Image got = r.render(frame);
+  const Image want =
+      reference_render(scene, r.schedule(frame), r.spatial_pattern(), frame, r.config());
+  const Diff d = diff(got, want);
+  // The kernels work in fp32 and the reference in double: a sample that lands
+  // within fp32 resolution of an edge may fall on the other side (one sample
+  // is worth w_i / S); everything else agrees to fp32 rounding.
+  EXPECT_LE(d.mean, 2e-5) << what;
+  EXPECT_LE(d.over, 0.01) << what;
+  EXPECT_LE(d.max, 0.1) << what;
+}
+
+TEST_F(Render, StarMatchesReference) {
+  for (const char* f : {"comb", "box:width=1", "triangle", "gaussian"})
+    expect_matches_reference(device(), star_scene(4.0), opts(f, 12, 16), 2,
+                             std::string("star ") + f);
+}
+
+TEST_F(Render, WheelMatchesReference) {
+  for (const char* f : {"box:width=0.5", "gaussian"})
+    expect_matches_reference(device(), wheel_scene(0.07), opts(f, 10, 4, PointSet::Jitter), 1,
+                             std::string("wheel ") + f);
+}
+
+TEST_F(Render, FenceStarPolygonImageMatchReference) {
+  expect_matches_reference(device(), mixed_scene(), opts("triangle", 8, 4), 1, "mixed");
+  RenderOptions joint = opts("gaussian", 16, 1, PointSet::Sobol, Weighting::Importance);
+  joint.schedule.joint = true;
+  expect_matches_reference(device(), mixed_scene(), joint, 2, "mixed, joint");
+}
+
+// A still scene: every temporal filter and strategy returns the comb image
+// (sum w = 1). Exact with an 8-bit colour buffer (RETURN rounds back to the
+// comb's 8-bit value), within fp32 rounding of the weights otherwise.
+TEST_F(Render, StillSceneGivesTheCombImage) {
+  const Scene still = star_scene(0.0);
+  for (ColorFormat color : {ColorFormat::Unorm8, ColorFormat::Fp32}) {
+    for (AccumFormat acc : {AccumFormat::Fp32, AccumFormat::Fp64, AccumFormat::Fp32c,
+                            AccumFormat::Snorm16}) {
+      RenderOptions comb = opts("comb", 1, 16);
+      comb.accum.color = color;
+      comb.accum.accum = acc;
+      Renderer rc(device(), still, comb);
+      const Image want = rc.render(0);
+      for (const char* f : {"box:width=0.5", "triangle", "gaussian", "catmull-rom", "lanczos"})
+        for (Weighting w : {Weighting::Weighted, Weighting::Importance})
+          for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+            for (bool fused : {false, true}) {
+              // Weighted negative-lobe schedules run partial sums past 1 on
+              // white pixels, which snorm16 wraps (as Mesa does): see docs/render.md.
+              if (acc == AccumFormat::Snorm16 && w == Weighting::Weighted &&
+                  parse_filter(f)->NegativeArea() > 0)
+                continue;
+              RenderOptions o = opts(f, 16, 16, p, w);
+              o.accum = comb.accum;
+              o.fused = fused;
+              Renderer r(device(), still, o);
+              const Image got = r.render(0);
+              const std::string what = std::string(f) + " " + to_string(w) + " " + to_string(p) +
+                                       " " + to_string(color) + "/" + to_string(acc) +
+                                       (fused ? " fused" : "");
+              const Diff d = diff(got, want);
+              if (color == ColorFormat::Unorm8) {
+                EXPECT_EQ(d.max, 0.0) << what;
+              } else {
+                // snorm16 truncates each of 16 ACCUMs by up to 1/32767.
+                EXPECT_LE(d.max, acc == AccumFormat::Snorm16 ? 16.0 / 32767 : 2e-6) << what;
+              }
+            }
+    }
+  }
+}
+
+// --fused performs the same arithmetic: bit-exact for integer formats, within
+// fp32 rounding otherwise.
+TEST_F(Render, FusedEqualsMultiPass) {
+  const Scene scenes[] = {star_scene(3.0), mixed_scene()};
+  for (const Scene& scene : scenes)
+    for (ColorFormat color : {ColorFormat::Fp32, ColorFormat::Unorm8})
+      for (AccumFormat acc : {AccumFormat::Fp32, AccumFormat::Fp64, AccumFormat::Fp32c,
+                              AccumFormat::Fp16, AccumFormat::Snorm16})
+        for (const char* f : {"box:width=0.5", "catmull-rom"}) {
+          RenderOptions o = opts(f, 12, 4, PointSet::Jitter);
+          o.accum.color = color;
+          o.accum.accum = acc;
+          Renderer multi(device(), scene, o);
+          o.fused = true;
+          Renderer fused(device(), scene, o);
+          const Image a = multi.render(1);
+          const Image b = fused.render(1);
+          const std::string what = std::string(f) + " " + to_string(color) + "/" + to_string(acc);
+          const bool integer = color == ColorFormat::Unorm8 || acc == AccumFormat::Snorm16;
+          if (integer) {
+            EXPECT_EQ(a.pixels, b.pixels) << what;
+          } else {
+            EXPECT_LE(diff(a, b).max, 1e-6) << what;
+          }
+        }
+}
+
+// The reason for the exclusion above, shown: a weighted Catmull-Rom schedule
+// on a white still pixel wraps the 16-bit buffer, and saturation clips it.
+TEST_F(Render, Snorm16WrapsWithWeightedNegativeLobes) {
+  RenderOptions o = opts("catmull-rom", 16, 16);
+  o.accum.accum = AccumFormat::Snorm16;
+  double max_sum = 0, sum = 0;
+  for (const Pass& p : make_schedule(*o.filter, o.schedule, 0).passes)
+    max_sum = std::max(max_sum, sum += p.weight);
+  ASSERT_GT(max_sum, 1.0);  // a partial sum leaves the snorm16 range
+  Renderer r(device(), star_scene(0.0), o);
+  const Image img = r.render(0);
+  EXPECT_LT(*std::min_element(img.pixels.begin(), img.pixels.end()), -0.5);  // wrapped
+}
+
+// The T-buffer: M passes of equal weight, each quantised to 8 bits, averaged
+// at scan-out. Against the C++ model (reference passes, quantised, and
+// reference_tbuffer_scanout); fused equals multi-pass bit for bit; weighted
+// schedules are refused.
+TEST_F(Render, TBuffer) {
+  const Scene scene = star_scene(3.0);
+  for (int m : {2, 4, 8}) {
+    for (ColorFormat color : {ColorFormat::Unorm8, ColorFormat::Fp32}) {
+      RenderOptions o = opts("gaussian", m, 4, PointSet::Sobol, Weighting::Importance);
+      o.hardware = parse_hardware("tbuffer:" + std::to_string(m));
+      o.accum.color = color;
+      Renderer multi(device(), scene, o);
+      const Image a = multi.render(1);
+      o.fused = true;
+      Renderer fused(device(), scene, o);
+      EXPECT_EQ(a.pixels, fused.render(1).pixels) << "tbuffer:" << m;
+
+      const Schedule s = multi.schedule(1);
+      const std::size_t n = a.pixels.size();
+      std::vector<std::uint8_t> sub;
+      for (const Pass& p : s.passes)
+        for (double v : reference_pass(scene, multi.spatial_pattern(), 1.0 + p.t, p.dx, p.dy, 1))
+          sub.push_back(unorm8_from_float(static_cast<float>(v)));
+      const std::vector<std::uint8_t> want = reference_tbuffer_scanout(sub, m, n);
+      int off = 0;
+      double mean = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double e = std::fabs(a.pixels[i] - unorm8_to_float(want[i]));
+        mean += e / double(n);
+        off += e > 1e-6;
+      }
+      EXPECT_LE(double(off) / double(n), 0.01) << "tbuffer:" << m;
+      EXPECT_LE(mean, 1e-4) << "tbuffer:" << m;
+    }
+  }
+  RenderOptions weighted = opts("gaussian", 4, 1);
+  weighted.hardware = parse_hardware("tbuffer:4");
+  Renderer r(device(), scene, weighted);
+  EXPECT_THROW(r.render(0), InputError);
+}
+
+TEST_F(Render, OptionsAreChecked) {
+  EXPECT_EQ(to_string(parse_hardware("tbuffer:4")), "tbuffer:4");
+  EXPECT_EQ(to_string(parse_hardware("accum")), "accum");
+  EXPECT_THROW(parse_hardware("tbuffer:3"), InputError);
+  EXPECT_THROW(parse_hardware("tbuffer"), InputError);
+  EXPECT_THROW(parse_hardware("gpu"), InputError);
+  Scene huge = star_scene(0.0);
+  huge.width = 32768;
+  huge.height = 8192;
+  RenderOptions o = opts("comb", 1, 1);
+  o.accum.accum = AccumFormat::Fp64;
+  o.accum.channels = 4;
+  EXPECT_THROW(Renderer(device(), huge, o), InputError);
+}
+
+}  // namespace
+}  // namespace accumcl

@@ -1,0 +1,153 @@
+// `accumcl render`: outputs, the summary, and bad input exiting 2 with one line.
+#include "accumcl/image_io.hpp"
+#include "accumcl/renderer.hpp"
+#include "cli_runner.hpp"
+#include "device_fixture.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace accumcl {
+namespace {
+
+using testing::run_cli;
+using testing::temp_dir;
+
+const char* kFence = R"({"width": 64, "height": 8, "frames": [0, 2],
+  "objects": [{"type": "fence", "period": 8, "position": [0.3, 0],
+               "motion": {"velocity": [5, 0], "acceleration": [3, 0]}}]})";
+
+std::string write_scene(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+int count_lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+class RenderCli : public testing::DeviceTest {};
+
+TEST_F(RenderCli, WritesEveryFrameAsTheLibraryRendersIt) {
+  const std::string dir = temp_dir("render_cli_frames");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  const auto r = run_cli("render '" + scene + "' --out '" + dir +
+                         "/f.####.exr' --filter gaussian --samples 16 --weighting importance "
+                         "--points sobol --spatial-samples 4 --accum fp32c");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("rendered 3 frames (64x8, 48 passes, 4 spatial samples per pixel)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("pixel-passes/s"), std::string::npos);
+
+  RenderOptions o;
+  o.filter = parse_filter("gaussian");
+  o.schedule.samples = 16;
+  o.schedule.weighting = Weighting::Importance;
+  o.schedule.points = PointSet::Sobol;
+  o.spatial_samples = 4;
+  o.accum.accum = AccumFormat::Fp32c;
+  Renderer renderer(device(), load_scene(scene), o);
+  for (int k = 0; k <= 2; ++k) {
+    const Image got = read_image(frame_path(dir + "/f.####.exr", k));
+    const Image want = renderer.render(k);
+    EXPECT_EQ(got.width, 64);
+    EXPECT_EQ(got.channels, 1);  // a grey scene renders one channel
+    EXPECT_EQ(got.pixels, want.pixels) << "frame " << k;
+  }
+  // No temporary files left behind.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 4);
+}
+
+TEST_F(RenderCli, FramesFusedQuietAndEightBit) {
+  const std::string dir = temp_dir("render_cli_fused");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  const std::string common = "render '" + scene + "' --filter box:width=0.5 --samples 8 --color unorm8 --accum snorm16 --frames 1-2";
+  auto a = run_cli(common + " --out '" + dir + "/a.%03d.png'");
+  ASSERT_EQ(a.status, 0) << a.err;
+  auto b = run_cli(common + " --fused --quiet --out '" + dir + "/b.%03d.png'");
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(b.out, "");
+  EXPECT_EQ(b.err, "");  // stderr is no terminal here: no progress bar either
+  EXPECT_FALSE(std::filesystem::exists(dir + "/a.000.png"));
+  for (int k = 1; k <= 2; ++k) {
+    char n[16];
+    std::snprintf(n, sizeof n, ".%03d.png", k);
+    EXPECT_EQ(read_image(dir + "/a" + n).pixels, read_image(dir + "/b" + n).pixels) << k;
+  }
+  // One frame may go to a name without a number.
+  auto c = run_cli(common.substr(0, common.size() - 3) + "2 --quiet --out '" + dir + "/one.tif'");
+  EXPECT_EQ(c.status, 0) << c.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/one.tif"));
+}
+
+TEST_F(RenderCli, TBufferNeedsEqualWeights) {
+  const std::string dir = temp_dir("render_cli_tbuffer");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  auto ok = run_cli("render '" + scene + "' --frames 0 --quiet --hardware tbuffer:4 --samples 4 "
+                    "--filter gaussian --weighting importance --out '" + dir + "/t.png'");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  auto bad = run_cli("render '" + scene + "' --frames 0 --quiet --hardware tbuffer:4 --samples 4 "
+                     "--filter gaussian --out '" + dir + "/t.png'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--weighting importance"), std::string::npos) << bad.err;
+}
+
+TEST(RenderCliErrors, BadInputExitsTwoWithOneLine) {
+  const std::string dir = temp_dir("render_cli_bad");
+  const std::string head = R"({"width": 16, "height": 16, "objects": [)";
+  struct Bad {
+    std::string name, text, expect;
+  };
+  const std::vector<Bad> bad = {
+      {"invalid.json", R"({"width": 16,)", "invalid JSON"},
+      {"type.json", head + R"({"type": "teapot"}]})", "objects[0].type: unknown object type"},
+      {"period.json", head + R"({"type": "fence", "period": -3}]})",
+       "objects[0].period: expected a positive number, got -3"},
+      {"spokes.json", head + R"({"type": "wheel", "center": [8, 8], "radius": 6, "spokes": 0}]})",
+       "objects[0].spokes: expected an integer >= 1, got 0"},
+      {"huge.json", R"({"width": 32768, "height": 32768, "objects": []})", "is too large"},
+      {"key.json", head + R"({"type": "fence", "period": 4, "colour": 1}]})",
+       "objects[0].colour: unknown key"},
+  };
+  for (const Bad& b : bad) {
+    const std::string scene = write_scene(dir, b.name, b.text);
+    const auto r = run_cli("render '" + scene + "' --out '" + dir + "/x.png'");
+    EXPECT_EQ(r.status, 2) << b.name << ": " << r.err;
+    EXPECT_NE(r.err.find(b.expect), std::string::npos) << b.name << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << b.name << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + scene + ": ", 0), 0u) << r.err;  // names the file
+  }
+  const auto missing = run_cli("render '" + dir + "/none.json' --out '" + dir + "/x.png'");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("none.json: no such file"), std::string::npos) << missing.err;
+
+  // Too large for the device (though within the loader's limit): 2^28
+  // pixels of 4 channels in fp64 need 8 GiB for one buffer.
+  const std::string big = write_scene(dir, "big.json", R"({"width": 16384, "height": 16384, "objects": []})");
+  const auto dev = run_cli("render '" + big + "' --channels 4 --accum fp64 --out '" + dir + "/x.exr'");
+  EXPECT_EQ(dev.status, 2) << dev.err;
+  EXPECT_NE(dev.err.find("too large for the device"), std::string::npos) << dev.err;
+
+  const std::string fence = write_scene(dir, "fence.json", kFence);
+  for (const std::string& args :
+       {std::string("--frames 3-1"), std::string("--frames x"), std::string("--transfer gamma"),
+        std::string("--samples 0"), std::string("--filter boxx"), std::string("--hardware tbuffer:3")}) {
+    const auto r = run_cli("render '" + fence + "' --out '" + dir + "/x.####.png' " + args);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+  }
+  const auto nonum = run_cli("render '" + fence + "' --out '" + dir + "/x.png'");
+  EXPECT_EQ(nonum.status, 2);
+  EXPECT_NE(nonum.err.find("frame number"), std::string::npos) << nonum.err;
+}
+
+}  // namespace
+}  // namespace accumcl

@@ -1,0 +1,170 @@
+// Scene loading: fields, defaults, motion, channel count, and errors that name
+// the JSON path and what was expected.
+#include "accumcl/error.hpp"
+#include "accumcl/scene.hpp"
+#include "cli_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+namespace accumcl {
+namespace {
+
+std::string error_of(const std::string& json) {
+  try {
+    parse_scene(json, ".", "s.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Scene, ParsesEveryObjectType) {
+  const std::string dir = testing::temp_dir("scene_types");
+  Image sprite(4, 2, 3, 0.25f);
+  write_image(dir + "/sprite.exr", sprite);
+  const std::string json = R"({
+    "width": 64, "height": 32, "frames": [2, 5], "background": [0.1, 0.2, 0.3],
+    "objects": [
+      {"type": "fence", "period": 16, "duty": 0.25, "color": 1, "position": [3, 0],
+       "angle": 90, "motion": {"velocity": [0, 0], "acceleration": [16, 0]}},
+      {"type": "star", "center": [32, 16], "radius": 12, "spokes": 36,
+       "motion": {"velocity": [4, 0]}},
+      {"type": "wheel", "center": [10, 10], "radius": 8, "spokes": 6, "spoke_width": 1,
+       "rim_width": 2, "motion": {"angular_velocity": 0.05, "angular_acceleration": 0.01}},
+      {"type": "polygon", "points": [[0, 0], [6, 0], [0, 6]], "color": [1, 0, 0], "motion": {}},
+      {"type": "image", "path": "sprite.exr", "position": [20, 20], "comment": "a sprite"}
+    ]})";
+  std::ofstream(dir + "/s.json") << json;
+  const Scene s = load_scene(dir + "/s.json");
+  EXPECT_EQ(s.width, 64);
+  EXPECT_EQ(s.height, 32);
+  EXPECT_EQ(s.first_frame, 2);
+  EXPECT_EQ(s.last_frame, 5);
+  EXPECT_FLOAT_EQ(s.background[2], 0.3f);
+  EXPECT_EQ(s.channels, 3);
+  ASSERT_EQ(s.objects.size(), 5u);
+
+  const SceneObject& f = s.objects[0];
+  EXPECT_EQ(f.type, ObjectType::Fence);
+  EXPECT_EQ(f.period, 16);
+  EXPECT_EQ(f.duty, 0.25);
+  EXPECT_EQ(f.angle, 0.25);  // 90 degrees in turns
+  EXPECT_EQ(f.position.x, 3);
+  // position(t) = p0 + v t + a t^2 / 2
+  EXPECT_DOUBLE_EQ(f.position_at(3).x, 3 + 16 * 9 / 2.0);
+
+  const SceneObject& st = s.objects[1];
+  EXPECT_EQ(st.type, ObjectType::Star);
+  EXPECT_EQ(st.spokes, 36);
+  EXPECT_DOUBLE_EQ(st.position_at(-2).x, 32 - 8);
+  EXPECT_EQ(st.color[0], 1.0f);  // white by default
+
+  const SceneObject& w = s.objects[2];
+  EXPECT_EQ(w.type, ObjectType::Wheel);
+  EXPECT_EQ(w.rim_width, 2);
+  // angle(t) = theta0 + omega t + alpha t^2 / 2
+  EXPECT_DOUBLE_EQ(w.angle_at(2), 0.05 * 2 + 0.01 * 2);
+
+  const SceneObject& p = s.objects[3];
+  EXPECT_EQ(p.type, ObjectType::Polygon);
+  EXPECT_DOUBLE_EQ(p.position.x, 2);  // the centroid
+  ASSERT_EQ(p.points.size(), 3u);
+  EXPECT_DOUBLE_EQ(p.points[1].x, 4);  // relative to it
+
+  const SceneObject& im = s.objects[4];
+  EXPECT_EQ(im.type, ObjectType::Image);
+  EXPECT_EQ(im.image.width, 4);
+  EXPECT_DOUBLE_EQ(im.position.x, 22);  // the centre: corner + size / 2
+  EXPECT_DOUBLE_EQ(im.position.y, 21);
+}
+
+TEST(Scene, ChannelsFollowTheColours) {
+  EXPECT_EQ(parse_scene(R"({"width": 4, "height": 4, "objects": [
+      {"type": "star", "center": [2, 2], "radius": 2, "spokes": 4, "color": [0.5, 0.5, 0.5]}]})")
+                .channels,
+            1);
+  EXPECT_EQ(parse_scene(R"({"width": 4, "height": 4, "background": [0, 0, 0.1], "objects": []})")
+                .channels,
+            3);
+  EXPECT_EQ(parse_scene(R"({"width": 4, "height": 4, "objects": [
+      {"type": "fence", "period": 2, "color": [1, 0.5, 1]}]})")
+                .channels,
+            3);
+}
+
+TEST(Scene, DefaultsAreDocumented) {
+  const Scene s = parse_scene(R"({"width": 8, "height": 2, "objects": [
+      {"type": "fence", "period": 4},
+      {"type": "wheel", "center": [0, 0], "radius": 32, "spokes": 8}]})");
+  EXPECT_EQ(s.first_frame, 0);
+  EXPECT_EQ(s.last_frame, 0);
+  EXPECT_EQ(s.background[0], 0.0f);
+  EXPECT_EQ(s.objects[0].duty, 0.5);
+  EXPECT_EQ(s.objects[0].position.x, 0);
+  EXPECT_EQ(s.objects[1].spoke_width, 2);  // radius / 16
+  EXPECT_EQ(s.objects[1].rim_width, 32.0 / 12.0);
+  EXPECT_EQ(s.objects[1].hub_radius, 2);   // the spoke width
+}
+
+TEST(Scene, ErrorsNameThePathAndTheExpectation) {
+  const std::string head = R"({"width": 16, "height": 16, "objects": [)";
+  auto obj = [&](const std::string& o) { return head + o + "]}"; };
+  EXPECT_EQ(error_of(obj(R"({"type":"star","center":[1,1],"radius":2,"spokes":3},
+                            {"type":"fence","period":4},
+                            {"type":"star","center":[1,1],"radius":2,"spokes":3,
+                             "motion":{"velocity":[1]}})")),
+            "s.json: objects[2].motion.velocity: expected an array of 2 numbers");
+  EXPECT_EQ(error_of(obj(R"({"type":"cube"})")),
+            "s.json: objects[0].type: unknown object type \"cube\" (expected fence, star, wheel, "
+            "polygon or image)");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence","period":-4})")),
+            "s.json: objects[0].period: expected a positive number, got -4");
+  EXPECT_EQ(error_of(obj(R"({"type":"star","center":[1,1],"radius":2,"spokes":0})")),
+            "s.json: objects[0].spokes: expected an integer >= 1, got 0");
+  EXPECT_EQ(error_of(obj(R"({"type":"wheel","center":[1,1],"radius":2,"spokes":2.5})")),
+            "s.json: objects[0].spokes: expected an integer");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence"})")), "s.json: objects[0].period: missing (required)");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence","period":4,"speed":3})")),
+            "s.json: objects[0].speed: unknown key (expected one of: type, period, duty, color, "
+            "position, angle, motion)");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence","period":4,"motion":{"velocty":[1,0]}})")),
+            "s.json: objects[0].motion.velocty: unknown key (expected one of: velocity, "
+            "acceleration, angular_velocity, angular_acceleration)");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence","period":4,"duty":1.5})")),
+            "s.json: objects[0].duty: expected a number in [0, 1], got 1.5");
+  EXPECT_EQ(error_of(obj(R"({"type":"fence","period":4,"color":[1,0]})")),
+            "s.json: objects[0].color: expected a number or an array of 1 or 3 numbers");
+  EXPECT_EQ(error_of(obj(R"({"type":"polygon","points":[[0,0],[1,1]]})")),
+            "s.json: objects[0].points: expected an array of at least 3 points");
+  EXPECT_EQ(error_of(obj(R"({"type":"polygon","points":[[0,0],[1,1],[2,"x"]]})")),
+            "s.json: objects[0].points[2]: expected an array of 2 numbers");
+  EXPECT_NE(error_of(obj(R"({"type":"image","path":"no-such.png"})")).find(
+                "s.json: objects[0].path: ./no-such.png: no such file"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"width": 16, "objects": []})"), "s.json: height: missing (required)");
+  EXPECT_EQ(error_of(R"({"width": 0, "height": 4, "objects": []})"),
+            "s.json: width: expected an integer in [1, 32768], got 0");
+  EXPECT_EQ(error_of(R"({"width": 30000, "height": 30000, "objects": []})"),
+            "s.json: width x height = 900000000 pixels is too large (at most "
+            "268435456)");
+  EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "objects": [], "fps": 24})"),
+            "s.json: fps: unknown key (expected one of: width, height, frames, background, "
+            "objects)");
+  EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "frames": [0, 1e300], "objects": []})"),
+            "s.json: frames[1]: expected an integer of at most 2^53, got 1e+300");
+  EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "frames": [5, 2], "objects": []})"),
+            "s.json: frames: expected first <= last");
+  EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "objects": {}})"),
+            "s.json: objects: expected an array of objects");
+  EXPECT_EQ(error_of(R"([1, 2])"), "s.json: expected an object");
+  EXPECT_EQ(error_of(R"({"width": 4,)").rfind("s.json: invalid JSON: parse error", 0), 0u);
+}
+
+TEST(Scene, MissingFileIsAnInputError) {
+  EXPECT_THROW(load_scene("/nonexistent/scene.json"), InputError);
+}
+
+}  // namespace
+}  // namespace accumcl
