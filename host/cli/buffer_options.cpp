@@ -1,6 +1,7 @@
 #include "buffer_options.hpp"
 
 #include "accumcl/error.hpp"
+#include "command.hpp"
 #include "accumcl/tbuffer.hpp"
 
 #include <cmath>
@@ -8,18 +9,6 @@
 #include <sstream>
 
 namespace accumcl::cli {
-namespace {
-
-template <class F>
-auto with_option(const char* option, F f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    throw InputError(std::string(option) + ": " + e.what());
-  }
-}
-
-}  // namespace
 
 BufferArgs::BufferArgs(CLI::App& app, Which which) {
   app.add_option("--color", color_, "Colour buffer: fp32 or unorm8 (8 bits, rounded to nearest)")

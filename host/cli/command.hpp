@@ -2,6 +2,8 @@
 // main.cpp parses the command line and runs the one that was chosen.
 #pragma once
 
+#include "accumcl/error.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -23,6 +25,17 @@ using SubcommandSetup = std::function<Subcommand(CLI::App& root)>;
 bool register_subcommand(int order, SubcommandSetup setup);
 
 std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry();
+
+// Runs f(); an InputError it throws is rethrown with "OPTION: " in front, so
+// the one line the user sees names the option that was wrong.
+template <class F>
+auto with_option(const char* option, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(std::string(option) + ": " + e.what());
+  }
+}
 
 // Prints "accumcl: note: ..." to stderr.
 void note(const std::string& message);

@@ -1,6 +1,7 @@
 #include "schedule_options.hpp"
 
 #include "accumcl/error.hpp"
+#include "command.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -49,15 +50,6 @@ std::uint64_t parse_seed(const std::string& value) {
   if (!ok || errno || *end != '\0')
     throw InputError("--seed: '" + value + "' is not a whole number from 0 to 2^64-1");
   return v;
-}
-
-template <class F>
-auto with_option(const char* option, F f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    throw InputError(std::string(option) + ": " + e.what());
-  }
 }
 
 }  // namespace
