@@ -3,6 +3,7 @@
 // definition in docs/resample.md: input j at j/in_rate, output k at k/out_rate,
 // t = (j/in_rate - k/out_rate) * out_rate in output frames, taps |t| <= R with
 // h(t) != 0, weights h(t_j) / sum h (or h * out/in with --normalize exact).
+#include "accumcl/accum_buffer.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
@@ -403,6 +404,109 @@ TEST_F(ResampleDevice, AccumFormatsRunTheSameOps) {
   }
 }
 
+// resample accumulates from each decoded frame where it lies (accum_from on a
+// buffer of floats, accum_from_unorm8 on an 8-bit file's bytes) instead of
+// uploading it into every output's colour buffer: the accumulation storage
+// must be what upload_color + accum gives, bit for bit, in every format,
+// also under a scissor and for ACCUM 0 (skipped).
+TEST_F(ResampleDevice, AccumFromEqualsUploadAndAccum) {
+  const int w = 37, h = 11, c = 3;
+  const std::size_t n = static_cast<std::size_t>(w) * h * c;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.5f, 2.5f);
+  std::uniform_int_distribution<int> q(0, 255);
+  std::vector<Image> floats, from_bytes;
+  std::vector<std::vector<std::uint8_t>> bytes;
+  for (int f = 0; f < 4; ++f) {
+    Image a(w, h, c), b(w, h, c);
+    std::vector<std::uint8_t> k(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      a.pixels[i] = u(rng);
+      k[i] = static_cast<std::uint8_t>(q(rng));
+      b.pixels[i] = static_cast<float>(k[i]) * (1.0f / 255.0f);  // as read_image converts 8-bit
+    }
+    floats.push_back(a);
+    from_bytes.push_back(b);
+    bytes.push_back(k);
+  }
+  const float weights[] = {0.3f, -0.7f, 0.0f, 1.25f};
+  std::vector<AccumFormat> formats = {AccumFormat::Fp32, AccumFormat::Fp32c, AccumFormat::Fp16,
+                                      AccumFormat::Snorm16};
+  if (device().info().fp64) formats.push_back(AccumFormat::Fp64);
+  for (AccumFormat fmt : formats) {
+    for (bool scissor : {false, true}) {
+      SCOPED_TRACE(to_string(fmt) + (scissor ? " scissor" : ""));
+      AccumConfig cfg;
+      cfg.width = w;
+      cfg.height = h;
+      cfg.channels = c;
+      cfg.accum = fmt;
+      AccumBuffer up_f(device(), cfg), from_f(device(), cfg), up_u8(device(), cfg), from_u8(device(), cfg);
+      for (AccumBuffer* b : {&up_f, &from_f, &up_u8, &from_u8}) {
+        if (scissor) b->set_scissor(Rect{5, 2, 20, 7});
+        b->clear(0.25f);
+      }
+      for (int f = 0; f < 4; ++f) {
+        cl::Buffer df(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * sizeof(float),
+                      floats[f].pixels.data());
+        cl::Buffer du8(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n, bytes[f].data());
+        up_f.upload_color(floats[f]);
+        up_f.accum(weights[f]);
+        from_f.accum_from(df, weights[f]);
+        up_u8.upload_color(from_bytes[f]);
+        up_u8.accum(weights[f]);
+        from_u8.accum_from_unorm8(du8, weights[f]);
+        from_f.finish();
+      }
+      EXPECT_EQ(from_f.download_accum_raw(), up_f.download_accum_raw());
+      EXPECT_EQ(from_u8.download_accum_raw(), up_u8.download_accum_raw());
+      // Not vacuous: the frames changed the storage (here: from its CLEAR value).
+      AccumBuffer cleared(device(), cfg);
+      cleared.clear(0.25f);
+      EXPECT_NE(from_f.download_accum_raw(), cleared.download_accum_raw());
+      EXPECT_NE(from_u8.download_accum_raw(), cleared.download_accum_raw());
+      // The colour buffer is not touched by accum_from: still zero.
+      const Image col = from_f.download_color();
+      EXPECT_TRUE(std::all_of(col.pixels.begin(), col.pixels.end(), [](float v) { return v == 0.0f; }));
+    }
+  }
+}
+
+// read_image_into, which resample reads with: an 8-bit file's stored bytes
+// (read_image gives exactly k * (1/255.f) of them), a float file's floats as
+// read_image gives them.
+TEST(ResampleSequence, ReadIntoGivesStoredValues) {
+  const std::string dir = temp_dir("resample_read_into");
+  Image img(256, 2, 3);
+  for (int k = 0; k < 256; ++k)
+    for (int ch = 0; ch < 3; ++ch) {
+      img.at(k, 0, ch) = static_cast<float>((k * (ch + 3)) % 256) / 255.0f;
+      img.at(k, 1, ch) = -0.5f + k * 0.0123f + ch;
+    }
+  write_image(dir + "/a.png", img);
+  write_image(dir + "/a.exr", img);
+  std::vector<std::uint8_t> b;
+  const ImageSpec sb = read_image_into(dir + "/a.png", [&](const ImageSpec& s, std::size_t bytes) {
+    EXPECT_EQ(bytes, static_cast<std::size_t>(s.width) * s.height * s.channels);
+    b.resize(bytes);
+    return static_cast<void*>(b.data());
+  });
+  EXPECT_EQ(sb.bits, 8);
+  EXPECT_FALSE(sb.is_float);
+  const Image back8 = read_image(dir + "/a.png");
+  ASSERT_EQ(b.size(), back8.pixels.size());
+  for (int k = 0; k < 256; ++k) EXPECT_EQ(b[static_cast<std::size_t>(k) * 3 + 1], (k * 4) % 256) << k;
+  for (std::size_t i = 0; i < b.size(); ++i) ASSERT_EQ(back8.pixels[i], unorm8_to_float(b[i])) << i;
+  std::vector<float> f;
+  const ImageSpec sf = read_image_into(dir + "/a.exr", [&](const ImageSpec&, std::size_t bytes) {
+    f.resize(bytes / sizeof(float));
+    return static_cast<void*>(f.data());
+  });
+  EXPECT_TRUE(sf.is_float);
+  EXPECT_EQ(f, read_image(dir + "/a.exr").pixels);
+  EXPECT_EQ(f, img.pixels);
+}
+
 // --- the command ---------------------------------------------------------------------
 
 struct CliCase {
@@ -547,6 +651,40 @@ TEST(ResampleCli, ExactNormalizeKeepsQuadratureWeights) {
   EXPECT_GT(std::abs(riemann - 1.0), 1e-4);
 }
 
+// --exr-compression and --png-compression change the files, never the pixels.
+TEST(ResampleCli, OutputCompressionKeepsPixels) {
+  const std::string dir = temp_dir("resample_compression");
+  const std::string in = dir + "/in.####.exr";
+  for (std::int64_t j = 0; j < 6; ++j) {
+    Image img(64, 32, 3);
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 64; ++x)
+        for (int c = 0; c < 3; ++c) img.at(x, y, c) = 0.25f * c + (x + 2 * j > 40 ? 0.5f : 0.0f);
+    write_image(frame_path(in, j), img);
+  }
+  const std::string base = "resample --in '" + in + "' --in-rate 6 --out-rate 2 --filter triangle --quiet ";
+  std::map<std::string, Image> outs;
+  for (const std::string c : {"", "none", "piz"}) {
+    const std::string out = dir + "/e_" + (c.empty() ? "default" : c) + ".####.exr";
+    const auto r = run_cli(base + "--out '" + out + "'" + (c.empty() ? "" : " --exr-compression " + c));
+    ASSERT_EQ(r.status, 0) << c << ": " << r.err;
+    outs[c] = read_image(frame_path(out, 1));
+  }
+  for (const auto& [c, img] : outs) EXPECT_EQ(img.pixels, outs.at("").pixels) << c;
+  // Two flat areas per row: zip (the default) stores far less than none.
+  EXPECT_LT(fs::file_size(frame_path(dir + "/e_default.####.exr", 1)),
+            fs::file_size(frame_path(dir + "/e_none.####.exr", 1)) / 2);
+  std::map<int, Image> pngs;
+  for (int level : {-1, 0, 1}) {
+    const std::string out = dir + "/p" + std::to_string(level) + ".####.png";
+    const auto r = run_cli(base + "--out '" + out + "'" +
+                           (level < 0 ? "" : " --png-compression " + std::to_string(level)));
+    ASSERT_EQ(r.status, 0) << level << ": " << r.err;
+    pngs[level] = read_image(frame_path(out, 1));
+  }
+  for (const auto& [level, img] : pngs) EXPECT_EQ(img.pixels, pngs.at(-1).pixels) << level;
+}
+
 TEST(ResampleCli, BadInputExitsTwoWithOneLine) {
   const std::string dir = temp_dir("resample_bad");
   const std::string in = dir + "/in.####.exr";
@@ -563,6 +701,7 @@ TEST(ResampleCli, BadInputExitsTwoWithOneLine) {
       {base + "--in-rate 4 --out-rate 1 --filter box --accum fp8", "fp8"},
       {base + "--in-rate 4 --out-rate 1 --filter box --in-frames 9-3", "9-3"},
       {base + "--in-rate 4 --out-rate 1 --filter box --png-compression 12", "png-compression"},
+      {base + "--in-rate 4 --out-rate 1 --filter box --exr-compression dwaa", "exr-compression"},
       {"resample --in '" + in + "' --out '" + dir + "/./in.%04d.exr' --in-rate 4 --out-rate 1 --filter box",
        "overwrite"},
       {base + "--in-rate 4 --out-rate 1", "--filter"},

@@ -11,6 +11,9 @@
 #include "accumcl/schedule.hpp"
 
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -142,7 +145,23 @@ std::string range_text(const FrameRange& r) {
   return std::to_string(r.first) + "-" + std::to_string(r.last);
 }
 
+// Decoders (OpenEXR's core library, libpng through OpenImageIO) allocate and
+// free buffers of hundreds of kB to MB for every frame. With glibc's defaults
+// those come from fresh mmap()s or trimmed heap pages each time: about 10,000
+// page faults per 1024^2 float EXR frame. Keeping freed memory in one heap
+// (docs/performance.md, "Resample": a fifth of the faults, 0.3-0.5 s less
+// system time over 80 EXR frames) costs no extra peak memory here, where the
+// same sizes repeat every frame.
+void tune_allocator() {
+#ifdef __GLIBC__
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 int run(const Options& o) {
+  tune_allocator();
   std::string filter_note;
   const std::shared_ptr<const Filter> filter = parse_filter(o.filter, &filter_note);
   ResampleParams p;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <regex>
 
 namespace accumcl {
@@ -91,6 +92,13 @@ Image read_image(const std::string& path) {
 
 ImageSpec read_image_into(const std::string& path,
                           const std::function<void*(const ImageSpec&, std::size_t)>& dest) {
+  // EXR through OpenEXR's core C library (OpenEXR >= 3.1; OpenImageIO calls it
+  // experimental and leaves it off by default): the same pixels, bit for bit,
+  // on every EXR layout checked (float/half, 1-4 channels, scanline/tiled,
+  // zip/piz/rle), for about 25% less CPU per 1024^2 float frame
+  // (docs/performance.md, "Resample"). A process-wide setting, made once.
+  static std::once_flag core_once;
+  std::call_once(core_once, [] { OIIO::attribute("openexr:core", 1); });
   if (!fs::exists(path)) throw InputError(path + ": no such file");
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // as read_image

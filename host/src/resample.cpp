@@ -639,6 +639,9 @@ ResampleStats resample_sequence(const Device& device, const std::vector<OutputPl
     // The frame on the device, where it lies in host memory (no copy on a CPU
     // device); every output that uses it accumulates from it.
     cl::Buffer source;
+    // Destroyed before `source` and `img`: when an exception leaves this
+    // iteration, no kernel still reads the frame's memory once it is released.
+    QueueDrain frame_drain{device};
     try {
       source = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, img.bytes,
                           img.block.data());

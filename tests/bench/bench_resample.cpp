@@ -39,6 +39,7 @@
 #include "accumcl/resample.hpp"
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -111,6 +112,15 @@ Image make_frame(int size, int j) {
     }
   return img;
 }
+
+double rusage_seconds(int who) {
+  rusage u{};
+  getrusage(who, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+double cpu_seconds() { return rusage_seconds(RUSAGE_SELF); }
+double child_cpu_seconds() { return rusage_seconds(RUSAGE_CHILDREN); }
 
 // Two threads, acc += w_j * src_j for each source in turn.
 template <class T>
@@ -202,6 +212,13 @@ int main(int argc, char** argv) {
   struct Row {
     std::string what;
     Stat s;
+    double cpu = 0;  // CPU seconds per run (user + system, all threads)
+  };
+  // Runs a command `reps` times after a warm-up.
+  const auto timed = [&](const std::string& what, const std::string& cmd) {
+    const double k0 = child_cpu_seconds();
+    const Stat st = time_runs(reps, [&] { run_or_die(cmd); });
+    return Row{what, st, (child_cpu_seconds() - k0) / (reps + 1)};
   };
   std::vector<Row> e2e;
   for (const std::string ext : {"png", "exr"}) {
@@ -210,22 +227,21 @@ int main(int argc, char** argv) {
                              ext + "' --out-rate 24 --filter triangle --edges clamp --quiet";
     const std::string ac = std::string("'") + ACCUMCL_CLI_PATH + "'" + args;
     if (!baseline.empty())
-      e2e.push_back({"baseline accumcl resample (" + baseline + "), " + ext,
-                     time_runs(reps, [&] { run_or_die("'" + baseline + "'" + args); })});
-    e2e.push_back({"accumcl resample, " + ext, time_runs(reps, [&] { run_or_die(ac); })});
+      e2e.push_back(timed("baseline accumcl resample (" + baseline + "), " + ext, "'" + baseline + "'" + args));
+    e2e.push_back(timed("accumcl resample, " + ext, ac));
     if (ext == "png")
-      e2e.push_back({"accumcl resample --png-compression 0 (OpenImageIO's level 6), png",
-                     time_runs(reps, [&] { run_or_die(ac + " --png-compression 0"); })});
+      e2e.push_back(timed("accumcl resample --png-compression 0 (OpenImageIO's level 6), png",
+                          ac + " --png-compression 0"));
     else
-      e2e.push_back({"accumcl resample --exr-compression none (as ffmpeg writes), exr",
-                     time_runs(reps, [&] { run_or_die(ac + " --exr-compression none"); })});
+      e2e.push_back(timed("accumcl resample --exr-compression none (as ffmpeg writes), exr",
+                          ac + " --exr-compression none"));
     if (have_ffmpeg) {
       const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
       const std::string ff = "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir +
                              "/in.%04d." + ext + "' -vf \"tmix=frames=" + std::to_string(taps) +
                              ":weights='" + weights + "':enable='" + sel + "',select='" + sel +
                              "'\" -fps_mode passthrough -start_number 0 '" + dir + "/ff.%04d." + ext + "'";
-      e2e.push_back({"ffmpeg tmix, " + ext, time_runs(reps, [&] { run_or_die(ff); })});
+      e2e.push_back(timed("ffmpeg tmix, " + ext, ff));
       // Same answer: every 8-bit value within 1 (a check, not a timing).
       if (ext == "png") {
         const Image a = accumcl::read_image(accumcl::frame_path(dir + "/ac.####.png", 1));
@@ -234,6 +250,45 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
         std::printf("  check: output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", worst * 255.0f);
       }
+    }
+  }
+
+  // Decoding alone, per frame, over all the input files: OpenImageIO as
+  // resample reads (read_image_into, one thread, into one reused buffer) and
+  // ffmpeg's own decoders (-f null, one thread and its default threading).
+  struct DecodeRow {
+    std::string what;
+    Stat s;          // wall, per frame
+    double cpu = 0;  // CPU time per frame, all threads (children for ffmpeg)
+  };
+  std::vector<DecodeRow> decode;
+  for (const std::string ext : {"png", "exr"}) {
+    std::vector<float> buf(static_cast<std::size_t>(size) * size * 3);
+    const auto read_all = [&] {
+      for (int j = 0; j < frames; ++j)
+        accumcl::read_image_into(accumcl::frame_path(dir + "/in.####." + ext, j),
+                                 [&](const accumcl::ImageSpec&, std::size_t) { return static_cast<void*>(buf.data()); });
+    };
+    // Wall time with OpenImageIO's own threads as they are by default (its
+    // EXR reader uses them), and the process's CPU time (all threads) per frame.
+    const double c0 = cpu_seconds();
+    const Stat oiio = time_runs(reps, read_all);
+    const double cpu = (cpu_seconds() - c0) / ((reps + 1) * frames);
+    decode.push_back({"OpenImageIO read_image_into, one caller, " + ext,
+                      {oiio.min / frames, oiio.median / frames}, cpu});
+    if (have_ffmpeg) {
+      const std::string ff = "ffmpeg -nostdin -v error -framerate 480 -start_number 0 -i '" + dir +
+                             "/in.%04d." + ext + "' -f null -";
+      double k0 = child_cpu_seconds();
+      const Stat one = time_runs(reps, [&] { run_or_die("ffmpeg -threads 1" + ff.substr(6)); });
+      decode.push_back({"ffmpeg -threads 1 ... -f null (whole process), " + ext,
+                        {one.min / frames, one.median / frames},
+                        (child_cpu_seconds() - k0) / ((reps + 1) * frames)});
+      k0 = child_cpu_seconds();
+      const Stat any = time_runs(reps, [&] { run_or_die(ff); });
+      decode.push_back({"ffmpeg ... -f null, its default threads (whole process), " + ext,
+                        {any.min / frames, any.median / frames},
+                        (child_cpu_seconds() - k0) / ((reps + 1) * frames)});
     }
   }
 
@@ -338,9 +393,10 @@ int main(int argc, char** argv) {
   const double loop_u8_gbs = gbs(bytes_u8, loop_u8.min);
   const double big_gbs = gbs(static_cast<double>(big_src.size()) * 12.0, big.min);
 
-  std::printf("\n| end to end (%d outputs) | min s | median s | output fps (min) |\n| --- | --- | --- | --- |\n", outputs);
+  std::printf("\n| end to end (%d outputs) | min s | median s | output fps (min) | CPU s per run |\n"
+              "| --- | --- | --- | --- | --- |\n", outputs);
   for (const Row& r : e2e)
-    std::printf("| %s | %.2f | %.2f | %.2f |\n", r.what.c_str(), r.s.min, r.s.median, outputs / r.s.min);
+    std::printf("| %s | %.2f | %.2f | %.2f | %.2f |\n", r.what.c_str(), r.s.min, r.s.median, outputs / r.s.min, r.cpu);
   // Each accumcl row against the ffmpeg row of its format.
   for (const Row& a : e2e) {
     if (a.what.rfind("ffmpeg", 0) == 0) continue;
@@ -350,6 +406,10 @@ int main(int argc, char** argv) {
         std::printf("| speed-up of %s | %.2fx (median %.2fx) | | target >= 2x |\n", a.what.c_str(),
                     f.s.min / a.s.min, f.s.median / a.s.median);
   }
+  std::printf("\n| decoding alone, %d frames | wall ms per frame, min | median | CPU ms per frame (all threads) |\n"
+              "| --- | --- | --- | --- |\n", frames);
+  for (const DecodeRow& r : decode)
+    std::printf("| %s | %.1f | %.1f | %.1f |\n", r.what.c_str(), 1e3 * r.s.min, 1e3 * r.s.median, 1e3 * r.cpu);
   std::printf("\n| mix of one output frame (%d taps; bytes counted per element and tap: 12 from floats, 9 from bytes) "
               "| min ms | median ms | GB/s (min) | of the C++ loop, same frames and source type | of the C++ loop, 4096^2x4 |\n"
               "| --- | --- | --- | --- | --- | --- |\n",

@@ -127,7 +127,7 @@ struct ResampleStats {
   std::int64_t taps = 0;            // accumulate operations
   std::size_t peak_ring_frames = 0; // most decoded frames held at once
   double seconds = 0;               // wall time of the whole run
-  double mix_seconds = 0;           // main thread in clear/upload/accum/return/download
+  double mix_seconds = 0;           // main thread in clear/accum/return/download (and their kernels)
   double wait_seconds = 0;          // main thread waiting for decoded frames
 };
 
