@@ -2,6 +2,7 @@
 // the emulated accumulation buffer (or T-buffer). docs/render.md.
 #include "buffer_options.hpp"
 #include "command.hpp"
+#include "progress.hpp"
 #include "schedule_options.hpp"
 
 #include "accumcl/device.hpp"
@@ -55,25 +56,6 @@ void parse_frames(const std::string& s, std::int64_t& first, std::int64_t& last)
     throw bad();
   }
   if (last < first) throw bad();
-}
-
-std::string seconds(double s) {
-  char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
-  else std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
-  return buf;
-}
-
-void progress(std::int64_t done, std::int64_t total, double elapsed) {
-  constexpr int kWidth = 30;
-  const int filled = static_cast<int>(kWidth * done / std::max<std::int64_t>(total, 1));
-  std::string bar(static_cast<std::size_t>(filled), '#');
-  bar.resize(kWidth, ' ');
-  const double eta = done > 0 ? elapsed / double(done) * double(total - done) : 0.0;
-  std::fprintf(stderr, "\r[%s] %lld/%lld frames, %s elapsed, ETA %s  ", bar.c_str(),
-               static_cast<long long>(done), static_cast<long long>(total),
-               seconds(elapsed).c_str(), done > 0 ? seconds(eta).c_str() : "?");
-  std::fflush(stderr);
 }
 
 int run(const RenderArgs& a) {
@@ -134,14 +116,14 @@ int run(const RenderArgs& a) {
   WriteOptions wo;
   wo.transfer = transfer;
   for (std::int64_t k = first; k <= last; ++k) {
-    if (show) progress(k - first, total, elapsed());
+    if (show) show_progress(k - first, total, elapsed());
     const Image img = renderer.render(k);
     passes += renderer.last_passes();
     write_image(out_path(k), img, wo);
   }
   const double sec = elapsed();
   if (show) {
-    progress(total, total, sec);
+    show_progress(total, total, sec);
     std::fprintf(stderr, "\n");
   }
   if (!a.quiet) {

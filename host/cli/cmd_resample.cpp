@@ -1,6 +1,7 @@
 // accumcl resample: turns an oversampled frame sequence into the final frame
 // rate with a temporal filter (docs/resample.md).
 #include "command.hpp"
+#include "progress.hpp"
 
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/device.hpp"
@@ -121,26 +122,6 @@ void check_output_pattern(const std::string& pattern) {
                      "' (use .exr, .tif, .png, .ppm, .pgm or .jpg)");
 }
 
-std::string seconds_text(double s) {
-  char buf[32];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
-  else std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  return buf;
-}
-
-// The same progress bar as `accumcl render`, on stderr.
-void progress(std::int64_t done, std::int64_t total, double elapsed) {
-  constexpr int kWidth = 30;
-  const int filled = static_cast<int>(kWidth * done / std::max<std::int64_t>(total, 1));
-  std::string bar(static_cast<std::size_t>(filled), '#');
-  bar.resize(kWidth, ' ');
-  const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
-  std::fprintf(stderr, "\r[%s] %lld/%lld frames, %s elapsed, ETA %s  ", bar.c_str(),
-               static_cast<long long>(done), static_cast<long long>(total),
-               seconds_text(elapsed).c_str(), done > 0 ? seconds_text(eta).c_str() : "?");
-  std::fflush(stderr);
-}
-
 std::string range_text(const FrameRange& r) {
   return std::to_string(r.first) + "-" + std::to_string(r.last);
 }
@@ -231,7 +212,7 @@ int run(const Options& o) {
   if (tty)
     run.progress = [&](std::int64_t done, std::int64_t total) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress(done, total, s);
+      show_progress(done, total, s);
     };
   const ResampleStats stats = resample_sequence(device, plans, run);
   writer.finish();

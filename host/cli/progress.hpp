@@ -1,0 +1,16 @@
+// The progress bar that long commands (render, resample) show on stderr when
+// it is a terminal.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace accumcl::cli {
+
+// "12.3 s" below a minute, "4m05s" above.
+std::string seconds_text(double seconds);
+
+// "\r[#####     ] 5/10 frames, 1.2 s elapsed, ETA 1.2 s", flushed.
+void show_progress(std::int64_t done, std::int64_t total, double elapsed_seconds);
+
+}  // namespace accumcl::cli
