@@ -166,6 +166,7 @@ int main(int argc, char** argv) {
     else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
     else if (a == "--keep") keep = true;
     else if (a == "--baseline") baseline = next();
+    else if (a.rfind("--benchmark_", 0) == 0) continue;  // run_benchmarks.sh passes Google Benchmark's flags to every program
     else {
       std::printf("usage: bench_resample [--dir DIR] [--outputs M+1] [--size S] [--reps R] [--keep] "
                   "[--baseline CLI]\n");
