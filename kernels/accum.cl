@@ -22,13 +22,21 @@ __kernel void accum_clear(__global acc_t* acc, uint base, uint row, float v) {
 __kernel void accum_accum(__global acc_t* acc, __global const color_t* col, uint base, uint row,
                           float w) {
   const size_t i = acc_rect_index(base, row);
+#ifdef ACC_COLOR_UNORM8
+  acc_accum_unit(acc, i, acc_color_read(col, i), w);  // colour in [0, 1]
+#else
   acc_accum(acc, i, acc_color_read(col, i), w);
+#endif
 }
 
 __kernel void accum_load(__global acc_t* acc, __global const color_t* col, uint base, uint row,
                          float w) {
   const size_t i = acc_rect_index(base, row);
+#ifdef ACC_COLOR_UNORM8
+  acc_load_unit(acc, i, acc_color_read(col, i), w);
+#else
   acc_load(acc, i, acc_color_read(col, i), w);
+#endif
 }
 
 __kernel void accum_add(__global acc_t* acc, uint base, uint row, float v) {
@@ -75,12 +83,17 @@ __kernel void tbuffer_scanout(__global const uchar* sub, uint m, uint n, __globa
 // ---- ACCUM from another buffer -----------------------------------------------
 // AccumBuffer::accum_from / accum_from_unorm8: ACCUM w with the colour read from
 // `src` (any buffer of the same layout) instead of the colour buffer; the same
-// acc_accum arithmetic.
+// acc_accum arithmetic (acc_accum_unit where the colour is known to lie in
+// [0, 1]: the same results, faster for snorm16).
 
 __kernel void accum_accum_from(__global acc_t* acc, __global const color_t* src, uint base,
                                uint row, float w) {
   const size_t i = acc_rect_index(base, row);
+#ifdef ACC_COLOR_UNORM8
+  acc_accum_unit(acc, i, acc_color_read(src, i), w);
+#else
   acc_accum(acc, i, acc_color_read(src, i), w);
+#endif
 }
 
 // 8-bit values k read as acc_from_unorm8(k) = k * (1.0f/255.0f) whatever the
@@ -89,5 +102,5 @@ __kernel void accum_accum_from(__global acc_t* acc, __global const color_t* src,
 __kernel void accum_accum_from_unorm8(__global acc_t* acc, __global const uchar* src, uint base,
                                       uint row, float w) {
   const size_t i = acc_rect_index(base, row);
-  acc_accum(acc, i, acc_from_unorm8(src[i]), w);
+  acc_accum_unit(acc, i, acc_from_unorm8(src[i]), w);
 }

@@ -32,6 +32,11 @@
 //   void  acc_clear(__global acc_t* acc, size_t i, float v)   CLEAR v (v already clamped to [-1,1])
 //   void  acc_accum(__global acc_t* acc, size_t i, float c, float w)  ACCUM: acc += w*c
 //   void  acc_load (__global acc_t* acc, size_t i, float c, float w)  LOAD:  acc  = w*c
+//   void  acc_accum_unit(__global acc_t* acc, size_t i, float c, float w)
+//   void  acc_load_unit (__global acc_t* acc, size_t i, float c, float w)
+//                                     the same results as acc_accum / acc_load for a
+//                                     colour c known to lie in [0, 1] (acc_from_unorm8
+//                                     values); faster for snorm16, see below
 //   void  acc_add  (__global acc_t* acc, size_t i, float v)   ADD v
 //   void  acc_mult (__global acc_t* acc, size_t i, float v)   MULT v
 //   float acc_return_value(__global const acc_t* acc, size_t i, float scale)
@@ -136,6 +141,22 @@ inline short acc_fit_i16(int v) { return (short)clamp(v, -32768, 32767); }
 inline short acc_to_i16(float x) { return as_short((ushort)(uint)acc_trunc_i32(x)); }
 inline short acc_fit_i16(int v) { return as_short((ushort)(uint)v); }
 #endif
+
+// For c in [0, 1] and |w*32767| < 2^31: |c*(w*32767)| <= |w*32767| < 2^31
+// (rounding is monotonic and c*s is exact for c = 1), so the product lies in
+// the int32 range, where a plain (int) conversion is C's truncation and
+// acc_trunc_i32's range test can be skipped. The test on the scale is the
+// same for every work-item: a uniform branch, which PoCL keeps outside its
+// vectorised work-item loop. Without the per-element compare and select the
+// 1024^2 RGBA ACCUM kernel runs about 15% faster (docs/performance.md).
+inline bool acc_unit_in_range(float scale) { return fabs(scale) < 2147483648.0f; }
+inline short acc_unit_to_i16(float x) {  // x known to lie in the int32 range
+#ifdef ACC_OVERFLOW_SATURATE
+  return convert_short_sat((int)x);  // = acc_to_i16(x) there: no NaN, trunc then clamp
+#else
+  return as_short((ushort)(uint)(int)x);
+#endif
+}
 #endif
 
 // ---- fp16: IEEE binary16 in integer arithmetic ------------------------------
@@ -245,6 +266,31 @@ inline void acc_load(__global acc_t* acc, size_t i, float c, float w) {
 #elif defined(ACC_FMT_SNORM16)
   const float scale = w * 32767.0f;
   acc[i] = acc_to_i16(c * scale);
+#endif
+}
+
+// acc_accum and acc_load for c in [0, 1]: the same results.
+inline void acc_accum_unit(__global acc_t* acc, size_t i, float c, float w) {
+#if defined(ACC_FMT_SNORM16)
+  const float scale = w * 32767.0f;
+  if (acc_unit_in_range(scale))
+    acc[i] = acc_fit_i16((int)acc[i] + (int)acc_unit_to_i16(c * scale));
+  else
+    acc_accum(acc, i, c, w);
+#else
+  acc_accum(acc, i, c, w);
+#endif
+}
+
+inline void acc_load_unit(__global acc_t* acc, size_t i, float c, float w) {
+#if defined(ACC_FMT_SNORM16)
+  const float scale = w * 32767.0f;
+  if (acc_unit_in_range(scale))
+    acc[i] = acc_unit_to_i16(c * scale);
+  else
+    acc_load(acc, i, c, w);
+#else
+  acc_load(acc, i, c, w);
 #endif
 }
 

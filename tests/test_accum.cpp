@@ -11,6 +11,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <tuple>
 
@@ -563,6 +564,40 @@ TEST(AccumVsReferenceLarge, WholeFrameWorkGroupsMatch) {
     ref.ret(-1.5f);
     EXPECT_TRUE(same_accum(f, dev.download_accum_raw(), ref.download_accum_raw())) << to_string(f);
     EXPECT_TRUE(same_color(cfg.color, dev.download_color(), ref.download_color())) << to_string(f);
+  }
+}
+
+TEST(AccumVsReferenceLarge, Unorm8IntoSnorm16WithHugeWeightsMatches) {
+  // With unorm8 colour the kernels take a shortcut while |w*32767| < 2^31
+  // (c*(w*32767) then cannot leave the int32 range) and the general path
+  // beyond it; both must equal the reference model, in both overflow modes.
+  const float weights[] = {0.5f, 3.0f, -0.25f, 65537.99f, 65538.0f, -65538.0f, 1e6f, -1e6f, 1e20f,
+                           std::numeric_limits<float>::infinity(),
+                           -std::numeric_limits<float>::infinity()};
+  for (Overflow o : {Overflow::Wrap, Overflow::Saturate}) {
+    AccumConfig cfg;
+    cfg.width = 64;
+    cfg.height = 32;
+    cfg.channels = 4;
+    cfg.accum = AccumFormat::Snorm16;
+    cfg.color = ColorFormat::Unorm8;
+    cfg.overflow = o;
+    AccumBuffer dev(shared_device(), cfg);
+    ReferenceAccumBuffer ref(cfg);
+    std::mt19937 rng(23);
+    for (float w : weights) {
+      const Image im = random_image(rng, 64, 32, 4, 0.0f, 1.0f);
+      dev.upload_color(im);
+      ref.upload_color(im);
+      dev.load(w);
+      ref.load(w);
+      EXPECT_TRUE(same_accum(cfg.accum, dev.download_accum_raw(), ref.download_accum_raw()))
+          << "LOAD " << w << ", " << to_string(o);
+      dev.accum(w);
+      ref.accum(w);
+      EXPECT_TRUE(same_accum(cfg.accum, dev.download_accum_raw(), ref.download_accum_raw()))
+          << "ACCUM " << w << ", " << to_string(o);
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 // ACCUM bandwidth of every accumulation format, beside (a) a two-thread C++
 // loop doing the same fp32 multiply-add (this machine's practical memory
-// limit) and (b) Mesa's glAccum(GL_ACCUM) through OSMesa at 1024^2 RGBA.
+// limit), (b) Mesa's glAccum(GL_ACCUM) through OSMesa at 1024^2 RGBA and
+// (c) two floors for the snorm16/unorm8 kernel at that size (BM_Snorm16Floor).
 // Kernels are timed with OpenCL event profiling; GB/s counts the bytes read
 // and written per element: colour + accumulator read + accumulator write;
 // min_ms is the fastest single iteration (the machine is shared and noisy).
@@ -84,6 +85,45 @@ void BM_CppLoopFp32(benchmark::State& state) {
                                               benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// Floors for the snorm16/unorm8 kernel, same launch shape (whole range,
+// work-groups of 1024, event-profiled): "bytes" moves the same bytes per
+// element (1-byte colour read, 2-byte accumulator read and write) with an
+// integer add instead of the conversions; "empty" is a kernel that does
+// nothing, i.e. the launch and work-group scheduling overhead.
+void BM_Snorm16Floor(benchmark::State& state, bool empty) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0)) * state.range(0) * state.range(1);
+  const cl::Program program = device().build_source(R"CL(
+    __kernel void bytes(__global short* acc, __global const uchar* col) {
+      const size_t i = get_global_id(0);
+      acc[i] = (short)(acc[i] + col[i]);
+    }
+    __kernel void empty(__global short* acc, __global const uchar* col) {}
+  )CL");
+  cl::Kernel kernel(program, empty ? "empty" : "bytes");
+  cl::Buffer acc(device().context(), CL_MEM_READ_WRITE, 2 * n);
+  cl::Buffer col(device().context(), CL_MEM_READ_WRITE, n);
+  device().queue().enqueueFillBuffer(acc, cl_uchar{0}, 0, 2 * n);
+  device().queue().enqueueFillBuffer(col, cl_uchar{128}, 0, n);
+  kernel.setArg(0, acc);
+  kernel.setArg(1, col);
+  const cl::NDRange local = n % 1024 == 0 ? cl::NDRange(1024) : cl::NullRange;
+  for (int k = 0; k < 3; ++k) device().queue().enqueueNDRangeKernel(kernel, cl::NullRange, n, local);
+  device().queue().finish();
+  double best = 1e30;
+  for (auto _ : state) {
+    cl::Event e;
+    device().queue().enqueueNDRangeKernel(kernel, cl::NullRange, n, local, nullptr, &e);
+    e.wait();
+    const double t = static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                                         e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) * 1e-9;
+    best = std::min(best, t);
+    state.SetIterationTime(t);
+  }
+  state.counters["min_ms"] = best * 1e3;
+  state.counters["GB/s"] = benchmark::Counter(static_cast<double>(n) * 5 / 1e9,
+                                              benchmark::Counter::kIsIterationInvariantRate);
+}
+
 #if ACCUMCL_HAVE_OSMESA
 // (b) Mesa's software glAccum(GL_ACCUM): RGBA8 colour into RGBA_SNORM16.
 void BM_MesaGlAccum(benchmark::State& state) {
@@ -136,6 +176,8 @@ BENCHMARK_CAPTURE(BM_Accum, snorm16, AccumFormat::Snorm16, ColorFormat::Fp32)->A
 // The format Mesa runs: unorm8 colour into snorm16.
 BENCHMARK_CAPTURE(BM_Accum, snorm16_unorm8, AccumFormat::Snorm16, ColorFormat::Unorm8)->Apply(sizes);
 BENCHMARK(BM_CppLoopFp32)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Snorm16Floor, bytes, false)->Args({1024, 4})->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Snorm16Floor, empty, true)->Args({1024, 4})->UseManualTime()->Unit(benchmark::kMillisecond);
 #if ACCUMCL_HAVE_OSMESA
 BENCHMARK(BM_MesaGlAccum)->Arg(1024)->UseManualTime()->Unit(benchmark::kMillisecond);
 #endif
