@@ -179,6 +179,38 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
   }
 }
 
+void write_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
+                        const Image& image) {
+  const std::size_t n = image.pixels.size();
+  try {
+    if (format == ColorFormat::Fp32) {
+      queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
+    } else {
+      std::vector<std::uint8_t> q(n);
+      for (std::size_t i = 0; i < n; ++i) q[i] = unorm8_from_float(image.pixels[i]);
+      queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n, q.data());
+    }
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
+void read_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
+                       Image& image) {
+  const std::size_t n = image.pixels.size();
+  try {
+    if (format == ColorFormat::Fp32) {
+      queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
+    } else {
+      std::vector<std::uint8_t> q(n);
+      queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n, q.data());
+      for (std::size_t i = 0; i < n; ++i) image.pixels[i] = unorm8_to_float(q[i]);
+    }
+  } catch (const cl::Error& e) {
+    rethrow_cl(e);
+  }
+}
+
 void AccumBuffer::upload_color(const Image& image) {
   if (image.width != config_.width || image.height != config_.height ||
       image.channels != config_.channels)
@@ -186,32 +218,12 @@ void AccumBuffer::upload_color(const Image& image) {
                      std::to_string(image.height) + "x" + std::to_string(image.channels) +
                      " does not match the buffer's " + std::to_string(config_.width) + "x" +
                      std::to_string(config_.height) + "x" + std::to_string(config_.channels));
-  try {
-    if (config_.color == ColorFormat::Fp32) {
-      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_ * 4, image.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(elements_);
-      for (std::size_t i = 0; i < elements_; ++i) q[i] = unorm8_from_float(image.pixels[i]);
-      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_, q.data());
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  write_color_buffer(device_.queue(), color_, config_.color, image);
 }
 
 Image AccumBuffer::download_color() const {
   Image out(config_.width, config_.height, config_.channels);
-  try {
-    if (config_.color == ColorFormat::Fp32) {
-      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_ * 4, out.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(elements_);
-      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_, q.data());
-      for (std::size_t i = 0; i < elements_; ++i) out.pixels[i] = unorm8_to_float(q[i]);
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  read_color_buffer(device_.queue(), color_, config_.color, out);
   return out;
 }
 
@@ -269,14 +281,20 @@ std::vector<double> AccumBuffer::download_accum() const {
 
 void AccumBuffer::set_scissor(std::optional<Rect> rect) { scissor_ = rect; }
 
-bool AccumBuffer::op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const {
-  int x0 = 0, y0 = 0, x1 = config_.width, y1 = config_.height;
-  if (scissor_) {
-    x0 = std::max(x0, scissor_->x);
-    y0 = std::max(y0, scissor_->y);
-    x1 = std::min(x1, scissor_->x + std::max(scissor_->width, 0));
-    y1 = std::min(y1, scissor_->y + std::max(scissor_->height, 0));
+Rect op_rect(const std::optional<Rect>& scissor, int width, int height) {
+  int x0 = 0, y0 = 0, x1 = width, y1 = height;
+  if (scissor) {
+    x0 = std::max(x0, scissor->x);
+    y0 = std::max(y0, scissor->y);
+    x1 = std::min(x1, scissor->x + std::max(scissor->width, 0));
+    y1 = std::min(y1, scissor->y + std::max(scissor->height, 0));
   }
+  return {x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0)};
+}
+
+bool AccumBuffer::op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const {
+  const Rect r = op_rect(scissor_, config_.width, config_.height);
+  const int x0 = r.x, y0 = r.y, x1 = r.x + r.width, y1 = r.y + r.height;
   if (x1 <= x0 || y1 <= y0) return false;
   const std::size_t c = static_cast<std::size_t>(config_.channels);
   row = static_cast<std::size_t>(config_.width) * c;

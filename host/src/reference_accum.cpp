@@ -135,13 +135,8 @@ void ReferenceAccumBuffer::set_scissor(std::optional<Rect> rect) { scissor_ = re
 
 template <class Op>
 void ReferenceAccumBuffer::for_each_in_rect(Op op) {
-  int x0 = 0, y0 = 0, x1 = config_.width, y1 = config_.height;
-  if (scissor_) {
-    x0 = std::max(x0, scissor_->x);
-    y0 = std::max(y0, scissor_->y);
-    x1 = std::min(x1, scissor_->x + std::max(scissor_->width, 0));
-    y1 = std::min(y1, scissor_->y + std::max(scissor_->height, 0));
-  }
+  const Rect r = op_rect(scissor_, config_.width, config_.height);
+  const int x0 = r.x, y0 = r.y, x1 = r.x + r.width, y1 = r.y + r.height;
   const std::size_t c = static_cast<std::size_t>(config_.channels);
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x)

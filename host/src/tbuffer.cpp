@@ -71,32 +71,12 @@ void TBuffer::upload_color(const Image& image) {
   if (image.width != config_.width || image.height != config_.height ||
       image.channels != config_.channels)
     throw InputError("colour image does not match the T-buffer's size");
-  try {
-    if (config_.color == ColorFormat::Fp32) {
-      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_ * 4, image.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(elements_);
-      for (std::size_t i = 0; i < elements_; ++i) q[i] = unorm8_from_float(image.pixels[i]);
-      device_.queue().enqueueWriteBuffer(color_, CL_TRUE, 0, elements_, q.data());
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  write_color_buffer(device_.queue(), color_, config_.color, image);
 }
 
 Image TBuffer::download_color() const {
   Image out(config_.width, config_.height, config_.channels);
-  try {
-    if (config_.color == ColorFormat::Fp32) {
-      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_ * 4, out.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(elements_);
-      device_.queue().enqueueReadBuffer(color_, CL_TRUE, 0, elements_, q.data());
-      for (std::size_t i = 0; i < elements_; ++i) out.pixels[i] = unorm8_to_float(q[i]);
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  read_color_buffer(device_.queue(), color_, config_.color, out);
   return out;
 }
 

@@ -43,6 +43,10 @@ struct Rect {
   int x = 0, y = 0, width = 0, height = 0;
 };
 
+// The part of a width x height buffer an op touches: the whole buffer, or the
+// scissor rectangle clipped to it (possibly empty: width or height 0).
+Rect op_rect(const std::optional<Rect>& scissor, int width, int height);
+
 // The -D options that select the format arithmetic in kernels/accum_ops.cl,
 // for kernels of other modules that accumulate (the renderer's fused path).
 std::string accum_build_options(const AccumConfig& config);
@@ -60,6 +64,14 @@ float accum_return_scale(AccumFormat format, float value);
 // round(v*255)). unorm8_to_float: k * (1.0f/255.0f), as Mesa unpacks RGBA8.
 std::uint8_t unorm8_from_float(float v);
 float unorm8_to_float(std::uint8_t k);
+
+// Copies an image into a device colour buffer of `format` (unorm8: quantised
+// with unorm8_from_float) and back; shared by AccumBuffer and TBuffer. The
+// image must hold exactly the buffer's element count.
+void write_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
+                        const Image& image);
+void read_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
+                       Image& image);
 
 // IEEE binary16, round to nearest even (overflow to infinity, subnormals kept,
 // every NaN to the quiet NaN 0x7e00 with the sign kept).
