@@ -34,30 +34,6 @@ struct RenderArgs {
   std::unique_ptr<BufferArgs> buffer;
 };
 
-// "A-B" or "A" (integers, possibly negative).
-void parse_frames(const std::string& s, std::int64_t& first, std::int64_t& last) {
-  const auto bad = [&] {
-    return InputError("--frames " + s + ": expected FIRST-LAST or FRAME (integers, FIRST <= LAST)");
-  };
-  const std::size_t dash = s.find('-', 1);
-  try {
-    std::size_t used = 0;
-    if (dash == std::string::npos) {
-      first = last = std::stoll(s, &used);
-      if (used != s.size()) throw bad();
-    } else {
-      const std::string a = s.substr(0, dash), b = s.substr(dash + 1);
-      first = std::stoll(a, &used);
-      if (used != a.size()) throw bad();
-      last = std::stoll(b, &used);
-      if (used != b.size()) throw bad();
-    }
-  } catch (const std::logic_error&) {
-    throw bad();
-  }
-  if (last < first) throw bad();
-}
-
 int run(const RenderArgs& a) {
   ScheduleSetup sched = a.schedule->resolve();
   const BufferSetup buf = a.buffer->resolve();
@@ -68,19 +44,18 @@ int run(const RenderArgs& a) {
 
   Scene scene = load_scene(a.scene);
   std::int64_t first = scene.first_frame, last = scene.last_frame;
-  if (!a.frames.empty()) parse_frames(a.frames, first, last);
+  if (!a.frames.empty()) {
+    const FrameRange r = with_option("--frames", [&] { return parse_frame_range(a.frames); });
+    first = r.first;
+    last = r.last;
+  }
   if (first != last && !has_frame_placeholder(a.out))
     throw InputError("--out " + a.out + ": several frames need a frame number in the pattern "
                      "(#### or %04d)");
   auto out_path = [&](std::int64_t k) {
     return has_frame_placeholder(a.out) ? frame_path(a.out, k) : a.out;
   };
-  {
-    const std::string p = out_path(first);
-    const auto dot = p.find_last_of('.');
-    if (dot == std::string::npos || p.find('/', dot) != std::string::npos)
-      throw InputError("--out " + a.out + ": needs an extension (.exr, .png, .tif, ...)");
-  }
+  with_option("--out", [&] { check_image_extension(out_path(first)); });
 
   RenderOptions o;
   o.filter = sched.filter;

@@ -115,15 +115,7 @@ class Writer {
 void check_output_pattern(const std::string& pattern) {
   if (!has_frame_placeholder(pattern))
     throw InputError("output pattern '" + pattern + "' has no frame placeholder (use #### or %04d)");
-  std::string ext = std::filesystem::path(pattern).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (!is_8bit_format(pattern) && ext != ".exr" && ext != ".tif" && ext != ".tiff")
-    throw InputError("output pattern '" + pattern + "': unknown image extension '" + ext +
-                     "' (use .exr, .tif, .png, .ppm, .pgm or .jpg)");
-}
-
-std::string range_text(const FrameRange& r) {
-  return std::to_string(r.first) + "-" + std::to_string(r.last);
+  check_image_extension(pattern);
 }
 
 // Decoders (OpenEXR's core library, libpng through OpenImageIO) allocate and
@@ -182,7 +174,7 @@ int run(const Options& o) {
   if (!o.out_frames.empty()) outputs = parse_frame_range(o.out_frames);
   else outputs = default_output_frames(*filter, p, seq, &strict_dropped);
   if (outputs.size() == 0)
-    throw InputError("no output frame: the input frames " + range_text(seq.range) + " at " +
+    throw InputError("no output frame: the input frames " + to_string(seq.range) + " at " +
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +
                      " fps" + (p.edges == EdgeMode::Strict ? " with a complete filter support" : ""));
   const std::vector<OutputPlan> plans = plan_outputs(*filter, p, seq, outputs);
@@ -226,9 +218,9 @@ int run(const Options& o) {
                   "filter %s, edges %s, normalize %s, accum %s: %.2f s, %.2f output fps, "
                   "%.1f input fps (mixing %.2f s, waiting for decoded frames %.2f s), "
                   "at most %zu decoded frames held",
-                  static_cast<long long>(stats.inputs_decoded), range_text(seq.range).c_str(),
+                  static_cast<long long>(stats.inputs_decoded), to_string(seq.range).c_str(),
                   to_string(p.in_rate).c_str(), static_cast<long long>(stats.outputs),
-                  range_text(outputs).c_str(), to_string(p.out_rate).c_str(), filter->Spec().c_str(),
+                  to_string(outputs).c_str(), to_string(p.out_rate).c_str(), filter->Spec().c_str(),
                   to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
                   to_string(accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
                   static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <regex>
@@ -123,12 +125,17 @@ ImageSpec read_image_into(const std::string& path,
   return out;
 }
 
-void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+void check_image_extension(const std::string& path) {
   const std::string ext = lower_extension(path);
-  const bool eight = is_8bit_ext(ext);
-  if (!eight && !is_float_format(ext))
+  if (!is_8bit_ext(ext) && !is_float_format(ext))
     throw InputError(path + ": unknown image extension '" + ext +
                      "' (use .exr, .tif, .png, .ppm, .pgm or .jpg)");
+}
+
+void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+  check_image_extension(path);
+  const std::string ext = lower_extension(path);
+  const bool eight = is_8bit_ext(ext);
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
       image.pixels.size() != static_cast<std::size_t>(image.width) * image.height * image.channels)
     throw IoError(path + ": refusing to write an empty or inconsistent image");
@@ -214,6 +221,36 @@ std::string frame_path(const std::string& pattern, std::int64_t frame) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%0*lld", width, static_cast<long long>(frame));
   return pattern.substr(0, begin) + buf + pattern.substr(end + 1);
+}
+
+FrameRange parse_frame_range(std::string_view text) {
+  // The separator is the first '-' that is not a leading sign.
+  const std::size_t sep = text.size() > 1 ? text.find('-', 1) : std::string_view::npos;
+  const auto parse_int = [](std::string_view t, std::int64_t& out) {
+    const std::string s(t);
+    if (s.empty()) return false;
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(s.c_str(), &end, 10);
+    if (end != s.c_str() + s.size() || errno == ERANGE) return false;
+    out = v;
+    return true;
+  };
+  FrameRange r;
+  bool ok;
+  if (sep == std::string_view::npos) {
+    ok = parse_int(text, r.first);
+    r.last = r.first;
+  } else {
+    ok = parse_int(text.substr(0, sep), r.first) && parse_int(text.substr(sep + 1), r.last);
+  }
+  if (!ok || r.last < r.first)
+    throw InputError("bad frame range '" + std::string(text) + "': expected A-B with A <= B");
+  return r;
+}
+
+std::string to_string(const FrameRange& r) {
+  return std::to_string(r.first) + "-" + std::to_string(r.last);
 }
 
 }  // namespace accumcl

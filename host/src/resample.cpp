@@ -30,17 +30,6 @@ bool parse_double(std::string_view text, double& out) {
   return end == s.c_str() + s.size() && std::isfinite(out);
 }
 
-bool parse_int(std::string_view text, std::int64_t& out) {
-  const std::string s(text);
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (end != s.c_str() + s.size() || errno == ERANGE) return false;
-  out = v;
-  return true;
-}
-
 // num/den for a decimal without exponent ("23.976" -> 23976/1000), so that
 // frame times stay exact ratios of integers where the user typed such.
 bool decimal_ratio(std::string_view text, double& num, double& den) {
@@ -108,27 +97,6 @@ std::string to_string(EdgeMode e) {
     case EdgeMode::Strict: return "strict";
   }
   return "?";
-}
-
-FrameRange parse_frame_range(std::string_view text) {
-  // The separator is the first '-' that is not a leading sign.
-  std::size_t sep = std::string_view::npos;
-  for (std::size_t i = 1; i < text.size(); ++i)
-    if (text[i] == '-') {
-      sep = i;
-      break;
-    }
-  FrameRange r;
-  bool ok;
-  if (sep == std::string_view::npos) {
-    ok = parse_int(text, r.first);
-    r.last = r.first;
-  } else {
-    ok = parse_int(text.substr(0, sep), r.first) && parse_int(text.substr(sep + 1), r.last);
-  }
-  if (!ok || r.last < r.first)
-    throw InputError("bad frame range '" + std::string(text) + "': expected A-B with A <= B");
-  return r;
 }
 
 bool InputSequence::exists(std::int64_t f) const {
@@ -250,10 +218,6 @@ std::string frame_name(const InputSequence& seq, std::int64_t j) {
   return s;
 }
 
-std::string range_text(const FrameRange& r) {
-  return std::to_string(r.first) + "-" + std::to_string(r.last);
-}
-
 // The present frame nearest to j (ties to the earlier), or nullopt.
 std::optional<std::int64_t> nearest_present(const InputSequence& seq, std::int64_t j) {
   for (std::int64_t d = 0; d <= seq.range.size(); ++d) {
@@ -277,7 +241,7 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
     if (!seq.range.contains(j)) {
       if (p.edges == EdgeMode::Strict)
         throw InputError(who + " needs " + frame_name(seq, j) + ", outside the sequence's frames " +
-                         range_text(seq.range) + " (--edges strict)");
+                         to_string(seq.range) + " (--edges strict)");
       j = std::clamp(j, seq.range.first, seq.range.last);
     }
     if (!seq.exists(j)) {
@@ -304,7 +268,7 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
     if (!seq.range.contains(j)) {
       if (p.edges == EdgeMode::Strict)
         throw InputError(who + ": its filter support reaches " + frame_name(seq, j) +
-                         ", outside the sequence's frames " + range_text(seq.range) +
+                         ", outside the sequence's frames " + to_string(seq.range) +
                          " (--edges strict)");
       if (p.edges == EdgeMode::Renormalize) continue;
       use = std::clamp(j, seq.range.first, seq.range.last);

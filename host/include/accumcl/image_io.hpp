@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace accumcl {
@@ -69,6 +70,10 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
 // True when `path`'s extension is written as 8-bit integers.
 bool is_8bit_format(const std::string& path);
 
+// Throws InputError unless write_image knows `path`'s extension; commands call
+// it before any work so that a bad --out fails at once.
+void check_image_extension(const std::string& path);
+
 // Quantises as 8-bit outputs do: clamp to [0,1], round to nearest.
 std::uint8_t quantize_unorm8(float v);
 float srgb_encode(float linear);
@@ -77,5 +82,17 @@ float srgb_encode(float linear);
 // one printf-style %d / %0Nd. A pattern with neither is an InputError.
 std::string frame_path(const std::string& pattern, std::int64_t frame);
 bool has_frame_placeholder(const std::string& pattern);
+
+// An inclusive range of frame numbers, as --frames, --in-frames and
+// --out-frames take them.
+struct FrameRange {
+  std::int64_t first = 0;
+  std::int64_t last = -1;  // inclusive; last < first is empty
+  std::int64_t size() const { return last < first ? 0 : last - first + 1; }
+  bool contains(std::int64_t f) const { return f >= first && f <= last; }
+};
+// "A-B" (A <= B, integers, either may be negative: "-5--1") or "A".
+FrameRange parse_frame_range(std::string_view text);
+std::string to_string(const FrameRange& r);  // "A-B"
 
 }  // namespace accumcl

@@ -48,14 +48,6 @@ enum class EdgeMode { Renormalize, Clamp, Strict };
 EdgeMode parse_edge_mode(std::string_view s);  // "renormalize" | "clamp" | "strict"
 std::string to_string(EdgeMode e);
 
-struct FrameRange {
-  std::int64_t first = 0;
-  std::int64_t last = -1;  // inclusive; last < first is empty
-  std::int64_t size() const { return last < first ? 0 : last - first + 1; }
-  bool contains(std::int64_t f) const { return f >= first && f <= last; }
-};
-// "A-B" (A <= B, integers, either may be negative: "-5--1") or "A".
-FrameRange parse_frame_range(std::string_view text);
 
 // The input frames: a range, and which frames inside it exist.
 struct InputSequence {
