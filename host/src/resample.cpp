@@ -207,16 +207,18 @@ bool support_complete(const Filter& filter, const ResampleParams& p, const Input
 
 namespace {
 
-std::string frame_name(const InputSequence& seq, std::int64_t j) {
-  std::string s = "input frame " + std::to_string(j);
-  if (!seq.pattern.empty()) {
+// "input frame 7 (render/f.0007.exr)"; the pattern part only when there is one.
+std::string frame_text(const std::string& pattern, std::int64_t frame) {
+  std::string s = "input frame " + std::to_string(frame);
+  if (!pattern.empty()) {
     try {
-      s += " (" + frame_path(seq.pattern, j) + ")";
+      s += " (" + frame_path(pattern, frame) + ")";
     } catch (const InputError&) {
     }
   }
   return s;
 }
+
 
 // The present frame nearest to j (ties to the earlier), or nullopt.
 std::optional<std::int64_t> nearest_present(const InputSequence& seq, std::int64_t j) {
@@ -240,13 +242,13 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
     std::int64_t j = cand.front();
     if (!seq.range.contains(j)) {
       if (p.edges == EdgeMode::Strict)
-        throw InputError(who + " needs " + frame_name(seq, j) + ", outside the sequence's frames " +
+        throw InputError(who + " needs " + frame_text(seq.pattern, j) + ", outside the sequence's frames " +
                          to_string(seq.range) + " (--edges strict)");
       j = std::clamp(j, seq.range.first, seq.range.last);
     }
     if (!seq.exists(j)) {
       if (!p.allow_missing)
-        throw InputError(frame_name(seq, j) + " is missing (needed by " + who +
+        throw InputError(frame_text(seq.pattern, j) + " is missing (needed by " + who +
                          "; --allow-missing skips missing frames)");
       const auto n = nearest_present(seq, j);
       if (!n) throw InputError(who + ": no input frame exists");
@@ -267,7 +269,7 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
     std::int64_t use = j;
     if (!seq.range.contains(j)) {
       if (p.edges == EdgeMode::Strict)
-        throw InputError(who + ": its filter support reaches " + frame_name(seq, j) +
+        throw InputError(who + ": its filter support reaches " + frame_text(seq.pattern, j) +
                          ", outside the sequence's frames " + to_string(seq.range) +
                          " (--edges strict)");
       if (p.edges == EdgeMode::Renormalize) continue;
@@ -275,7 +277,7 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
     }
     if (!seq.exists(use)) {
       if (!p.allow_missing)
-        throw InputError(frame_name(seq, use) + " is missing (needed by " + who +
+        throw InputError(frame_text(seq.pattern, use) + " is missing (needed by " + who +
                          "; --allow-missing skips missing frames)");
       continue;
     }
@@ -475,17 +477,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string frame_text(const std::string& pattern, std::int64_t frame) {
-  std::string s = "input frame " + std::to_string(frame);
-  if (!pattern.empty()) {
-    try {
-      s += " (" + frame_path(pattern, frame) + ")";
-    } catch (const InputError&) {
-    }
-  }
-  return s;
-}
-
 }  // namespace
 
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
@@ -527,10 +518,8 @@ ResampleStats resample_sequence(const Device& device, const std::vector<OutputPl
     load = [&blocks, files = run.files](std::int64_t j) {
       const std::string path = frame_path(files, j);
       Decoded d;
-      const ImageSpec spec = read_image_into(path, [&](const ImageSpec& s, std::size_t bytes) {
-        if (s.channels > 4)
-          throw InputError(path + ": " + std::to_string(s.channels) +
-                           " channels; resample handles 1 to 4");
+      // The channel count is checked below, where every loader's frames arrive.
+      const ImageSpec spec = read_image_into(path, [&](const ImageSpec&, std::size_t bytes) {
         d.block = blocks.acquire(bytes);
         d.bytes = bytes;
         return d.block.data();
@@ -660,17 +649,6 @@ ResampleStats resample_sequence(const Device& device, const std::vector<OutputPl
   }
   stats.seconds = seconds_since(start);
   return stats;
-}
-
-std::function<Image(std::int64_t)> file_loader(const std::string& pattern) {
-  return [pattern](std::int64_t frame) {
-    const std::string path = frame_path(pattern, frame);
-    Image img = read_image(path);
-    if (img.channels > 4)
-      throw InputError(path + ": " + std::to_string(img.channels) +
-                       " channels; resample handles 1 to 4");
-    return img;
-  };
 }
 
 }  // namespace accumcl

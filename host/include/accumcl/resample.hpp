@@ -152,9 +152,4 @@ struct ResampleRun {
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
                                 const ResampleRun& run);
 
-// A loader for resample_sequence: reads frame_path(pattern, j) and checks that
-// every frame has the size and channel count of the first (InputError naming
-// the frame otherwise; at most 4 channels).
-std::function<Image(std::int64_t)> file_loader(const std::string& pattern);
-
 }  // namespace accumcl
