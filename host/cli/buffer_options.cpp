@@ -1,11 +1,11 @@
 #include "buffer_options.hpp"
 
-#include "accumcl/error.hpp"
 #include "command.hpp"
-#include "accumcl/tbuffer.hpp"
+#include "schedule_options.hpp"
+
+#include "accumcl/error.hpp"
 
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 namespace accumcl::cli {
@@ -33,22 +33,9 @@ BufferSetup BufferArgs::resolve() const {
   s.config.color = with_option("--color", [&] { return parse_color_format(color_); });
   s.config.accum = with_option("--accum", [&] { return parse_accum_format(accum_); });
   s.config.overflow = with_option("--overflow", [&] { return parse_overflow(overflow_); });
-  if (!channels_.empty()) {
-    char* end = nullptr;
-    const long c = std::strtol(channels_.c_str(), &end, 10);
-    if (*end != '\0' || c < 1 || c > 4)
-      throw InputError("--channels: '" + channels_ + "' is not a channel count from 1 to 4");
-    s.config.channels = static_cast<int>(c);
-  }
-  if (hardware_ == "accum") {
-    s.hardware = "accum";
-  } else if (hardware_.rfind("tbuffer:", 0) == 0) {
-    s.tbuffer_samples = parse_tbuffer_samples(hardware_.substr(8));  // message names --hardware
-    s.hardware = hardware_;
-  } else {
-    throw InputError("--hardware: unknown hardware '" + hardware_ +
-                     "' (expected accum, tbuffer:2, tbuffer:4 or tbuffer:8)");
-  }
+  if (!channels_.empty())
+    s.config.channels = static_cast<int>(parse_integer_option("--channels", channels_, 1, 4));
+  s.hardware = parse_hardware(hardware_);  // its messages name --hardware
   return s;
 }
 

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "accumcl/accum_buffer.hpp"
+#include "accumcl/renderer.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -25,9 +26,8 @@ struct BufferSetup {
   // them); channels as given by --channels, or 0 when it was not (the caller
   // picks its default).
   AccumConfig config{0, 0, 0};
-  // --hardware: "accum" (tbuffer_samples 0) or "tbuffer:M" (tbuffer_samples M).
-  std::string hardware = "accum";
-  int tbuffer_samples = 0;
+  // --hardware, through parse_hardware (accum when the option is not added).
+  Hardware hardware;
 };
 
 class BufferArgs {

@@ -32,7 +32,7 @@ Op parse_op(const std::string& text, int index) {
   Op op;
   op.text = text;
   op.index = index;
-  const std::string where = "op " + std::to_string(index) + " '" + text + "'";
+  const std::string where = op_name(op);
   const auto c1 = text.find(':');
   if (c1 == std::string::npos)
     throw InputError(where + ": expected NAME:VALUE[:FILE] (clear:V load:W:FILE accum:W:FILE add:V "

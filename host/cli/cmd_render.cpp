@@ -65,7 +65,7 @@ int run(const RenderArgs& a) {
   o.spatial_samples = a.app->count("--spatial-samples") ? sched.spatial_samples
                                                           : (o.schedule.joint ? 1 : kDefaultSpatialSamples);
   o.accum = buf.config;
-  o.hardware = parse_hardware(buf.hardware);
+  o.hardware = buf.hardware;
   o.fused = a.fused;
 
   for (const std::string& n : sched.notes) note(n);

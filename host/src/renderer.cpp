@@ -43,7 +43,8 @@ Hardware parse_hardware(std::string_view s) {
   if (s == "accum") return {};
   if (s.rfind("tbuffer:", 0) == 0) return {Hardware::Kind::TBuffer, parse_tbuffer_samples(s.substr(8))};
   if (s == "tbuffer") throw InputError("--hardware tbuffer needs its size: tbuffer:2|4|8");
-  throw InputError("--hardware " + std::string(s) + ": expected accum or tbuffer:M");
+  throw InputError("--hardware " + std::string(s) +
+                   ": expected accum, tbuffer:2, tbuffer:4 or tbuffer:8");
 }
 
 std::string to_string(const Hardware& h) {
