@@ -1,6 +1,7 @@
 #include "accumcl/rasterizer.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/sobol.hpp"
 
 #include <cmath>
 #include <algorithm>
@@ -12,16 +13,6 @@ namespace accumcl {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-double radical_inverse2(std::uint32_t i) {
-  std::uint32_t b = i;
-  b = (b << 16) | (b >> 16);
-  b = ((b & 0x00ff00ffu) << 8) | ((b & 0xff00ff00u) >> 8);
-  b = ((b & 0x0f0f0f0fu) << 4) | ((b & 0xf0f0f0f0u) >> 4);
-  b = ((b & 0x33333333u) << 2) | ((b & 0xccccccccu) >> 2);
-  b = ((b & 0x55555555u) << 1) | ((b & 0xaaaaaaaau) >> 1);
-  return static_cast<double>(b) * 0x1p-32;
-}
 
 double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
@@ -55,7 +46,9 @@ std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int sample
   const double s = static_cast<double>(samples);
   for (int i = 0; i < samples; ++i) {
     const double ux = (i + 0.5) / s;
-    const double uy = radical_inverse2(static_cast<std::uint32_t>(i)) + 0.5 / s;
+    // Sobol' dimension 0 is the base-2 radical inverse (van der Corput):
+    // with (i + 0.5)/S on x, the Hammersley (0,2)-net.
+    const double uy = sobol_bits(static_cast<std::uint32_t>(i), 0) * 0x1p-32 + 0.5 / s;
     SpatialSample p;
     p.dx = filter->InverseAbsCdf(ux);
     p.dy = filter->InverseAbsCdf(uy);
