@@ -81,20 +81,10 @@ __kernel void tbuffer_scanout(__global const uchar* sub, uint m, uint n, __globa
 }
 
 // ---- ACCUM from another buffer -----------------------------------------------
-// AccumBuffer::accum_from / accum_from_unorm8: ACCUM w with the colour read from
-// `src` (any buffer of the same layout) instead of the colour buffer; the same
-// acc_accum arithmetic (acc_accum_unit where the colour is known to lie in
-// [0, 1]: the same results, faster for snorm16).
-
-__kernel void accum_accum_from(__global acc_t* acc, __global const color_t* src, uint base,
-                               uint row, float w) {
-  const size_t i = acc_rect_index(base, row);
-#ifdef ACC_COLOR_UNORM8
-  acc_accum_unit(acc, i, acc_color_read(src, i), w);
-#else
-  acc_accum(acc, i, acc_color_read(src, i), w);
-#endif
-}
+// AccumBuffer::accum_from runs accum_accum with another buffer of the colour
+// buffer's layout in place of the colour buffer. accum_from_unorm8 reads bytes
+// whatever the colour format, with the same acc_accum arithmetic
+// (acc_accum_unit: the colour is known to lie in [0, 1]).
 
 // 8-bit values k read as acc_from_unorm8(k) = k * (1.0f/255.0f) whatever the
 // colour format: what ACCUM gives after uploading k/255 into an fp32 colour

@@ -168,7 +168,6 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
     k_add_ = cl::Kernel(program_, "accum_add");
     k_mult_ = cl::Kernel(program_, "accum_mult");
     k_return_ = cl::Kernel(program_, "accum_return");
-    k_accum_from_ = cl::Kernel(program_, "accum_accum_from");
     k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
     const cl_uchar zero = 0;
     device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
@@ -306,7 +305,7 @@ bool AccumBuffer::op_range(std::size_t& base, std::size_t& row, cl::NDRange& glo
   return true;
 }
 
-cl::Event AccumBuffer::run(cl::Kernel& kernel, bool with_color, float value) {
+cl::Event AccumBuffer::run(cl::Kernel& kernel, const cl::Buffer* colour, float value) {
   std::size_t base = 0, row = 0;
   cl::NDRange global;
   cl::Event event;
@@ -314,7 +313,7 @@ cl::Event AccumBuffer::run(cl::Kernel& kernel, bool with_color, float value) {
   try {
     cl_uint arg = 0;
     kernel.setArg(arg++, accum_);
-    if (with_color) kernel.setArg(arg++, color_);
+    if (colour) kernel.setArg(arg++, *colour);
     kernel.setArg(arg++, static_cast<cl_uint>(base));
     kernel.setArg(arg++, static_cast<cl_uint>(row));
     kernel.setArg(arg++, value);
@@ -329,54 +328,34 @@ cl::Event AccumBuffer::run(cl::Kernel& kernel, bool with_color, float value) {
   return event;
 }
 
-void AccumBuffer::clear(float value) { run(k_clear_, false, clear_value(value)); }
+void AccumBuffer::clear(float value) { run(k_clear_, nullptr, clear_value(value)); }
 
 void AccumBuffer::accum(float weight) {
-  if (weight != 0.0f) run(k_accum_, true, weight);
+  if (weight != 0.0f) run(k_accum_, &color_, weight);
 }
 
-cl::Event AccumBuffer::enqueue_accum(float weight) { return run(k_accum_, true, weight); }
-
-cl::Event AccumBuffer::run_from(cl::Kernel& kernel, const cl::Buffer& src, float value) {
-  std::size_t base = 0, row = 0;
-  cl::NDRange global;
-  cl::Event event;
-  if (!op_range(base, row, global)) return event;
-  try {
-    kernel.setArg(0, accum_);
-    kernel.setArg(1, src);
-    kernel.setArg(2, static_cast<cl_uint>(base));
-    kernel.setArg(3, static_cast<cl_uint>(row));
-    kernel.setArg(4, value);
-    const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;  // as run()
-    device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
-                                         rows ? cl::NDRange(1024, 1) : cl::NullRange, nullptr, &event);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
-  return event;
-}
+cl::Event AccumBuffer::enqueue_accum(float weight) { return run(k_accum_, &color_, weight); }
 
 void AccumBuffer::accum_from(const cl::Buffer& colour, float weight) {
-  if (weight != 0.0f) run_from(k_accum_from_, colour, weight);
+  if (weight != 0.0f) run(k_accum_, &colour, weight);
 }
 
 void AccumBuffer::accum_from_unorm8(const cl::Buffer& bytes, float weight) {
-  if (weight != 0.0f) run_from(k_accum_from_unorm8_, bytes, weight);
+  if (weight != 0.0f) run(k_accum_from_unorm8_, &bytes, weight);
 }
 
-void AccumBuffer::load(float weight) { run(k_load_, true, weight); }
+void AccumBuffer::load(float weight) { run(k_load_, &color_, weight); }
 
 void AccumBuffer::add(float value) {
-  if (value != 0.0f) run(k_add_, false, value);
+  if (value != 0.0f) run(k_add_, nullptr, value);
 }
 
 void AccumBuffer::mult(float value) {
-  if (value != 1.0f) run(k_mult_, false, value);
+  if (value != 1.0f) run(k_mult_, nullptr, value);
 }
 
 void AccumBuffer::ret(float value) {
-  run(k_return_, true, accum_return_scale(config_.accum, value));
+  run(k_return_, &color_, accum_return_scale(config_.accum, value));
 }
 
 void AccumBuffer::finish() const {

@@ -133,9 +133,9 @@ class AccumBuffer {
   // The rectangle ops cover (scissor clipped to the buffer), as
   // (base index, row length, global size); false when it is empty.
   bool op_range(std::size_t& base, std::size_t& row, cl::NDRange& global) const;
-  cl::Event run(cl::Kernel& kernel, bool with_color, float value);
-  // run() for a kernel (acc, src, base, row, value) reading `src`.
-  cl::Event run_from(cl::Kernel& kernel, const cl::Buffer& src, float value);
+  // Enqueues kernel(acc, [colour,] base, row, value) over op_range(); the
+  // colour argument is left out when `colour` is null.
+  cl::Event run(cl::Kernel& kernel, const cl::Buffer* colour, float value);
 
   Device device_;  // a shared handle
   AccumConfig config_;
@@ -145,7 +145,7 @@ class AccumBuffer {
   cl::Buffer accum_;
   cl::Program program_;
   cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
-  cl::Kernel k_accum_from_, k_accum_from_unorm8_;
+  cl::Kernel k_accum_from_unorm8_;
 };
 
 // The plain C++ model of the same arithmetic, on host memory.
