@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <regex>
 
 namespace accumcl {
@@ -196,31 +197,50 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   }
 }
 
-bool has_frame_placeholder(const std::string& pattern) {
-  static const std::regex printf_re("%0?[0-9]*d");
-  return pattern.find('#') != std::string::npos || std::regex_search(pattern, printf_re);
-}
+namespace {
 
-std::string frame_path(const std::string& pattern, std::int64_t frame) {
+// Where a pattern's frame number goes: the first printf-style %d / %0Nd, else
+// the last run of '#' (zero-padded to its length).
+struct Placeholder {
+  std::size_t pos = 0, length = 0;
+  int width = 0;
+  bool zero_pad = false;
+};
+
+std::optional<Placeholder> find_placeholder(const std::string& pattern) {
   static const std::regex printf_re("%(0?)([0-9]*)d");
   std::smatch m;
-  if (std::regex_search(pattern, m, printf_re)) {
-    const int width = m[2].length() ? std::stoi(m[2].str()) : 0;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, m[1].length() ? "%0*lld" : "%*lld", width,
-                  static_cast<long long>(frame));
-    return m.prefix().str() + buf + m.suffix().str();
-  }
-  // The last run of '#' is the frame number.
+  if (std::regex_search(pattern, m, printf_re))
+    return Placeholder{static_cast<std::size_t>(m.position(0)), static_cast<std::size_t>(m.length(0)),
+                       m[2].length() ? std::stoi(m[2].str()) : 0, m[1].length() > 0};
   const auto end = pattern.find_last_of('#');
-  if (end == std::string::npos)
-    throw InputError("output pattern '" + pattern + "' has no frame placeholder (use #### or %04d)");
+  if (end == std::string::npos) return std::nullopt;
   auto begin = end;
   while (begin > 0 && pattern[begin - 1] == '#') --begin;
-  const int width = static_cast<int>(end - begin + 1);
+  return Placeholder{begin, end - begin + 1, static_cast<int>(end - begin + 1), true};
+}
+
+Placeholder placeholder_or_throw(const std::string& pattern) {
+  const auto p = find_placeholder(pattern);
+  if (!p)
+    throw InputError("output pattern '" + pattern + "' has no frame placeholder (use #### or %04d)");
+  return *p;
+}
+
+}  // namespace
+
+bool has_frame_placeholder(const std::string& pattern) { return find_placeholder(pattern).has_value(); }
+
+std::string frame_path(const std::string& pattern, std::int64_t frame) {
+  const Placeholder p = placeholder_or_throw(pattern);
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%0*lld", width, static_cast<long long>(frame));
-  return pattern.substr(0, begin) + buf + pattern.substr(end + 1);
+  std::snprintf(buf, sizeof buf, p.zero_pad ? "%0*lld" : "%*lld", p.width, static_cast<long long>(frame));
+  return pattern.substr(0, p.pos) + buf + pattern.substr(p.pos + p.length);
+}
+
+std::pair<std::string, std::string> frame_pattern_parts(const std::string& pattern) {
+  const Placeholder p = placeholder_or_throw(pattern);
+  return {pattern.substr(0, p.pos), pattern.substr(p.pos + p.length)};
 }
 
 FrameRange parse_frame_range(std::string_view text) {

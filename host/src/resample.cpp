@@ -13,7 +13,6 @@
 #include <future>
 #include <map>
 #include <mutex>
-#include <regex>
 #include <thread>
 #include <utility>
 
@@ -126,19 +125,7 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
 
   // The name with its placeholder replaced by a digit run; each candidate is
   // then checked against frame_path so that the padding matches too.
-  std::string before, after;
-  static const std::regex printf_re("%0?[0-9]*d");
-  std::smatch m;
-  if (std::regex_search(name, m, printf_re)) {
-    before = m.prefix().str();
-    after = m.suffix().str();
-  } else {
-    const auto end = name.find_last_of('#');
-    auto begin = end;
-    while (begin > 0 && name[begin - 1] == '#') --begin;
-    before = name.substr(0, begin);
-    after = name.substr(end + 1);
-  }
+  const auto [before, after] = frame_pattern_parts(name);
   std::vector<std::int64_t> frames;
   std::error_code ec;
   if (!fs::is_directory(dir, ec))

@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace accumcl {
@@ -82,6 +83,9 @@ float srgb_encode(float linear);
 // one printf-style %d / %0Nd. A pattern with neither is an InputError.
 std::string frame_path(const std::string& pattern, std::int64_t frame);
 bool has_frame_placeholder(const std::string& pattern);
+// The text before and after the placeholder frame_path replaces ("f." and ".exr"
+// for "f.####.exr"); InputError without one.
+std::pair<std::string, std::string> frame_pattern_parts(const std::string& pattern);
 
 // An inclusive range of frame numbers, as --frames, --in-frames and
 // --out-frames take them.
