@@ -1,18 +1,25 @@
-# Extra libraries of individual suites (included by tests/CMakeLists.txt).
+# Extra libraries of individual suites (included by tests/CMakeLists.txt,
+# before tests/bench/, which calls the function below too).
 
-# test_mesa compares against Mesa's software accumulation buffer through
-# OSMesa (Debian: libosmesa6-dev). Without it the suite is built with
-# ACCUMCL_HAVE_OSMESA=0 and skips, saying why.
-if(TARGET test_mesa)
+# Links `target` with OSMesa (Debian: libosmesa6-dev) and defines
+# ACCUMCL_HAVE_OSMESA=1 when it is installed, else ACCUMCL_HAVE_OSMESA=0 so
+# that the target leaves out (and says it leaves out) what needs Mesa.
+function(accumcl_use_osmesa target)
   find_package(PkgConfig QUIET)
   if(PkgConfig_FOUND)
-    pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+    pkg_check_modules(OSMESA QUIET IMPORTED_TARGET GLOBAL osmesa)
   endif()
   if(OSMESA_FOUND)
-    target_link_libraries(test_mesa PRIVATE PkgConfig::OSMESA)
-    target_compile_definitions(test_mesa PRIVATE ACCUMCL_HAVE_OSMESA=1)
+    target_link_libraries(${target} PRIVATE PkgConfig::OSMESA)
+    target_compile_definitions(${target} PRIVATE ACCUMCL_HAVE_OSMESA=1)
   else()
-    message(STATUS "OSMesa not found: test_mesa will skip (install libosmesa6-dev)")
-    target_compile_definitions(test_mesa PRIVATE ACCUMCL_HAVE_OSMESA=0)
+    message(STATUS "OSMesa not found: ${target} leaves out Mesa (install libosmesa6-dev)")
+    target_compile_definitions(${target} PRIVATE ACCUMCL_HAVE_OSMESA=0)
   endif()
+endfunction()
+
+# test_mesa compares against Mesa's software accumulation buffer; without
+# OSMesa it skips, saying why.
+if(TARGET test_mesa)
+  accumcl_use_osmesa(test_mesa)
 endif()
