@@ -28,3 +28,9 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/extra_deps.cmake OPTIONAL)
 if(ACCUMCL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Refactoring guard: renders of every example scene, filter, path and format
+# stay bit-identical to the checksums recorded in tests/golden/.
+add_test(NAME GoldenRenders.BitIdenticalToRecordedChecksums
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/render_checksums.sh $<TARGET_FILE:accumcl_cli>)
+set_tests_properties(GoldenRenders.BitIdenticalToRecordedChecksums PROPERTIES TIMEOUT 600)

@@ -55,8 +55,8 @@ std::vector<double> coefficients(double v, const Filter* spatial, const Filter& 
   std::vector<double> a{0.0};
   for (int n = 1; n <= max_n; ++n) {
     const double f = n / kPeriod;
-    const double hs = spatial ? spatial->FrequencyResponse(f) : 1.0;
-    const double ht = temporal.IsComb() ? 1.0 : temporal.FrequencyResponse(f * v);
+    const double hs = spatial ? spatial->frequency_response(f) : 1.0;
+    const double ht = temporal.is_comb() ? 1.0 : temporal.frequency_response(f * v);
     a.push_back(2.0 * std::sin(kPi * n * kDuty) / (kPi * n) * hs * ht);
     if (spatial && std::fabs(hs) < 1e-15) break;
   }

@@ -64,13 +64,13 @@ double quad(const std::function<double(double)>& f, double a, double b, double t
 // Kinks of h from its definition: the ends of the support, t = 0 (triangle),
 // the joins of the cubic pieces at |t| = R/2, Lanczos's zeros at the integers.
 std::vector<double> kinks(const Filter& f) {
-  const double r = f.Radius();
+  const double r = f.radius();
   std::vector<double> c{-r, 0.0, r};
-  if (f.Name() == "bspline" || f.Name() == "catmull-rom" || f.Name() == "mitchell") {
+  if (f.name() == "bspline" || f.name() == "catmull-rom" || f.name() == "mitchell") {
     c.push_back(-0.5 * r);
     c.push_back(0.5 * r);
   }
-  if (f.Name() == "lanczos")
+  if (f.name() == "lanczos")
     for (double k = 1.0; k < r; k += 1.0) {
       c.push_back(k);
       c.push_back(-k);
@@ -99,16 +99,16 @@ TEST(Filter, IntegralsMatchQuadrature) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
-    auto h = [&](double t) { return f->Evaluate(t); };
+    const double r = f->radius();
+    auto h = [&](double t) { return f->evaluate(t); };
     const double integral = quad(h, -r, r, 1e-13, kinks(*f));
     const double abs_integral = quad([&](double t) { return std::abs(h(t)); }, -r, r, 1e-13, kinks(*f));
     const double negative = quad([&](double t) { return std::max(0.0, -h(t)); }, -r, r, 1e-13, kinks(*f));
     EXPECT_NEAR(integral, 1.0, 1e-9);
-    EXPECT_NEAR(f->Integral(), 1.0, 1e-12);
-    EXPECT_NEAR(f->AbsIntegral(), abs_integral, 1e-9);
-    EXPECT_NEAR(f->NegativeArea(), negative, 1e-9);
-    EXPECT_GE(f->AbsIntegral(), 1.0 - 1e-12);
+    EXPECT_NEAR(f->integral(), 1.0, 1e-12);
+    EXPECT_NEAR(f->abs_integral(), abs_integral, 1e-9);
+    EXPECT_NEAR(f->negative_area(), negative, 1e-9);
+    EXPECT_GE(f->abs_integral(), 1.0 - 1e-12);
   }
 }
 
@@ -116,8 +116,8 @@ TEST(Filter, NonNegativeFiltersHaveNoNegativeArea) {
   for (const char* spec : {"box", "triangle", "gaussian", "bspline", "gaussian:sigma=3"}) {
     SCOPED_TRACE(spec);
     const auto f = parse_filter(spec);
-    EXPECT_NEAR(f->AbsIntegral(), 1.0, 1e-14);
-    EXPECT_NEAR(f->NegativeArea(), 0.0, 1e-14);
+    EXPECT_NEAR(f->abs_integral(), 1.0, 1e-14);
+    EXPECT_NEAR(f->negative_area(), 0.0, 1e-14);
   }
 }
 
@@ -127,8 +127,8 @@ TEST(Filter, CatmullRomLobesInClosedForm) {
   for (const char* spec : {"catmull-rom", "catmull-rom:radius=5", "mitchell:b=0,c=0.5"}) {
     SCOPED_TRACE(spec);
     const auto f = parse_filter(spec);
-    EXPECT_NEAR(f->NegativeArea(), 1.0 / 12.0, 1e-14);
-    EXPECT_NEAR(f->AbsIntegral(), 7.0 / 6.0, 1e-14);
+    EXPECT_NEAR(f->negative_area(), 1.0 / 12.0, 1e-14);
+    EXPECT_NEAR(f->abs_integral(), 7.0 / 6.0, 1e-14);
   }
 }
 
@@ -136,16 +136,16 @@ TEST(Filter, ZeroPastTheRadius) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
+    const double r = f->radius();
     for (double t : {r * (1.0 + 1e-12), std::nextafter(r, 2.0 * r + 1.0), r + 0.01, r + 0.5, 10.0 * r, 1e9}) {
-      EXPECT_EQ(f->Evaluate(t), 0.0) << "t = " << t;
-      EXPECT_EQ(f->Evaluate(-t), 0.0) << "t = " << -t;
-      EXPECT_EQ(f->AbsCdf(-t), 0.0);
-      EXPECT_EQ(f->AbsCdf(t), 1.0);
+      EXPECT_EQ(f->evaluate(t), 0.0) << "t = " << t;
+      EXPECT_EQ(f->evaluate(-t), 0.0) << "t = " << -t;
+      EXPECT_EQ(f->abs_cdf(-t), 0.0);
+      EXPECT_EQ(f->abs_cdf(t), 1.0);
     }
     // Inside, somewhere it is positive, and it is even.
-    EXPECT_GT(f->Evaluate(0.0), 0.0);
-    for (double t : {0.1 * r, 0.37 * r, 0.8 * r}) EXPECT_EQ(f->Evaluate(t), f->Evaluate(-t));
+    EXPECT_GT(f->evaluate(0.0), 0.0);
+    for (double t : {0.1 * r, 0.37 * r, 0.8 * r}) EXPECT_EQ(f->evaluate(t), f->evaluate(-t));
   }
 }
 
@@ -153,12 +153,12 @@ TEST(Filter, AbsCdfMatchesQuadrature) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
-    auto absh = [&](double t) { return std::abs(f->Evaluate(t)); };
+    const double r = f->radius();
+    auto absh = [&](double t) { return std::abs(f->evaluate(t)); };
     for (double x : {-0.999, -0.8, -0.45, -0.1, 0.0, 0.2, 0.5, 0.77, 0.9999}) {
       const double t = x * r;
-      const double expected = quad(absh, -r, t, 1e-13, kinks(*f)) / f->AbsIntegral();
-      EXPECT_NEAR(f->AbsCdf(t), expected, 1e-9) << "t = " << t;
+      const double expected = quad(absh, -r, t, 1e-13, kinks(*f)) / f->abs_integral();
+      EXPECT_NEAR(f->abs_cdf(t), expected, 1e-9) << "t = " << t;
     }
   }
 }
@@ -183,16 +183,16 @@ TEST(Filter, InverseAbsCdfRoundTrip) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
+    const double r = f->radius();
     double previous = -r;
     double worst_abs = 0.0, worst_rel = 0.0;
     for (double u : us) {
-      const double t = f->InverseAbsCdf(u);
+      const double t = f->inverse_abs_cdf(u);
       ASSERT_GE(t, -r);
       ASSERT_LE(t, r);
       ASSERT_GE(t, previous) << "not monotone at u = " << u;
       previous = t;
-      const double back = f->AbsCdf(t);
+      const double back = f->abs_cdf(t);
       worst_abs = std::max(worst_abs, std::abs(back - u));
       // Near either end the tail itself must come back to a relative 1e-9,
       // so u = 1e-12 does not land on u = 0. Slack: t itself is a double, so
@@ -200,17 +200,17 @@ TEST(Filter, InverseAbsCdfRoundTrip) {
       const double tail = std::min(u, 1.0 - u);
       if (tail > 0.0 && tail < 1e-3) {
         const double back_tail = u < 0.5 ? back : 1.0 - back;
-        const double step = std::max(std::abs(f->AbsCdf(std::nextafter(t, 2.0 * r)) - back),
-                                     std::abs(back - f->AbsCdf(std::nextafter(t, -2.0 * r))));
+        const double step = std::max(std::abs(f->abs_cdf(std::nextafter(t, 2.0 * r)) - back),
+                                     std::abs(back - f->abs_cdf(std::nextafter(t, -2.0 * r))));
         const double slack = 4.0 * step + 1e-300;
         worst_rel = std::max(worst_rel, std::abs(back_tail - tail) / (1e-9 * tail + slack));
       }
     }
     EXPECT_LE(worst_abs, 1e-13);
     EXPECT_LE(worst_rel, 1.0);
-    EXPECT_EQ(f->InverseAbsCdf(0.0), -r);
-    EXPECT_EQ(f->InverseAbsCdf(1.0), r);
-    EXPECT_NEAR(f->InverseAbsCdf(0.5), 0.0, 1e-12 * r);
+    EXPECT_EQ(f->inverse_abs_cdf(0.0), -r);
+    EXPECT_EQ(f->inverse_abs_cdf(1.0), r);
+    EXPECT_NEAR(f->inverse_abs_cdf(0.5), 0.0, 1e-12 * r);
   }
 }
 
@@ -219,12 +219,12 @@ TEST(Filter, InverseAbsCdfIsAccurateInT) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
+    const double r = f->radius();
     double worst = 0.0;
     for (int i = 1; i < 1000; ++i) {
       const double t = -r + 2.0 * r * i / 1000.0;
-      if (std::abs(f->Evaluate(t)) < 1e-3) continue;
-      worst = std::max(worst, std::abs(f->InverseAbsCdf(f->AbsCdf(t)) - t));
+      if (std::abs(f->evaluate(t)) < 1e-3) continue;
+      worst = std::max(worst, std::abs(f->inverse_abs_cdf(f->abs_cdf(t)) - t));
     }
     EXPECT_LE(worst, 1e-9 * r);
   }
@@ -234,15 +234,15 @@ TEST(Filter, FrequencyResponseMatchesQuadrature) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->Radius();
+    const double r = f->radius();
     for (double fr : {0.0, 0.1, 0.5, 1.0, 2.0, 3.0, 5.5}) {
       const double w = 2.0 * kPi * fr;
       const double expected =
-          quad([&](double t) { return f->Evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, kinks(*f));
-      EXPECT_NEAR(f->FrequencyResponse(fr), expected, 1e-6) << "f = " << fr;
-      EXPECT_NEAR(f->FrequencyResponse(-fr), f->FrequencyResponse(fr), 1e-15);
+          quad([&](double t) { return f->evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, kinks(*f));
+      EXPECT_NEAR(f->frequency_response(fr), expected, 1e-6) << "f = " << fr;
+      EXPECT_NEAR(f->frequency_response(-fr), f->frequency_response(fr), 1e-15);
     }
-    EXPECT_NEAR(f->FrequencyResponse(0.0), 1.0, 1e-12);
+    EXPECT_NEAR(f->frequency_response(0.0), 1.0, 1e-12);
   }
 }
 
@@ -250,17 +250,17 @@ double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(kPi * x) / (kPi * x); }
 
 TEST(Filter, FrequencyResponseClosedForms) {
   // The 180-degree shutter's reversed fence: H(3) = sin(3 pi/2) / (3 pi/2).
-  EXPECT_NEAR(parse_filter("box:width=0.5")->FrequencyResponse(3.0), -2.0 / (3.0 * kPi), 1e-14);
+  EXPECT_NEAR(parse_filter("box:width=0.5")->frequency_response(3.0), -2.0 / (3.0 * kPi), 1e-14);
   const auto box = parse_filter("box:width=0.8");
   const auto tri = parse_filter("triangle:radius=1.5");
   const auto bsp = parse_filter("bspline:radius=3");  // four unit boxes convolved, scaled
   const auto wide = parse_filter("gaussian:sigma=0.3,radius=4.5");  // truncation below 1e-40
   for (double fr : {0.05, 0.3, 0.9, 1.7, 2.5, 4.0, 11.0}) {
     SCOPED_TRACE(fr);
-    EXPECT_NEAR(box->FrequencyResponse(fr), sinc(0.8 * fr), 1e-14);
-    EXPECT_NEAR(tri->FrequencyResponse(fr), std::pow(sinc(1.5 * fr), 2), 1e-14);
-    EXPECT_NEAR(bsp->FrequencyResponse(fr), std::pow(sinc(1.5 * fr), 4), 1e-13);
-    EXPECT_NEAR(wide->FrequencyResponse(fr), std::exp(-2.0 * kPi * kPi * 0.09 * fr * fr), 1e-13);
+    EXPECT_NEAR(box->frequency_response(fr), sinc(0.8 * fr), 1e-14);
+    EXPECT_NEAR(tri->frequency_response(fr), std::pow(sinc(1.5 * fr), 2), 1e-14);
+    EXPECT_NEAR(bsp->frequency_response(fr), std::pow(sinc(1.5 * fr), 4), 1e-13);
+    EXPECT_NEAR(wide->frequency_response(fr), std::exp(-2.0 * kPi * kPi * 0.09 * fr * fr), 1e-13);
   }
 }
 
@@ -268,32 +268,32 @@ TEST(Filter, ClosedFormCdfs) {
   const auto box = parse_filter("box:width=2");
   const auto tri = parse_filter("triangle:radius=2");
   for (double t : {-0.9, -0.3, 0.0, 0.4, 0.95}) {
-    EXPECT_NEAR(box->AbsCdf(t), (t + 1.0) / 2.0, 1e-15);
+    EXPECT_NEAR(box->abs_cdf(t), (t + 1.0) / 2.0, 1e-15);
     const double expected_tri = t <= 0 ? (t + 2) * (t + 2) / 8.0 : 1.0 - (2 - t) * (2 - t) / 8.0;
-    EXPECT_NEAR(tri->AbsCdf(t), expected_tri, 1e-15);
+    EXPECT_NEAR(tri->abs_cdf(t), expected_tri, 1e-15);
   }
   // Gaussian: (erf(t / sigma sqrt2) + erf(R / sigma sqrt2)) / (2 erf(R / sigma sqrt2)).
   const auto g = parse_filter("gaussian:sigma=0.4,radius=1");
   const double s2 = 0.4 * std::sqrt(2.0);
   for (double t : {-0.99, -0.5, 0.0, 0.3, 0.999})
-    EXPECT_NEAR(g->AbsCdf(t), (std::erf(t / s2) + std::erf(1.0 / s2)) / (2.0 * std::erf(1.0 / s2)), 1e-14);
+    EXPECT_NEAR(g->abs_cdf(t), (std::erf(t / s2) + std::erf(1.0 / s2)) / (2.0 * std::erf(1.0 / s2)), 1e-14);
 }
 
 TEST(Filter, Comb) {
   for (const char* spec : {"comb", "COMB"}) {
     const auto f = parse_filter(spec);
-    EXPECT_EQ(f->Name(), "comb");
-    EXPECT_EQ(f->Spec(), "comb");
-    EXPECT_TRUE(f->IsComb());
-    EXPECT_EQ(f->Radius(), 0.0);
-    EXPECT_EQ(f->Evaluate(0.0), 0.0);
-    EXPECT_EQ(f->Integral(), 1.0);
-    EXPECT_EQ(f->AbsIntegral(), 1.0);
-    EXPECT_EQ(f->NegativeArea(), 0.0);
-    for (double fr : {0.0, 0.5, 3.0, 1e6}) EXPECT_EQ(f->FrequencyResponse(fr), 1.0);
-    for (double u : {0.0, 1e-12, 0.5, 1.0}) EXPECT_EQ(f->InverseAbsCdf(u), 0.0);
-    EXPECT_EQ(f->AbsCdf(-1e-9), 0.0);
-    EXPECT_EQ(f->AbsCdf(0.0), 1.0);
+    EXPECT_EQ(f->name(), "comb");
+    EXPECT_EQ(f->spec(), "comb");
+    EXPECT_TRUE(f->is_comb());
+    EXPECT_EQ(f->radius(), 0.0);
+    EXPECT_EQ(f->evaluate(0.0), 0.0);
+    EXPECT_EQ(f->integral(), 1.0);
+    EXPECT_EQ(f->abs_integral(), 1.0);
+    EXPECT_EQ(f->negative_area(), 0.0);
+    for (double fr : {0.0, 0.5, 3.0, 1e6}) EXPECT_EQ(f->frequency_response(fr), 1.0);
+    for (double u : {0.0, 1e-12, 0.5, 1.0}) EXPECT_EQ(f->inverse_abs_cdf(u), 0.0);
+    EXPECT_EQ(f->abs_cdf(-1e-9), 0.0);
+    EXPECT_EQ(f->abs_cdf(0.0), 1.0);
   }
 }
 
@@ -335,40 +335,40 @@ TEST(Filter, DegenerateBecomesTheComb) {
     SCOPED_TRACE(spec);
     std::string note;
     const auto f = parse_filter(spec, &note);
-    EXPECT_TRUE(f->IsComb());
-    EXPECT_EQ(f->Spec(), "comb");
+    EXPECT_TRUE(f->is_comb());
+    EXPECT_EQ(f->spec(), "comb");
     EXPECT_NE(note.find("comb"), std::string::npos) << note;
     EXPECT_NE(note.find(spec), std::string::npos) << note;
     EXPECT_NO_THROW(parse_filter(spec));  // a note is optional
   }
   std::string note = "stale";
-  EXPECT_FALSE(parse_filter("gaussian:sigma=1e-3", &note)->IsComb());
+  EXPECT_FALSE(parse_filter("gaussian:sigma=1e-3", &note)->is_comb());
   EXPECT_TRUE(note.empty());
 }
 
 TEST(Filter, SpecRoundTripsAndFillsDefaults) {
-  EXPECT_EQ(parse_filter("gaussian")->Spec(), "gaussian:sigma=0.5,radius=1.5");
-  EXPECT_EQ(parse_filter("box")->Spec(), "box:width=1");
-  EXPECT_EQ(parse_filter("bartlett")->Spec(), "triangle:radius=1");
-  EXPECT_EQ(parse_filter("tent:radius=2")->Name(), "triangle");
-  EXPECT_EQ(parse_filter("bspline")->Spec(), "bspline:radius=2");
-  EXPECT_EQ(parse_filter("catmull-rom")->Spec(), "catmull-rom:radius=2");
-  EXPECT_EQ(parse_filter("lanczos")->Spec(), "lanczos:a=2");
-  EXPECT_EQ(parse_filter(" Gaussian : Sigma = 0.25 ")->Spec(), "gaussian:sigma=0.25,radius=0.75");
-  EXPECT_EQ(parse_filter("gaussian:radius=2,sigma=1")->Spec(), "gaussian:sigma=1,radius=2");
+  EXPECT_EQ(parse_filter("gaussian")->spec(), "gaussian:sigma=0.5,radius=1.5");
+  EXPECT_EQ(parse_filter("box")->spec(), "box:width=1");
+  EXPECT_EQ(parse_filter("bartlett")->spec(), "triangle:radius=1");
+  EXPECT_EQ(parse_filter("tent:radius=2")->name(), "triangle");
+  EXPECT_EQ(parse_filter("bspline")->spec(), "bspline:radius=2");
+  EXPECT_EQ(parse_filter("catmull-rom")->spec(), "catmull-rom:radius=2");
+  EXPECT_EQ(parse_filter("lanczos")->spec(), "lanczos:a=2");
+  EXPECT_EQ(parse_filter(" Gaussian : Sigma = 0.25 ")->spec(), "gaussian:sigma=0.25,radius=0.75");
+  EXPECT_EQ(parse_filter("gaussian:radius=2,sigma=1")->spec(), "gaussian:sigma=1,radius=2");
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const auto g = parse_filter(f->Spec());
-    EXPECT_EQ(g->Spec(), f->Spec());
-    EXPECT_EQ(g->Name(), f->Name());
-    EXPECT_EQ(g->Radius(), f->Radius());
-    for (double x : {0.0, 0.13, 0.5, 0.71, 0.99}) EXPECT_EQ(g->Evaluate(x * f->Radius()), f->Evaluate(x * f->Radius()));
+    const auto g = parse_filter(f->spec());
+    EXPECT_EQ(g->spec(), f->spec());
+    EXPECT_EQ(g->name(), f->name());
+    EXPECT_EQ(g->radius(), f->radius());
+    for (double x : {0.0, 0.13, 0.5, 0.71, 0.99}) EXPECT_EQ(g->evaluate(x * f->radius()), f->evaluate(x * f->radius()));
   }
   // Mitchell's default thirds survive the text.
-  const auto m = parse_filter(parse_filter("mitchell")->Spec());
+  const auto m = parse_filter(parse_filter("mitchell")->spec());
   const auto third = parse_filter("mitchell:b=0.3333333333333333333,c=0.33333333333333333333");
-  EXPECT_EQ(m->Evaluate(0.7), third->Evaluate(0.7));
+  EXPECT_EQ(m->evaluate(0.7), third->evaluate(0.7));
 }
 
 TEST(Filter, NamesAllParse) {
@@ -385,27 +385,27 @@ TEST(Filter, RadiusOfAThousandFrames) {
                            "lanczos:a=1000"}) {
     SCOPED_TRACE(spec);
     const auto f = parse_filter(spec);
-    ASSERT_EQ(f->Radius(), 1000.0);
-    const double r = f->Radius();
+    ASSERT_EQ(f->radius(), 1000.0);
+    const double r = f->radius();
     std::vector<double> cuts{-r, -r / 2, 0.0, r / 2, r};
-    if (f->Name() != "lanczos") {
-      EXPECT_NEAR(quad([&](double t) { return f->Evaluate(t); }, -r, r, 1e-12, cuts), 1.0, 1e-9);
+    if (f->name() != "lanczos") {
+      EXPECT_NEAR(quad([&](double t) { return f->evaluate(t); }, -r, r, 1e-12, cuts), 1.0, 1e-9);
       for (double fr : {0.0003, 0.002}) {
         const double w = 2 * kPi * fr;
-        EXPECT_NEAR(f->FrequencyResponse(fr),
-                    quad([&](double t) { return f->Evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, cuts), 1e-6);
+        EXPECT_NEAR(f->frequency_response(fr),
+                    quad([&](double t) { return f->evaluate(t) * std::cos(w * t); }, -r, r, 1e-12, cuts), 1e-6);
       }
     }
-    EXPECT_NEAR(f->Integral(), 1.0, 1e-12);
+    EXPECT_NEAR(f->integral(), 1.0, 1e-12);
     double previous = -r;
     for (int i = 0; i <= 1000; ++i) {
       const double u = i / 1000.0;
-      const double t = f->InverseAbsCdf(u);
+      const double t = f->inverse_abs_cdf(u);
       EXPECT_GE(t, previous);
       previous = t;
-      EXPECT_NEAR(f->AbsCdf(t), u, 1e-12);
+      EXPECT_NEAR(f->abs_cdf(t), u, 1e-12);
     }
-    EXPECT_EQ(f->Evaluate(1000.5), 0.0);
+    EXPECT_EQ(f->evaluate(1000.5), 0.0);
   }
 }
 

@@ -134,8 +134,8 @@ TEST(SpatialPattern, IsAStratifiedNetWithUnitWeight) {
       sum += q.weight;
       xs.insert(q.dx);
       ys.insert(q.dy);
-      EXPECT_LE(std::fabs(q.dx), g->Radius());
-      EXPECT_LE(std::fabs(q.dy), g->Radius());
+      EXPECT_LE(std::fabs(q.dx), g->radius());
+      EXPECT_LE(std::fabs(q.dy), g->radius());
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
     EXPECT_EQ(xs.size(), std::size_t(s)) << "distinct x offsets, S=" << s;
@@ -144,7 +144,7 @@ TEST(SpatialPattern, IsAStratifiedNetWithUnitWeight) {
     // quantile interval of the filter.
     int k = 0;
     for (double x : xs) {
-      const double u = g->AbsCdf(x);
+      const double u = g->abs_cdf(x);
       EXPECT_GE(u, double(k) / s - 1e-9);
       EXPECT_LE(u, double(k + 1) / s + 1e-9);
       ++k;
@@ -215,7 +215,7 @@ TEST_F(Render, StillSceneGivesTheCombImage) {
               // Weighted negative-lobe schedules run partial sums past 1 on
               // white pixels, which snorm16 wraps (as Mesa does): see docs/render.md.
               if (acc == AccumFormat::Snorm16 && w == Weighting::Weighted &&
-                  parse_filter(f)->NegativeArea() > 0)
+                  parse_filter(f)->negative_area() > 0)
                 continue;
               RenderOptions o = opts(f, 16, 16, p, w);
               o.accum = comb.accum;

@@ -45,11 +45,11 @@ std::map<std::int64_t, double> reference_weights(const Filter& f, const RefSetup
   std::map<std::int64_t, double> h_of;
   double full = 0;
   const auto centre = static_cast<std::int64_t>(std::llround((k + s.offset) * s.in_rate / s.out_rate));
-  const auto span = static_cast<std::int64_t>(std::ceil(f.Radius() * s.in_rate / s.out_rate)) + 3;
+  const auto span = static_cast<std::int64_t>(std::ceil(f.radius() * s.in_rate / s.out_rate)) + 3;
   for (std::int64_t j = centre - span; j <= centre + span; ++j) {
     const double t = (j * s.out_rate - (k + s.offset) * s.in_rate) / s.in_rate;  // (j/in - (k+off)/out) * out
-    if (std::abs(t) > f.Radius()) continue;
-    const double h = f.Evaluate(t);
+    if (std::abs(t) > f.radius()) continue;
+    const double h = f.evaluate(t);
     if (h == 0) continue;
     full += h;
     std::int64_t use = j;
@@ -195,11 +195,11 @@ TEST(ResampleSequence, EightBitValuesReadAsStored) {
 void expect_plan_matches(const Filter& f, const RefSetup& s, std::int64_t k) {
   const OutputPlan plan = plan_output(f, params_of(s), sequence_of(s), k);
   const auto ref = reference_weights(f, s, k);
-  ASSERT_EQ(plan.taps.size(), ref.size()) << f.Spec() << " output " << k;
+  ASSERT_EQ(plan.taps.size(), ref.size()) << f.spec() << " output " << k;
   std::size_t i = 0;
   for (const auto& [j, w] : ref) {
-    EXPECT_EQ(plan.taps[i].frame, j) << f.Spec() << " output " << k;
-    EXPECT_NEAR(plan.taps[i].weight, w, 1e-12) << f.Spec() << " output " << k << " frame " << j;
+    EXPECT_EQ(plan.taps[i].frame, j) << f.spec() << " output " << k;
+    EXPECT_NEAR(plan.taps[i].weight, w, 1e-12) << f.spec() << " output " << k << " frame " << j;
     ++i;
   }
 }
@@ -241,7 +241,7 @@ TEST(ResampleWeights, SumToOneAndExactIsQuadrature) {
   s.exact = true;
   double q = 0;
   for (const Tap& t : plan_output(*g, params_of(s), sequence_of(s), 20).taps) {
-    EXPECT_NEAR(t.weight, g->Evaluate(filter_time(params_of(s), t.frame, 20)) / 20.0, 1e-15);
+    EXPECT_NEAR(t.weight, g->evaluate(filter_time(params_of(s), t.frame, 20)) / 20.0, 1e-15);
     q += t.weight;
   }
   EXPECT_NEAR(q, 1.0, 1e-3);
@@ -546,7 +546,7 @@ void check_cli_case(const CliCase& c, const std::string& name) {
     bool complete = true;
     for (std::int64_t j = -1000; j < c.frames + 1000; ++j) {
       const double t = (j * c.out_rate - k * c.in_rate) / c.in_rate;
-      if (std::abs(t) <= f->Radius() && f->Evaluate(t) != 0 && (j < 0 || j >= c.frames)) complete = false;
+      if (std::abs(t) <= f->radius() && f->evaluate(t) != 0 && (j < 0 || j >= c.frames)) complete = false;
     }
     if (c.edges != EdgeMode::Strict || complete) expected.push_back(k);
   }
@@ -645,7 +645,7 @@ TEST(ResampleCli, ExactNormalizeKeepsQuadratureWeights) {
   // A still sequence comes back scaled by the Riemann sum of h at spacing 0.1.
   const auto g = parse_filter("gaussian:sigma=0.3");
   double riemann = 0;
-  for (int d = -9; d <= 9; ++d) riemann += g->Evaluate(d / 10.0) / 10.0;
+  for (int d = -9; d <= 9; ++d) riemann += g->evaluate(d / 10.0) / 10.0;
   const Image o = read_image(frame_path(out, 2));
   EXPECT_NEAR(o.pixels[0], 0.25 * riemann, 1e-6);
   EXPECT_GT(std::abs(riemann - 1.0), 1e-4);
@@ -810,7 +810,7 @@ RenderOptions fence_options(const std::string& filter, std::int64_t samples) {
 
 // ||q - g||_1 for the density q that is a_m / w on [c_m - w/2, c_m + w/2].
 double l1_to_filter(const Filter& g, const std::vector<std::pair<double, double>>& cells, double w) {
-  const double lo = std::min(-g.Radius(), cells.front().first - w), hi = std::max(g.Radius(), cells.back().first + w);
+  const double lo = std::min(-g.radius(), cells.front().first - w), hi = std::max(g.radius(), cells.back().first + w);
   const int n = 400000;
   const double dt = (hi - lo) / n;
   double l1 = 0;
@@ -820,7 +820,7 @@ double l1_to_filter(const Filter& g, const std::vector<std::pair<double, double>
     while (m < cells.size() && cells[m].first + w / 2 < t) ++m;
     double q = 0;
     if (m < cells.size() && std::abs(t - cells[m].first) <= w / 2) q = cells[m].second / w;
-    l1 += std::abs(q - (std::abs(t) <= g.Radius() ? g.Evaluate(t) : 0.0)) * dt;
+    l1 += std::abs(q - (std::abs(t) <= g.radius() ? g.evaluate(t) : 0.0)) * dt;
   }
   return l1;
 }
@@ -840,7 +840,7 @@ TEST_F(ResampleFence, BoxAt20xResampledMatchesDirectGaussian) {
   const int width = 96, height = 1;
   const std::string dir = temp_dir("resample_fence");
   const auto g = parse_filter("gaussian:sigma=0.5");
-  ASSERT_EQ(g->Radius(), 1.5);
+  ASSERT_EQ(g->radius(), 1.5);
 
   // 1. The oversampled render: input frame j (time j, in input frames) of the
   // fence moving 7/20 px per input frame, box of one input frame.
@@ -865,13 +865,13 @@ TEST_F(ResampleFence, BoxAt20xResampledMatchesDirectGaussian) {
   double sum_h = 0;
   for (int j = -kFenceRatio * 2; j <= kFenceRatio * 2; ++j) {
     const double t = static_cast<double>(j) / kFenceRatio;
-    if (std::abs(t) <= 1.5 && g->Evaluate(t) != 0) sum_h += g->Evaluate(t);
+    if (std::abs(t) <= 1.5 && g->evaluate(t) != 0) sum_h += g->evaluate(t);
   }
   double max_r = 0;
   for (int j = -kFenceRatio * 2; j <= kFenceRatio * 2; ++j) {
     const double t = static_cast<double>(j) / kFenceRatio;
-    if (std::abs(t) > 1.5 || g->Evaluate(t) == 0) continue;
-    const double w = g->Evaluate(t) / sum_h;
+    if (std::abs(t) > 1.5 || g->evaluate(t) == 0) continue;
+    const double w = g->evaluate(t) / sum_h;
     for (int i = 0; i < kFenceS; ++i)
       cells_r.emplace_back(t + (-0.5 + (i + 0.5) / kFenceS) / kFenceRatio, w / kFenceS);
     max_r = std::max(max_r, w / kFenceS);

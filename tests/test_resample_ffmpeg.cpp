@@ -38,8 +38,8 @@ void compare_with_tmix(const std::string& name, const std::string& filter_spec, 
   int h = 0;
   for (int d = -10 * ratio; d <= 10 * ratio; ++d) {
     const double t = static_cast<double>(d) / ratio;
-    if (std::abs(t) <= filter->Radius() && filter->Evaluate(t) != 0) {
-      weights.push_back(filter->Evaluate(t));
+    if (std::abs(t) <= filter->radius() && filter->evaluate(t) != 0) {
+      weights.push_back(filter->evaluate(t));
       h = std::max(h, std::abs(d));
     }
   }

@@ -27,24 +27,24 @@ using testing::run_cli;
 class Triangle final : public Filter {
  public:
   explicit Triangle(double r) : r_(r) {}
-  std::string Name() const override { return "test-triangle"; }
-  std::string Spec() const override { return "test-triangle:radius=" + std::to_string(r_); }
-  double Radius() const override { return r_; }
-  double Evaluate(double t) const override {
+  std::string name() const override { return "test-triangle"; }
+  std::string spec() const override { return "test-triangle:radius=" + std::to_string(r_); }
+  double radius() const override { return r_; }
+  double evaluate(double t) const override {
     return std::fabs(t) <= r_ ? (1 - std::fabs(t) / r_) / r_ : 0.0;
   }
-  double Integral() const override { return 1; }
-  double AbsIntegral() const override { return 1; }
-  double AbsCdf(double t) const override {
+  double integral() const override { return 1; }
+  double abs_integral() const override { return 1; }
+  double abs_cdf(double t) const override {
     if (t <= -r_) return 0;
     if (t >= r_) return 1;
     const double x = t / r_;
     return x < 0 ? 0.5 * (1 + x) * (1 + x) : 1 - 0.5 * (1 - x) * (1 - x);
   }
-  double InverseAbsCdf(double u) const override {
+  double inverse_abs_cdf(double u) const override {
     return u < 0.5 ? r_ * (std::sqrt(2 * u) - 1) : r_ * (1 - std::sqrt(2 * (1 - u)));
   }
-  double FrequencyResponse(double) const override { return 0; }
+  double frequency_response(double) const override { return 0; }
 
  private:
   double r_;
@@ -53,28 +53,28 @@ class Triangle final : public Filter {
 // h = 3/2 on |t| < 1/2 and -1/2 on 1/2 <= |t| <= 1: integral 1, integral of |h| 2.
 class Lobed final : public Filter {
  public:
-  std::string Name() const override { return "test-lobed"; }
-  std::string Spec() const override { return "test-lobed"; }
-  double Radius() const override { return 1; }
-  double Evaluate(double t) const override {
+  std::string name() const override { return "test-lobed"; }
+  std::string spec() const override { return "test-lobed"; }
+  double radius() const override { return 1; }
+  double evaluate(double t) const override {
     const double a = std::fabs(t);
     return a < 0.5 ? 1.5 : (a <= 1 ? -0.5 : 0.0);
   }
-  double Integral() const override { return 1; }
-  double AbsIntegral() const override { return 2; }
-  double AbsCdf(double t) const override {
+  double integral() const override { return 1; }
+  double abs_integral() const override { return 2; }
+  double abs_cdf(double t) const override {
     if (t <= -1) return 0;
     if (t < -0.5) return 0.25 * (t + 1);
     if (t < 0.5) return 0.125 + 0.75 * (t + 0.5);
     if (t < 1) return 0.875 + 0.25 * (t - 0.5);
     return 1;
   }
-  double InverseAbsCdf(double u) const override {
+  double inverse_abs_cdf(double u) const override {
     if (u < 0.125) return -1 + 4 * u;
     if (u < 0.875) return -0.5 + (u - 0.125) / 0.75;
     return 0.5 + 4 * (u - 0.875);
   }
-  double FrequencyResponse(double) const override { return 0; }
+  double frequency_response(double) const override { return 0; }
 };
 
 // A numerical CDF of |h| (composite Simpson with a break at each kink) and its
@@ -259,7 +259,7 @@ TEST(Schedule, ExactWeightsAreUnbiased) {
           const double se = std::sqrt(m2 / (frames - 1) / frames);
           const double expected = c.expected * (joint ? 16 / (std::numbers::pi * std::numbers::pi) : 1.0);
           EXPECT_NEAR(mean, expected, 5 * se + 1e-12)
-              << c.f->Name() << " " << to_string(w) << " " << to_string(p) << (joint ? " joint" : "");
+              << c.f->name() << " " << to_string(w) << " " << to_string(p) << (joint ? " joint" : "");
         }
 }
 
@@ -311,8 +311,8 @@ TEST(Schedule, JointDrawsSpatialOffsetsThroughTheSpatialInverseCdf) {
       EXPECT_LE(std::fabs(pass.dx), 1.5);
       EXPECT_LE(std::fabs(pass.dy), 1.5);
       EXPECT_EQ(pass.weight, 1.0 / n);
-      fx.push_back(spatial->AbsCdf(pass.dx) * n);
-      fy.push_back(spatial->AbsCdf(pass.dy) * n);
+      fx.push_back(spatial->abs_cdf(pass.dx) * n);
+      fy.push_back(spatial->abs_cdf(pass.dy) * n);
     }
     // x and y are drawn from different dimensions, not the same numbers.
     EXPECT_NE(fx, fy) << to_string(p);
@@ -457,15 +457,15 @@ TEST(Schedule, WeightsThatCancelAreRefusedUnderSum) {
   // to exactly 0, which "sum" cannot normalise; "exact" can.
   class Cancel final : public Filter {
    public:
-    std::string Name() const override { return "cancel"; }
-    std::string Spec() const override { return "cancel"; }
-    double Radius() const override { return 1; }
-    double Evaluate(double t) const override { return std::fabs(t) < 0.5 ? 1.0 : -1.0; }
-    double Integral() const override { return 0; }
-    double AbsIntegral() const override { return 2; }
-    double AbsCdf(double t) const override { return (t + 1) / 2; }
-    double InverseAbsCdf(double u) const override { return 2 * u - 1; }
-    double FrequencyResponse(double) const override { return 0; }
+    std::string name() const override { return "cancel"; }
+    std::string spec() const override { return "cancel"; }
+    double radius() const override { return 1; }
+    double evaluate(double t) const override { return std::fabs(t) < 0.5 ? 1.0 : -1.0; }
+    double integral() const override { return 0; }
+    double abs_integral() const override { return 2; }
+    double abs_cdf(double t) const override { return (t + 1) / 2; }
+    double inverse_abs_cdf(double u) const override { return 2 * u - 1; }
+    double frequency_response(double) const override { return 0; }
   } cancel;
   EXPECT_THROW(make_schedule(cancel, opts(4, Weighting::Weighted, PointSet::Grid), 0), InputError);
   ScheduleOptions o = opts(4, Weighting::Weighted, PointSet::Grid);

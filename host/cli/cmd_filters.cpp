@@ -57,17 +57,17 @@ std::string fmt(const char* format, double v) {
 // 256/R, then bisect the step where it first drops. None for the comb (and
 // for any filter whose |H| stays above 1/2 that far).
 std::optional<double> half_frequency(const Filter& filter) {
-  if (filter.IsComb()) return std::nullopt;
-  const double r = filter.Radius();
+  if (filter.is_comb()) return std::nullopt;
+  const double r = filter.radius();
   const double step = 1.0 / (32.0 * r);
   double lo = 0.0;
   for (int i = 1; i <= 256 * 32; ++i) {
     const double f = step * i;
-    if (std::abs(filter.FrequencyResponse(f)) < 0.5) {
+    if (std::abs(filter.frequency_response(f)) < 0.5) {
       double hi = f;
       for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
         const double mid = 0.5 * (lo + hi);
-        (std::abs(filter.FrequencyResponse(mid)) < 0.5 ? hi : lo) = mid;
+        (std::abs(filter.frequency_response(mid)) < 0.5 ? hi : lo) = mid;
       }
       return 0.5 * (lo + hi);
     }
@@ -78,21 +78,21 @@ std::optional<double> half_frequency(const Filter& filter) {
 
 void print_table(const std::vector<std::shared_ptr<const Filter>>& filters) {
   std::size_t width = 4;
-  for (const auto& f : filters) width = std::max(width, f->Spec().size());
+  for (const auto& f : filters) width = std::max(width, f->spec().size());
   const char* heads[] = {"radius", "int|h|", "neg.area", "H(0.5)", "H(1)", "H(2)", "H(3)", "f(|H|<0.5)"};
   std::printf("%-*s", static_cast<int>(width), "spec");
   for (const char* h : heads) std::printf("  %12s", h);
   std::printf("\n");
   for (const auto& f : filters) {
-    std::printf("%-*s", static_cast<int>(width), f->Spec().c_str());
-    const double neg = std::max(0.0, f->NegativeArea());
-    const double cols[] = {f->Radius(),
-                           f->AbsIntegral(),
+    std::printf("%-*s", static_cast<int>(width), f->spec().c_str());
+    const double neg = std::max(0.0, f->negative_area());
+    const double cols[] = {f->radius(),
+                           f->abs_integral(),
                            neg < 1e-15 ? 0.0 : neg,
-                           f->FrequencyResponse(0.5),
-                           f->FrequencyResponse(1.0),
-                           f->FrequencyResponse(2.0),
-                           f->FrequencyResponse(3.0)};
+                           f->frequency_response(0.5),
+                           f->frequency_response(1.0),
+                           f->frequency_response(2.0),
+                           f->frequency_response(3.0)};
     // Magnitudes below 5e-15 are rounding noise of an exact zero (sinc at an
     // integer, say) and print as 0.
     for (double v : cols) std::printf("  %12s", fmt("%.6g", std::abs(v) < 5e-15 ? 0.0 : v).c_str());
@@ -108,13 +108,13 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
     out << '"' << spec << "\"," << curve << ',' << fmt("%.17g", x) << ',' << fmt("%.17g", v) << '\n';
   };
   for (const auto& f : filters) {
-    const std::string spec = f->Spec();
-    if (f->IsComb()) {
+    const std::string spec = f->spec();
+    if (f->is_comb()) {
       row(spec, "delta", 0.0, 1.0);
     } else {
       // t over 1.25 times the support, plus both edges from either side so a
       // box plots as a box.
-      const double r = f->Radius();
+      const double r = f->radius();
       std::vector<double> ts;
       const int n = opt.samples;
       for (int i = 0; i < n; ++i) ts.push_back(-1.25 * r + 2.5 * r * i / (n - 1));
@@ -124,11 +124,11 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
       }
       std::sort(ts.begin(), ts.end());
       ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
-      for (double t : ts) row(spec, "h", t, f->Evaluate(t));
+      for (double t : ts) row(spec, "h", t, f->evaluate(t));
     }
     for (int i = 0; i < opt.samples; ++i) {
       const double fr = opt.fmax * i / (opt.samples - 1);
-      row(spec, "H", fr, f->FrequencyResponse(fr));
+      row(spec, "H", fr, f->frequency_response(fr));
     }
   }
   if (!out) throw IoError("writing the filter CSV failed");
@@ -188,7 +188,7 @@ Subcommand setup(CLI::App& root) {
             std::vector<std::string> specs = opt->specs;
             if (specs.empty())
               for (const std::string& name : filter_names())
-                if (parse_filter(name)->Name() == name) specs.push_back(name);  // aliases left out
+                if (parse_filter(name)->name() == name) specs.push_back(name);  // aliases left out
             std::vector<std::shared_ptr<const Filter>> filters;
             for (const std::string& s : specs) {
               std::string message;

@@ -220,7 +220,7 @@ int run(const Options& o) {
                   "at most %zu decoded frames held",
                   static_cast<long long>(stats.inputs_decoded), to_string(seq.range).c_str(),
                   to_string(p.in_rate).c_str(), static_cast<long long>(stats.outputs),
-                  to_string(outputs).c_str(), to_string(p.out_rate).c_str(), filter->Spec().c_str(),
+                  to_string(outputs).c_str(), to_string(p.out_rate).c_str(), filter->spec().c_str(),
                   to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
                   to_string(accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
                   static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,

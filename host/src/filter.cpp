@@ -110,17 +110,17 @@ long panel_count(double length, double max_len) {
 
 class EvenFilter : public Filter {
  public:
-  double AbsCdf(double t) const override {
+  double abs_cdf(double t) const override {
     if (std::isnan(t)) return t;
-    const double r = Radius();
+    const double r = radius();
     if (t <= -r) return 0.0;
     if (t >= r) return 1.0;
     return t <= 0.0 ? Tail(-t) : 1.0 - Tail(t);
   }
 
-  double InverseAbsCdf(double u) const override {
+  double inverse_abs_cdf(double u) const override {
     if (std::isnan(u)) return u;
-    const double r = Radius();
+    const double r = radius();
     if (u <= 0.0) return -r;
     if (u >= 1.0) return r;
     if (u == 0.5) return 0.0;
@@ -142,7 +142,7 @@ class EvenFilter : public Filter {
   virtual void Bracket(double v, double* lo, double* hi) const {
     (void)v;
     *lo = 0.0;
-    *hi = Radius();
+    *hi = radius();
   }
 
   // Solves Tail(y) = v for y in [0, R], v in (0, 1/2]: Newton's method kept
@@ -187,7 +187,7 @@ class EvenFilter : public Filter {
     // Polish: bracket y between neighbours a < b where `ahead` flips from
     // true to false (steps doubling from one unit in the last place), then
     // bisect until a and b are adjacent doubles.
-    const double top = Radius();
+    const double top = radius();
     auto ahead = [&](double x) { return largest_above ? Tail(x) >= v : Tail(x) > v; };
     double a, b;
     double step = std::max(std::nextafter(y, top + 1.0) - y, std::numeric_limits<double>::epsilon() * 1e-3 * top);
@@ -224,15 +224,15 @@ class EvenFilter : public Filter {
 
 class Comb final : public Filter {
  public:
-  std::string Name() const override { return "comb"; }
-  std::string Spec() const override { return "comb"; }
-  double Radius() const override { return 0.0; }
-  double Evaluate(double) const override { return 0.0; }
-  double Integral() const override { return 1.0; }
-  double AbsIntegral() const override { return 1.0; }
-  double AbsCdf(double t) const override { return std::isnan(t) ? t : (t < 0.0 ? 0.0 : 1.0); }
-  double InverseAbsCdf(double u) const override { return std::isnan(u) ? u : 0.0; }
-  double FrequencyResponse(double) const override { return 1.0; }
+  std::string name() const override { return "comb"; }
+  std::string spec() const override { return "comb"; }
+  double radius() const override { return 0.0; }
+  double evaluate(double) const override { return 0.0; }
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return 1.0; }
+  double abs_cdf(double t) const override { return std::isnan(t) ? t : (t < 0.0 ? 0.0 : 1.0); }
+  double inverse_abs_cdf(double u) const override { return std::isnan(u) ? u : 0.0; }
+  double frequency_response(double) const override { return 1.0; }
 };
 
 // ---------------------------------------------------------------------------
@@ -241,20 +241,20 @@ class Comb final : public Filter {
 class Box final : public EvenFilter {
  public:
   explicit Box(double width) : w_(width) {}
-  std::string Name() const override { return "box"; }
-  std::string Spec() const override { return "box:width=" + format_number(w_); }
-  double Radius() const override { return 0.5 * w_; }
-  double Evaluate(double t) const override { return std::abs(t) <= 0.5 * w_ ? 1.0 / w_ : 0.0; }
-  double Integral() const override { return 1.0; }
-  double AbsIntegral() const override { return 1.0; }
-  double InverseAbsCdf(double u) const override {
+  std::string name() const override { return "box"; }
+  std::string spec() const override { return "box:width=" + format_number(w_); }
+  double radius() const override { return 0.5 * w_; }
+  double evaluate(double t) const override { return std::abs(t) <= 0.5 * w_ ? 1.0 / w_ : 0.0; }
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return 1.0; }
+  double inverse_abs_cdf(double u) const override {
     if (std::isnan(u)) return u;
     const double r = 0.5 * w_;
     if (u <= 0.0) return -r;
     if (u >= 1.0) return r;
     return u <= 0.5 ? -r + u * w_ : r - (1.0 - u) * w_;
   }
-  double FrequencyResponse(double f) const override { return sinc(f * w_); }
+  double frequency_response(double f) const override { return sinc(f * w_); }
 
  protected:
   double Tail(double y) const override { return (0.5 * w_ - y) / w_; }
@@ -270,23 +270,23 @@ class Box final : public EvenFilter {
 class Triangle final : public EvenFilter {
  public:
   explicit Triangle(double radius) : r_(radius) {}
-  std::string Name() const override { return "triangle"; }
-  std::string Spec() const override { return "triangle:radius=" + format_number(r_); }
-  double Radius() const override { return r_; }
-  double Evaluate(double t) const override {
+  std::string name() const override { return "triangle"; }
+  std::string spec() const override { return "triangle:radius=" + format_number(r_); }
+  double radius() const override { return r_; }
+  double evaluate(double t) const override {
     const double a = std::abs(t);
     return a < r_ ? (1.0 - a / r_) / r_ : 0.0;
   }
-  double Integral() const override { return 1.0; }
-  double AbsIntegral() const override { return 1.0; }
-  double InverseAbsCdf(double u) const override {
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return 1.0; }
+  double inverse_abs_cdf(double u) const override {
     if (std::isnan(u)) return u;
     if (u <= 0.0) return -r_;
     if (u >= 1.0) return r_;
     // Tail(y) = (R - y)^2 / (2 R^2).
     return u <= 0.5 ? -r_ + r_ * std::sqrt(2.0 * u) : r_ - r_ * std::sqrt(2.0 * (1.0 - u));
   }
-  double FrequencyResponse(double f) const override {
+  double frequency_response(double f) const override {
     const double s = sinc(f * r_);
     return s * s;
   }
@@ -312,17 +312,17 @@ class Gaussian final : public EvenFilter {
     // Tail at evenly spaced nodes, to bracket the inverse CDF tightly.
     for (int i = 0; i <= kNodes; ++i) node_tail_[i] = i == kNodes ? 0.0 : Tail(r_ * i / kNodes);
   }
-  std::string Name() const override { return "gaussian"; }
-  std::string Spec() const override {
+  std::string name() const override { return "gaussian"; }
+  std::string spec() const override {
     return "gaussian:sigma=" + format_number(s_) + ",radius=" + format_number(r_);
   }
-  double Radius() const override { return r_; }
-  double Evaluate(double t) const override { return std::abs(t) <= r_ ? G(t) / z_ : 0.0; }
-  double Integral() const override { return 1.0; }
-  double AbsIntegral() const override { return 1.0; }
+  double radius() const override { return r_; }
+  double evaluate(double t) const override { return std::abs(t) <= r_ ? G(t) / z_ : 0.0; }
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return 1.0; }
   // Composite Gauss-Legendre over [0, R]; panels no longer than sigma or
   // half a period of the cosine, which keeps the error near 1e-15.
-  double FrequencyResponse(double f) const override {
+  double frequency_response(double f) const override {
     f = std::abs(f);
     double len = std::min(s_, r_);
     if (f > 0.0) len = std::min(len, 0.5 / f);
@@ -436,21 +436,21 @@ class Mitchell final : public EvenFilter {
     integral_ = 2.0 * signed_half;
   }
 
-  std::string Name() const override { return name_; }
-  std::string Spec() const override {
+  std::string name() const override { return name_; }
+  std::string spec() const override {
     if (name_ == "mitchell")
       return "mitchell:b=" + format_number(b_) + ",c=" + format_number(c_) + ",radius=" + format_number(r_);
     return name_ + ":radius=" + format_number(r_);
   }
-  double Radius() const override { return r_; }
-  double Evaluate(double t) const override { return s_ * K(s_ * t); }
-  double Integral() const override { return integral_; }
-  double AbsIntegral() const override { return abs_; }
+  double radius() const override { return r_; }
+  double evaluate(double t) const override { return s_ * K(s_ * t); }
+  double integral() const override { return integral_; }
+  double abs_integral() const override { return abs_; }
 
   // H(f) = K(f R / 2), K the transform of k: each cubic piece integrated
   // against cos(w x) in closed form (a power series in w for small w, where
   // the closed form would cancel).
-  double FrequencyResponse(double f) const override {
+  double frequency_response(double f) const override {
     const double w = 2.0 * kPi * std::abs(f) / s_;
     double total = 0.0;
     for (const Piece& pc : pieces_) total += CosIntegral(pc.p, pc.a, pc.b, w);
@@ -583,15 +583,15 @@ class Lanczos final : public EvenFilter {
     for (double& e : edge_tail_) e /= abs_raw_;
   }
 
-  std::string Name() const override { return "lanczos"; }
-  std::string Spec() const override { return "lanczos:a=" + format_number(a_); }
-  double Radius() const override { return a_; }
-  double Evaluate(double t) const override { return std::abs(t) < a_ ? Raw(t) / z_ : 0.0; }
-  double Integral() const override { return 1.0; }
-  double AbsIntegral() const override { return abs_raw_ / z_; }
+  std::string name() const override { return "lanczos"; }
+  std::string spec() const override { return "lanczos:a=" + format_number(a_); }
+  double radius() const override { return a_; }
+  double evaluate(double t) const override { return std::abs(t) < a_ ? Raw(t) / z_ : 0.0; }
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return abs_raw_ / z_; }
   // Composite 20-point Gauss-Legendre over [0, a], panels no longer than
   // half a frame or half a period of the cosine.
-  double FrequencyResponse(double f) const override {
+  double frequency_response(double f) const override {
     f = std::abs(f);
     const double len = f > 0.0 ? std::min(0.5, 0.5 / f) : 0.5;
     const double w = 2.0 * kPi * f;

@@ -39,7 +39,7 @@ cl::Buffer upload(const Device& device, const std::vector<T>& data) {
 
 std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples) {
   if (samples < 1) throw InputError("--spatial-samples must be at least 1");
-  if (filter == nullptr || filter->IsComb()) return {{0.0, 0.0, 1.0}};
+  if (filter == nullptr || filter->is_comb()) return {{0.0, 0.0, 1.0}};
   std::vector<SpatialSample> out;
   out.reserve(static_cast<std::size_t>(samples));
   double sum = 0;
@@ -50,9 +50,9 @@ std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int sample
     // with (i + 0.5)/S on x, the Hammersley (0,2)-net.
     const double uy = sobol_bits(static_cast<std::uint32_t>(i), 0) * 0x1p-32 + 0.5 / s;
     SpatialSample p;
-    p.dx = filter->InverseAbsCdf(ux);
-    p.dy = filter->InverseAbsCdf(uy);
-    p.weight = sign_of(filter->Evaluate(p.dx)) * sign_of(filter->Evaluate(p.dy));
+    p.dx = filter->inverse_abs_cdf(ux);
+    p.dy = filter->inverse_abs_cdf(uy);
+    p.weight = sign_of(filter->evaluate(p.dx)) * sign_of(filter->evaluate(p.dy));
     sum += p.weight;
     out.push_back(p);
   }

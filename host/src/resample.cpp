@@ -166,11 +166,11 @@ std::vector<std::int64_t> support_frames(const Filter& filter, const ResamplePar
                                          std::int64_t output) {
   const double x = centre_in_input_frames(p, output);
   std::vector<std::int64_t> frames;
-  if (filter.IsComb()) {
+  if (filter.is_comb()) {
     frames.push_back(static_cast<std::int64_t>(std::floor(x + 0.5 + kTimeEps)));
     return frames;
   }
-  const double R = filter.Radius();
+  const double R = filter.radius();
   const double half = R * p.in_rate.value() / p.out_rate.value();  // radius in input frames
   if (!(half < 1e7))
     throw InputError("the filter's support spans " + std::to_string(2 * half) +
@@ -180,7 +180,7 @@ std::vector<std::int64_t> support_frames(const Filter& filter, const ResamplePar
   for (std::int64_t j = lo; j <= hi; ++j) {
     const double t = filter_time(p, j, output);
     if (std::abs(t) > R) continue;
-    if (filter.Evaluate(t) != 0.0) frames.push_back(j);
+    if (filter.evaluate(t) != 0.0) frames.push_back(j);
   }
   return frames;
 }
@@ -225,7 +225,7 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
   const std::string who = "output frame " + std::to_string(output);
   const std::vector<std::int64_t> cand = support_frames(filter, p, output);
 
-  if (filter.IsComb()) {
+  if (filter.is_comb()) {
     std::int64_t j = cand.front();
     if (!seq.range.contains(j)) {
       if (p.edges == EdgeMode::Strict)
@@ -246,12 +246,12 @@ OutputPlan plan_output(const Filter& filter, const ResampleParams& p, const Inpu
   }
 
   if (cand.empty())
-    throw InputError(who + ": no input frame lies within the filter's support (" + filter.Spec() +
+    throw InputError(who + ": no input frame lies within the filter's support (" + filter.spec() +
                      "); use a wider filter, a higher --in-rate or --filter comb");
   double full_sum = 0;
   std::map<std::int64_t, double> kept;  // frame -> summed h
   for (std::int64_t j : cand) {
-    const double h = filter.Evaluate(filter_time(p, j, output));
+    const double h = filter.evaluate(filter_time(p, j, output));
     full_sum += h;
     std::int64_t use = j;
     if (!seq.range.contains(j)) {

@@ -144,7 +144,7 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
   if (o.joint && !o.spatial) throw InputError("--joint needs a spatial filter (--spatial)");
 
   Schedule s;
-  if (filter.IsComb()) {
+  if (filter.is_comb()) {
     s.passes.push_back({o.shutter_offset, 1.0, 0.0, 0.0});
     if (o.samples != 1)
       s.notes.push_back("comb filter: one pass at t = 0 with weight 1, --samples " +
@@ -152,14 +152,14 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
     return s;
   }
 
-  const double R = filter.Radius();
+  const double R = filter.radius();
   if (!(R > 0) || !std::isfinite(R))
-    throw InputError("filter " + filter.Spec() + " has no finite support");
+    throw InputError("filter " + filter.spec() + " has no finite support");
   const auto n = static_cast<std::uint32_t>(o.samples);
   const unsigned dims = o.joint ? 3 : 1;
-  const bool spatial_delta = o.joint && o.spatial->IsComb();
+  const bool spatial_delta = o.joint && o.spatial->is_comb();
   // Monte Carlo factor of each spatial axis: x ~ |h_s| / A_s, weight h_s / (|h_s| / A_s).
-  const double spatial_abs = (o.joint && !spatial_delta) ? o.spatial->AbsIntegral() : 1.0;
+  const double spatial_abs = (o.joint && !spatial_delta) ? o.spatial->abs_integral() : 1.0;
 
   const PointGenerator u(o, frame, dims);
   s.passes.resize(n);
@@ -170,15 +170,15 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
     double raw;  // the weight before normalisation (the "sum" numerator)
     if (o.weighting == Weighting::Weighted) {
       p.t = -R + 2.0 * R * u0;
-      raw = filter.Evaluate(p.t);
+      raw = filter.evaluate(p.t);
     } else {
-      p.t = filter.InverseAbsCdf(u0);
-      raw = sign_of(filter.Evaluate(p.t));
+      p.t = filter.inverse_abs_cdf(u0);
+      raw = sign_of(filter.evaluate(p.t));
     }
     if (o.joint && !spatial_delta) {
-      p.dx = o.spatial->InverseAbsCdf(u(i, 1));
-      p.dy = o.spatial->InverseAbsCdf(u(i, 2));
-      raw *= sign_of(o.spatial->Evaluate(p.dx)) * sign_of(o.spatial->Evaluate(p.dy));
+      p.dx = o.spatial->inverse_abs_cdf(u(i, 1));
+      p.dy = o.spatial->inverse_abs_cdf(u(i, 2));
+      raw *= sign_of(o.spatial->evaluate(p.dx)) * sign_of(o.spatial->evaluate(p.dy));
     }
     p.weight = raw;
     sum.add(raw);
@@ -187,12 +187,12 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
   if (o.normalize == Normalize::Sum) {
     const double total = sum.value();
     if (total == 0 || !std::isfinite(total))
-      throw InputError("the weights of " + std::to_string(n) + " samples of " + filter.Spec() +
+      throw InputError("the weights of " + std::to_string(n) + " samples of " + filter.spec() +
                        " sum to zero; use more --samples or --normalize exact");
     for (Pass& p : s.passes) p.weight /= total;
   } else {
     const double scale =
-        (o.weighting == Weighting::Weighted ? 2.0 * R : filter.AbsIntegral()) * spatial_abs *
+        (o.weighting == Weighting::Weighted ? 2.0 * R : filter.abs_integral()) * spatial_abs *
         spatial_abs / static_cast<double>(n);
     for (Pass& p : s.passes) p.weight *= scale;
   }

@@ -5,7 +5,7 @@
 // Times: input frame j lies at j / in_rate seconds, output frame k at
 // (k + shutter_offset) / out_rate. The filter's time is in OUTPUT frames,
 //   t_j = (j / in_rate - (k + offset) / out_rate) * out_rate,
-// and input j is a tap of output k when |t_j| <= Radius() and h(t_j) != 0.
+// and input j is a tap of output k when |t_j| <= radius() and h(t_j) != 0.
 // Weights: Normalize::Sum gives w_j = h(t_j) / sum h(t_i) (a still sequence
 // is reproduced exactly); Normalize::Exact the quadrature weights
 // w_j = h(t_j) * out_rate / in_rate. The comb takes the nearest input frame.
