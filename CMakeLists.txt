@@ -28,18 +28,22 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_compile_options(-Wall -Wextra)
 
 # --- kernels embedded as raw strings --------------------------------------
-file(GLOB ACCUMCL_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+# Embedded by their path under kernels/ ("raster.cl", "objects/fence.cl"),
+# with the record layout header the host compiles too ("object_records.h").
+file(GLOB_RECURSE ACCUMCL_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+list(APPEND ACCUMCL_KERNEL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/host/include/accumcl/object_records.h)
 set(ACCUMCL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${ACCUMCL_EMBEDDED}
   COMMAND ${CMAKE_COMMAND} -DOUT=${ACCUMCL_EMBEDDED} "-DFILES=${ACCUMCL_KERNEL_FILES}"
+          -DBASE=${CMAKE_CURRENT_SOURCE_DIR}/kernels
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
   DEPENDS ${ACCUMCL_KERNEL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernels.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
 # --- the library ------------------------------------------------------------
-file(GLOB ACCUMCL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/src/*.cpp)
+file(GLOB_RECURSE ACCUMCL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/src/*.cpp)
 add_library(accumcl STATIC ${ACCUMCL_SOURCES} ${ACCUMCL_EMBEDDED})
 add_library(accumcl::accumcl ALIAS accumcl)
 # The accumulation-buffer references must equal the kernels bit for bit: no a*b+c -> FMA.

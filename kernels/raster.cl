@@ -5,13 +5,13 @@
 // rasterizes (the benchmark's floor).
 //
 // The host (host/src/rasterizer.cpp) does the motion: for each pass it writes
-// one record of RECORD_FLOATS floats per object holding that object's state
-// at the pass's time (positions, angles and fence phases reduced in double
-// precision), so the kernel only point-samples. The spatial pattern (dx, dy,
+// one ObjectRecord (host/include/accumcl/object_records.h) per object holding
+// that object's state at the pass's time (positions, angles and fence phases
+// reduced in double precision), so the kernel only point-samples. The spatial pattern (dx, dy,
 // weight) comes as a buffer too; see make_spatial_pattern in rasterizer.hpp.
 //
-// Build: Device::program({"accum_ops.cl", "raster.cl"}, accum_build_options(config)
-// + " -DCHANNELS=n"): the colour buffer's type and conversions (color_t,
+// Build: Device::program({"accum_ops.cl", "object_records.h", "object_common.cl",
+// "objects/*.cl"..., "raster.cl"}, accum_build_options(config) + " -DCHANNELS=n"): the colour buffer's type and conversions (color_t,
 // acc_color_write) and the fused kernel's accumulation arithmetic come from
 // kernels/accum_ops.cl, so every path quantises and accumulates exactly as
 // the accumulation buffer's own ops do.
@@ -20,96 +20,22 @@
 #ifndef CHANNELS
 #define CHANNELS 3
 #endif
-#define RECORD_FLOATS 16
-
-#define OBJ_FENCE 0
-#define OBJ_STAR 1
-#define OBJ_WHEEL 2
-#define OBJ_POLYGON 3
-#define OBJ_IMAGE 4
-
-inline float raster_frac(float v) { return v - floor(v); }
-
-// Even-odd point-in-polygon test in the polygon's local frame.
-inline int raster_inside_polygon(__global const float2* pts, int n, float x, float y) {
-  int inside = 0;
-  float2 a = pts[n - 1];
-  for (int i = 0; i < n; ++i) {
-    const float2 b = pts[i];
-    if ((b.y > y) != (a.y > y)) {
-      const float xc = b.x + (y - b.y) * (a.x - b.x) / (a.y - b.y);
-      if (x < xc) inside = !inside;
-    }
-    a = b;
-  }
-  return inside;
-}
-
 // The scene's colour at (x, y) for one pass: objects painted in order over the
-// background. `rec` points at the pass's first object record.
-inline float4 raster_shade(__global const float* rec, int num_objects,
+// background, each by its type's NAME_shade() in kernels/objects/NAME.cl.
+// `rec` points at the pass's first object record.
+inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
                            __global const float2* points, __global const float* texels,
                            float4 background, float x, float y) {
   float4 c = background;
   for (int o = 0; o < num_objects; ++o) {
-    __global const float* r = rec + RECORD_FLOATS * o;
-    const int type = (int)r[0];
-    const float4 oc = (float4)(r[1], r[2], r[3], 1.0f);
-    if (type == OBJ_FENCE) {
-      // s: distance along the fence's normal from a slat's left edge.
-      // m = s mod P: floor(s/P) from the host's 1/P (cheaper than fmod, and
-      // the result is corrected into [0, P)).
-      const float s = (x * r[4] + y * r[5]) - r[6];
-      float m = s - r[7] * floor(s * r[9]);
-      if (m < 0.0f) m += r[7];
-      if (m >= r[7]) m -= r[7];
-      if (m < r[8]) c = oc;
-    } else if (type == OBJ_STAR) {
-      const float dx = x - r[4], dy = y - r[5];
-      if (dx * dx + dy * dy <= r[7]) {
-        const float u = (0.5f * atan2pi(dy, dx) - r[6]) * r[8];
-        if (raster_frac(u) < 0.5f) c = oc;
-      }
-    } else if (type == OBJ_WHEEL) {
-      const float dx = x - r[4], dy = y - r[5];
-      const float rad = sqrt(dx * dx + dy * dy);
-      if (rad <= r[7]) {
-        int in = rad >= r[10] || rad <= r[11];
-        if (!in) {
-          const float u = (0.5f * atan2pi(dy, dx) - r[6]) * r[8];
-          const float d = 2.0f * (u - rint(u)) / r[8];  // angle to the nearest spoke, half-turns
-          in = rad * fabs(sinpi(d)) <= r[9] && cospi(d) >= 0.0f;
-        }
-        if (in) c = oc;
-      }
-    } else if (type == OBJ_POLYGON) {
-      const float dx = x - r[4], dy = y - r[5];
-      const float lx = dx * r[6] + dy * r[7];
-      const float ly = dy * r[6] - dx * r[7];
-      if (lx >= r[10] && lx <= r[12] && ly >= r[11] && ly <= r[13] &&
-          raster_inside_polygon(points + as_int(r[8]), (int)r[9], lx, ly))
-        c = oc;
-    } else if (type == OBJ_IMAGE) {
-      const float dx = x - r[4], dy = y - r[5];
-      const float w = r[8], h = r[9];
-      const float lx = (dx * r[6] + dy * r[7]) + 0.5f * w;
-      const float ly = (dy * r[6] - dx * r[7]) + 0.5f * h;
-      if (lx >= 0.0f && ly >= 0.0f && lx < w && ly < h) {
-        const int ch = (int)r[11];
-        const int iw = (int)w, ih = (int)h;
-        const int tx = min((int)lx, iw - 1), ty = min((int)ly, ih - 1);
-        __global const float* t = texels + as_int(r[10]) + (ty * iw + tx) * ch;
-        float4 tc;
-        float alpha = 1.0f;
-        if (ch <= 2) {
-          tc = (float4)(t[0], t[0], t[0], 1.0f);
-          if (ch == 2) alpha = t[1];
-        } else {
-          tc = (float4)(t[0], t[1], t[2], 1.0f);
-          if (ch == 4) alpha = t[3];
-        }
-        c = c * (1.0f - alpha) + tc * alpha;
-      }
+    __global const ObjectRecord* r = rec + o;
+    switch (r->type) {
+#define RASTER_SHADE_CASE(id, name) \
+  case id:                          \
+    c = name##_shade(r, points, texels, x, y, c); \
+    break;
+      ACCUMCL_OBJECT_TYPES(RASTER_SHADE_CASE)
+#undef RASTER_SHADE_CASE
     }
   }
   return c;
@@ -117,11 +43,11 @@ inline float4 raster_shade(__global const float* rec, int num_objects,
 
 // The filtered colour of pixel (px, py) in pass `pass`: the weighted sum over
 // the spatial pattern, in pattern order.
-inline float4 raster_pixel(__global const float* records, int num_objects, int pass,
+inline float4 raster_pixel(__global const ObjectRecord* records, int num_objects, int pass,
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int px, int py) {
-  __global const float* rec = records + (size_t)pass * num_objects * RECORD_FLOATS;
+  __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
   const float4 po = pass_offsets[pass];
   const float cx = ((float)px + 0.5f) + po.x;
   const float cy = ((float)py + 0.5f) + po.y;
@@ -140,7 +66,7 @@ inline void raster_store(__global color_t* color, size_t base, float4 v) {
 
 // Multi-pass path: one pass into the colour buffer (width*height*CHANNELS,
 // interleaved), which ACCUM then reads.
-__kernel void raster(__global const float* records, int num_objects, int pass,
+__kernel void raster(__global const ObjectRecord* records, int num_objects, int pass,
                      __global const float4* pass_offsets, __global const float4* pattern,
                      int pattern_size, __global const float2* points,
                      __global const float* texels, float4 background, int width, int height,
@@ -154,7 +80,7 @@ __kernel void raster(__global const float* records, int num_objects, int pass,
 
 // Benchmark floor: every pass of the frame rasterized per pixel, summed in a
 // register without weights, quantisation or accumulation format, written once.
-__kernel void raster_only(__global const float* records, int num_objects, int num_passes,
+__kernel void raster_only(__global const ObjectRecord* records, int num_objects, int num_passes,
                           __global const float4* pass_offsets, __global const float4* pattern,
                           int pattern_size, __global const float2* points,
                           __global const float* texels, float4 background, int width,
@@ -178,7 +104,7 @@ __kernel void raster_only(__global const float* records, int num_objects, int nu
 // The per-pixel accumulator lives in `acc` (the accumulation buffer) so that
 // every format's own storage and rounding apply. ACCUM 0 is skipped, as the
 // host's AccumBuffer skips it.
-__kernel void raster_fused(__global const float* records, int num_objects, int num_passes,
+__kernel void raster_fused(__global const ObjectRecord* records, int num_objects, int num_passes,
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int width,
@@ -209,7 +135,7 @@ __kernel void raster_fused(__global const float* records, int num_objects, int n
 // Fused T-buffer (--hardware tbuffer:M): each of the M passes quantised to
 // 8 bits as tbuffer_commit does, then the scan-out of kernels/accum.cl,
 // (sum + M/2) / M, written in the colour format.
-__kernel void raster_fused_tbuffer(__global const float* records, int num_objects,
+__kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num_objects,
                                    int num_passes, __global const float4* pass_offsets,
                                    __global const float4* pattern, int pattern_size,
                                    __global const float2* points, __global const float* texels,

@@ -34,3 +34,10 @@ endif()
 add_test(NAME GoldenRenders.BitIdenticalToRecordedChecksums
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/render_checksums.sh $<TARGET_FILE:accumcl_cli>)
 set_tests_properties(GoldenRenders.BitIdenticalToRecordedChecksums PROPERTIES TIMEOUT 600)
+
+# The record layout shared by the host and the kernels: a field added to a
+# block without its count must fail to compile.
+add_test(NAME ObjectRecords.AddedFieldWithoutItsCountFailsToCompile
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tmp/record_layout
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/objects/record_layout_probe.cmake)

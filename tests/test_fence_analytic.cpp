@@ -9,6 +9,7 @@
 //    sets, and the error falls as N grows for every point set.
 // 2. Each render equals, within fp32 rounding, the direct double-precision sum
 //    over its own passes and spatial samples of the ideal square wave.
+#include "scene_builder.hpp"
 #include "accumcl/renderer.hpp"
 #include "device_fixture.hpp"
 
@@ -32,18 +33,7 @@ constexpr double kX0 = 0.3;  // a slat's left edge at t = 0
 constexpr std::int64_t kFrame = 3;
 
 Scene fence_scene(double v, int width = 64, int height = 2) {
-  Scene s;
-  s.width = width;
-  s.height = height;
-  s.channels = 1;
-  SceneObject f;
-  f.type = ObjectType::Fence;
-  f.period = kPeriod;
-  f.duty = kDuty;
-  f.position = {kX0, 0.0};
-  f.motion.velocity = {v, 0.0};
-  s.objects.push_back(f);
-  return s;
+  return testing::scene(width, height, {testing::fence(kPeriod, kDuty, {kX0, 0.0}, testing::velocity(v, 0.0))});
 }
 
 // The closed form's coefficients a_n = 2 sin(pi n d)/(pi n) H_s(n/P) H_t(n v/P), n >= 1.

@@ -1,6 +1,7 @@
 // The renderer: the spatial pattern, star/wheel/polygon/image against the
 // plain C++ reference renderer, still scenes reproduce the comb image, and
 // the fused kernel equals the multi-pass path.
+#include "scene_builder.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/reference_renderer.hpp"
 #include "accumcl/renderer.hpp"
@@ -19,72 +20,39 @@ namespace {
 using testing::DeviceTest;
 
 Scene star_scene(double vx, int w = 48, int h = 40) {
-  Scene s;
-  s.width = w;
-  s.height = h;
-  SceneObject o;
-  o.type = ObjectType::Star;
-  o.position = {w * 0.5 + 0.21, h * 0.5 - 0.13};
-  o.radius = 17;
-  o.spokes = 12;
-  o.motion.velocity = {vx, 0};
-  s.objects.push_back(o);
-  s.channels = required_channels(s);
-  return s;
+  return testing::scene(w, h, {testing::star({w * 0.5 + 0.21, h * 0.5 - 0.13}, 17, 12, testing::velocity(vx, 0))});
 }
 
 Scene wheel_scene(double omega) {
-  Scene s;
-  s.width = 40;
-  s.height = 40;
-  s.background = {0.2f, 0.2f, 0.2f};
-  SceneObject o;
-  o.type = ObjectType::Wheel;
-  o.position = {20.3, 19.8};
-  o.radius = 16;
-  o.spokes = 6;
-  o.spoke_width = 2.5;
-  o.rim_width = 3;
-  o.hub_radius = 3;
+  Motion m;
+  m.angular_velocity = omega;
+  SceneObject o = testing::wheel({20.3, 19.8}, 16, 6, 2.5, 3, 3, m);
   o.color = {1.0f, 0.9f, 0.5f};
-  o.motion.angular_velocity = omega;
-  s.objects.push_back(o);
-  s.channels = required_channels(s);
-  return s;
+  return testing::scene(40, 40, {o}, {0.2f, 0.2f, 0.2f});
 }
 
 Scene mixed_scene() {
   Scene s = star_scene(2.0, 40, 32);
   s.background = {0.0f, 0.1f, 0.3f};
-  SceneObject fence;
-  fence.type = ObjectType::Fence;
-  fence.period = 6;
-  fence.duty = 0.3;
+  SceneObject fence = testing::fence(6, 0.3, {}, testing::velocity(1.5, 0.5));
   fence.angle = 0.1;
   fence.color = {0.6f, 0.6f, 0.6f};
-  fence.motion.velocity = {1.5, 0.5};
   s.objects.insert(s.objects.begin(), fence);
-  SceneObject poly;
-  poly.type = ObjectType::Polygon;
-  poly.position = {12, 10};
-  poly.points = {{-6, -5}, {7, -4}, {1, 6}, {0, 0.5}};
+  Motion pm = testing::velocity(1.0, 0.7);
+  pm.angular_velocity = 0.03;
+  SceneObject poly = testing::polygon({12, 10}, {{-6, -5}, {7, -4}, {1, 6}, {0, 0.5}}, pm);
   poly.color = {1.0f, 0.0f, 0.0f};
-  poly.motion.velocity = {1.0, 0.7};
-  poly.motion.angular_velocity = 0.03;
   s.objects.push_back(poly);
-  SceneObject img;
-  img.type = ObjectType::Image;
-  img.image = Image(5, 3, 4);
+  Image image(5, 3, 4);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 5; ++x) {
-      img.image.at(x, y, 0) = 0.2f * x;
-      img.image.at(x, y, 1) = 0.3f * y;
-      img.image.at(x, y, 2) = 0.5f;
-      img.image.at(x, y, 3) = (x + y) % 2 ? 1.0f : 0.5f;
+      image.at(x, y, 0) = 0.2f * x;
+      image.at(x, y, 1) = 0.3f * y;
+      image.at(x, y, 2) = 0.5f;
+      image.at(x, y, 3) = (x + y) % 2 ? 1.0f : 0.5f;
     }
-  img.position = {28.5, 24.25};
+  SceneObject img = testing::sprite({28.5, 24.25}, image, testing::velocity(-1.0, 0));
   img.angle = 0.05;
-  img.motion.velocity = {-1.0, 0};
   s.objects.push_back(img);
   s.channels = required_channels(s);
   return s;

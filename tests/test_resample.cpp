@@ -3,6 +3,7 @@
 // definition in docs/resample.md: input j at j/in_rate, output k at k/out_rate,
 // t = (j/in_rate - k/out_rate) * out_rate in output frames, taps |t| <= R with
 // h(t) != 0, weights h(t_j) / sum h (or h * out/in with --normalize exact).
+#include "scene_builder.hpp"
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
@@ -783,18 +784,7 @@ constexpr int kFenceFrames = 6;  // output frames compared
 constexpr int kFenceOffset = 40;  // input file number = input time + 40
 
 Scene fence_scene(double velocity, int width, int height) {
-  Scene s;
-  s.width = width;
-  s.height = height;
-  s.channels = 1;
-  SceneObject f;
-  f.type = ObjectType::Fence;
-  f.period = 8;
-  f.duty = 0.5;
-  f.position = {0.3, 0.0};
-  f.motion.velocity = {velocity, 0.0};
-  s.objects.push_back(f);
-  return s;
+  return testing::scene(width, height, {testing::fence(8, 0.5, {0.3, 0.0}, testing::velocity(velocity, 0.0))});
 }
 
 RenderOptions fence_options(const std::string& filter, std::int64_t samples) {

@@ -47,35 +47,36 @@ TEST(Scene, ParsesEveryObjectType) {
   ASSERT_EQ(s.objects.size(), 5u);
 
   const SceneObject& f = s.objects[0];
-  EXPECT_EQ(f.type, ObjectType::Fence);
-  EXPECT_EQ(f.period, 16);
-  EXPECT_EQ(f.duty, 0.25);
+  ASSERT_NE(f.as<Fence>(), nullptr);
+  EXPECT_STREQ(f.type_name(), "fence");
+  EXPECT_EQ(f.as<Fence>()->period, 16);
+  EXPECT_EQ(f.as<Fence>()->duty, 0.25);
   EXPECT_EQ(f.angle, 0.25);  // 90 degrees in turns
   EXPECT_EQ(f.position.x, 3);
   // position(t) = p0 + v t + a t^2 / 2
   EXPECT_DOUBLE_EQ(f.position_at(3).x, 3 + 16 * 9 / 2.0);
 
   const SceneObject& st = s.objects[1];
-  EXPECT_EQ(st.type, ObjectType::Star);
-  EXPECT_EQ(st.spokes, 36);
+  ASSERT_NE(st.as<Star>(), nullptr);
+  EXPECT_EQ(st.as<Star>()->spokes, 36);
   EXPECT_DOUBLE_EQ(st.position_at(-2).x, 32 - 8);
   EXPECT_EQ(st.color[0], 1.0f);  // white by default
 
   const SceneObject& w = s.objects[2];
-  EXPECT_EQ(w.type, ObjectType::Wheel);
-  EXPECT_EQ(w.rim_width, 2);
+  ASSERT_NE(w.as<Wheel>(), nullptr);
+  EXPECT_EQ(w.as<Wheel>()->rim_width, 2);
   // angle(t) = theta0 + omega t + alpha t^2 / 2
   EXPECT_DOUBLE_EQ(w.angle_at(2), 0.05 * 2 + 0.01 * 2);
 
   const SceneObject& p = s.objects[3];
-  EXPECT_EQ(p.type, ObjectType::Polygon);
+  ASSERT_NE(p.as<Polygon>(), nullptr);
   EXPECT_DOUBLE_EQ(p.position.x, 2);  // the centroid
-  ASSERT_EQ(p.points.size(), 3u);
-  EXPECT_DOUBLE_EQ(p.points[1].x, 4);  // relative to it
+  ASSERT_EQ(p.as<Polygon>()->points.size(), 3u);
+  EXPECT_DOUBLE_EQ(p.as<Polygon>()->points[1].x, 4);  // relative to it
 
   const SceneObject& im = s.objects[4];
-  EXPECT_EQ(im.type, ObjectType::Image);
-  EXPECT_EQ(im.image.width, 4);
+  ASSERT_NE(im.as<Sprite>(), nullptr);
+  EXPECT_EQ(im.as<Sprite>()->image.width, 4);
   EXPECT_DOUBLE_EQ(im.position.x, 22);  // the centre: corner + size / 2
   EXPECT_DOUBLE_EQ(im.position.y, 21);
 }
@@ -101,11 +102,13 @@ TEST(Scene, DefaultsAreDocumented) {
   EXPECT_EQ(s.first_frame, 0);
   EXPECT_EQ(s.last_frame, 0);
   EXPECT_EQ(s.background[0], 0.0f);
-  EXPECT_EQ(s.objects[0].duty, 0.5);
+  EXPECT_EQ(s.objects[0].as<Fence>()->duty, 0.5);
   EXPECT_EQ(s.objects[0].position.x, 0);
-  EXPECT_EQ(s.objects[1].spoke_width, 2);  // radius / 16
-  EXPECT_EQ(s.objects[1].rim_width, 32.0 / 12.0);
-  EXPECT_EQ(s.objects[1].hub_radius, 2);   // the spoke width
+  const Wheel* w = s.objects[1].as<Wheel>();
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->spoke_width, 2);  // radius / 16
+  EXPECT_EQ(w->rim_width, 32.0 / 12.0);
+  EXPECT_EQ(w->hub_radius, 2);   // the spoke width
 }
 
 TEST(Scene, ErrorsNameThePathAndTheExpectation) {

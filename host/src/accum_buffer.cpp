@@ -220,6 +220,10 @@ void AccumBuffer::upload_color(const Image& image) {
   write_color_buffer(device_.queue(), color_, config_.color, image);
 }
 
+FusedBinding AccumBuffer::fused_binding() const {
+  return {FusedBinding::Kernel::Accum, &accum_, &color_, accum_return_scale(config_.accum, 1.0f)};
+}
+
 Image AccumBuffer::download_color() const {
   Image out(config_.width, config_.height, config_.channels);
   read_color_buffer(device_.queue(), color_, config_.color, out);

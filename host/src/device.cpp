@@ -187,7 +187,11 @@ std::vector<DeviceInfo> list_devices() {
 }
 
 std::string kernel_source(const std::string& name) {
-  if (const char* dir = std::getenv("ACCUMCL_KERNEL_DIR"); dir && *dir) {
+  const auto& k = detail::embedded_kernels();
+  auto it = k.find(name);
+  // The record header lives with the host headers, not in the kernel folder:
+  // it always comes from the embedded copy.
+  if (const char* dir = std::getenv("ACCUMCL_KERNEL_DIR"); dir && *dir && name != "object_records.h") {
     const std::string path = std::string(dir) + "/" + name;
     std::ifstream in(path, std::ios::binary);
     if (!in) throw DeviceError("ACCUMCL_KERNEL_DIR is set but " + path + " cannot be read");
@@ -195,10 +199,15 @@ std::string kernel_source(const std::string& name) {
     s << in.rdbuf();
     return s.str();
   }
-  const auto& k = detail::embedded_kernels();
-  auto it = k.find(name);
   if (it == k.end()) throw DeviceError("no embedded kernel named " + name);
   return it->second;
+}
+
+std::vector<std::string> kernel_files_under(const std::string& folder) {
+  std::vector<std::string> out;
+  for (const auto& [name, text] : detail::embedded_kernels())
+    if (name.rfind(folder + "/", 0) == 0) out.push_back(name);
+  return out;
 }
 
 Device Device::open(int index) {

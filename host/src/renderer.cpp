@@ -62,64 +62,17 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   options_.schedule.spatial = spatial_of(options_);
   rasterizer_.set_pattern(pattern_);
   if (options_.hardware.kind == Hardware::Kind::TBuffer)
-    tbuffer_ = std::make_unique<TBuffer>(device, config_, options_.hardware.buffers);
+    target_ = std::make_unique<TBuffer>(device, config_, options_.hardware.buffers);
   else
-    accum_ = std::make_unique<AccumBuffer>(device, config_);
+    target_ = std::make_unique<AccumBuffer>(device, config_);
+  integrator_ = std::make_unique<PassIntegrator>(
+      rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused);
 }
 
 Renderer::~Renderer() = default;
 
 Schedule Renderer::schedule(std::int64_t frame) const {
   return make_schedule(*options_.filter, options_.schedule, frame);
-}
-
-void Renderer::enqueue(std::int64_t frame, Path path) {
-  const Schedule s = schedule(frame);
-  if (tbuffer_) {
-    std::vector<double> weights;
-    for (const Pass& p : s.passes) weights.push_back(p.weight);
-    check_tbuffer_schedule(weights, tbuffer_->samples());
-  }
-  rasterizer_.set_passes(frame, s.passes);
-  last_passes_ = static_cast<std::int64_t>(s.passes.size());
-  switch (path) {
-    case Path::MultiPass:
-      if (tbuffer_) {
-        for (int i = 0; i < rasterizer_.num_passes(); ++i) {
-          rasterizer_.rasterize(i, tbuffer_->color_buffer());
-          tbuffer_->commit(i);
-        }
-        tbuffer_->scanout();
-        break;
-      }
-      accum_->clear(0.0f);
-      for (int i = 0; i < rasterizer_.num_passes(); ++i) {
-        rasterizer_.rasterize(i, accum_->color_buffer());
-        accum_->accum(static_cast<float>(s.passes[static_cast<std::size_t>(i)].weight));
-      }
-      accum_->ret(1.0f);
-      break;
-    case Path::Fused:
-      if (tbuffer_)
-        rasterizer_.fused_tbuffer(tbuffer_->color_buffer());
-      else
-        rasterizer_.fused(accum_->accum_buffer(), accum_->color_buffer(),
-                          accum_return_scale(config_.accum, 1.0f));
-      break;
-    case Path::RasterOnly:
-      if (!raster_only_out_) {
-        const std::size_t bytes = static_cast<std::size_t>(config_.width) * config_.height *
-                                  config_.channels * sizeof(float);
-        try {
-          raster_only_out_ =
-              std::make_unique<cl::Buffer>(device_.context(), CL_MEM_READ_WRITE, bytes);
-        } catch (const cl::Error& e) {
-          rethrow_cl(e);
-        }
-      }
-      rasterizer_.rasterize_only(*raster_only_out_);
-      break;
-  }
 }
 
 void Renderer::finish() const {
@@ -131,8 +84,8 @@ void Renderer::finish() const {
 }
 
 Image Renderer::render(std::int64_t frame) {
-  enqueue(frame, options_.fused ? Path::Fused : Path::MultiPass);
-  return tbuffer_ ? tbuffer_->download_color() : accum_->download_color();
+  integrator_->enqueue(frame);
+  return integrator_->download();
 }
 
 }  // namespace accumcl

@@ -10,6 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <span>
+#include <utility>
+#include <variant>
 #include <sstream>
 
 namespace accumcl {
@@ -39,6 +42,9 @@ class Node {
 
   // Every key must be one of `allowed` ("comment" is always allowed).
   void check_keys(std::initializer_list<const char*> allowed) const {
+    check_keys(std::span<const char* const>(allowed.begin(), allowed.size()));
+  }
+  void check_keys(std::span<const char* const> allowed) const {
     expect_object();
     std::set<std::string> ok(allowed.begin(), allowed.end());
     ok.insert("comment");
@@ -130,92 +136,87 @@ Motion parse_motion(const Node& n) {
   return m;
 }
 
-int spokes_of(const Node& n) {
-  const std::int64_t s = n.integer();
-  if (s < 1) n.fail("expected an integer >= 1, got " + n.value().dump());
-  if (s > 100000) n.fail("expected at most 100000 spokes, got " + n.value().dump());
-  return static_cast<int>(s);
+// An object's fields for its type's parse(), over the JSON object `n`.
+class JsonFields final : public ObjectFields {
+ public:
+  JsonFields(const Node& n, const std::string& base_dir) : n_(n), base_dir_(base_dir) {}
+
+  bool has(const char* key) const override { return n_.has(key); }
+  std::string text(const char* key) const override { return n_.at(key).value().dump(); }
+  std::string string(const char* key) const override { return n_.at(key).string(); }
+  double number(const char* key) const override { return n_.at(key).number(); }
+  double positive(const char* key) const override { return n_.at(key).positive(); }
+  double non_negative(const char* key) const override { return n_.at(key).non_negative(); }
+  std::int64_t integer(const char* key) const override { return n_.at(key).integer(); }
+  Vec2 vec2(const char* key) const override { return n_.at(key).vec2(); }
+  std::vector<Vec2> points(const char* key, std::size_t min) const override {
+    const Node pts = n_.at(key);
+    if (!pts.value().is_array() || pts.value().size() < min)
+      pts.fail("expected an array of at least " + std::to_string(min) + " points");
+    std::vector<Vec2> out;
+    for (std::size_t i = 0; i < pts.value().size(); ++i)
+      out.push_back(Node(pts.value()[i], pts.path() + "[" + std::to_string(i) + "]").vec2());
+    return out;
+  }
+  Image image(const char* key) const override {
+    const Node p = n_.at(key);
+    std::filesystem::path full(p.string());
+    if (full.is_relative()) full = std::filesystem::path(base_dir_) / full;
+    try {
+      return read_image(full.string());
+    } catch (const InputError& e) {
+      p.fail(e.what());
+    }
+  }
+  [[noreturn]] void fail(const char* key, const std::string& what) const override {
+    n_.at(key).fail(what);
+  }
+
+ private:
+  const Node& n_;
+  const std::string& base_dir_;
+};
+
+// Tries each type of the Shape variant in turn; the one named `type` parses.
+template <std::size_t I = 0>
+bool parse_shape(const std::string& type, const Node& n, const std::string& base_dir,
+                 SceneObject& o) {
+  if constexpr (I < std::variant_size_v<Shape>) {
+    using T = std::variant_alternative_t<I, Shape>;
+    if (type != T::kName) return parse_shape<I + 1>(type, n, base_dir, o);
+    n.check_keys(T::kKeys);
+    o.shape = T::parse(JsonFields(n, base_dir), o.position);
+    return true;
+  } else {
+    return false;
+  }
 }
 
-// Common keys: color, angle (degrees), motion.
-void parse_common(const Node& n, SceneObject& o) {
-  if (n.has("color")) o.color = n.at("color").color();
-  if (n.has("angle")) o.angle = n.at("angle").number() / 360.0;
-  if (n.has("motion")) o.motion = parse_motion(n.at("motion"));
+template <std::size_t... I>
+std::vector<std::string> shape_names(std::index_sequence<I...>) {
+  return {std::variant_alternative_t<I, Shape>::kName...};
+}
+
+// "fence, star, wheel, polygon or image"
+std::string type_names() {
+  const std::vector<std::string> names =
+      shape_names(std::make_index_sequence<std::variant_size_v<Shape>>{});
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return out;
 }
 
 SceneObject parse_object(const Node& n, const std::string& base_dir) {
   n.expect_object();
   const std::string type = n.at("type").string();
   SceneObject o;
-  if (type == "fence") {
-    n.check_keys({"type", "period", "duty", "color", "position", "angle", "motion"});
-    o.type = ObjectType::Fence;
-    o.period = n.at("period").positive();
-    if (n.has("duty")) {
-      const Node d = n.at("duty");
-      o.duty = d.number();
-      if (o.duty < 0 || o.duty > 1) d.fail("expected a number in [0, 1], got " + d.value().dump());
-    }
-    if (n.has("position")) o.position = n.at("position").vec2();
-  } else if (type == "star") {
-    n.check_keys({"type", "center", "radius", "spokes", "color", "angle", "motion"});
-    o.type = ObjectType::Star;
-    o.position = n.at("center").vec2();
-    o.radius = n.at("radius").positive();
-    o.spokes = spokes_of(n.at("spokes"));
-  } else if (type == "wheel") {
-    n.check_keys({"type", "center", "radius", "spokes", "spoke_width", "rim_width", "hub_radius",
-                  "color", "angle", "motion"});
-    o.type = ObjectType::Wheel;
-    o.position = n.at("center").vec2();
-    o.radius = n.at("radius").positive();
-    o.spokes = spokes_of(n.at("spokes"));
-    o.spoke_width = n.has("spoke_width") ? n.at("spoke_width").positive() : o.radius / 16.0;
-    o.rim_width = n.has("rim_width") ? n.at("rim_width").non_negative() : o.radius / 12.0;
-    o.hub_radius = n.has("hub_radius") ? n.at("hub_radius").non_negative() : o.spoke_width;
-    if (o.rim_width > o.radius) n.at("rim_width").fail("expected at most the radius");
-  } else if (type == "polygon") {
-    n.check_keys({"type", "points", "center", "color", "angle", "motion"});
-    o.type = ObjectType::Polygon;
-    const Node pts = n.at("points");
-    if (!pts.value().is_array() || pts.value().size() < 3)
-      pts.fail("expected an array of at least 3 points");
-    std::vector<Vec2> abs;
-    for (std::size_t i = 0; i < pts.value().size(); ++i)
-      abs.push_back(Node(pts.value()[i], pts.path() + "[" + std::to_string(i) + "]").vec2());
-    if (n.has("center")) {
-      o.position = n.at("center").vec2();
-    } else {
-      for (const Vec2& p : abs) {
-        o.position.x += p.x / double(abs.size());
-        o.position.y += p.y / double(abs.size());
-      }
-    }
-    for (const Vec2& p : abs) o.points.push_back({p.x - o.position.x, p.y - o.position.y});
-  } else if (type == "image") {
-    n.check_keys({"type", "path", "position", "angle", "motion"});
-    o.type = ObjectType::Image;
-    const Node p = n.at("path");
-    o.path = p.string();
-    std::filesystem::path full(o.path);
-    if (full.is_relative()) full = std::filesystem::path(base_dir) / full;
-    try {
-      o.image = read_image(full.string());
-    } catch (const InputError& e) {
-      p.fail(e.what());
-    }
-    if (o.image.channels > 4) p.fail("expected an image of 1 to 4 channels");
-    if (std::int64_t(o.image.width) * o.image.height > kMaxScenePixels) p.fail("image too large");
-    // `position` is the top-left corner in the file; keep the centre.
-    Vec2 corner;
-    if (n.has("position")) corner = n.at("position").vec2();
-    o.position = {corner.x + 0.5 * o.image.width, corner.y + 0.5 * o.image.height};
-  } else {
-    n.at("type").fail("unknown object type \"" + type +
-                      "\" (expected fence, star, wheel, polygon or image)");
-  }
-  parse_common(n, o);
+  if (!parse_shape(type, n, base_dir, o))
+    n.at("type").fail("unknown object type \"" + type + "\" (expected " + type_names() + ")");
+  // Common keys: color, angle (degrees), motion.
+  if (n.has("color")) o.color = n.at("color").color();
+  if (n.has("angle")) o.angle = n.at("angle").number() / 360.0;
+  if (n.has("motion")) o.motion = parse_motion(n.at("motion"));
   return o;
 }
 
@@ -229,27 +230,15 @@ int side_of(const Node& n) {
 
 }  // namespace
 
-std::string to_string(ObjectType type) {
-  switch (type) {
-    case ObjectType::Fence: return "fence";
-    case ObjectType::Star: return "star";
-    case ObjectType::Wheel: return "wheel";
-    case ObjectType::Polygon: return "polygon";
-    case ObjectType::Image: return "image";
-  }
-  return "?";
+const char* SceneObject::type_name() const {
+  return std::visit([](const auto& shape) { return std::decay_t<decltype(shape)>::kName; }, shape);
 }
 
 int required_channels(const Scene& scene) {
   auto grey = [](const std::array<float, 3>& c) { return c[0] == c[1] && c[1] == c[2]; };
   bool colour = !grey(scene.background);
-  for (const SceneObject& o : scene.objects) {
-    if (o.type == ObjectType::Image) {
-      if (o.image.channels >= 3) colour = true;
-    } else if (!grey(o.color)) {
-      colour = true;
-    }
-  }
+  for (const SceneObject& o : scene.objects)
+    colour = colour || std::visit([&](const auto& shape) { return shape.coloured(o.color); }, o.shape);
   return colour ? 3 : 1;
 }
 

@@ -7,6 +7,7 @@
 // Each path renders one frame, enqueued and finished (wall time); counters
 // give each path's best time, its pixel-passes per second (Mpp/s) and the
 // ratios to rasterize-only. docs/performance.md.
+#include "scene_builder.hpp"
 #include "accumcl/renderer.hpp"
 
 #include <benchmark/benchmark.h>
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <tuple>
 #include <memory>
 
 namespace {
@@ -30,42 +32,50 @@ Device& device() {
 }
 
 Scene make_scene(bool star) {
-  Scene s;
-  s.width = kWidth;
-  s.height = kHeight;
-  s.channels = 1;
-  SceneObject o;
-  if (star) {
-    o.type = ObjectType::Star;
-    o.position = {kWidth / 2.0, kHeight / 2.0};
-    o.radius = kHeight / 2.0 - 8;
-    o.spokes = 36;
-    o.motion.velocity = {12, 0};
-  } else {
-    o.type = ObjectType::Fence;
-    o.period = 16;
-    o.motion.velocity = {48, 0};
-  }
-  s.objects.push_back(o);
-  return s;
+  return testing::scene(kWidth, kHeight,
+                        {star ? testing::star({kWidth / 2.0, kHeight / 2.0}, kHeight / 2.0 - 8, 36, testing::velocity(12, 0))
+                              : testing::fence(16, 0.5, {}, testing::velocity(48, 0))});
 }
 
-Renderer& renderer(bool star, int spatial) {
-  static std::map<std::pair<bool, int>, std::unique_ptr<Renderer>> cache;
-  auto& r = cache[{star, spatial}];
+enum class Path { RasterOnly, Fused, MultiPass };
+
+Renderer& renderer(bool star, int spatial, bool fused) {
+  static std::map<std::tuple<bool, int, bool>, std::unique_ptr<Renderer>> cache;
+  auto& r = cache[{star, spatial, fused}];
   if (!r) {
     RenderOptions o;
     o.filter = parse_filter("box:width=0.5");
     o.schedule.samples = kPasses;
     o.spatial_samples = spatial;
+    o.fused = fused;
     r = std::make_unique<Renderer>(device(), make_scene(star), o);
   }
   return *r;
 }
 
-double seconds_of(Renderer& r, Renderer::Path path) {
+// The floor: the rasterize-only kernel of raster.cl over every pass, summed in
+// a register and written once, with the renderer's scene, pattern and passes.
+void enqueue_raster_only(const Renderer& r) {
+  static std::map<const Renderer*, std::pair<cl::Kernel, cl::Buffer>> kernels;
+  auto& [kernel, out] = kernels[&r];
+  const Rasterizer& ras = r.rasterizer();
+  if (!kernel()) {
+    kernel = cl::Kernel(device().program(Rasterizer::kernel_files(), ras.build_options()),
+                        "raster_only");
+    out = cl::Buffer(device().context(), CL_MEM_READ_WRITE,
+                     sizeof(float) * kWidth * kHeight * ras.channels());
+  }
+  kernel.setArg(ras.set_scene_args(kernel, ras.num_passes()), out);
+  device().queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(kWidth, kHeight));
+}
+
+double seconds_of(bool star, int spatial, Path path) {
+  Renderer& r = renderer(star, spatial, path == Path::Fused);
   const auto t0 = std::chrono::steady_clock::now();
-  r.enqueue(0, path);
+  if (path == Path::RasterOnly)
+    enqueue_raster_only(r);
+  else
+    r.enqueue(0);
   r.finish();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -75,13 +85,14 @@ double seconds_of(Renderer& r, Renderer::Path path) {
 // load; the counters are the minimum over iterations of each path (the
 // benchmark's own time is the sum of the three).
 void run(benchmark::State& state, bool star, int spatial) {
-  Renderer& r = renderer(star, spatial);
-  const Renderer::Path paths[3] = {Renderer::Path::RasterOnly, Renderer::Path::Fused,
-                                   Renderer::Path::MultiPass};
-  for (Renderer::Path p : paths) seconds_of(r, p);  // warm-up: compilation per work size
+  // The multi-pass renderer enqueues first, so that the raster-only kernel
+  // finds the frame's passes in its rasterizer.
+  const Path paths[3] = {Path::RasterOnly, Path::Fused, Path::MultiPass};
+  seconds_of(star, spatial, Path::MultiPass);
+  for (Path p : paths) seconds_of(star, spatial, p);  // warm-up: compilation per work size
   double best[3] = {1e30, 1e30, 1e30};
   for (auto _ : state)
-    for (int i = 0; i < 3; ++i) best[i] = std::min(best[i], seconds_of(r, paths[i]));
+    for (int i = 0; i < 3; ++i) best[i] = std::min(best[i], seconds_of(star, spatial, paths[i]));
   const double pixel_passes = double(kWidth) * kHeight * kPasses;
   const char* names[3] = {"raster_only", "fused", "multipass"};
   for (int i = 0; i < 3; ++i) {

@@ -54,7 +54,9 @@ render_one() {
   local line="$1" key args
   key="${line%%|*}"; args="${line#*|}"
   # shellcheck disable=SC2086
-  "$accumcl" render $args --out "$work/$key.exr" >/dev/null
+  if ! "$accumcl" render $args --out "$work/$key.exr" >/dev/null 2>"$work/$key.err"; then
+    echo "render failed: $key: $(cat "$work/$key.err")" >&2
+  fi
   echo "$(oiiotool --hash "$work/$key.exr" | sed -n 's/.*SHA-1: //p')  $key"
 }
 export -f render_one

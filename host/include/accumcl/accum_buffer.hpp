@@ -1,11 +1,12 @@
 // The emulated accumulation buffer (glAccum semantics) and the 3dfx T-buffer.
-// Formats and arithmetic: shared/DESIGN.md, "Accumulation-buffer model", and
+// Formats and arithmetic:
 // docs/precision.md. Each op runs as an OpenCL kernel (kernels/accum.cl); the
 // per-format arithmetic lives in kernels/accum_ops.cl so that fused kernels
 // (the renderer's) share it. ReferenceAccumBuffer is the plain C++ model with
 // the same arithmetic, which the tests compare against.
 #pragma once
 
+#include "accumcl/accum_target.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/image_io.hpp"
 
@@ -78,9 +79,16 @@ void read_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, 
 std::uint16_t float_to_half(float v);
 float half_to_float(std::uint16_t h);
 
-class AccumBuffer {
+class AccumBuffer final : public AccumTarget {
  public:
   AccumBuffer(const Device& device, const AccumConfig& config);
+
+  // As an AccumTarget: any weights; CLEAR 0, ACCUM w per pass, RETURN 1.
+  void check_weights(const std::vector<double>&) const override {}
+  void begin_frame() override { clear(0.0f); }
+  void add_pass(int, float weight) override { accum(weight); }
+  void end_frame() override { ret(1.0f); }
+  FusedBinding fused_binding() const override;
 
   const AccumConfig& config() const { return config_; }
   const Device& device() const { return device_; }
@@ -88,7 +96,7 @@ class AccumBuffer {
   // The device-side colour buffer: width*height*channels floats (Fp32) or
   // uchars (Unorm8), interleaved. Rasterizers write into it; ACCUM and LOAD
   // read it; RETURN writes it.
-  const cl::Buffer& color_buffer() const { return color_; }
+  const cl::Buffer& color_buffer() const override { return color_; }
   // The device-side accumulation buffer, in the format's storage type.
   const cl::Buffer& accum_buffer() const { return accum_; }
 
@@ -96,7 +104,7 @@ class AccumBuffer {
   // The image must match width, height and channels.
   void upload_color(const Image& image);
   // The colour buffer as linear floats (unorm8 k -> k/255).
-  Image download_color() const;
+  Image download_color() const override;
   // The accumulation buffer as doubles in colour units (snorm16: raw/32767).
   std::vector<double> download_accum() const;
   // Raw storage, for bit-exact tests: snorm16 as int16, fp16 as uint16 bits, ...

@@ -48,6 +48,8 @@ std::string device_type_name(cl_device_type type);
 // The source of kernels/<name> (e.g. "accum.cl"): from $ACCUMCL_KERNEL_DIR when
 // that is set, else the copy embedded at build time.
 std::string kernel_source(const std::string& name);
+// The embedded kernel files in a folder of kernels/ ("objects"), sorted by name.
+std::vector<std::string> kernel_files_under(const std::string& folder);
 
 class Device {
  public:

@@ -30,12 +30,12 @@ struct SpatialSample {
 // signed weights cancel.
 std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples);
 
-inline constexpr int kRecordFloats = 16;
-
-// One record of kRecordFloats floats per object, the object's state at
-// absolute time `time` (frames), in the layout kernels/raster.cl reads.
-// Positions, angles and fence phases are computed in double and rounded once.
-std::vector<float> pack_objects(const Scene& scene, double time);
+// One record per object (accumcl/object_records.h), the object's state at
+// absolute time `time` (frames), as the kernels read it. Positions, angles and
+// fence phases are computed in double and rounded once.
+std::vector<ObjectRecord> pack_objects(const Scene& scene, double time);
+// The points and texels the records point into (once per scene).
+RecordData pack_object_data(const Scene& scene);
 
 class Rasterizer {
  public:
@@ -56,23 +56,19 @@ class Rasterizer {
   // Enqueues pass `pass` into `color` (width*height*channels, of the colour
   // format given at construction).
   void rasterize(int pass, const cl::Buffer& color);
-  // Enqueues the rasterize-only kernel over every pass into `out`
-  // (width*height*channels floats): the benchmark's floor.
-  void rasterize_only(const cl::Buffer& out);
-  // Enqueues the fused kernel: CLEAR 0, ACCUM w_i of every pass, RETURN v
-  // (return_scale = accum_return_scale(format, v)), into the given
-  // accumulation and colour buffers (an AccumBuffer's).
-  void fused(const cl::Buffer& accum, const cl::Buffer& color, float return_scale);
-  // Enqueues the fused T-buffer kernel: every pass quantised to 8 bits, the
-  // scan-out average of them written to `color` (a TBuffer's).
-  void fused_tbuffer(const cl::Buffer& color);
+  // Enqueues the fused kernel a target binds: for an AccumBuffer CLEAR 0,
+  // ACCUM w_i of every pass, RETURN 1; for a TBuffer every pass quantised to
+  // 8 bits and the scan-out average of them; into the target's buffers.
+  void fused(const FusedBinding& target);
 
-  // Sets arguments 0..10 of a kernel with raster()'s leading signature
+  // Sets arguments 0..10 of a kernel with raster()'s leading signature (any
+  // kernel of kernel_files(), e.g. the benchmark's raster_only)
   // (records, num_objects, pass or pass count, pass offsets, pattern, pattern
   // size, points, texels, background, width, height); returns the next index.
   int set_scene_args(cl::Kernel& kernel, int pass_or_count) const;
 
-  // The program options for accum_ops.cl + raster.cl.
+  // The program: kernel_files() built with build_options().
+  static std::vector<std::string> kernel_files();
   std::string build_options() const;
 
  private:
@@ -81,7 +77,6 @@ class Rasterizer {
   AccumConfig config_;
   cl::Program program_;
   cl::Kernel raster_;
-  cl::Kernel raster_only_;
   cl::Kernel fused_;
   cl::Kernel fused_tbuffer_;
   cl::Buffer records_;

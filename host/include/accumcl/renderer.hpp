@@ -9,6 +9,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
+#include "accumcl/integrator.hpp"
 #include "accumcl/rasterizer.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
@@ -64,25 +65,22 @@ class Renderer {
   Image render(std::int64_t frame);
   // Passes of the last frame rendered (each point-samples every pixel
   // spatial_pattern().size() times).
-  std::int64_t last_passes() const { return last_passes_; }
+  std::int64_t last_passes() const { return integrator_->last_stats().passes; }
 
-  // For the benchmark: enqueue one frame without reading it back, on the
-  // given path (multi-pass, fused, or only the rasterize-only kernel).
-  enum class Path { MultiPass, Fused, RasterOnly };
-  void enqueue(std::int64_t frame, Path path);
+  // For benchmarks: enqueue one frame without reading it back; finish() waits.
+  void enqueue(std::int64_t frame) { integrator_->enqueue(frame); }
   void finish() const;
+  // The rasterizer with the last frame's passes (benchmarks run its kernels).
+  const Rasterizer& rasterizer() const { return rasterizer_; }
 
  private:
-
   const Device& device_;
   RenderOptions options_;
   AccumConfig config_;
   std::vector<SpatialSample> pattern_;
   Rasterizer rasterizer_;
-  std::unique_ptr<AccumBuffer> accum_;  // --hardware accum
-  std::unique_ptr<TBuffer> tbuffer_;     // --hardware tbuffer:M
-  std::unique_ptr<cl::Buffer> raster_only_out_;
-  std::int64_t last_passes_ = 0;
+  std::unique_ptr<AccumTarget> target_;  // AccumBuffer or TBuffer (--hardware)
+  std::unique_ptr<Integrator> integrator_;
 };
 
 }  // namespace accumcl

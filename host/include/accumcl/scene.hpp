@@ -1,12 +1,12 @@
 // Scenes: what the renderer draws. A plain description (no JSON here); the
-// loader in scene.cpp builds it from a file. Format: shared/DESIGN.md,
-// "Scenes", and docs/render.md.
+// loader in scene.cpp builds it from a file. Format: docs/render.md, "Scenes".
 //
 // Units: pixels (origin top-left, x right, y down) and frames. Angles are in
 // turns; a positive angle turns from +x towards +y, i.e. clockwise on screen.
 #pragma once
 
 #include "accumcl/image_io.hpp"
+#include "accumcl/objects.hpp"
 
 #include <array>
 #include <cstdint>
@@ -15,24 +15,10 @@
 
 namespace accumcl {
 
-struct Vec2 {
-  double x = 0;
-  double y = 0;
-};
-
-// position(t) = p0 + v t + a t^2/2; angle(t) = theta0 + omega t + alpha t^2/2.
-struct Motion {
-  Vec2 velocity;                    // px/frame
-  Vec2 acceleration;                // px/frame^2
-  double angular_velocity = 0;      // turns/frame
-  double angular_acceleration = 0;  // turns/frame^2
-};
-
-enum class ObjectType { Fence, Star, Wheel, Polygon, Image };
-std::string to_string(ObjectType type);
-
+// One object of a scene: its type's own description (`shape`, see
+// accumcl/objects.hpp) and what every type has: colour, placement, motion.
 struct SceneObject {
-  ObjectType type = ObjectType::Fence;
+  Shape shape;
   std::array<float, 3> color{1.0f, 1.0f, 1.0f};  // linear; grey scenes use color[0]
   // fence: a point on a slat's left edge; star, wheel: the centre; polygon:
   // the centre it turns about (its points are relative to it); image: the
@@ -41,23 +27,6 @@ struct SceneObject {
   double angle = 0;  // turns, at t = 0
   Motion motion;
 
-  // fence: slats of width duty*period every `period` px, perpendicular to the
-  // direction `angle` (0: vertical slats).
-  double period = 0;
-  double duty = 0.5;
-  // star: `spokes` coloured sectors inside `radius`; wheel: `spokes` spokes of
-  // `spoke_width`, a rim of `rim_width` inside `radius`, a hub of `hub_radius`.
-  double radius = 0;
-  int spokes = 0;
-  double spoke_width = 0;
-  double rim_width = 0;
-  double hub_radius = 0;
-  // polygon: vertices relative to `position` (filled with the even-odd rule).
-  std::vector<Vec2> points;
-  // image: the pixels (nearest texel; a 2nd or 4th channel is alpha).
-  std::string path;
-  accumcl::Image image;
-
   Vec2 position_at(double t) const {
     return {position.x + motion.velocity.x * t + 0.5 * motion.acceleration.x * t * t,
             position.y + motion.velocity.y * t + 0.5 * motion.acceleration.y * t * t};
@@ -65,6 +34,12 @@ struct SceneObject {
   double angle_at(double t) const {
     return angle + motion.angular_velocity * t + 0.5 * motion.angular_acceleration * t * t;
   }
+  ObjectPose pose_at(double t) const { return {position_at(t), angle_at(t)}; }
+
+  // The type's name in scene files: "fence", "star", ...
+  const char* type_name() const;
+  template <class T>
+  const T* as() const { return std::get_if<T>(&shape); }
 };
 
 struct Scene {

@@ -25,19 +25,31 @@ void check_tbuffer_schedule(const std::vector<double>& weights, int samples);
 std::vector<std::uint8_t> reference_tbuffer_scanout(const std::vector<std::uint8_t>& sub, int samples,
                                                     std::size_t n);
 
-class TBuffer {
+class TBuffer final : public AccumTarget {
  public:
   // config.color is the colour buffer the passes are drawn into and the
   // scan-out is written to; config.accum and config.overflow are unused.
   TBuffer(const Device& device, const AccumConfig& config, int samples);
 
+  // As an AccumTarget: exactly M equal positive weights (check_tbuffer_schedule);
+  // pass i is committed to sub-buffer i, the frame is the scan-out.
+  void check_weights(const std::vector<double>& weights) const override {
+    check_tbuffer_schedule(weights, samples_);
+  }
+  void begin_frame() override {}
+  void add_pass(int index, float) override { commit(index); }
+  void end_frame() override { scanout(); }
+  FusedBinding fused_binding() const override {
+    return {FusedBinding::Kernel::TBuffer, nullptr, &color_, 1.0f};
+  }
+
   const AccumConfig& config() const { return config_; }
   int samples() const { return samples_; }
 
   // The colour buffer, as in AccumBuffer: a pass is drawn here, then committed.
-  const cl::Buffer& color_buffer() const { return color_; }
+  const cl::Buffer& color_buffer() const override { return color_; }
   void upload_color(const Image& image);
-  Image download_color() const;
+  Image download_color() const override;
 
   // Quantises the colour buffer into sub-buffer `index` (0 <= index < M).
   void commit(int index);

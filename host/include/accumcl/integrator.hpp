@@ -1,0 +1,49 @@
+// Integrators: how the renderer turns a frame's temporal filter into pixels.
+// PassIntegrator is the emulated hardware: the frame's schedule of passes,
+// each rasterized and accumulated into an AccumTarget (the multi-pass path),
+// or all of them in one kernel with the same arithmetic (the fused path).
+#pragma once
+
+#include "accumcl/accum_target.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/rasterizer.hpp"
+#include "accumcl/schedule.hpp"
+
+#include <cstdint>
+#include <functional>
+
+namespace accumcl {
+
+// What the last frame cost.
+struct FrameStats {
+  std::int64_t passes = 0;  // passes drawn (pass integrators)
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  // Enqueues output frame `frame`; download() then waits for it.
+  virtual void enqueue(std::int64_t frame) = 0;
+  virtual Image download() const = 0;
+  virtual FrameStats last_stats() const = 0;
+};
+
+class PassIntegrator final : public Integrator {
+ public:
+  using ScheduleOf = std::function<Schedule(std::int64_t frame)>;
+  // `rasterizer` and `target` must outlive the integrator.
+  PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule, bool fused);
+
+  void enqueue(std::int64_t frame) override;
+  Image download() const override { return target_.download_color(); }
+  FrameStats last_stats() const override { return stats_; }
+
+ private:
+  Rasterizer& rasterizer_;
+  AccumTarget& target_;
+  ScheduleOf schedule_;
+  bool fused_ = false;
+  FrameStats stats_;
+};
+
+}  // namespace accumcl

@@ -1,0 +1,89 @@
+/* The object records: what the host writes for each object and pass, and
+ * what the rasterizer kernel reads. Written in the subset of C that both C++
+ * (host/src/objects/, which static_asserts every size and offset) and OpenCL C
+ * (kernels/objects/, embedded with the kernels) compile, so the layout is
+ * defined once.
+ *
+ * One record per object and pass: the type id, the colour, then the type's
+ * own block, holding the object's state at the pass's time (positions,
+ * angles and fence phases reduced on the host in double precision and
+ * rounded once). Adding a field to a block means updating its *_FLOATS count
+ * below; the host build fails until it matches.
+ *
+ * A new object type: its id in ACCUMCL_OBJECT_TYPES, its block here and in
+ * the union, kernels/objects/NAME.cl with NAME_shade(), and its host
+ * description host/include/accumcl/objects/NAME.hpp + host/src/objects/NAME.cpp
+ * (docs/architecture.md, "A new object type").
+ */
+#ifndef ACCUMCL_OBJECT_RECORDS_H
+#define ACCUMCL_OBJECT_RECORDS_H
+
+/* X(id, name): every object type, in id order. */
+#define ACCUMCL_OBJECT_TYPES(X) \
+  X(0, fence)                   \
+  X(1, star)                    \
+  X(2, wheel)                   \
+  X(3, polygon)                 \
+  X(4, image)
+
+#define ACCUMCL_OBJECT_ID(id, name) OBJ_##name = id,
+enum ObjectTypeId { ACCUMCL_OBJECT_TYPES(ACCUMCL_OBJECT_ID) OBJ_COUNT };
+#undef ACCUMCL_OBJECT_ID
+
+/* fence: slats of slat_width every `period` along the normal (cos_a, sin_a);
+ * phase: the left-edge offset reduced into [0, period). */
+#define FENCE_RECORD_FLOATS 6
+typedef struct FenceRecord {
+  float cos_a, sin_a, phase, period, slat_width, inv_period;
+} FenceRecord;
+
+/* star: `spokes` coloured sectors inside sqrt(radius2) about (cx, cy); angle
+ * in turns, reduced into [0, 1). */
+#define STAR_RECORD_FLOATS 5
+typedef struct StarRecord {
+  float cx, cy, angle, radius2, spokes;
+} StarRecord;
+
+/* wheel: rim from rim_inner to radius, hub inside hub_radius, spokes of
+ * half-width half_spoke; angle in turns, reduced into [0, 1). */
+#define WHEEL_RECORD_FLOATS 8
+typedef struct WheelRecord {
+  float cx, cy, angle, radius, spokes, half_spoke, rim_inner, hub_radius;
+} WheelRecord;
+
+/* polygon: num_points vertices from first_point of the points buffer, in the
+ * local frame of the centre (cx, cy) turned by (cos_a, sin_a); the local
+ * bounding box, widened by one float step. */
+#define POLYGON_RECORD_FLOATS 10
+typedef struct PolygonRecord {
+  float cx, cy, cos_a, sin_a;
+  int first_point;
+  float num_points;
+  float min_x, min_y, max_x, max_y;
+} PolygonRecord;
+
+/* image: width x height texels of `channels` floats from first_texel of the
+ * texel buffer, centred on (cx, cy), turned by (cos_a, sin_a). */
+#define IMAGE_RECORD_FLOATS 8
+typedef struct ImageRecord {
+  float cx, cy, cos_a, sin_a, width, height;
+  int first_texel;
+  float channels;
+} ImageRecord;
+
+#define OBJECT_BLOCK_FLOATS 12
+#define RECORD_FLOATS 16
+typedef struct ObjectRecord {
+  int type; /* an ObjectTypeId */
+  float color[3];
+  union {
+    FenceRecord fence;
+    StarRecord star;
+    WheelRecord wheel;
+    PolygonRecord polygon;
+    ImageRecord image;
+    float block[OBJECT_BLOCK_FLOATS];
+  } u;
+} ObjectRecord;
+
+#endif

@@ -1,0 +1,25 @@
+// image: a sprite drawn at its nearest texel, centred on its position and
+// turning about it; a 2nd (grey) or 4th (RGB) channel is alpha. In the scene
+// file its "position" is the top-left corner at angle 0.
+#pragma once
+
+#include "accumcl/objects/object.hpp"
+
+namespace accumcl {
+
+struct Sprite {
+  static constexpr const char* kName = "image";
+  static constexpr int kTypeId = OBJ_image;
+  static constexpr std::array<const char*, 5> kKeys = {"type", "path", "position", "angle",
+                                                       "motion"};
+  std::string path;  // as written in the scene
+  Image image;
+
+  static Sprite parse(const ObjectFields& f, Vec2& position);
+  bool coloured(const std::array<float, 3>& color) const;
+  void append_data(RecordData& data) const;
+  void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
+  Coverage cover(double dx, double dy, double angle) const;
+};
+
+}  // namespace accumcl

@@ -1,0 +1,39 @@
+#include "accumcl/objects/fence.hpp"
+
+#include "object_math.hpp"
+
+namespace accumcl {
+using namespace objects;
+
+Fence Fence::parse(const ObjectFields& f, Vec2& position) {
+  Fence o;
+  o.period = f.positive("period");
+  if (f.has("duty")) {
+    o.duty = f.number("duty");
+    if (o.duty < 0 || o.duty > 1) f.fail("duty", "expected a number in [0, 1], got " + f.text("duty"));
+  }
+  if (f.has("position")) position = f.vec2("position");
+  return o;
+}
+
+bool Fence::coloured(const std::array<float, 3>& color) const { return !grey(color); }
+
+void Fence::pack(const ObjectPose& pose, RecordOffsets&, ObjectRecord& r) const {
+  const double ca = std::cos(kTwoPi * pose.angle), sa = std::sin(kTwoPi * pose.angle);
+  FenceRecord& f = r.u.fence;
+  f.cos_a = static_cast<float>(ca);
+  f.sin_a = static_cast<float>(sa);
+  double phase = std::fmod(pose.position.x * ca + pose.position.y * sa, period);
+  if (phase < 0) phase += period;
+  f.phase = static_cast<float>(phase);
+  f.period = static_cast<float>(period);
+  f.slat_width = static_cast<float>(duty * period);
+  f.inv_period = static_cast<float>(1.0 / period);
+}
+
+Coverage Fence::cover(double dx, double dy, double angle) const {
+  const double s = dx * std::cos(kTwoPi * angle) + dy * std::sin(kTwoPi * angle);
+  return {frac(s / period) < duty};
+}
+
+}  // namespace accumcl

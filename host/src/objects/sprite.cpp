@@ -1,0 +1,62 @@
+#include "accumcl/objects/sprite.hpp"
+
+#include "accumcl/scene.hpp"
+#include "object_math.hpp"
+
+#include <algorithm>
+
+namespace accumcl {
+using namespace objects;
+
+Sprite Sprite::parse(const ObjectFields& f, Vec2& position) {
+  Sprite o;
+  o.path = f.string("path");
+  o.image = f.image("path");
+  if (o.image.channels > 4) f.fail("path", "expected an image of 1 to 4 channels");
+  if (std::int64_t(o.image.width) * o.image.height > kMaxScenePixels) f.fail("path", "image too large");
+  // `position` is the top-left corner in the file; keep the centre.
+  Vec2 corner;
+  if (f.has("position")) corner = f.vec2("position");
+  position = {corner.x + 0.5 * o.image.width, corner.y + 0.5 * o.image.height};
+  return o;
+}
+
+bool Sprite::coloured(const std::array<float, 3>&) const { return image.channels >= 3; }
+
+void Sprite::append_data(RecordData& data) const {
+  data.texels.insert(data.texels.end(), image.pixels.begin(), image.pixels.end());
+}
+
+void Sprite::pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const {
+  ImageRecord& m = r.u.image;
+  m.cx = static_cast<float>(pose.position.x);
+  m.cy = static_cast<float>(pose.position.y);
+  m.cos_a = static_cast<float>(std::cos(kTwoPi * pose.angle));
+  m.sin_a = static_cast<float>(std::sin(kTwoPi * pose.angle));
+  m.width = static_cast<float>(image.width);
+  m.height = static_cast<float>(image.height);
+  m.first_texel = offsets.texel;
+  m.channels = static_cast<float>(image.channels);
+  offsets.texel += static_cast<std::int32_t>(image.pixels.size());
+}
+
+Coverage Sprite::cover(double dx, double dy, double angle) const {
+  const double ca = std::cos(kTwoPi * angle), sa = std::sin(kTwoPi * angle);
+  const double lx = dx * ca + dy * sa + 0.5 * image.width;
+  const double ly = dy * ca - dx * sa + 0.5 * image.height;
+  if (lx < 0 || ly < 0 || lx >= image.width || ly >= image.height) return {};
+  const int tx = std::min(int(lx), image.width - 1);
+  const int ty = std::min(int(ly), image.height - 1);
+  const int ch = image.channels;
+  Coverage c{true, false};
+  if (ch <= 2) {
+    c.rgb.fill(image.at(tx, ty, 0));
+    if (ch == 2) c.alpha = image.at(tx, ty, 1);
+  } else {
+    for (int k = 0; k < 3; ++k) c.rgb[k] = image.at(tx, ty, k);
+    if (ch == 4) c.alpha = image.at(tx, ty, 3);
+  }
+  return c;
+}
+
+}  // namespace accumcl
