@@ -82,25 +82,20 @@ int run(const RenderArgs& a) {
   }
 
   const bool show = !a.quiet && ::isatty(STDERR_FILENO);
-  const std::int64_t total = last - first + 1;
   const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  std::int64_t passes = 0;
   WriteOptions wo;
   wo.transfer = transfer;
-  for (std::int64_t k = first; k <= last; ++k) {
-    if (show) show_progress(k - first, total, elapsed());
-    const Image img = renderer.render(k);
-    passes += renderer.last_passes();
-    write_image(out_path(k), img, wo);
-  }
-  const double sec = elapsed();
-  if (show) {
-    show_progress(total, total, sec);
-    std::fprintf(stderr, "\n");
-  }
+  FrameSink sink;
+  sink.store = [&](std::int64_t k, Image&& img) { write_image(out_path(k), img, wo); };
+  if (show)
+    sink.progress = [&](std::int64_t done, std::int64_t total) {
+      show_progress(done, total,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  const RenderStats stats = render_frames(renderer, {first, last}, sink);
+  const std::int64_t total = stats.frames, passes = stats.passes;
+  const double sec = stats.seconds;
   if (!a.quiet) {
     const Scene& s = renderer.scene();
     const double pixel_passes = double(s.width) * s.height * double(passes);

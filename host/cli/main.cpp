@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
     std::cerr << "accumcl: " << first_line(e.what()) << "\n";
     return 1;
   } catch (const cl::Error& e) {
+    // The one place an OpenCL failure becomes a message (accumcl/error.hpp).
     std::cerr << "accumcl: " << e.what() << " failed: " << cl_error_name(e.err()) << "\n";
     return 1;
   } catch (const std::bad_alloc&) {

@@ -157,56 +157,44 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
   if (config.accum == AccumFormat::Fp64 && !device.info().fp64)
     throw DeviceError("--accum fp64: device '" + device.info().name + "' has no cl_khr_fp64");
   elements_ = static_cast<std::size_t>(config.width) * config.height * config.channels;
-  try {
-    color_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * color_bytes(config.color));
-    accum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
-                        elements_ * accum_bytes_per_element(config.accum));
-    program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(config));
-    k_clear_ = cl::Kernel(program_, "accum_clear");
-    k_accum_ = cl::Kernel(program_, "accum_accum");
-    k_load_ = cl::Kernel(program_, "accum_load");
-    k_add_ = cl::Kernel(program_, "accum_add");
-    k_mult_ = cl::Kernel(program_, "accum_mult");
-    k_return_ = cl::Kernel(program_, "accum_return");
-    k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
-    const cl_uchar zero = 0;
-    device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
-    device_.queue().enqueueFillBuffer(accum_, zero, 0,
-                                      elements_ * accum_bytes_per_element(config.accum));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  color_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * color_bytes(config.color));
+  accum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
+                      elements_ * accum_bytes_per_element(config.accum));
+  program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(config));
+  k_clear_ = cl::Kernel(program_, "accum_clear");
+  k_accum_ = cl::Kernel(program_, "accum_accum");
+  k_load_ = cl::Kernel(program_, "accum_load");
+  k_add_ = cl::Kernel(program_, "accum_add");
+  k_mult_ = cl::Kernel(program_, "accum_mult");
+  k_return_ = cl::Kernel(program_, "accum_return");
+  k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
+  const cl_uchar zero = 0;
+  device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
+  device_.queue().enqueueFillBuffer(accum_, zero, 0,
+                                    elements_ * accum_bytes_per_element(config.accum));
 }
 
 void write_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
                         const Image& image) {
   const std::size_t n = image.pixels.size();
-  try {
-    if (format == ColorFormat::Fp32) {
-      queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(n);
-      for (std::size_t i = 0; i < n; ++i) q[i] = unorm8_from_float(image.pixels[i]);
-      queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n, q.data());
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
+  if (format == ColorFormat::Fp32) {
+    queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
+  } else {
+    std::vector<std::uint8_t> q(n);
+    for (std::size_t i = 0; i < n; ++i) q[i] = unorm8_from_float(image.pixels[i]);
+    queue.enqueueWriteBuffer(buffer, CL_TRUE, 0, n, q.data());
   }
 }
 
 void read_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
                        Image& image) {
   const std::size_t n = image.pixels.size();
-  try {
-    if (format == ColorFormat::Fp32) {
-      queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
-    } else {
-      std::vector<std::uint8_t> q(n);
-      queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n, q.data());
-      for (std::size_t i = 0; i < n; ++i) image.pixels[i] = unorm8_to_float(q[i]);
-    }
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
+  if (format == ColorFormat::Fp32) {
+    queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n * sizeof(float), image.pixels.data());
+  } else {
+    std::vector<std::uint8_t> q(n);
+    queue.enqueueReadBuffer(buffer, CL_TRUE, 0, n, q.data());
+    for (std::size_t i = 0; i < n; ++i) image.pixels[i] = unorm8_to_float(q[i]);
   }
 }
 
@@ -232,11 +220,7 @@ Image AccumBuffer::download_color() const {
 
 std::vector<std::uint8_t> AccumBuffer::download_accum_raw() const {
   std::vector<std::uint8_t> raw(elements_ * accum_bytes_per_element(config_.accum));
-  try {
-    device_.queue().enqueueReadBuffer(accum_, CL_TRUE, 0, raw.size(), raw.data());
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  device_.queue().enqueueReadBuffer(accum_, CL_TRUE, 0, raw.size(), raw.data());
   return raw;
 }
 
@@ -314,21 +298,17 @@ cl::Event AccumBuffer::run(cl::Kernel& kernel, const cl::Buffer* colour, float v
   cl::NDRange global;
   cl::Event event;
   if (!op_range(base, row, global)) return event;
-  try {
-    cl_uint arg = 0;
-    kernel.setArg(arg++, accum_);
-    if (colour) kernel.setArg(arg++, *colour);
-    kernel.setArg(arg++, static_cast<cl_uint>(base));
-    kernel.setArg(arg++, static_cast<cl_uint>(row));
-    kernel.setArg(arg++, value);
-    // Whole-row ranges get explicit work-groups of 1024 work-items, which
-    // PoCL vectorises well; other rectangles let the driver choose.
-    const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;
-    device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
-                                         rows ? cl::NDRange(1024, 1) : cl::NullRange, nullptr, &event);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  cl_uint arg = 0;
+  kernel.setArg(arg++, accum_);
+  if (colour) kernel.setArg(arg++, *colour);
+  kernel.setArg(arg++, static_cast<cl_uint>(base));
+  kernel.setArg(arg++, static_cast<cl_uint>(row));
+  kernel.setArg(arg++, value);
+  // Whole-row ranges get explicit work-groups of 1024 work-items, which
+  // PoCL vectorises well; other rectangles let the driver choose.
+  const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;
+  device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
+                                       rows ? cl::NDRange(1024, 1) : cl::NullRange, nullptr, &event);
   return event;
 }
 
@@ -363,11 +343,7 @@ void AccumBuffer::ret(float value) {
 }
 
 void AccumBuffer::finish() const {
-  try {
-    device_.queue().finish();
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  device_.queue().finish();
 }
 
 }  // namespace accumcl

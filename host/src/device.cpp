@@ -211,50 +211,42 @@ std::vector<std::string> kernel_files_under(const std::string& folder) {
 }
 
 Device Device::open(int index) {
-  try {
-    const std::vector<Found> devs = all_devices();
-    if (devs.empty()) throw DeviceError("no OpenCL device found on any platform");
-    if (index < 0) {
-      if (const char* env = std::getenv("ACCUMCL_DEVICE"); env && *env) {
-        char* end = nullptr;
-        const long v = std::strtol(env, &end, 10);
-        if (*end != '\0' || v < 0)
-          throw InputError(std::string("ACCUMCL_DEVICE: expected a device index, got '") + env + "'");
-        index = static_cast<int>(v);
-      }
+  const std::vector<Found> devs = all_devices();
+  if (devs.empty()) throw DeviceError("no OpenCL device found on any platform");
+  if (index < 0) {
+    if (const char* env = std::getenv("ACCUMCL_DEVICE"); env && *env) {
+      char* end = nullptr;
+      const long v = std::strtol(env, &end, 10);
+      if (*end != '\0' || v < 0)
+        throw InputError(std::string("ACCUMCL_DEVICE: expected a device index, got '") + env + "'");
+      index = static_cast<int>(v);
     }
-    const Found* pick = nullptr;
-    if (index >= 0) {
-      if (index >= static_cast<int>(devs.size()))
-        throw InputError("--device " + std::to_string(index) + ": only " +
-                         std::to_string(devs.size()) + " device(s); see `accumcl devices`");
-      pick = &devs[index];
-    } else {
-      for (const Found& f : devs)
-        if (f.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) {
-          pick = &f;
-          break;
-        }
-      if (!pick) pick = &devs.front();
-    }
-    auto impl = std::make_shared<Impl>();
-    impl->info = describe(pick->platform, pick->device, pick->index);
-    impl->device = pick->device;
-    impl->context = cl::Context(pick->device);
-    impl->queue = cl::CommandQueue(impl->context, pick->device, CL_QUEUE_PROFILING_ENABLE);
-    return Device(std::move(impl));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
   }
+  const Found* pick = nullptr;
+  if (index >= 0) {
+    if (index >= static_cast<int>(devs.size()))
+      throw InputError("--device " + std::to_string(index) + ": only " +
+                       std::to_string(devs.size()) + " device(s); see `accumcl devices`");
+    pick = &devs[index];
+  } else {
+    for (const Found& f : devs)
+      if (f.device.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) {
+        pick = &f;
+        break;
+      }
+    if (!pick) pick = &devs.front();
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->info = describe(pick->platform, pick->device, pick->index);
+  impl->device = pick->device;
+  impl->context = cl::Context(pick->device);
+  impl->queue = cl::CommandQueue(impl->context, pick->device, CL_QUEUE_PROFILING_ENABLE);
+  return Device(std::move(impl));
 }
 
 cl::Program Device::build_source(const std::string& source, const std::string& options) const {
   cl::Program program;
-  try {
-    program = cl::Program(impl_->context, source);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  program = cl::Program(impl_->context, source);
   const std::string opts =
       "-I" + std::string(ACCUMCL_RANDOM123_INCLUDE_DIR) + " -cl-std=CL1.2 " + options;
   try {

@@ -83,17 +83,13 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   if (config.channels < 1 || config.channels > 4) throw InputError("channels must be 1 to 4");
   if (config.width != scene.width || config.height != scene.height)
     throw std::invalid_argument("Rasterizer: the buffer size differs from the scene's");
-  try {
-    program_ = device.program(kernel_files(), build_options());
-    raster_ = cl::Kernel(program_, "raster");
-    fused_ = cl::Kernel(program_, "raster_fused");
-    fused_tbuffer_ = cl::Kernel(program_, "raster_fused_tbuffer");
-    const RecordData data = pack_object_data(scene_);
-    points_ = upload(device, data.points);
-    texels_ = upload(device, data.texels);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  program_ = device.program(kernel_files(), build_options());
+  raster_ = cl::Kernel(program_, "raster");
+  fused_ = cl::Kernel(program_, "raster_fused");
+  fused_tbuffer_ = cl::Kernel(program_, "raster_fused_tbuffer");
+  const RecordData data = pack_object_data(scene_);
+  points_ = upload(device, data.points);
+  texels_ = upload(device, data.texels);
   set_pattern({{0.0, 0.0, 1.0}});
 }
 
@@ -113,11 +109,7 @@ void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
   for (const SpatialSample& s : pattern)
     p.push_back(cl_float4{{static_cast<float>(s.dx), static_cast<float>(s.dy),
                            static_cast<float>(s.weight), 0.0f}});
-  try {
-    pattern_ = upload(device_, p);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  pattern_ = upload(device_, p);
   pattern_size_ = static_cast<int>(pattern.size());
 }
 
@@ -131,27 +123,23 @@ void Rasterizer::set_passes(std::int64_t frame, const std::vector<Pass>& passes)
     offsets.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
                                  static_cast<float>(p.weight), 0.0f}});
   }
-  try {
-    const std::size_t rbytes = std::max<std::size_t>(records.size() * sizeof(ObjectRecord), 16);
-    if (rbytes > records_capacity_) {
-      records_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, rbytes);
-      records_capacity_ = rbytes;
-    }
-    const std::size_t obytes = std::max<std::size_t>(offsets.size() * sizeof(cl_float4), 16);
-    if (obytes > offsets_capacity_) {
-      pass_offsets_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, obytes);
-      offsets_capacity_ = obytes;
-    }
-    const cl::CommandQueue& q = device_.queue();
-    if (!records.empty())
-      q.enqueueWriteBuffer(records_, CL_TRUE, 0, records.size() * sizeof(ObjectRecord),
-                           records.data());
-    if (!offsets.empty())
-      q.enqueueWriteBuffer(pass_offsets_, CL_TRUE, 0, offsets.size() * sizeof(cl_float4),
-                           offsets.data());
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
+  const std::size_t rbytes = std::max<std::size_t>(records.size() * sizeof(ObjectRecord), 16);
+  if (rbytes > records_capacity_) {
+    records_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, rbytes);
+    records_capacity_ = rbytes;
   }
+  const std::size_t obytes = std::max<std::size_t>(offsets.size() * sizeof(cl_float4), 16);
+  if (obytes > offsets_capacity_) {
+    pass_offsets_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, obytes);
+    offsets_capacity_ = obytes;
+  }
+  const cl::CommandQueue& q = device_.queue();
+  if (!records.empty())
+    q.enqueueWriteBuffer(records_, CL_TRUE, 0, records.size() * sizeof(ObjectRecord),
+                         records.data());
+  if (!offsets.empty())
+    q.enqueueWriteBuffer(pass_offsets_, CL_TRUE, 0, offsets.size() * sizeof(cl_float4),
+                         offsets.data());
   num_passes_ = static_cast<int>(passes.size());
 }
 
@@ -179,26 +167,18 @@ cl::NDRange global_range(const Scene& s) {
 
 void Rasterizer::rasterize(int pass, const cl::Buffer& color) {
   if (pass < 0 || pass >= num_passes_) throw std::out_of_range("Rasterizer::rasterize: pass");
-  try {
-    const int next = set_scene_args(raster_, pass);
-    raster_.setArg(next, color);
-    device_.queue().enqueueNDRangeKernel(raster_, cl::NullRange, global_range(scene_));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  const int next = set_scene_args(raster_, pass);
+  raster_.setArg(next, color);
+  device_.queue().enqueueNDRangeKernel(raster_, cl::NullRange, global_range(scene_));
 }
 
 void Rasterizer::fused(const FusedBinding& target) {
-  try {
-    cl::Kernel& k = target.kernel == FusedBinding::Kernel::Accum ? fused_ : fused_tbuffer_;
-    int next = set_scene_args(k, num_passes_);
-    if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next++, *target.accum);
-    k.setArg(next++, *target.color);
-    if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next, target.return_scale);
-    device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(scene_));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  cl::Kernel& k = target.kernel == FusedBinding::Kernel::Accum ? fused_ : fused_tbuffer_;
+  int next = set_scene_args(k, num_passes_);
+  if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next++, *target.accum);
+  k.setArg(next++, *target.color);
+  if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next, target.return_scale);
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(scene_));
 }
 
 }  // namespace accumcl

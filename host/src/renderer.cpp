@@ -2,6 +2,7 @@
 
 #include "accumcl/error.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -76,11 +77,25 @@ Schedule Renderer::schedule(std::int64_t frame) const {
 }
 
 void Renderer::finish() const {
-  try {
-    device_.queue().finish();
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
+  device_.queue().finish();
+}
+
+RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
+  RenderStats stats;
+  if (range.last < range.first) return stats;
+  const std::int64_t total = range.last - range.first + 1;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t i = 0; i < total; ++i) {
+    if (sink.progress) sink.progress(i, total);
+    const std::int64_t k = range.first + i;
+    Image img = renderer.render(k);
+    stats.passes += renderer.last_passes();
+    sink.store(k, std::move(img));
+    ++stats.frames;
   }
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (sink.progress) sink.progress(total, total);
+  return stats;
 }
 
 Image Renderer::render(std::int64_t frame) {

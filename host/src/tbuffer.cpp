@@ -53,18 +53,14 @@ TBuffer::TBuffer(const Device& device, const AccumConfig& config, int samples)
   AccumConfig opts = config;
   opts.accum = AccumFormat::Fp32;
   opts.overflow = Overflow::Wrap;
-  try {
-    color_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * cbytes);
-    sub_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * samples);
-    program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(opts));
-    k_commit_ = cl::Kernel(program_, "tbuffer_commit");
-    k_scanout_ = cl::Kernel(program_, "tbuffer_scanout");
-    const cl_uchar zero = 0;
-    device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * cbytes);
-    device_.queue().enqueueFillBuffer(sub_, zero, 0, elements_ * samples);
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  color_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * cbytes);
+  sub_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, elements_ * samples);
+  program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(opts));
+  k_commit_ = cl::Kernel(program_, "tbuffer_commit");
+  k_scanout_ = cl::Kernel(program_, "tbuffer_scanout");
+  const cl_uchar zero = 0;
+  device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * cbytes);
+  device_.queue().enqueueFillBuffer(sub_, zero, 0, elements_ * samples);
 }
 
 void TBuffer::upload_color(const Image& image) {
@@ -84,45 +80,29 @@ void TBuffer::commit(int index) {
   if (index < 0 || index >= samples_)
     throw InputError("T-buffer: sub-buffer " + std::to_string(index) + " of " +
                      std::to_string(samples_));
-  try {
-    k_commit_.setArg(0, color_);
-    k_commit_.setArg(1, sub_);
-    k_commit_.setArg(2, static_cast<cl_uint>(index));
-    k_commit_.setArg(3, static_cast<cl_uint>(elements_));
-    device_.queue().enqueueNDRangeKernel(k_commit_, cl::NullRange, cl::NDRange(elements_));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  k_commit_.setArg(0, color_);
+  k_commit_.setArg(1, sub_);
+  k_commit_.setArg(2, static_cast<cl_uint>(index));
+  k_commit_.setArg(3, static_cast<cl_uint>(elements_));
+  device_.queue().enqueueNDRangeKernel(k_commit_, cl::NullRange, cl::NDRange(elements_));
 }
 
 void TBuffer::scanout() {
-  try {
-    k_scanout_.setArg(0, sub_);
-    k_scanout_.setArg(1, static_cast<cl_uint>(samples_));
-    k_scanout_.setArg(2, static_cast<cl_uint>(elements_));
-    k_scanout_.setArg(3, color_);
-    device_.queue().enqueueNDRangeKernel(k_scanout_, cl::NullRange, cl::NDRange(elements_));
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  k_scanout_.setArg(0, sub_);
+  k_scanout_.setArg(1, static_cast<cl_uint>(samples_));
+  k_scanout_.setArg(2, static_cast<cl_uint>(elements_));
+  k_scanout_.setArg(3, color_);
+  device_.queue().enqueueNDRangeKernel(k_scanout_, cl::NullRange, cl::NDRange(elements_));
 }
 
 std::vector<std::uint8_t> TBuffer::download_sub_buffers() const {
   std::vector<std::uint8_t> out(elements_ * samples_);
-  try {
-    device_.queue().enqueueReadBuffer(sub_, CL_TRUE, 0, out.size(), out.data());
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  device_.queue().enqueueReadBuffer(sub_, CL_TRUE, 0, out.size(), out.data());
   return out;
 }
 
 void TBuffer::finish() const {
-  try {
-    device_.queue().finish();
-  } catch (const cl::Error& e) {
-    rethrow_cl(e);
-  }
+  device_.queue().finish();
 }
 
 }  // namespace accumcl

@@ -20,8 +20,6 @@ std::string cl_error_name(cl_int code);
 // Throws DeviceError("<call> failed: <CL_NAME>") when code != CL_SUCCESS.
 void check_cl(cl_int code, std::string_view call);
 
-// Turns a cl::Error from the C++ bindings into a DeviceError with the name.
-[[noreturn]] void rethrow_cl(const cl::Error& e);
 
 struct DeviceInfo {
   int index = -1;               // flat index over all platforms, as --device takes it

@@ -5,10 +5,22 @@
 // DeviceError: the OpenCL layer failed (no platform, a build failure, an
 // out-of-resources error); the command prints it and exits 1.
 // IoError: a write or other runtime failure outside OpenCL; exit 1.
+//
+// OpenCL failures inside the library propagate as the C++ bindings' cl::Error
+// (what() names the call, err() the code): nothing between a call and its
+// caller translates them. They are turned into words once, where they leave
+// for a person: the command's one handler (host/cli/main.cpp) prints
+// "<call> failed: CL_OUT_OF_RESOURCES" and exits 1; a program of the
+// library's own can do the same with rethrow_cl below. The device layer's
+// own failures (no platform, a build failure) are DeviceError from the start.
 #pragma once
 
 #include <stdexcept>
 #include <string>
+
+namespace cl {
+class Error;
+}
 
 namespace accumcl {
 
@@ -37,5 +49,8 @@ class IoError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// Turns a cl::Error into a DeviceError("<call> failed: CL_NAME").
+[[noreturn]] void rethrow_cl(const cl::Error& e);
 
 }  // namespace accumcl

@@ -16,6 +16,7 @@
 #include "accumcl/tbuffer.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -82,5 +83,24 @@ class Renderer {
   std::unique_ptr<AccumTarget> target_;  // AccumBuffer or TBuffer (--hardware)
   std::unique_ptr<Integrator> integrator_;
 };
+
+// What render_frames did.
+struct RenderStats {
+  std::int64_t frames = 0;
+  std::int64_t passes = 0;  // summed over frames
+  double seconds = 0;       // wall time of the loop
+};
+
+// Where render_frames sends its frames.
+struct FrameSink {
+  // Receives frame k (in order, on the calling thread); may throw to stop.
+  std::function<void(std::int64_t, Image&&)> store;
+  // Called before each frame and at the end with (done, total); may be empty.
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+// Renders frames range.first..range.last in order into `sink`: the frame loop
+// of `accumcl render`, for any driver (the command, a study, MPI ranks).
+RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink);
 
 }  // namespace accumcl
