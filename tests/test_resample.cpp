@@ -725,6 +725,67 @@ TEST(ResampleCli, BadInputExitsTwoWithOneLine) {
   }
 }
 
+// Option values are checked as in the other commands: one line
+// "accumcl: --OPTION: ...", exit 2. --threads takes 1 to kMaxResampleThreads.
+TEST(ResampleCli, OptionErrorsNameTheOption) {
+  const std::string dir = temp_dir("resample_options");
+  const std::string in = dir + "/in.####.exr";
+  for (std::int64_t j = 0; j < 4; ++j) write_image(frame_path(in, j), Image(2, 2, 3, 0.5f));
+  const std::string base =
+      "resample --in '" + in + "' --out '" + dir + "/o.####.exr' --in-rate 4 --out-rate 1 --filter box ";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--threads 0", "--threads"},
+      {"--threads 65", "--threads"},
+      {"--threads -2", "--threads"},
+      {"--threads two", "--threads"},
+      {"--png-compression 10", "--png-compression"},
+      {"--exr-compression dwaa", "--exr-compression"},
+      {"--shutter-offset inf", "--shutter-offset"},
+      {"--edges wrap", "--edges"},
+      {"--normalize fancy", "--normalize"},
+      {"--accum fp8", "--accum"},
+      {"--in-frames 9-3", "--in-frames"},
+      {"--out-frames x", "--out-frames"},
+      {"--in-rate 0", "--in-rate"},
+  };
+  for (const auto& [extra, option] : cases) {
+    const auto r = run_cli(base + extra);
+    EXPECT_EQ(r.status, 2) << extra << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + option + ": ", 0), 0u) << extra << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << extra << "\n" << r.err;
+  }
+  for (const int threads : {1, kMaxResampleThreads}) {
+    const auto r = run_cli(base + "--quiet --threads " + std::to_string(threads));
+    EXPECT_EQ(r.status, 0) << threads << ": " << r.err;
+  }
+}
+
+TEST(ResampleThreads, RangeAndDefault) {
+  EXPECT_EQ(resample_decode_threads(1), 1);
+  EXPECT_EQ(resample_decode_threads(kMaxResampleThreads), kMaxResampleThreads);
+  const int chosen = resample_decode_threads(0);
+  EXPECT_GE(chosen, 2);
+  EXPECT_LE(chosen, 8);
+  for (const int bad : {-1, kMaxResampleThreads + 1}) EXPECT_THROW(resample_decode_threads(bad), InputError);
+}
+
+// docs/resample.md, "Streaming": at most 2 * --threads decoded frames are held
+// at once, the one being mixed included; the summary reports the peak, which
+// a sequence longer than that reaches.
+TEST(ResampleCli, DecodedFramesHeldAreTwiceTheThreads) {
+  const std::string dir = temp_dir("resample_held");
+  const std::string in = dir + "/in.####.exr";
+  for (std::int64_t j = 0; j < 24; ++j) write_image(frame_path(in, j), random_frame(4, 3, 3, j, false));
+  for (const int threads : {1, 3}) {
+    const auto r = run_cli("resample --in '" + in + "' --out '" + dir + "/o" + std::to_string(threads) +
+                           ".####.exr' --in-rate 4 --out-rate 1 --filter triangle --threads " +
+                           std::to_string(threads));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("at most " + std::to_string(2 * threads) + " decoded frames held"), std::string::npos)
+        << r.out;
+  }
+}
+
 TEST(ResampleCli, SummaryAndQuiet) {
   const std::string dir = temp_dir("resample_summary");
   const std::string in = dir + "/in.####.png";

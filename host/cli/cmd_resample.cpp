@@ -2,6 +2,7 @@
 // rate with a temporal filter (docs/resample.md).
 #include "command.hpp"
 #include "progress.hpp"
+#include "schedule_options.hpp"
 
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/device.hpp"
@@ -10,6 +11,7 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample.hpp"
 #include "accumcl/schedule.hpp"
+#include "accumcl/work_queue.hpp"
 
 #include <unistd.h>
 #ifdef __GLIBC__
@@ -18,98 +20,74 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <deque>
-#include <exception>
 #include <filesystem>
 #include <iostream>
-#include <mutex>
+#include <memory>
 #include <optional>
-#include <thread>
 
 namespace accumcl::cli {
 namespace {
 
+// The command line as given; resolve() checks it.
 struct Options {
   std::string in, out, in_rate, out_rate, filter;
   std::string edges = "renormalize";
   std::string normalize = "sum";
   std::string accum = "fp32";
   std::string in_frames, out_frames;
-  double shutter_offset = 0;
+  std::string shutter_offset = "0";
+  std::string threads;  // empty: from the hardware
+  std::string png_compression = "2";
+  std::string exr_compression = "zip";
   bool allow_missing = false;
   bool quiet = false;
   int device = -1;
-  int threads = 0;
-  int png_compression = 2;
-  std::string exr_compression = "zip";
 };
 
-// Writes frames on one background thread (PNG/EXR encoding overlaps the next
-// frame's decoding and mixing); at most two frames wait.
-class Writer {
+// What the options resolve to.
+struct Settings {
+  std::shared_ptr<const Filter> filter;
+  std::string filter_note;
+  ResampleParams params;
+  AccumFormat accum = AccumFormat::Fp32;
+  int threads = 0;  // 0: from the hardware
+  WriteOptions write;
+  std::optional<FrameRange> in_frames, out_frames;
+};
+
+// The frames: what exists, which outputs are made and from what.
+struct Work {
+  InputSequence inputs;
+  FrameRange outputs;
+  std::int64_t strict_dropped = 0;  // outputs --edges strict left out
+  std::vector<OutputPlan> plans;
+};
+
+// Writes the output frames on one background thread, so that PNG/EXR encoding
+// overlaps the next frame's decoding and mixing. At most kInFlight frames are
+// waiting or being written; a failed write is rethrown by the first push()
+// after it, or by finish().
+class FrameWriter {
  public:
-  Writer(std::string pattern, WriteOptions options)
-      : pattern_(std::move(pattern)), options_(options), thread_([this] { work(); }) {}
-  ~Writer() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
+  static constexpr std::size_t kInFlight = 3;
+  FrameWriter(std::string pattern, WriteOptions options)
+      : pattern_(std::move(pattern)), options_(std::move(options)), queue_(1, kInFlight) {}
   void push(std::int64_t frame, Image&& image) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [this] { return queue_.size() < 2 || error_; });
-    if (error_) std::rethrow_exception(error_);
-    queue_.emplace_back(frame, std::move(image));
-    cv_.notify_all();
+    // Takes the writes that are done (rethrowing a failure at once) and, when
+    // kInFlight are still going, waits for the oldest.
+    while (queue_.full() || queue_.ready()) queue_.next();
+    queue_.submit([this, frame, image = std::move(image)] {
+      write_image(frame_path(pattern_, frame), image, options_);
+    });
   }
-  void finish() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait(lock, [this] { return (queue_.empty() && !busy_) || error_; });
-    if (error_) std::rethrow_exception(error_);
-  }
+  // Waits for every write; rethrows the first that failed.
+  void finish() { queue_.finish(); }
 
  private:
-  void work() {
-    for (;;) {
-      std::pair<std::int64_t, Image> job;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
-        if (queue_.empty()) return;
-        job = std::move(queue_.front());
-        queue_.pop_front();
-        busy_ = true;
-      }
-      std::exception_ptr err;
-      try {
-        write_image(frame_path(pattern_, job.first), job.second, options_);
-      } catch (...) {
-        err = std::current_exception();
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        busy_ = false;
-        if (err && !error_) error_ = err;
-      }
-      cv_.notify_all();
-    }
-  }
-
-  std::string pattern_;
-  WriteOptions options_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::pair<std::int64_t, Image>> queue_;
-  bool busy_ = false;
-  bool stop_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
+  const std::string pattern_;
+  const WriteOptions options_;
+  WorkQueue<void> queue_;  // last: destroyed before what its tasks use
 };
 
 void check_output_pattern(const std::string& pattern) {
@@ -133,29 +111,28 @@ void tune_allocator() {
 #endif
 }
 
-int run(const Options& o) {
-  tune_allocator();
-  std::string filter_note;
-  const std::shared_ptr<const Filter> filter = parse_filter(o.filter, &filter_note);
-  ResampleParams p;
-  p.in_rate = parse_rate(o.in_rate);
-  p.out_rate = parse_rate(o.out_rate);
-  p.edges = parse_edge_mode(o.edges);
-  p.normalize = parse_normalize(o.normalize);
+const char* const kExrCompressions[] = {"none", "rle", "zips", "zip", "piz"};
+
+Settings resolve(const Options& o) {
+  Settings s;
+  s.filter = with_option("--filter", [&] { return parse_filter(o.filter, &s.filter_note); });
+  ResampleParams& p = s.params;
+  p.in_rate = with_option("--in-rate", [&] { return parse_rate(o.in_rate); });
+  p.out_rate = with_option("--out-rate", [&] { return parse_rate(o.out_rate); });
+  p.edges = with_option("--edges", [&] { return parse_edge_mode(o.edges); });
+  p.normalize = with_option("--normalize", [&] { return parse_normalize(o.normalize); });
   p.allow_missing = o.allow_missing;
-  if (!std::isfinite(o.shutter_offset))
-    throw InputError("--shutter-offset: expected a finite number of output frames");
-  p.shutter_offset = o.shutter_offset;
-  const AccumFormat accum = parse_accum_format(o.accum);
-  if (o.png_compression < 0 || o.png_compression > 9)
-    throw InputError("--png-compression " + std::to_string(o.png_compression) +
-                     ": expected a zlib level 1 to 9 (0: OpenImageIO's, 6)");
-  static const char* const kExrCompressions[] = {"none", "rle", "zips", "zip", "piz"};
+  p.shutter_offset = parse_finite_option("--shutter-offset", o.shutter_offset);
+  s.accum = with_option("--accum", [&] { return parse_accum_format(o.accum); });
+  s.write.png_compression = static_cast<int>(parse_integer_option("--png-compression", o.png_compression, 0, 9));
   if (std::find(std::begin(kExrCompressions), std::end(kExrCompressions), o.exr_compression) ==
       std::end(kExrCompressions))
-    throw InputError("--exr-compression '" + o.exr_compression +
-                     "': expected none, rle, zips, zip or piz (lossless)");
-  check_output_pattern(o.out);
+    throw InputError("--exr-compression: unknown compression '" + o.exr_compression +
+                     "' (use none, rle, zips, zip or piz; all lossless)");
+  s.write.exr_compression = o.exr_compression;
+  if (!o.threads.empty())
+    s.threads = static_cast<int>(parse_integer_option("--threads", o.threads, 1, kMaxResampleThreads));
+  with_option("--out", [&] { check_output_pattern(o.out); });
   {
     // The same files under another spelling (#### and %04d, ./a and a) too.
     std::error_code ec;
@@ -165,68 +142,92 @@ int run(const Options& o) {
     if (has_frame_placeholder(o.in) && probe(o.in) == probe(o.out))
       throw InputError("--out names the same files as --in; refusing to overwrite the inputs");
   }
-  std::optional<FrameRange> in_frames;
-  if (!o.in_frames.empty()) in_frames = parse_frame_range(o.in_frames);
+  if (!o.in_frames.empty()) s.in_frames = with_option("--in-frames", [&] { return parse_frame_range(o.in_frames); });
+  if (!o.out_frames.empty())
+    s.out_frames = with_option("--out-frames", [&] { return parse_frame_range(o.out_frames); });
+  return s;
+}
 
-  const InputSequence seq = discover_sequence(o.in, in_frames);
-  FrameRange outputs;
-  std::int64_t strict_dropped = 0;
-  if (!o.out_frames.empty()) outputs = parse_frame_range(o.out_frames);
-  else outputs = default_output_frames(*filter, p, seq, &strict_dropped);
-  if (outputs.size() == 0)
-    throw InputError("no output frame: the input frames " + to_string(seq.range) + " at " +
+// Finds the input frames and plans every output frame (no decoding yet).
+Work plan(const Options& o, const Settings& s) {
+  Work w;
+  const ResampleParams& p = s.params;
+  w.inputs = with_option("--in", [&] { return discover_sequence(o.in, s.in_frames); });
+  w.outputs = s.out_frames ? *s.out_frames : default_output_frames(*s.filter, p, w.inputs, &w.strict_dropped);
+  if (w.outputs.size() == 0)
+    throw InputError("no output frame: the input frames " + to_string(w.inputs.range) + " at " +
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +
                      " fps" + (p.edges == EdgeMode::Strict ? " with a complete filter support" : ""));
-  const std::vector<OutputPlan> plans = plan_outputs(*filter, p, seq, outputs);
+  w.plans = plan_outputs(*s.filter, p, w.inputs, w.outputs);
+  return w;
+}
 
-  const bool show = !o.quiet;
-  if (show && !filter_note.empty()) note(filter_note);
-  if (show && strict_dropped > 0)
-    note("--edges strict: left out " + std::to_string(strict_dropped) +
+void print_notes(const Settings& s, const Work& w) {
+  if (!s.filter_note.empty()) note(s.filter_note);
+  if (w.strict_dropped > 0)
+    note("--edges strict: left out " + std::to_string(w.strict_dropped) +
          " output frame(s) whose filter support reaches past the input frames");
-  if (show && !seq.missing.empty())
-    note("skipping " + std::to_string(seq.missing.size()) + " missing input frame(s), first " +
-         std::to_string(seq.missing.front()) + " (--allow-missing)");
+  if (!w.inputs.missing.empty())
+    note("skipping " + std::to_string(w.inputs.missing.size()) + " missing input frame(s), first " +
+         std::to_string(w.inputs.missing.front()) + " (--allow-missing)");
+}
+
+void print_summary(const Options& o, const Settings& s, const Work& w, const ResampleStats& stats,
+                   double seconds) {
+  const ResampleParams& p = s.params;
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "resampled %lld input frames (%s at %s fps) into %lld output frames (%s at %s fps), "
+                "filter %s, edges %s, normalize %s, accum %s: %.2f s, %.2f output fps, "
+                "%.1f input fps (mixing %.2f s, waiting for decoded frames %.2f s), "
+                "at most %zu decoded frames held",
+                static_cast<long long>(stats.inputs_decoded), to_string(w.inputs.range).c_str(),
+                to_string(p.in_rate).c_str(), static_cast<long long>(stats.outputs),
+                to_string(w.outputs).c_str(), to_string(p.out_rate).c_str(), s.filter->spec().c_str(),
+                to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
+                to_string(s.accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
+                static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,
+                stats.wait_seconds, stats.peak_ring_frames);
+  std::cout << buf << "\noutput: " << o.out << "\n";
+}
+
+int run(const Options& o) {
+  tune_allocator();
+  const Settings s = resolve(o);
+  const Work w = plan(o, s);
+  const bool show = !o.quiet;
+  if (show) print_notes(s, w);
 
   const Device device = Device::open(o.device);
   const bool tty = show && ::isatty(STDERR_FILENO);
-  WriteOptions write_options;
-  write_options.png_compression = o.png_compression;
-  write_options.exr_compression = o.exr_compression;
-  Writer writer(o.out, write_options);
+  FrameWriter writer(o.out, s.write);
   const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   ResampleRun run;
-  run.accum = accum;
-  run.decode_threads = o.threads;
+  run.accum = s.accum;
+  run.decode_threads = s.threads;
   run.files = o.in;
   run.pattern = o.in;
   run.store = [&](std::int64_t frame, Image&& image) { writer.push(frame, std::move(image)); };
-  if (tty)
-    run.progress = [&](std::int64_t done, std::int64_t total) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      show_progress(done, total, s);
-    };
-  const ResampleStats stats = resample_sequence(device, plans, run);
-  writer.finish();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (tty) std::fprintf(stderr, "\n");
-  if (show) {
-    char buf[640];
-    std::snprintf(buf, sizeof buf,
-                  "resampled %lld input frames (%s at %s fps) into %lld output frames (%s at %s fps), "
-                  "filter %s, edges %s, normalize %s, accum %s: %.2f s, %.2f output fps, "
-                  "%.1f input fps (mixing %.2f s, waiting for decoded frames %.2f s), "
-                  "at most %zu decoded frames held",
-                  static_cast<long long>(stats.inputs_decoded), to_string(seq.range).c_str(),
-                  to_string(p.in_rate).c_str(), static_cast<long long>(stats.outputs),
-                  to_string(outputs).c_str(), to_string(p.out_rate).c_str(), filter->spec().c_str(),
-                  to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
-                  to_string(accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
-                  static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,
-                  stats.wait_seconds, stats.peak_ring_frames);
-    std::cout << buf << "\noutput: " << o.out << "\n";
+  if (tty) run.progress = [&](std::int64_t done, std::int64_t total) { show_progress(done, total, elapsed()); };
+  ResampleStats stats;
+  try {
+    stats = resample_sequence(device, w.plans, run);
+  } catch (...) {
+    // The frames finished before the failure are still written; the failure
+    // is what the command reports.
+    try {
+      writer.finish();
+    } catch (...) {
+    }
+    throw;
   }
+  writer.finish();
+  const double seconds = elapsed();
+  if (tty) std::fprintf(stderr, "\n");
+  if (show) print_summary(o, s, w, stats, seconds);
   return 0;
 }
 
@@ -246,11 +247,16 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--in-frames", o->in_frames, "Input frame range A-B (default: every frame on disk)");
   app->add_option("--out-frames", o->out_frames,
                   "Output frame range A-B (default: those whose centre lies within the input)");
-  app->add_option("--shutter-offset", o->shutter_offset, "Shift of the filter centre, in output frames");
+  app->add_option("--shutter-offset", o->shutter_offset, "Shift of the filter centre, in output frames (default 0)")
+      ->type_name("FLOAT");
   app->add_flag("--allow-missing", o->allow_missing, "Skip missing input frames instead of failing");
-  app->add_option("--threads", o->threads, "Decoding threads (default: from the hardware)");
+  app->add_option("--threads", o->threads,
+                  "Decoding threads, 1 to " + std::to_string(kMaxResampleThreads) +
+                      " (default: from the hardware, 2 to 8); at most 2 decoded frames each in memory")
+      ->type_name("INT");
   app->add_option("--png-compression", o->png_compression,
-                  "zlib level of PNG outputs, 1 fastest .. 9 smallest, 0 OpenImageIO's 6 (default 2)");
+                  "zlib level of PNG outputs, 1 fastest .. 9 smallest, 0 OpenImageIO's 6 (default 2)")
+      ->type_name("INT");
   app->add_option("--exr-compression", o->exr_compression,
                   "Compression of EXR outputs: none rle zips zip piz (default zip)");
   app->add_option("--device", o->device, "OpenCL device index (see accumcl devices)");

@@ -37,6 +37,7 @@
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample.hpp"
+#include "accumcl/work_queue.hpp"
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -186,27 +187,27 @@ int main(int argc, char** argv) {
               "triangle (%d taps), %d runs after a warm-up, files in %s\n",
               size, size, frames, outputs, taps, reps, dir.c_str());
 
-  // The sequences.
   // The sequences, written on two threads and kept between runs (same size).
   const double g0 = now_s();
-  auto generate = [&](int parity) {
-    for (int j = parity; j < frames; j += 2) {
-      const std::string png = accumcl::frame_path(dir + "/in.####.png", j);
-      const std::string exr = accumcl::frame_path(dir + "/in.####.exr", j);
-      if (fs::exists(png) && fs::exists(exr) && accumcl::read_image_spec(png).width == size) continue;
-      const Image img = make_frame(size, j);
-      accumcl::write_image(png, img);
-      accumcl::write_image(exr, img);
-    }
+  auto generate = [&](int j) {
+    const std::string png = accumcl::frame_path(dir + "/in.####.png", j);
+    const std::string exr = accumcl::frame_path(dir + "/in.####.exr", j);
+    if (fs::exists(png) && fs::exists(exr) && accumcl::read_image_spec(png).width == size) return;
+    const Image img = make_frame(size, j);
+    accumcl::write_image(png, img);
+    accumcl::write_image(exr, img);
   };
   for (int j = frames; fs::exists(accumcl::frame_path(dir + "/in.####.png", j)); ++j) {
     fs::remove(accumcl::frame_path(dir + "/in.####.png", j));  // left by a longer run
     fs::remove(accumcl::frame_path(dir + "/in.####.exr", j));
   }
   {
-    std::thread t(generate, 1);
-    generate(0);
-    t.join();
+    accumcl::WorkQueue<void> writes(2, 4);  // a failed write comes back here
+    for (int j = 0; j < frames; ++j) {
+      if (writes.full()) writes.next();
+      writes.submit([&generate, j] { generate(j); });
+    }
+    writes.finish();
   }
   std::printf("  inputs ready in %.1f s\n\n", now_s() - g0);
 

@@ -1,0 +1,69 @@
+// Running a resampling plan (`accumcl resample`): decode the input frames on
+// worker threads, accumulate them on the device through AccumBuffer, hand the
+// finished output frames on in order. docs/resample.md, "Streaming".
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/device.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/resample_plan.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace accumcl {
+
+// The most decoding threads a run takes (ResampleRun::decode_threads,
+// `--threads`). Each thread keeps two decoded frames in flight.
+inline constexpr int kMaxResampleThreads = 64;
+
+// The decoding threads of a run: `requested` when it is 1 to
+// kMaxResampleThreads; 0 chooses from the hardware (its thread count, clamped
+// to 2..8). Throws InputError for anything else.
+int resample_decode_threads(int requested);
+
+struct ResampleStats {
+  std::int64_t outputs = 0;
+  std::int64_t inputs_decoded = 0;
+  std::int64_t taps = 0;            // accumulate operations
+  std::size_t peak_ring_frames = 0; // most decoded frames held at once (<= 2 * decoding threads)
+  double seconds = 0;               // wall time of the whole run
+  double mix_seconds = 0;           // main thread in clear/accum/return/download (and their kernels)
+  double wait_seconds = 0;          // main thread waiting for decoded frames
+};
+
+struct ResampleRun {
+  AccumFormat accum = AccumFormat::Fp32;
+  int decode_threads = 0;  // 1 to kMaxResampleThreads; 0: chosen from the hardware
+  // The input pattern, to name files in messages (may be empty).
+  std::string pattern;
+  // Where the input frames come from, one of:
+  //  - `files` set: frame j is read from frame_path(files, j) (read_image_into:
+  //    straight into memory the device reads in place; 8-bit files stay
+  //    bytes, accumulated as k/255 exactly as read_image converts them);
+  //  - else `load`: returns frame j as an Image (copied once to the device).
+  // Either is called once per frame, from worker threads. Every frame must
+  // have the size and channel count of the first (InputError naming it), at
+  // most 4 channels.
+  std::string files;
+  std::function<Image(std::int64_t)> load;
+  // Receives output frame k (on the calling thread, in order).
+  std::function<void(std::int64_t, Image&&)> store;
+  // Called after each output with (done, total).
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+// Runs the plans in order on the device: each output frame is CLEAR 0, then
+// per tap ACCUM w (AccumBuffer::accum_from / accum_from_unorm8, reading the
+// decoded input frame where it lies: the same arithmetic as upload + ACCUM),
+// then RETURN 1. Each input frame is decoded once, put on the device once,
+// and held only while an output that is being mixed, or the next one, uses
+// it: at most 2 * resample_decode_threads(run.decode_threads) decoded frames
+// exist at once, the one being mixed included.
+ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
+                                const ResampleRun& run);
+
+}  // namespace accumcl

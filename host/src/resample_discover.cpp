@@ -1,0 +1,68 @@
+// Sequence discovery: the frames of an input pattern on disk
+// (resample_discover.hpp).
+#include "accumcl/resample_discover.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <system_error>
+#include <vector>
+
+namespace accumcl {
+namespace fs = std::filesystem;
+
+InputSequence discover_sequence(const std::string& pattern, const std::optional<FrameRange>& range) {
+  if (!has_frame_placeholder(pattern))
+    throw InputError("input pattern '" + pattern + "' has no frame placeholder (use #### or %04d)");
+  const fs::path p(pattern);
+  const std::string name = p.filename().string();
+  if (!has_frame_placeholder(name))
+    throw InputError("input pattern '" + pattern + "': the frame placeholder must be in the file name");
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+
+  InputSequence seq;
+  seq.pattern = pattern;
+  if (range) {
+    seq.range = *range;
+    for (std::int64_t f = range->first; f <= range->last; ++f)
+      if (!fs::exists(frame_path(pattern, f))) seq.missing.push_back(f);
+    if (static_cast<std::int64_t>(seq.missing.size()) == seq.range.size())
+      throw InputError("no input frame of '" + pattern + "' exists in " +
+                       std::to_string(range->first) + "-" + std::to_string(range->last));
+    return seq;
+  }
+
+  // The name with its placeholder replaced by a digit run; each candidate is
+  // then checked against frame_path so that the padding matches too.
+  const auto [before, after] = frame_pattern_parts(name);
+  std::vector<std::int64_t> frames;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError("input pattern '" + pattern + "': no directory " + dir.string());
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.size() <= before.size() + after.size() || f.compare(0, before.size(), before) != 0 ||
+        f.compare(f.size() - after.size(), after.size(), after) != 0)
+      continue;
+    const std::string digits = f.substr(before.size(), f.size() - before.size() - after.size());
+    if (digits.empty() || digits.size() > 15 ||
+        !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
+      continue;
+    const std::int64_t n = std::stoll(digits);
+    if (fs::path(frame_path(pattern, n)).filename().string() != f) continue;
+    frames.push_back(n);
+  }
+  if (frames.empty()) throw InputError("no input frames match '" + pattern + "'");
+  std::sort(frames.begin(), frames.end());
+  seq.range = {frames.front(), frames.back()};
+  std::size_t i = 0;
+  for (std::int64_t f = seq.range.first; f <= seq.range.last; ++f) {
+    if (i < frames.size() && frames[i] == f) ++i;
+    else seq.missing.push_back(f);
+  }
+  return seq;
+}
+
+}  // namespace accumcl
