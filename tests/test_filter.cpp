@@ -7,15 +7,25 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <numbers>
+#include <ostream>
+#include <stdexcept>
 #include <sstream>
 #include <string>
 #include <vector>
+
+namespace accumcl {
+// How GoogleTest names a registry entry (found by argument-dependent lookup).
+void PrintTo(const FilterKind& k, std::ostream* os) { *os << k.name; }
+}  // namespace accumcl
 
 namespace {
 
@@ -407,6 +417,443 @@ TEST(Filter, RadiusOfAThousandFrames) {
     }
     EXPECT_EQ(f->evaluate(1000.5), 0.0);
   }
+}
+
+// ---------------------------------------------------------------------------
+// The registry: every kind's names and keys, iterated rather than named.
+
+using accumcl::FilterKind;
+using accumcl::filter_kinds;
+
+// Shortest text that reads back to the same double (as a spec prints numbers).
+std::string shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string test_name(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+}
+
+class FilterKinds : public ::testing::TestWithParam<FilterKind> {};
+
+TEST_P(FilterKinds, NameAndAliasesParse) {
+  const FilterKind& k = GetParam();
+  EXPECT_EQ(parse_filter(k.name)->name(), k.name);
+  const std::vector<std::string>& names = accumcl::filter_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), k.name), names.end());
+  for (const std::string& alias : k.aliases) {
+    SCOPED_TRACE(alias);
+    EXPECT_EQ(parse_filter(alias)->name(), k.name);
+    EXPECT_EQ(parse_filter(alias)->spec(), parse_filter(k.name)->spec());
+    EXPECT_NE(std::find(names.begin(), names.end(), alias), names.end());
+  }
+}
+
+TEST_P(FilterKinds, EveryKeyIsAcceptedAndNoOther) {
+  const FilterKind& k = GetParam();
+  for (const auto& [key, value] : k.keys) {
+    SCOPED_TRACE(key);
+    EXPECT_NO_THROW(parse_filter(k.name + ":" + key + "=" + shortest(value)));
+    // Keys are case insensitive.
+    std::string upper = key;
+    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    EXPECT_NO_THROW(parse_filter(k.name + ":" + upper + "=" + shortest(value)));
+  }
+  // An unknown key names itself and lists the kind's keys.
+  try {
+    parse_filter(k.name + ":nokey=1");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    std::string keys;
+    for (const auto& key : k.keys) keys += (keys.empty() ? "" : ", ") + key.first;
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'nokey'"), std::string::npos) << what;
+    EXPECT_NE(what.find(k.name + " takes " + (keys.empty() ? "no parameters" : keys)), std::string::npos) << what;
+  }
+}
+
+TEST_P(FilterKinds, DefaultsReproduceSpec) {
+  const FilterKind& k = GetParam();
+  // spec() lists the keys in the registry's order with their defaults.
+  std::string expected = k.name;
+  for (std::size_t i = 0; i < k.keys.size(); ++i)
+    expected += (i == 0 ? ":" : ",") + k.keys[i].first + "=" + shortest(k.keys[i].second);
+  const auto f = parse_filter(k.name);
+  EXPECT_EQ(f->spec(), expected);
+  EXPECT_EQ(parse_filter(expected)->spec(), expected);
+  for (double x : {0.0, 0.21, 0.5, 0.93}) EXPECT_EQ(parse_filter(expected)->evaluate(x * f->radius()), f->evaluate(x * f->radius()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, FilterKinds, ::testing::ValuesIn(filter_kinds()),
+                         [](const ::testing::TestParamInfo<FilterKind>& i) { return test_name(i.param.name); });
+
+TEST(FilterRegistry, NamesAreKindsThenAliases) {
+  std::vector<std::string> expected;
+  for (const FilterKind& k : filter_kinds()) expected.push_back(k.name);
+  for (const FilterKind& k : filter_kinds()) expected.insert(expected.end(), k.aliases.begin(), k.aliases.end());
+  EXPECT_EQ(accumcl::filter_names(), expected);
+  // One entry per name: no two kinds share a name or an alias.
+  std::vector<std::string> sorted = expected;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
+  for (const FilterKind& k : filter_kinds()) EXPECT_NE(k.create, nullptr) << k.name;
+}
+
+// ---------------------------------------------------------------------------
+// The signed CDF, integral(a, b), breakpoints and tabulate_cdf, on every kind
+// (defaults, from the registry) and on the non-default specs above.
+
+std::vector<std::string> cdf_specs() {
+  std::vector<std::string> s;
+  for (const FilterKind& k : filter_kinds())
+    if (!parse_filter(k.name)->is_comb()) s.push_back(k.name);
+  for (const std::string& spec : specs()) s.push_back(spec);
+  for (const char* more : {"gaussian:sigma=0.05", "gaussian:sigma=5", "gaussian:sigma=0.3,radius=4.5",
+                           "catmull-rom:radius=0.5", "bspline:radius=3", "mitchell:b=0,c=2"})
+    s.push_back(more);
+  return s;
+}
+
+TEST(FilterRegistry, CdfSpecsCoverEveryKind) {
+  // A new kind is in the tables below without an edit to them; the comb has tests of its own.
+  for (const FilterKind& k : filter_kinds()) {
+    const auto f = parse_filter(k.name);
+    if (f->is_comb()) continue;
+    bool covered = false, non_default = false;
+    for (const std::string& spec : cdf_specs()) {
+      const auto g = parse_filter(spec);
+      if (g->name() != k.name) continue;
+      covered = true;
+      non_default = non_default || g->spec() != f->spec();
+    }
+    EXPECT_TRUE(covered) << k.name;
+    if (!k.keys.empty()) {
+      EXPECT_TRUE(non_default) << k.name << " with parameters other than its defaults";
+    }
+  }
+}
+
+class FilterCdf : public ::testing::TestWithParam<std::string> {};
+
+std::string spec_name(const ::testing::TestParamInfo<std::string>& i) {
+  return test_name(i.param) + "_" + std::to_string(i.index);
+}
+
+// The CDF against the integral of evaluate() from -R, accumulated over a grid
+// by the adaptive quadrature above, one grid step at a time.
+TEST_P(FilterCdf, MatchesQuadrature) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  auto h = [&](double t) { return f->evaluate(t); };
+  const int n = 256;
+  double expected = 0.0, worst = 0.0, t0 = -r;
+  EXPECT_EQ(f->cdf(-r), 0.0);
+  for (int i = 1; i <= n; ++i) {
+    const double t1 = i == n ? r : -r + 2.0 * r * i / n;
+    expected += quad(h, t0, t1, 1e-15);
+    t0 = t1;
+    const double got = f->cdf(t1);
+    worst = std::max(worst, std::abs(got - expected));
+    EXPECT_NEAR(got, expected, 1e-12) << "t = " << t1;
+  }
+  // Points off the grid, the negative lobes of catmull-rom and lanczos included.
+  for (double x : {-0.987, -0.61, -0.333, -0.02, 0.0123, 0.29, 0.58, 0.871, 0.9999}) {
+    const double t = x * r;
+    const double q = quad(h, -r, t, 1e-14, {-0.5 * r, 0.0, 0.5 * r});
+    worst = std::max(worst, std::abs(f->cdf(t) - q));
+    EXPECT_NEAR(f->cdf(t), q, 1e-12) << "t = " << t;
+  }
+  RecordProperty("max_error_vs_quadrature", shortest(worst));
+}
+
+TEST_P(FilterCdf, EndsMiddleAndOutside) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  EXPECT_EQ(f->cdf(-r), 0.0);
+  EXPECT_NEAR(f->cdf(r), f->integral(), 1e-14);
+  EXPECT_NEAR(f->cdf(r), 1.0, 1e-12);
+  EXPECT_NEAR(f->cdf(0.0), 0.5 * f->integral(), 1e-15);  // h is even
+  for (double t : {r * (1.0 + 1e-12), r + 0.5, 10.0 * r, 1e300}) {
+    EXPECT_EQ(f->cdf(-t), 0.0) << t;
+    EXPECT_EQ(f->cdf(t), f->integral()) << t;
+  }
+  EXPECT_TRUE(std::isnan(f->cdf(std::nan(""))));
+  // Even h: cdf(-t) = integral() - cdf(t).
+  for (double x : {0.1, 0.45, 0.77, 0.999}) EXPECT_NEAR(f->cdf(-x * r), f->integral() - f->cdf(x * r), 1e-15);
+}
+
+// Rising where h >= 0, falling where h <= 0 (so the negative lobes subtract),
+// judged by h sampled across each step.
+TEST_P(FilterCdf, MonotoneExactlyWhereNonNegative) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  const int n = 4000;
+  int rising = 0, falling = 0;
+  bool negative = false;
+  for (int i = 0; i < n; ++i) {
+    const double t0 = -r + 2.0 * r * i / n, t1 = -r + 2.0 * r * (i + 1) / n;
+    double lo = 1e300, hi = -1e300;
+    for (int k = 0; k <= 8; ++k) {
+      const double v = f->evaluate(t0 + (t1 - t0) * k / 8.0);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    negative = negative || lo < 0.0;
+    if (lo >= 0.0 && hi > 0.0) {
+      ++rising;
+      EXPECT_GE(f->cdf(t1), f->cdf(t0)) << "t = " << t0 << " .. " << t1;
+    } else if (hi <= 0.0 && lo < 0.0) {
+      ++falling;
+      EXPECT_LE(f->cdf(t1), f->cdf(t0)) << "t = " << t0 << " .. " << t1;
+    }
+  }
+  EXPECT_GT(rising, n / 4);
+  EXPECT_EQ(negative, falling > 0);
+  EXPECT_EQ(negative, f->negative_area() > 0.0);
+  // The CDF of |h| rises everywhere and differs from cdf / integral() exactly
+  // where there are negative lobes.
+  if (!negative) {
+    for (double x : {-0.8, -0.3, 0.2, 0.6}) EXPECT_NEAR(f->cdf(x * r), f->abs_cdf(x * r) * f->integral(), 1e-15);
+  }
+}
+
+TEST_P(FilterCdf, IntegralIsAdditive) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  const std::vector<double> xs{-1.3, -1.0, -0.71, -0.5, -0.2, 0.0, 0.05, 0.5, 0.64, 0.99, 1.0, 2.0};
+  for (double xa : xs)
+    for (double xb : xs) {
+      const double a = xa * r, b = xb * r;
+      EXPECT_EQ(f->integral(a, b), f->cdf(b) - f->cdf(a));
+      EXPECT_EQ(f->integral(a, b), -f->integral(b, a));
+      for (double xc : xs) {
+        const double c = xc * r;
+        EXPECT_NEAR(f->integral(a, b) + f->integral(b, c), f->integral(a, c), 1e-15);
+      }
+    }
+  EXPECT_EQ(f->integral(-r, r), f->integral());
+  EXPECT_EQ(f->integral(0.3 * r, 0.3 * r), 0.0);
+  EXPECT_NEAR(f->integral(-2.0 * r, 2.0 * r), 1.0, 1e-12);
+  // Against quadrature over a stretch that crosses a negative lobe or two.
+  auto h = [&](double t) { return f->evaluate(t); };
+  EXPECT_NEAR(f->integral(-0.9 * r, 0.35 * r), quad(h, -0.9 * r, 0.35 * r, 1e-14), 1e-12);
+  EXPECT_NEAR(f->integral(0.35 * r, -0.9 * r), -quad(h, -0.9 * r, 0.35 * r, 1e-14), 1e-12);
+}
+
+// Residual of degree-(n-1) interpolation of h at n Chebyshev points of the
+// first kind on [a, b] (ends excluded), measured on points between them,
+// relative to max |h|: it falls geometrically with n where h is analytic on
+// [a, b], only like a power of 1/n across a kink, a jump or a jump in a
+// derivative.
+double interpolation_residual(const Filter& f, double a, double b, int n) {
+  std::vector<double> x(n), v(n), w(n);
+  for (int m = 0; m < n; ++m) {
+    const double theta = kPi * (m + 0.5) / n;
+    x[m] = 0.5 * (a + b) + 0.5 * (b - a) * std::cos(theta);
+    v[m] = f.evaluate(x[m]);
+    w[m] = (m % 2 ? -1.0 : 1.0) * std::sin(theta);
+  }
+  double worst = 0.0, scale = 0.0;
+  for (int i = 1; i < 1000; ++i) {
+    const double t = a + (b - a) * (i + 0.37) / 1000.0;
+    if (!(t > a && t < b)) continue;
+    double num = 0.0, den = 0.0;
+    for (int m = 0; m < n; ++m) {
+      const double d = t - x[m];
+      if (d == 0.0) {
+        num = v[m];
+        den = 1.0;
+        break;
+      }
+      num += w[m] * v[m] / d;
+      den += w[m] / d;
+    }
+    const double exact = f.evaluate(t);
+    worst = std::max(worst, std::abs(num / den - exact));
+    scale = std::max(scale, std::abs(exact));
+  }
+  return worst / scale;
+}
+
+TEST_P(FilterCdf, BreakpointsHoldTheEndsAndHIsSmoothBetween) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  const std::vector<double> bp = f->breakpoints();
+  ASSERT_GE(bp.size(), 2u);
+  EXPECT_EQ(bp.front(), -r);
+  EXPECT_EQ(bp.back(), r);
+  for (std::size_t i = 0; i < bp.size(); ++i) {
+    if (i > 0) {
+      EXPECT_LT(bp[i - 1], bp[i]);
+    }
+    EXPECT_EQ(bp[i], -bp[bp.size() - 1 - i]);  // h is even
+  }
+  for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
+    SCOPED_TRACE("between " + shortest(bp[i]) + " and " + shortest(bp[i + 1]));
+    // Degree 255 resolves a Gaussian 15 sigma wide or Lanczos with a = 3 to rounding.
+    EXPECT_LE(interpolation_residual(*f, bp[i], bp[i + 1], 256), 1e-11);
+  }
+  // Each interior breakpoint is a real one: across it the interpolant misses.
+  for (std::size_t i = 1; i + 1 < bp.size(); ++i) {
+    SCOPED_TRACE("across " + shortest(bp[i]));
+    EXPECT_GT(interpolation_residual(*f, bp[i - 1], bp[i + 1], 64), 1e-8);
+  }
+  // And so is the support's end (h drops to 0 there).
+  EXPECT_GT(interpolation_residual(*f, bp[bp.size() - 2], 2.0 * r - bp[bp.size() - 2], 64), 1e-8);
+}
+
+// Dense grid over [-1.1 R, 1.1 R], every knot and both its neighbours.
+double tabulate_error(const Filter& f, const accumcl::PiecewisePolynomial& p) {
+  const double r = f.radius();
+  double worst = 0.0;
+  auto check = [&](double t) { worst = std::max(worst, std::abs(p.eval(t) - f.cdf(t))); };
+  const int n = 100000;
+  for (int i = -n; i <= n; ++i) check(1.1 * r * i / n);
+  for (double k : p.knots) {
+    check(k);
+    check(std::nextafter(k, -2.0 * r - 1.0));
+    check(std::nextafter(k, 2.0 * r + 1.0));
+  }
+  check(-r);
+  check(r);
+  return worst;
+}
+
+TEST_P(FilterCdf, TabulatedCdfMatchesCdf) {
+  const auto f = parse_filter(GetParam());
+  const double r = f->radius();
+  const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
+  // The flat layout a kernel searches.
+  ASSERT_GE(p.knots.size(), 2u);
+  EXPECT_EQ(p.pieces(), p.knots.size() - 1);
+  EXPECT_EQ(p.coeffs.size(), p.pieces() * static_cast<std::size_t>(p.degree + 1));
+  EXPECT_TRUE(std::is_sorted(p.knots.begin(), p.knots.end()));
+  EXPECT_EQ(std::adjacent_find(p.knots.begin(), p.knots.end()), p.knots.end());
+  EXPECT_EQ(p.knots.front(), -r);
+  EXPECT_EQ(p.knots.back(), r);
+  EXPECT_LE(p.degree, 7);
+  // Every breakpoint is a knot.
+  for (double b : f->breakpoints()) EXPECT_TRUE(std::binary_search(p.knots.begin(), p.knots.end(), b)) << b;
+  const double err = tabulate_error(*f, p);
+  EXPECT_LE(err, 1e-13);
+  EXPECT_EQ(p.eval(-r - 1.0), 0.0);
+  EXPECT_NEAR(p.eval(r), f->integral(), 1e-13);
+  EXPECT_EQ(p.eval(r + 1.0), p.eval(r));
+  EXPECT_LE(p.pieces(), 500u);
+  RecordProperty("pieces", static_cast<int>(p.pieces()));
+  RecordProperty("max_error_vs_cdf", shortest(err));
+}
+
+INSTANTIATE_TEST_SUITE_P(Specs, FilterCdf, ::testing::ValuesIn(cdf_specs()), spec_name);
+
+// Where h is a polynomial between breakpoints the table is the CDF itself:
+// degree one above h's, one piece per stretch, exact to rounding.
+TEST(FilterTabulate, PiecewisePolynomialFiltersAreExact) {
+  struct Case {
+    const char* spec;
+    int degree;  // h constant, linear, cubic: CDF linear, quadratic, quartic
+  };
+  for (const Case& c : {Case{"box", 1}, Case{"box:width=0.37", 1}, Case{"triangle", 2}, Case{"tent:radius=3", 2},
+                        Case{"bspline", 4}, Case{"catmull-rom", 4}, Case{"catmull-rom:radius=0.5", 4},
+                        Case{"mitchell", 4}, Case{"mitchell:b=0.5,c=0.8,radius=3", 4},
+                        Case{"mitchell:radius=1000", 4}}) {
+    SCOPED_TRACE(c.spec);
+    const auto f = parse_filter(c.spec);
+    const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
+    EXPECT_EQ(p.degree, c.degree);
+    EXPECT_LE(p.pieces(), 4u);
+    EXPECT_LE(tabulate_error(*f, p), 2e-15);
+    // The tolerance is irrelevant to an exact table.
+    EXPECT_EQ(accumcl::tabulate_cdf(*f, 1e-3).coeffs, p.coeffs);
+  }
+  // The box's CDF is (t + w/2) / w: coefficients 0 and 1/w.
+  const accumcl::PiecewisePolynomial box = accumcl::tabulate_cdf(*parse_filter("box:width=0.5"));
+  EXPECT_EQ(box.coeffs, (std::vector<double>{0.0, 2.0}));
+}
+
+TEST(FilterTabulate, FittedFiltersStayModest) {
+  // The fit is scale-free: the same pieces for sigma = 0.05 ... 5 at R = 3 sigma.
+  for (const char* spec : {"gaussian", "gaussian:sigma=0.05", "gaussian:sigma=0.2", "gaussian:sigma=1",
+                           "gaussian:sigma=5", "lanczos", "lanczos:a=3"}) {
+    SCOPED_TRACE(spec);
+    const auto f = parse_filter(spec);
+    const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
+    EXPECT_EQ(p.degree, 7);
+    EXPECT_LE(p.pieces(), 200u);
+    EXPECT_LE(tabulate_error(*f, p), 1e-13);
+    // A looser tolerance, fewer pieces, still within it.
+    const accumcl::PiecewisePolynomial loose = accumcl::tabulate_cdf(*f, 1e-8);
+    EXPECT_LT(loose.pieces(), p.pieces());
+    EXPECT_LE(tabulate_error(*f, loose), 1e-8);
+  }
+  EXPECT_THROW(accumcl::tabulate_cdf(*parse_filter("gaussian"), 1e-17), std::invalid_argument);
+  EXPECT_THROW(accumcl::tabulate_cdf(*parse_filter("lanczos"), std::nan("")), std::invalid_argument);
+}
+
+TEST(FilterTabulate, EvalFollowsTheLayout) {
+  // Two pieces by hand: 1 + 2x on [0, 1], 3 - x^2 on [1, 3].
+  const accumcl::PiecewisePolynomial p{{0.0, 1.0, 3.0}, 2, {1.0, 2.0, 0.0, 3.0, 0.0, -1.0}};
+  EXPECT_EQ(p.pieces(), 2u);
+  EXPECT_EQ(p.eval(-0.5), 0.0);
+  EXPECT_EQ(p.eval(0.0), 1.0);
+  EXPECT_EQ(p.eval(0.5), 2.0);
+  EXPECT_EQ(p.eval(1.0), 3.0);
+  EXPECT_EQ(p.eval(2.0), 2.0);
+  EXPECT_EQ(p.eval(3.0), -1.0);  // the last piece at its end
+  EXPECT_EQ(p.eval(7.0), -1.0);
+  EXPECT_TRUE(std::isnan(p.eval(std::nan(""))));
+  EXPECT_EQ(accumcl::PiecewisePolynomial{}.eval(1.0), 0.0);
+}
+
+// A class defined outside the library gets Filter's defaults: breakpoints
+// {-R, R} and the CDF by quadrature of evaluate(). Epanechnikov's kernel,
+// 3/4 (1 - t^2) on [-1, 1], whose CDF is (2 + 3t - t^3) / 4.
+class Epanechnikov final : public Filter {
+ public:
+  std::string name() const override { return "test-epanechnikov"; }
+  std::string spec() const override { return "test-epanechnikov"; }
+  double radius() const override { return 1.0; }
+  double evaluate(double t) const override { return std::abs(t) <= 1.0 ? 0.75 * (1.0 - t * t) : 0.0; }
+  double integral() const override { return 1.0; }
+  double abs_integral() const override { return 1.0; }
+  double abs_cdf(double t) const override { return cdf(t); }
+  double inverse_abs_cdf(double) const override { return 0.0; }
+  double frequency_response(double) const override { return 0.0; }
+};
+
+TEST(FilterDefaults, CdfByQuadratureForAClassDefinedElsewhere) {
+  const Epanechnikov f;
+  EXPECT_EQ(f.breakpoints(), (std::vector<double>{-1.0, 1.0}));
+  for (double t : {-1.5, -1.0, -0.999, -0.6, -0.1, 0.0, 0.3, 0.75, 0.9999, 1.0, 2.0}) {
+    const double x = std::clamp(t, -1.0, 1.0);
+    EXPECT_NEAR(f.cdf(t), (2.0 + 3.0 * x - x * x * x) / 4.0, 1e-15) << t;
+  }
+  const Filter& base = f;  // Epanechnikov::integral() hides integral(a, b)
+  EXPECT_NEAR(base.integral(-0.5, 0.5), 11.0 / 16.0, 1e-15);
+  const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(f);
+  EXPECT_LE(tabulate_error(f, p), 1e-13);
+}
+
+TEST(FilterCombCdf, IsAStep) {
+  const auto f = parse_filter("comb");
+  EXPECT_EQ(f->cdf(-1e-300), 0.0);
+  EXPECT_EQ(f->cdf(-5.0), 0.0);
+  EXPECT_EQ(f->cdf(0.0), 1.0);
+  EXPECT_EQ(f->cdf(3.0), 1.0);
+  EXPECT_EQ(f->integral(-1.0, 1.0), 1.0);
+  EXPECT_EQ(f->integral(0.5, 1.0), 0.0);
+  EXPECT_EQ(f->integral(1.0, -1.0), -1.0);
+  EXPECT_EQ(f->breakpoints(), std::vector<double>{0.0});
+  const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
+  EXPECT_EQ(p.knots, (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(p.degree, 0);
+  for (double t : {-2.0, -1e-300, 0.0, 1e-300, 4.0}) EXPECT_EQ(p.eval(t), f->cdf(t)) << t;
+  // A degenerate spec is the same comb.
+  EXPECT_EQ(parse_filter("gaussian:sigma=0")->cdf(0.0), 1.0);
 }
 
 // ---------------------------------------------------------------------------

@@ -4,12 +4,37 @@
 // [-radius(), radius()] is 1. See docs/filters.md for each formula.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace accumcl {
+
+// A piecewise polynomial in a flat layout that a kernel can search: piece k
+// covers [knots[k], knots[k + 1]] and is
+//   sum_{j = 0..degree} coeffs[k * (degree + 1) + j] * x^j,   x = t - knots[k]
+// (lowest power first). Below knots.front() the value is 0; at and above
+// knots.back() it is the last piece's value at its end.
+struct PiecewisePolynomial {
+  std::vector<double> knots;   // sorted; pieces() + 1 of them
+  int degree = 0;
+  std::vector<double> coeffs;  // (degree + 1) * pieces()
+  std::size_t pieces() const { return knots.size() < 2 ? 0 : knots.size() - 1; }
+  // Binary search for the piece, then Horner. NaN gives NaN.
+  double eval(double t) const;
+};
+
+class Filter;
+
+// The signed CDF of `f` (Filter::cdf) as a PiecewisePolynomial. Exact (the
+// CDF's own pieces, degree 1, 2 or 4) for the box, the triangle and the cubics;
+// for the others degree-7 Chebyshev interpolation on pieces halved until its
+// error against f.cdf() on a check grid is below `tolerance` (at least 1e-15,
+// else std::invalid_argument). The comb is knots {0, 0}, degree 0, coeffs {1}.
+PiecewisePolynomial tabulate_cdf(const Filter& f, double tolerance = 1e-13);
 
 class Filter {
  public:
@@ -39,6 +64,27 @@ class Filter {
   // Fourier transform.
   virtual double frequency_response(double f) const = 0;
   bool is_comb() const { return radius() == 0.0; }
+
+  // The signed CDF, integral_{-R}^{t} h (negative lobes subtract): 0 at and
+  // below -R, integral() at and above R, integral() / 2 at 0. The comb: 0 for
+  // t < 0, 1 for t >= 0. Every filter parse_filter makes has its own, exact;
+  // the default (for a class defined elsewhere, as in a test) is composite
+  // 20-point Gauss-Legendre quadrature of evaluate() between breakpoints().
+  virtual double cdf(double t) const;
+  // integral_a^b h = cdf(b) - cdf(a); negative when a > b. (A class that
+  // overrides integral() hides this overload: call it through a Filter&.)
+  double integral(double a, double b) const { return cdf(b) - cdf(a); }
+  // The sorted points of [-R, R] where h or one of its derivatives is not
+  // smooth, -R and R included (h is analytic between neighbours): the piece
+  // boundaries of the piecewise polynomials, {-R, R} for the Gaussian and
+  // Lanczos. The comb: {0}. The default: {-R, R} ({0} when R = 0).
+  virtual std::vector<double> breakpoints() const;
+
+ private:
+  friend PiecewisePolynomial tabulate_cdf(const Filter& f, double tolerance);
+  // The CDF as the piecewise polynomial it is, where h is piecewise polynomial;
+  // no knots otherwise.
+  virtual PiecewisePolynomial exact_cdf() const { return {}; }
 };
 
 // Parses "NAME[:key=value,...]". Throws InputError naming the bad token
@@ -49,5 +95,24 @@ std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* n
 
 // The names parse_filter accepts (canonical names, then aliases).
 const std::vector<std::string>& filter_names();
+
+// What a kind's factory reads: the parsed key=value pairs, the spec, the note
+// (defined in host/src/filters/common.hpp, not part of the interface).
+class FilterParams;
+
+// One kind of filter as parse_filter knows it: one entry per filter class (or
+// per preset of one, like bspline and catmull-rom of the Mitchell class).
+struct FilterKind {
+  std::string name;                  // canonical, what Filter::name() returns
+  std::vector<std::string> aliases;  // other names for it, lower case
+  // Keys in spec() order, each with its default when every key takes its
+  // default (gaussian's radius is 3 sigma in general).
+  std::vector<std::pair<std::string, double>> keys;
+  // Builds the filter (or the comb, for degenerate parameters); parse_filter calls it.
+  std::shared_ptr<const Filter> (*create)(const FilterParams& params) = nullptr;
+};
+
+// Every kind, in the order filter_names() lists them.
+const std::vector<FilterKind>& filter_kinds();
 
 }  // namespace accumcl
