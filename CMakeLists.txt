@@ -19,10 +19,15 @@ find_package(OpenCL REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-# OpenImageIO's CMake config on Debian 12 references /usr/include/opencv4 (see
-# shared/NOTES.md); its pkg-config file is sound.
+# OpenImageIO through pkg-config, not find_package(OpenImageIO CONFIG): on
+# Debian 12 the CMake config is found, but its imported target lists
+# /usr/include/opencv4 as an include directory, which exists only with
+# libopencv-core-dev installed, so the generate step fails. The pkg-config
+# file is sound.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Random123: the host's Philox (host/src/random.cpp); no shipped kernel
+# includes it, so no include path goes into the kernel build options.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_compile_options(-Wall -Wextra)
@@ -30,7 +35,8 @@ add_compile_options(-Wall -Wextra)
 # --- kernels embedded as raw strings --------------------------------------
 # Embedded by their path under kernels/ ("raster.cl", "objects/fence.cl"),
 # with the record layout header the host compiles too ("object_records.h").
-file(GLOB_RECURSE ACCUMCL_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+file(GLOB_RECURSE ACCUMCL_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl
+     ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
 list(APPEND ACCUMCL_KERNEL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/host/include/accumcl/object_records.h)
 set(ACCUMCL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
@@ -54,11 +60,12 @@ target_include_directories(accumcl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/host/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(accumcl PRIVATE ${RANDOM123_INCLUDE_DIR})
+# host/src/exact.cpp compiles the shared C of kernels/exact*.h as its reference.
+target_include_directories(accumcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kernels)
+set_source_files_properties(host/src/exact.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-unused-parameter")
 target_compile_definitions(accumcl PUBLIC
   CL_TARGET_OPENCL_VERSION=300 CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
-target_compile_definitions(accumcl PRIVATE
-  ACCUMCL_RANDOM123_INCLUDE_DIR="${RANDOM123_INCLUDE_DIR}")
 target_link_libraries(accumcl
   PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
   PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
@@ -68,7 +75,10 @@ file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host
 add_executable(accumcl_cli ${ACCUMCL_CLI_SOURCES})
 set_target_properties(accumcl_cli PROPERTIES OUTPUT_NAME accumcl)
 target_link_libraries(accumcl_cli PRIVATE accumcl::accumcl CLI11::CLI11)
-target_compile_definitions(accumcl_cli PRIVATE ACCUMCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `accumcl filters --plot` finds plot_filters.py relative to the executable
+# (host/cli/cmd_filters.cpp): installed in <prefix>/share/accumcl below, and
+# in the build tree in share/accumcl beside the executable, copied here.
+configure_file(examples/plot_filters.py ${CMAKE_CURRENT_BINARY_DIR}/share/accumcl/plot_filters.py COPYONLY)
 
 # --- install + exported package ---------------------------------------------
 include(CMakePackageConfigHelpers)

@@ -8,7 +8,10 @@ target_link_libraries(accumcl_testing INTERFACE accumcl::accumcl GTest::gtest GT
 target_compile_definitions(accumcl_testing INTERFACE
   ACCUMCL_CLI_PATH="$<TARGET_FILE:accumcl_cli>"
   ACCUMCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ACCUMCL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  ACCUMCL_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  # Kernels in tests that #include <Random123/philox.h> pass
+  # "-I" ACCUMCL_RANDOM123_INCLUDE_DIR themselves: the library adds no -I.
+  ACCUMCL_RANDOM123_INCLUDE_DIR="${RANDOM123_INCLUDE_DIR}")
 target_include_directories(accumcl_testing INTERFACE ${RANDOM123_INCLUDE_DIR})
 
 # One executable per suite, tests/test_<name>.cpp. Extra libraries a suite

@@ -79,7 +79,9 @@ TEST_F(DeviceTest, SyntaxErrorRaisesBuildErrorWithCompilerMessage) {
   }
 }
 
-TEST_F(DeviceTest, Random123PhiloxIsAvailableInKernels) {
+// No shipped kernel includes Random123, so the library adds no include path:
+// a kernel that wants Philox passes Random123's -I in the build options.
+TEST_F(DeviceTest, Random123PhiloxBuildsWithItsIncludePath) {
   const char* src = R"CLC(
     #include <Random123/philox.h>
     __kernel void draw(__global uint* out) {
@@ -88,7 +90,7 @@ TEST_F(DeviceTest, Random123PhiloxIsAvailableInKernels) {
       philox4x32_ctr_t r = philox4x32(c, k);
       for (int i = 0; i < 4; ++i) out[i] = r.v[i];
     })CLC";
-  cl::Program program = device().build_source(src);
+  cl::Program program = device().build_source(src, "-I" ACCUMCL_RANDOM123_INCLUDE_DIR);
   cl::Kernel kernel(program, "draw");
   cl::Buffer out(device().context(), CL_MEM_WRITE_ONLY, 4 * sizeof(cl_uint));
   kernel.setArg(0, out);

@@ -106,7 +106,7 @@ TEST_F(PhiloxOnDevice, EqualsHostBitForBit) {
       philox4x32_ctr_t r = philox4x32(c, k);
       out[pass] = (uint4)(r.v[0], r.v[1], r.v[2], r.v[3]);
     })CLC";
-  cl::Program program = device().build_source(src);
+  cl::Program program = device().build_source(src, "-I" ACCUMCL_RANDOM123_INCLUDE_DIR);
   cl::Kernel kernel(program, "draw");
   const std::size_t n = 4096;
   cl::Buffer out(device().context(), CL_MEM_WRITE_ONLY, n * sizeof(cl_uint4));

@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <set>
+#include <vector>
 
 namespace accumcl {
 namespace {
@@ -166,44 +168,83 @@ TEST_F(Render, FenceStarPolygonImageMatchReference) {
 // A still scene: every temporal filter and strategy returns the comb image
 // (sum w = 1). Exact with an 8-bit colour buffer (RETURN rounds back to the
 // comb's 8-bit value), within fp32 rounding of the weights otherwise.
-TEST_F(Render, StillSceneGivesTheCombImage) {
+//
+// One test per buffer format (colour / accumulation), each rendering the
+// whole schedule table against that format's comb image: a test per schedule
+// as well would start a process, and open the device, for each of ~600 cases.
+struct StillFormat {
+  ColorFormat color;
+  AccumFormat accum;
+  double tolerance;  // the largest difference from the comb image (0: bit-identical)
+};
+
+// How gtest (and so ctest's test name) shows a format: "fp32/snorm16, max diff 0.000488".
+void PrintTo(const StillFormat& f, std::ostream* os) {
+  *os << to_string(f.color) << "/" << to_string(f.accum) << ", max diff " << f.tolerance;
+}
+
+// snorm16 truncates each of 16 ACCUMs by up to 1/32767.
+constexpr double kSnorm16Truncation = 16.0 / 32767;
+
+constexpr StillFormat kStillFormats[] = {
+    {ColorFormat::Unorm8, AccumFormat::Fp32, 0.0},
+    {ColorFormat::Unorm8, AccumFormat::Fp64, 0.0},
+    {ColorFormat::Unorm8, AccumFormat::Fp32c, 0.0},
+    {ColorFormat::Unorm8, AccumFormat::Snorm16, 0.0},
+    {ColorFormat::Fp32, AccumFormat::Fp32, 2e-6},
+    {ColorFormat::Fp32, AccumFormat::Fp64, 2e-6},
+    {ColorFormat::Fp32, AccumFormat::Fp32c, 2e-6},
+    {ColorFormat::Fp32, AccumFormat::Snorm16, kSnorm16Truncation},
+};
+
+// One row per schedule and path: every filter x weighting x point set, each
+// multi-pass and fused.
+struct StillSchedule {
+  const char* filter;
+  Weighting weighting;
+  PointSet points;
+  bool fused;
+};
+
+std::vector<StillSchedule> still_schedules() {
+  std::vector<StillSchedule> rows;
+  for (const char* f : {"box:width=0.5", "triangle", "gaussian", "catmull-rom", "lanczos"})
+    for (Weighting w : {Weighting::Weighted, Weighting::Importance})
+      for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+        for (bool fused : {false, true}) rows.push_back({f, w, p, fused});
+  return rows;
+}
+
+class RenderStillScene : public DeviceTest, public ::testing::WithParamInterface<StillFormat> {};
+
+TEST_P(RenderStillScene, EveryScheduleGivesTheCombImage) {
+  const StillFormat& format = GetParam();
   const Scene still = star_scene(0.0);
-  for (ColorFormat color : {ColorFormat::Unorm8, ColorFormat::Fp32}) {
-    for (AccumFormat acc : {AccumFormat::Fp32, AccumFormat::Fp64, AccumFormat::Fp32c,
-                            AccumFormat::Snorm16}) {
-      RenderOptions comb = opts("comb", 1, 16);
-      comb.accum.color = color;
-      comb.accum.accum = acc;
-      Renderer rc(device(), still, comb);
-      const Image want = rc.render(0);
-      for (const char* f : {"box:width=0.5", "triangle", "gaussian", "catmull-rom", "lanczos"})
-        for (Weighting w : {Weighting::Weighted, Weighting::Importance})
-          for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
-            for (bool fused : {false, true}) {
-              // Weighted negative-lobe schedules run partial sums past 1 on
-              // white pixels, which snorm16 wraps (as Mesa does): see docs/render.md.
-              if (acc == AccumFormat::Snorm16 && w == Weighting::Weighted &&
-                  parse_filter(f)->negative_area() > 0)
-                continue;
-              RenderOptions o = opts(f, 16, 16, p, w);
-              o.accum = comb.accum;
-              o.fused = fused;
-              Renderer r(device(), still, o);
-              const Image got = r.render(0);
-              const std::string what = std::string(f) + " " + to_string(w) + " " + to_string(p) +
-                                       " " + to_string(color) + "/" + to_string(acc) +
-                                       (fused ? " fused" : "");
-              const Diff d = diff(got, want);
-              if (color == ColorFormat::Unorm8) {
-                EXPECT_EQ(d.max, 0.0) << what;
-              } else {
-                // snorm16 truncates each of 16 ACCUMs by up to 1/32767.
-                EXPECT_LE(d.max, acc == AccumFormat::Snorm16 ? 16.0 / 32767 : 2e-6) << what;
-              }
-            }
-    }
+  RenderOptions comb = opts("comb", 1, 16);
+  comb.accum.color = format.color;
+  comb.accum.accum = format.accum;
+  const Image want = Renderer(device(), still, comb).render(0);
+  for (const StillSchedule& row : still_schedules()) {
+    // Weighted negative-lobe schedules run partial sums past 1 on white
+    // pixels, which snorm16 wraps (as Mesa does): see docs/render.md.
+    if (format.accum == AccumFormat::Snorm16 && row.weighting == Weighting::Weighted &&
+        parse_filter(row.filter)->negative_area() > 0)
+      continue;
+    RenderOptions o = opts(row.filter, 16, 16, row.points, row.weighting);
+    o.accum = comb.accum;
+    o.fused = row.fused;
+    const Image got = Renderer(device(), still, o).render(0);
+    EXPECT_LE(diff(got, want).max, format.tolerance)
+        << row.filter << " " << to_string(row.weighting) << " " << to_string(row.points)
+        << (row.fused ? " fused" : " multi-pass");
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Formats, RenderStillScene, ::testing::ValuesIn(kStillFormats),
+                         [](const ::testing::TestParamInfo<StillFormat>& info) {
+                           // e.g. unorm8_snorm16: colour, then accumulation format
+                           return to_string(info.param.color) + "_" + to_string(info.param.accum);
+                         });
 
 // --fused performs the same arithmetic: bit-exact for integer formats, within
 // fp32 rounding otherwise.

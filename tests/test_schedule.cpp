@@ -1,4 +1,4 @@
-// Sample schedules against their definitions (DESIGN.md "Sample schedules").
+// Sample schedules against their definitions (docs/schedules.md).
 // Reference values come from the formulas written here: the filters' h(t) and
 // a numerical CDF of |h| inverted by bisection, independent of the library's
 // filters.
@@ -509,7 +509,7 @@ TEST(ScheduleWithFilters, GaussianImportanceGridHitsTheQuantiles) {
   const std::int64_t n = 32;
   const Schedule s = make_schedule(*g, opts(n, Weighting::Importance, PointSet::Grid), 0);
   for (std::int64_t i = 0; i < n; ++i) {
-    EXPECT_NEAR(s.passes[i].t, q.quantile((i + 0.5) / n), 1e-6) << i;  // DESIGN: 1e-6 in t
+    EXPECT_NEAR(s.passes[i].t, q.quantile((i + 0.5) / n), 1e-6) << i;  // docs/schedules.md: 1e-6 in t
     EXPECT_EQ(s.passes[i].weight, 1.0 / n);
   }
 }

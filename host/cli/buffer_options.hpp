@@ -1,6 +1,7 @@
 // The buffer options shared by every command that accumulates (`accum`,
 // `render`, `resample`): --color, --accum, --overflow, --channels and
-// (optionally) --hardware. shared/DESIGN.md, "Accumulation-buffer model".
+// (optionally) --hardware. The ops and formats: docs/accum.md; --hardware
+// and the render options: docs/render.md.
 //
 // Usage, in a subcommand's setup:
 //   auto buf = std::make_shared<BufferArgs>(*app);                 // with --hardware

@@ -134,19 +134,26 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
   if (!out) throw IoError("writing the filter CSV failed");
 }
 
+// Where plot_filters.py is, with no build-machine path compiled in:
+// $ACCUMCL_SHARE_DIR (the folder that holds it, or a source tree), then
+// relative to this executable: ../share/accumcl for an installed command
+// (<prefix>/bin beside <prefix>/share, where CMake installs it) and
+// share/accumcl beside it for the build tree (where CMake copies it when it
+// configures; a multi-config build's <build>/<config>/accumcl finds that copy
+// through ../share/accumcl).
 fs::path plot_script() {
   std::vector<fs::path> candidates;
   if (const char* share = std::getenv("ACCUMCL_SHARE_DIR"); share && *share) {
     candidates.push_back(fs::path(share) / "plot_filters.py");
     candidates.push_back(fs::path(share) / "examples" / "plot_filters.py");
   }
-  // An installed command finds it in <prefix>/share/accumcl beside bin/.
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "accumcl" / "plot_filters.py");
-#ifdef ACCUMCL_SOURCE_DIR
-  candidates.push_back(fs::path(ACCUMCL_SOURCE_DIR) / "examples" / "plot_filters.py");
-#endif
+  if (!ec) {
+    const fs::path bin = exe.parent_path();
+    candidates.push_back(bin.parent_path() / "share" / "accumcl" / "plot_filters.py");
+    candidates.push_back(bin / "share" / "accumcl" / "plot_filters.py");
+  }
   for (const fs::path& p : candidates)
     if (fs::is_regular_file(p)) return p;
   throw IoError("cannot find plot_filters.py (set ACCUMCL_SHARE_DIR to the folder that holds it)");

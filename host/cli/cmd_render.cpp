@@ -26,6 +26,7 @@ struct RenderArgs {
   std::string out;
   std::string frames;
   std::string transfer = "linear";
+  std::string integrate = "passes";
   bool fused = false;
   bool quiet = false;
   int device = -1;
@@ -67,11 +68,24 @@ int run(const RenderArgs& a) {
   o.accum = buf.config;
   o.hardware = buf.hardware;
   o.fused = a.fused;
-
-  for (const std::string& n : sched.notes) note(n);
+  o.integrate = with_option("--integrate", [&] { return parse_integrate(a.integrate); });
+  const bool exact = o.integrate == Integrate::Exact;
+  if (exact) {
+    // Exact integration has no schedule and no buffer: say which options it ignores.
+    if (o.schedule.joint && !a.app->count("--spatial-samples")) o.spatial_samples = kDefaultSpatialSamples;
+    std::string ignored;
+    for (const char* opt : {"--samples", "--weighting", "--points", "--seed", "--normalize",
+                            "--scramble", "--joint", "--accum", "--color", "--overflow"})
+      if (a.app->count(opt)) ignored += std::string(ignored.empty() ? "" : ", ") + opt;
+    if (!ignored.empty())
+      note("--integrate exact computes the N = infinity limit in double precision: it ignores " +
+           ignored);
+  } else {
+    for (const std::string& n : sched.notes) note(n);
+  }
   const Device device = Device::open(a.device);
   Renderer renderer(device, std::move(scene), o);
-  {
+  if (!exact) {
     const Schedule s = renderer.schedule(first);
     for (const std::string& n : s.notes) note(n);
     if (!o.hardware.buffers) {
@@ -101,6 +115,15 @@ int run(const RenderArgs& a) {
     const double pixel_passes = double(s.width) * s.height * double(passes);
     const auto spp = renderer.spatial_pattern().size();
     char line[256];
+    if (exact)
+      std::snprintf(line, sizeof line,
+                    "rendered %lld frame%s (%dx%d, exact, %.1f events per sample on average, %lld "
+                    "at most, %zu spatial sample%s per pixel) in %.2f s: %.3g samples/s\n",
+                    static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
+                    stats.mean_events, static_cast<long long>(stats.max_events), spp,
+                    spp == 1 ? "" : "s", sec,
+                    double(s.width) * s.height * double(spp) * double(total) / std::max(sec, 1e-9));
+    else
     std::snprintf(line, sizeof line,
                   "rendered %lld frame%s (%dx%d, %lld passes, %zu spatial sample%s per pixel) in "
                   "%.2f s: %.3g pixel-passes/s, %.3g samples/s\n",
@@ -127,6 +150,11 @@ Subcommand setup(CLI::App& root) {
   if (CLI::Option* s = app->get_option_no_throw("--spatial-samples"))
     s->default_str(std::to_string(kDefaultSpatialSamples) + " (1 with --joint)");
   a->buffer = std::make_unique<BufferArgs>(*app);
+  app->add_option("--integrate", a->integrate,
+                  "passes: emulate the hardware pass by pass; exact: the N = infinity limit, "
+                  "computed per sample in double precision (docs/render.md)")
+      ->type_name("passes|exact")
+      ->capture_default_str();
   app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");
   app->add_option("--device", a->device, "OpenCL device index (see accumcl devices)")->type_name("N");
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");

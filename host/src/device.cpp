@@ -247,8 +247,7 @@ Device Device::open(int index) {
 cl::Program Device::build_source(const std::string& source, const std::string& options) const {
   cl::Program program;
   program = cl::Program(impl_->context, source);
-  const std::string opts =
-      "-I" + std::string(ACCUMCL_RANDOM123_INCLUDE_DIR) + " -cl-std=CL1.2 " + options;
+  const std::string opts = "-cl-std=CL1.2 " + options;
   try {
     program.build(std::vector<cl::Device>{impl_->device}, opts.c_str());
   } catch (const cl::BuildError& e) {

@@ -16,15 +16,6 @@ namespace {
 
 double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
-template <typename T>
-cl::Buffer upload(const Device& device, const std::vector<T>& data) {
-  // Never an empty buffer: OpenCL refuses size 0.
-  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
-  cl::Buffer b(device.context(), CL_MEM_READ_ONLY, bytes);
-  if (!data.empty())
-    device.queue().enqueueWriteBuffer(b, CL_TRUE, 0, data.size() * sizeof(T), data.data());
-  return b;
-}
 
 }  // namespace
 
@@ -88,8 +79,8 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   fused_ = cl::Kernel(program_, "raster_fused");
   fused_tbuffer_ = cl::Kernel(program_, "raster_fused_tbuffer");
   const RecordData data = pack_object_data(scene_);
-  points_ = upload(device, data.points);
-  texels_ = upload(device, data.texels);
+  points_ = device.upload(data.points);
+  texels_ = device.upload(data.texels);
   set_pattern({{0.0, 0.0, 1.0}});
 }
 
@@ -109,7 +100,7 @@ void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
   for (const SpatialSample& s : pattern)
     p.push_back(cl_float4{{static_cast<float>(s.dx), static_cast<float>(s.dy),
                            static_cast<float>(s.weight), 0.0f}});
-  pattern_ = upload(device_, p);
+  pattern_ = device_.upload(p);
   pattern_size_ = static_cast<int>(pattern.size());
 }
 

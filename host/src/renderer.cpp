@@ -1,7 +1,9 @@
 #include "accumcl/renderer.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/exact.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -48,6 +50,14 @@ Hardware parse_hardware(std::string_view s) {
                    ": expected accum, tbuffer:2, tbuffer:4 or tbuffer:8");
 }
 
+Integrate parse_integrate(std::string_view s) {
+  if (s == "passes") return Integrate::Passes;
+  if (s == "exact") return Integrate::Exact;
+  throw InputError("--integrate " + std::string(s) + ": expected passes or exact");
+}
+
+std::string to_string(Integrate i) { return i == Integrate::Exact ? "exact" : "passes"; }
+
 std::string to_string(const Hardware& h) {
   return h.kind == Hardware::Kind::Accum ? "accum" : "tbuffer:" + std::to_string(h.buffers);
 }
@@ -58,16 +68,29 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
       config_(make_config(scene, options_)),
       pattern_(make_spatial_pattern(options_.schedule.joint ? nullptr : spatial_of(options_).get(),
                                     options_.schedule.joint ? 1 : options_.spatial_samples)),
-      rasterizer_((check_fits(device, config_), device), scene, config_) {
+      scene_(std::move(scene)) {
   if (!options_.filter) options_.filter = parse_filter("comb");
   options_.schedule.spatial = spatial_of(options_);
-  rasterizer_.set_pattern(pattern_);
+  if (options_.integrate == Integrate::Exact) {
+    if (options_.hardware.kind == Hardware::Kind::TBuffer)
+      throw InputError("--integrate exact integrates exactly and emulates no hardware: leave out "
+                       "--hardware " + to_string(options_.hardware) + " (or use --integrate passes)");
+    if (options_.fused)
+      throw InputError("--integrate exact has no passes to fuse: leave out --fused");
+    integrator_ = std::make_unique<ExactIntegrator>(device, scene_, options_.filter, pattern_,
+                                                    options_.schedule.shutter_offset,
+                                                    config_.channels);
+    return;
+  }
+  check_fits(device, config_);
+  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, config_);
+  rasterizer_->set_pattern(pattern_);
   if (options_.hardware.kind == Hardware::Kind::TBuffer)
     target_ = std::make_unique<TBuffer>(device, config_, options_.hardware.buffers);
   else
     target_ = std::make_unique<AccumBuffer>(device, config_);
   integrator_ = std::make_unique<PassIntegrator>(
-      rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused);
+      *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused);
 }
 
 Renderer::~Renderer() = default;
@@ -89,7 +112,10 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
     if (sink.progress) sink.progress(i, total);
     const std::int64_t k = range.first + i;
     Image img = renderer.render(k);
-    stats.passes += renderer.last_passes();
+    const FrameStats f = renderer.integrator().last_stats();
+    stats.passes += f.passes;
+    stats.mean_events += f.mean_events / double(total);
+    stats.max_events = std::max(stats.max_events, f.max_events);
     sink.store(k, std::move(img));
     ++stats.frames;
   }

@@ -1,4 +1,4 @@
-// Sample schedules as DESIGN.md "Sample schedules" defines them; the formulas
+// Sample schedules as docs/schedules.md defines them; the formulas
 // are repeated in docs/schedules.md.
 #include "accumcl/schedule.hpp"
 

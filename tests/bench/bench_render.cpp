@@ -58,7 +58,7 @@ Renderer& renderer(bool star, int spatial, bool fused) {
 void enqueue_raster_only(const Renderer& r) {
   static std::map<const Renderer*, std::pair<cl::Kernel, cl::Buffer>> kernels;
   auto& [kernel, out] = kernels[&r];
-  const Rasterizer& ras = r.rasterizer();
+  const Rasterizer& ras = *r.rasterizer();
   if (!kernel()) {
     kernel = cl::Kernel(device().program(Rasterizer::kernel_files(), ras.build_options()),
                         "raster_only");

@@ -1,8 +1,8 @@
-// The emulated accumulation buffer (glAccum semantics) and the 3dfx T-buffer.
-// Formats and arithmetic:
-// docs/precision.md. Each op runs as an OpenCL kernel (kernels/accum.cl); the
-// per-format arithmetic lives in kernels/accum_ops.cl so that fused kernels
-// (the renderer's) share it. ReferenceAccumBuffer is the plain C++ model with
+// The emulated accumulation buffer (glAccum semantics; the 3dfx T-buffer is
+// tbuffer.hpp). Formats and arithmetic: docs/accum.md; their error against
+// the number of passes: docs/precision.md. Each op runs as an OpenCL kernel
+// (kernels/accum.cl); the per-format arithmetic lives in kernels/accum_ops.cl
+// so that fused kernels (the renderer's) share it. ReferenceAccumBuffer is the plain C++ model with
 // the same arithmetic, which the tests compare against.
 #pragma once
 

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <algorithm>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -61,8 +62,17 @@ class Device {
   // In order, with profiling enabled.
   const cl::CommandQueue& queue() const { return impl_->queue; }
 
+  // A read-only buffer holding `data` (at least 16 bytes: OpenCL refuses 0).
+  template <class T>
+  cl::Buffer upload(const std::vector<T>& data) const {
+    const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
+    cl::Buffer b(context(), CL_MEM_READ_ONLY, bytes);
+    if (!data.empty()) queue().enqueueWriteBuffer(b, CL_TRUE, 0, data.size() * sizeof(T), data.data());
+    return b;
+  }
+
   // Builds the concatenation of the named kernel files with `options`
-  // (plus the Random123 include path). Cached per (names, options).
+  // (and -cl-std=CL1.2). Cached per (names, options).
   cl::Program program(const std::vector<std::string>& kernel_files,
                       const std::string& options = "") const;
 

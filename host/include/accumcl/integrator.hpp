@@ -17,6 +17,9 @@ namespace accumcl {
 // What the last frame cost.
 struct FrameStats {
   std::int64_t passes = 0;  // passes drawn (pass integrators)
+  // Exact integration: segments summed per spatial sample.
+  double mean_events = 0;
+  std::int64_t max_events = 0;
 };
 
 class Integrator {

@@ -86,4 +86,27 @@ typedef struct ObjectRecord {
   } u;
 } ObjectRecord;
 
+/* Exact integration (kernels/exact.cl, host/src/exact.cpp): one record per
+ * object holding its motion itself, in double precision, rather than its
+ * state at one time. Compiled only where doubles are (C++, or OpenCL C with
+ * cl_khr_fp64 enabled before this header). */
+#if defined(__cplusplus) || defined(cl_khr_fp64)
+#define EXACT_PARAMS 6
+typedef struct ExactObject {
+  int type;    /* an ObjectTypeId */
+  int first;   /* polygon: first point (x, y pairs); image: first texel */
+  int count;   /* polygon: points; image: channels */
+  int spokes;  /* star, wheel */
+  double color[3];
+  /* position(t) = pos + vel t + acc t^2 / 2, angle(t) = angle + omega t + alpha t^2 / 2
+   * (turns), t in absolute frames */
+  double pos[2], vel[2], acc[2];
+  double angle, omega, alpha;
+  double cos0, sin0; /* cos and sin of 2 pi angle: the angle at all times when omega = alpha = 0 */
+  /* fence: period, duty; star: radius; wheel: radius, half spoke width, rim
+   * inner radius, hub radius; image: width, height */
+  double param[EXACT_PARAMS];
+} ExactObject;
+#endif
+
 #endif

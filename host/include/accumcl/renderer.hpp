@@ -32,6 +32,10 @@ struct Hardware {
 Hardware parse_hardware(std::string_view s);  // InputError naming the word
 std::string to_string(const Hardware& h);
 
+enum class Integrate { Passes, Exact };
+Integrate parse_integrate(std::string_view s);  // "passes" | "exact"; InputError otherwise
+std::string to_string(Integrate i);
+
 // The paper's spatial filter: Gaussian, sigma = 1 px, radius 3 px.
 inline constexpr const char* kDefaultSpatialFilter = "gaussian:sigma=1";
 inline constexpr int kDefaultSpatialSamples = 16;
@@ -46,6 +50,9 @@ struct RenderOptions {
   AccumConfig accum{0, 0, 0};
   Hardware hardware;
   bool fused = false;
+  // passes: the emulated hardware (the schedule, the formats); exact: the
+  // N = infinity limit (accumcl/exact.hpp), which ignores both.
+  Integrate integrate = Integrate::Passes;
 };
 
 class Renderer {
@@ -55,7 +62,7 @@ class Renderer {
   Renderer(const Device& device, Scene scene, RenderOptions options);
   ~Renderer();
 
-  const Scene& scene() const { return rasterizer_.scene(); }
+  const Scene& scene() const { return scene_; }
   const RenderOptions& options() const { return options_; }
   const AccumConfig& config() const { return config_; }
   const std::vector<SpatialSample>& spatial_pattern() const { return pattern_; }
@@ -72,14 +79,18 @@ class Renderer {
   void enqueue(std::int64_t frame) { integrator_->enqueue(frame); }
   void finish() const;
   // The rasterizer with the last frame's passes (benchmarks run its kernels).
-  const Rasterizer& rasterizer() const { return rasterizer_; }
+  // (null with --integrate exact).
+  const Rasterizer* rasterizer() const { return rasterizer_.get(); }
+  // The integrator (a PassIntegrator, or an ExactIntegrator with --integrate exact).
+  const Integrator& integrator() const { return *integrator_; }
 
  private:
   const Device& device_;
   RenderOptions options_;
   AccumConfig config_;
   std::vector<SpatialSample> pattern_;
-  Rasterizer rasterizer_;
+  Scene scene_;
+  std::unique_ptr<Rasterizer> rasterizer_;
   std::unique_ptr<AccumTarget> target_;  // AccumBuffer or TBuffer (--hardware)
   std::unique_ptr<Integrator> integrator_;
 };
@@ -89,6 +100,9 @@ struct RenderStats {
   std::int64_t frames = 0;
   std::int64_t passes = 0;  // summed over frames
   double seconds = 0;       // wall time of the loop
+  // Exact integration: segments per spatial sample, mean and max over frames.
+  double mean_events = 0;
+  std::int64_t max_events = 0;
 };
 
 // Where render_frames sends its frames.

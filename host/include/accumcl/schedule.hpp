@@ -1,6 +1,6 @@
 // Sample schedules: the passes (t_i, w_i, dx_i, dy_i) of one frame, from a
-// temporal filter. Pure maths, no OpenCL. Formulas: shared/DESIGN.md,
-// "Sample schedules", and docs/schedules.md.
+// temporal filter. Pure maths, no OpenCL. Formulas, point sets and how the
+// random numbers are keyed: docs/schedules.md.
 #pragma once
 
 #include "accumcl/filter.hpp"

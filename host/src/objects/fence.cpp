@@ -36,4 +36,9 @@ Coverage Fence::cover(double dx, double dy, double angle) const {
   return {frac(s / period) < duty};
 }
 
+void Fence::pack_exact(ExactObject& r, ExactScene&) const {
+  r.param[0] = period;
+  r.param[1] = duty;
+}
+
 }  // namespace accumcl

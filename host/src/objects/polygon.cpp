@@ -68,4 +68,13 @@ Coverage Polygon::cover(double dx, double dy, double angle) const {
   return {inside_polygon(points, dx * ca + dy * sa, dy * ca - dx * sa)};
 }
 
+void Polygon::pack_exact(ExactObject& r, ExactScene& scene) const {
+  r.first = static_cast<int>(scene.points.size() / 2);
+  r.count = static_cast<int>(points.size());
+  for (const Vec2& q : points) {
+    scene.points.push_back(q.x);
+    scene.points.push_back(q.y);
+  }
+}
+
 }  // namespace accumcl

@@ -59,4 +59,12 @@ Coverage Sprite::cover(double dx, double dy, double angle) const {
   return c;
 }
 
+void Sprite::pack_exact(ExactObject& r, ExactScene& scene) const {
+  r.param[0] = image.width;
+  r.param[1] = image.height;
+  r.first = static_cast<int>(scene.texels.size());
+  r.count = image.channels;
+  scene.texels.insert(scene.texels.end(), image.pixels.begin(), image.pixels.end());
+}
+
 }  // namespace accumcl

@@ -36,4 +36,9 @@ Coverage Star::cover(double dx, double dy, double angle) const {
   return {r <= radius && frac((std::atan2(dy, dx) / kTwoPi - angle) * spokes) < 0.5};
 }
 
+void Star::pack_exact(ExactObject& r, ExactScene&) const {
+  r.param[0] = radius;
+  r.spokes = spokes;
+}
+
 }  // namespace accumcl

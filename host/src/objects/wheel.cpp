@@ -46,4 +46,12 @@ Coverage Wheel::cover(double dx, double dy, double angle) const {
   return {in};
 }
 
+void Wheel::pack_exact(ExactObject& r, ExactScene&) const {
+  r.param[0] = radius;
+  r.param[1] = 0.5 * spoke_width;
+  r.param[2] = radius - rim_width;
+  r.param[3] = hub_radius;
+  r.spokes = spokes;
+}
+
 }  // namespace accumcl

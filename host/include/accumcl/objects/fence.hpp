@@ -19,6 +19,7 @@ struct Fence {
   void append_data(RecordData&) const {}
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
+  void pack_exact(ExactObject& r, ExactScene& scene) const;
 };
 
 }  // namespace accumcl

@@ -11,6 +11,7 @@
 //   void append_data(RecordData& data) const;           points, texels: once per scene
 //   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
 //   Coverage cover(double dx, double dy, double angle) const;  the double-precision reference
+//   void pack_exact(ExactObject& r, ExactScene& scene) const;  exact integration's record
 // implemented in host/src/objects/NAME.cpp, plus its kernel function in
 // kernels/objects/NAME.cl. docs/architecture.md has the whole list.
 #pragma once
@@ -24,6 +25,16 @@
 #include <vector>
 
 namespace accumcl {
+
+// The scene as exact integration reads it (accumcl/exact.hpp): one
+// ExactObject per object (its motion itself, in double) and the polygon
+// points and texels they index.
+struct ExactScene {
+  std::vector<ExactObject> objects;
+  std::vector<double> points;  // (x, y) pairs
+  std::vector<float> texels;
+  double background[3] = {0, 0, 0};
+};
 
 struct Vec2 {
   double x = 0;

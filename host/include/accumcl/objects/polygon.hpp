@@ -18,6 +18,7 @@ struct Polygon {
   void append_data(RecordData& data) const;
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
+  void pack_exact(ExactObject& r, ExactScene& scene) const;
 };
 
 // Even-odd point-in-polygon test.

@@ -20,6 +20,7 @@ struct Sprite {
   void append_data(RecordData& data) const;
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
+  void pack_exact(ExactObject& r, ExactScene& scene) const;
 };
 
 }  // namespace accumcl

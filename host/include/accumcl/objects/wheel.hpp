@@ -24,6 +24,7 @@ struct Wheel {
   void append_data(RecordData&) const {}
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
+  void pack_exact(ExactObject& r, ExactScene& scene) const;
 };
 
 }  // namespace accumcl

@@ -1,0 +1,93 @@
+// Exact temporal integration (`render --integrate exact`): the N = infinity
+// limit of every schedule. At a spatial sample the scene's colour is
+// piecewise constant in time, so the filtered value is the finite sum
+//   I(p) = sum_j L_j (F(b_j) - F(a_j))
+// over the intervals between the times an edge sweeps across p, F the
+// filter's signed CDF (Filter::cdf, here as tabulate_cdf's piecewise
+// polynomial). The arithmetic is kernels/exact_sample.h, compiled by the
+// kernel (kernels/exact.cl, double precision: cl_khr_fp64) and by the C++
+// reference below. docs/render.md, "Exact integration".
+#pragma once
+
+#include "accumcl/device.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/integrator.hpp"
+#include "accumcl/object_records.h"
+#include "accumcl/rasterizer.hpp"
+#include "accumcl/scene.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace accumcl {
+
+// Bracket visits the crossing search may spend on one spatial sample before
+// it gives up (the render then fails with InputError naming the object).
+inline constexpr std::int64_t kExactBudget = 4'000'000;
+
+// The scene as exact integration reads it (ExactScene: accumcl/objects/object.hpp).
+ExactScene pack_exact_scene(const Scene& scene);
+
+// One frame's exact integration: the filter centred on frame + offset.
+struct ExactFrameSpec {
+  std::int64_t frame = 0;
+  double shutter_offset = 0;
+};
+
+// What a frame cost: segments summed per spatial sample.
+struct ExactStats {
+  double mean_events = 0;
+  std::int64_t max_events = 0;
+  // 1 + index of an object whose crossing search ran out of budget; 0 if none.
+  int overflow_object = 0;
+};
+
+// The C++ reference: every pixel's samples of `pattern`, in double,
+// `channels` values per pixel (interleaved; a 4th channel is 1).
+std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
+                                    const std::vector<SpatialSample>& pattern,
+                                    const ExactFrameSpec& spec, int channels,
+                                    ExactStats* stats = nullptr);
+
+// The event times the crossing search finds at point (x, y) in [t0, t1]
+// (absolute frames), in order: the ends of the segments exact integration
+// sums, t1 last. For tests of the solvers.
+std::vector<double> reference_exact_events(const Scene& scene, double x, double y, double t0,
+                                           double t1);
+
+// The same on the device.
+class ExactIntegrator final : public Integrator {
+ public:
+  // Throws InputError when the device has no double precision (naming it).
+  ExactIntegrator(const Device& device, const Scene& scene, std::shared_ptr<const Filter> filter,
+                  const std::vector<SpatialSample>& pattern, double shutter_offset, int channels);
+
+  void enqueue(std::int64_t frame) override;
+  Image download() const override;
+  FrameStats last_stats() const override;
+  // The last frame in double (width*height*channels), and its statistics.
+  std::vector<double> download_exact() const;
+  const ExactStats& exact_stats() const { return stats_; }
+
+  static std::vector<std::string> kernel_files();
+
+ private:
+  const Device& device_;
+  std::shared_ptr<const Filter> filter_;
+  double offset_ = 0;
+  int width_ = 0, height_ = 0, channels_ = 0, pattern_size_ = 0;
+  double background_[3] = {0, 0, 0};
+  int num_objects_ = 0;
+  int cdf_pieces_ = 0, cdf_degree_ = 0;
+  cl::Program program_;
+  cl::Kernel kernel_;
+  cl::Buffer objects_, points_, texels_, pattern_, knots_, coeffs_, out_, events_sum_,
+      events_max_, overflow_;
+  ExactStats stats_;
+  std::int64_t frame_ = 0;
+  Scene scene_;  // for messages
+};
+
+}  // namespace accumcl

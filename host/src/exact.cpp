@@ -1,0 +1,253 @@
+// Exact integration: packing, the C++ reference and the device integrator.
+// The per-sample arithmetic is the shared C of kernels/exact_sample.h,
+// compiled here and in kernels/exact.cl.
+#include "accumcl/exact.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <math.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <variant>
+
+namespace accumcl {
+namespace {
+#include "exact_common.h"
+#include "exact/fence.h"
+#include "exact/image.h"
+#include "exact/polygon.h"
+#include "exact/star.h"
+#include "exact/wheel.h"
+#include "exact_sample.h"
+
+// The filter's support around the frame's centre.
+struct Window {
+  double centre, t0, t1;
+};
+Window window_of(const Filter& f, const ExactFrameSpec& s) {
+  const double c = static_cast<double>(s.frame) + s.shutter_offset;
+  return {c, c - f.radius(), c + f.radius()};
+}
+
+
+std::vector<double> flat_pattern(const std::vector<SpatialSample>& pattern) {
+  std::vector<double> p;
+  for (const SpatialSample& s : pattern) p.insert(p.end(), {s.dx, s.dy, s.weight});
+  return p;
+}
+
+std::string overflow_message(const Scene& scene, int object) {
+  const SceneObject& o = scene.objects[static_cast<std::size_t>(object - 1)];
+  return "--integrate exact: objects[" + std::to_string(object - 1) + "] (" + o.type_name() +
+         ") crosses a sample too often within the filter's support to enumerate (over " +
+         std::to_string(kExactBudget) +
+         " search steps); use a shorter filter, slower motion, or --integrate passes";
+}
+
+}  // namespace
+
+ExactScene pack_exact_scene(const Scene& scene) {
+  ExactScene out;
+  for (int k = 0; k < 3; ++k) out.background[k] = scene.background[static_cast<std::size_t>(k)];
+  for (const SceneObject& o : scene.objects) {
+    ExactObject r;
+    std::memset(&r, 0, sizeof r);
+    for (int k = 0; k < 3; ++k) r.color[k] = o.color[static_cast<std::size_t>(k)];
+    r.pos[0] = o.position.x, r.pos[1] = o.position.y;
+    r.vel[0] = o.motion.velocity.x, r.vel[1] = o.motion.velocity.y;
+    r.acc[0] = o.motion.acceleration.x, r.acc[1] = o.motion.acceleration.y;
+    r.angle = o.angle;
+    r.omega = o.motion.angular_velocity;
+    r.alpha = o.motion.angular_acceleration;
+    r.cos0 = std::cos(2.0 * M_PI * o.angle);
+    r.sin0 = std::sin(2.0 * M_PI * o.angle);
+    std::visit(
+        [&](const auto& shape) {
+          r.type = std::decay_t<decltype(shape)>::kTypeId;
+          shape.pack_exact(r, out);
+        },
+        o.shape);
+    out.objects.push_back(r);
+  }
+  return out;
+}
+
+std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
+                                    const std::vector<SpatialSample>& pattern,
+                                    const ExactFrameSpec& spec, int channels, ExactStats* stats) {
+  const ExactScene es = pack_exact_scene(scene);
+  const PiecewisePolynomial cdf = tabulate_cdf(filter);
+  ExactCdf F;
+  F.knots = cdf.knots.data();
+  F.coeffs = cdf.coeffs.data();
+  F.pieces = static_cast<int>(cdf.pieces());
+  F.degree = cdf.degree;
+  const ExactData data{es.points.data(), es.texels.data()};
+  const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
+  const Window w = window_of(filter, spec);
+  std::vector<double> out(static_cast<std::size_t>(scene.width) * scene.height * channels, 0.0);
+  double total = 0;
+  std::int64_t most = 0;
+  int overflow = 0;
+  for (int py = 0; py < scene.height; ++py)
+    for (int px = 0; px < scene.width; ++px) {
+      ExactRgb sum{0, 0, 0};
+      for (const SpatialSample& s : pattern) {
+        ExactCount count;
+        const ExactRgb c =
+            exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, bg, &F,
+                         w.centre, w.t0, w.t1, (px + 0.5) + s.dx, (py + 0.5) + s.dy,
+                         kExactBudget, &count);
+        overflow = std::max(overflow, count.overflow);
+        sum.r += s.weight * c.r;
+        sum.g += s.weight * c.g;
+        sum.b += s.weight * c.b;
+        total += static_cast<double>(count.events);
+        most = std::max<std::int64_t>(most, count.events);
+      }
+      double* o = out.data() + (static_cast<std::size_t>(py) * scene.width + px) * channels;
+      const double c[3] = {sum.r, sum.g, sum.b};
+      for (int k = 0; k < channels; ++k) o[k] = k < 3 ? c[k] : 1.0;
+    }
+  if (overflow && !stats) throw InputError(overflow_message(scene, overflow));
+  if (stats) {
+    stats->mean_events = total / std::max<double>(1.0, double(scene.width) * scene.height * pattern.size());
+    stats->max_events = most;
+    stats->overflow_object = overflow;
+  }
+  return out;
+}
+
+std::vector<double> reference_exact_events(const Scene& scene, double x, double y, double t0,
+                                           double t1) {
+  const ExactScene es = pack_exact_scene(scene);
+  const ExactData data{es.points.data(), es.texels.data()};
+  ExactBudget budget{kExactBudget, -1};
+  std::vector<double> out;
+  double t = t0;
+  while (t < t1) {
+    double next = t1;
+    for (const ExactObject& o : es.objects)
+      for (int e = 0; e < exact_edge_count(&o); ++e)
+        next = std::min(next, exact_next_crossing(&o, data, e, x, y, t, next, &budget));
+    if (budget.visits < 0) throw InputError("reference_exact_events: search budget exceeded");
+    out.push_back(next);
+    t = next;
+  }
+  return out;
+}
+
+std::vector<std::string> ExactIntegrator::kernel_files() {
+  std::vector<std::string> files{"exact_fp64.cl", "object_records.h", "exact_common.h"};
+  for (const std::string& f : kernel_files_under("exact")) files.push_back(f);
+  files.push_back("exact_sample.h");
+  files.push_back("exact.cl");
+  return files;
+}
+
+ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
+                                 std::shared_ptr<const Filter> filter,
+                                 const std::vector<SpatialSample>& pattern, double shutter_offset,
+                                 int channels)
+    : device_(device),
+      filter_(std::move(filter)),
+      offset_(shutter_offset),
+      width_(scene.width),
+      height_(scene.height),
+      channels_(channels),
+      pattern_size_(static_cast<int>(pattern.size())) {
+  if (!device.info().fp64)
+    throw InputError("--integrate exact needs double precision (cl_khr_fp64), which " +
+                     device.info().name + " lacks; use --integrate passes or another --device");
+  const ExactScene es = pack_exact_scene(scene);
+  for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
+  num_objects_ = static_cast<int>(es.objects.size());
+  const PiecewisePolynomial cdf = tabulate_cdf(*filter_);
+  cdf_pieces_ = static_cast<int>(cdf.pieces());
+  cdf_degree_ = cdf.degree;
+  program_ = device.program(kernel_files(), "-DCHANNELS=" + std::to_string(channels));
+  kernel_ = cl::Kernel(program_, "exact_render");
+  objects_ = device.upload(es.objects);
+  points_ = device.upload(es.points);
+  texels_ = device.upload(es.texels);
+  pattern_ = device.upload(flat_pattern(pattern));
+  knots_ = device.upload(cdf.knots);
+  coeffs_ = device.upload(cdf.coeffs);
+  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+  out_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * channels * sizeof(double));
+  events_sum_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
+  events_max_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
+  overflow_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, sizeof(cl_int));
+  scene_ = scene;
+}
+
+void ExactIntegrator::enqueue(std::int64_t frame) {
+  frame_ = frame;
+  const Window w = window_of(*filter_, {frame, offset_});
+  const cl_int zero = 0;
+  device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
+  int a = 0;
+  kernel_.setArg(a++, objects_);
+  kernel_.setArg(a++, static_cast<cl_int>(num_objects_));
+  kernel_.setArg(a++, points_);
+  kernel_.setArg(a++, texels_);
+  for (double b : background_) kernel_.setArg(a++, b);
+  kernel_.setArg(a++, pattern_);
+  kernel_.setArg(a++, static_cast<cl_int>(pattern_size_));
+  kernel_.setArg(a++, knots_);
+  kernel_.setArg(a++, coeffs_);
+  kernel_.setArg(a++, static_cast<cl_int>(cdf_pieces_));
+  kernel_.setArg(a++, static_cast<cl_int>(cdf_degree_));
+  kernel_.setArg(a++, w.centre);
+  kernel_.setArg(a++, w.t0);
+  kernel_.setArg(a++, w.t1);
+  kernel_.setArg(a++, static_cast<cl_int>(width_));
+  kernel_.setArg(a++, static_cast<cl_int>(height_));
+  kernel_.setArg(a++, static_cast<cl_long>(kExactBudget));
+  kernel_.setArg(a++, out_);
+  kernel_.setArg(a++, events_sum_);
+  kernel_.setArg(a++, events_max_);
+  kernel_.setArg(a++, overflow_);
+  device_.queue().enqueueNDRangeKernel(kernel_, cl::NullRange,
+                                       cl::NDRange(static_cast<std::size_t>(width_),
+                                                   static_cast<std::size_t>(height_)));
+  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+  std::vector<cl_int> sum(pixels), most(pixels);
+  cl_int overflow = 0;
+  device_.queue().enqueueReadBuffer(events_sum_, CL_TRUE, 0, pixels * sizeof(cl_int), sum.data());
+  device_.queue().enqueueReadBuffer(events_max_, CL_TRUE, 0, pixels * sizeof(cl_int), most.data());
+  device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
+  if (overflow) throw InputError(overflow_message(scene_, overflow));
+  double total = 0;
+  stats_.max_events = 0;
+  for (std::size_t i = 0; i < pixels; ++i) {
+    total += sum[i];
+    stats_.max_events = std::max<std::int64_t>(stats_.max_events, most[i]);
+  }
+  stats_.mean_events = total / std::max<double>(1.0, double(pixels) * pattern_size_);
+  stats_.overflow_object = 0;
+}
+
+std::vector<double> ExactIntegrator::download_exact() const {
+  std::vector<double> out(static_cast<std::size_t>(width_) * height_ * channels_);
+  device_.queue().enqueueReadBuffer(out_, CL_TRUE, 0, out.size() * sizeof(double), out.data());
+  return out;
+}
+
+Image ExactIntegrator::download() const {
+  const std::vector<double> d = download_exact();
+  Image img(width_, height_, channels_);
+  for (std::size_t i = 0; i < d.size(); ++i) img.pixels[i] = static_cast<float>(d[i]);
+  return img;
+}
+
+FrameStats ExactIntegrator::last_stats() const {
+  FrameStats s;
+  s.mean_events = stats_.mean_events;
+  s.max_events = stats_.max_events;
+  return s;
+}
+
+}  // namespace accumcl

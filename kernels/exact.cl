@@ -1,0 +1,54 @@
+// Exact temporal integration (--integrate exact): every pixel's spatial
+// samples (the same per-pixel pattern as the pass paths) each integrated
+// exactly over the filter's support by exact_sample (kernels/exact_sample.h,
+// which the C++ reference in host/src/exact.cpp compiles too).
+//
+// Build: Device::program({"exact_fp64.cl", "object_records.h", "exact_common.h",
+// "exact/*.h"..., "exact_sample.h", "exact.cl"}, "-DCHANNELS=n").
+#ifndef CHANNELS
+#define CHANNELS 3
+#endif
+
+__kernel void exact_render(__global const ExactObject* objects, int num_objects,
+                           __global const double* points, __global const float* texels,
+                           double bg_r, double bg_g, double bg_b, __global const double* pattern,
+                           int pattern_size, __global const double* knots,
+                           __global const double* coeffs, int pieces, int degree, double centre,
+                           double t0, double t1, int width, int height, long budget,
+                           __global double* out, __global int* events_sum,
+                           __global int* events_max, __global int* overflow) {
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  ExactData data;
+  data.points = points;
+  data.texels = texels;
+  ExactCdf F;
+  F.knots = knots;
+  F.coeffs = coeffs;
+  F.pieces = pieces;
+  F.degree = degree;
+  ExactRgb bg;
+  bg.r = bg_r, bg.g = bg_g, bg.b = bg_b;
+  ExactRgb sum;
+  sum.r = sum.g = sum.b = 0.0;
+  int total = 0, most = 0;
+  for (int j = 0; j < pattern_size; ++j) {
+    ExactCount count;
+    const double x = ((double)px + 0.5) + pattern[3 * j];
+    const double y = ((double)py + 0.5) + pattern[3 * j + 1];
+    const ExactRgb s =
+        exact_sample(objects, num_objects, data, bg, &F, centre, t0, t1, x, y, budget, &count);
+    if (count.overflow) atomic_max(overflow, count.overflow);
+    const double w = pattern[3 * j + 2];
+    sum.r += w * s.r;
+    sum.g += w * s.g;
+    sum.b += w * s.b;
+    total += (int)count.events;
+    most = max(most, (int)count.events);
+  }
+  const size_t pix = (size_t)py * width + px;
+  const double c[3] = {sum.r, sum.g, sum.b};
+  for (int k = 0; k < CHANNELS; ++k) out[pix * CHANNELS + k] = k < 3 ? c[k] : 1.0;
+  events_sum[pix] = total;
+  events_max[pix] = most;
+}

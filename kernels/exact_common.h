@@ -1,0 +1,220 @@
+/* Exact temporal integration, the part every object type shares. Written in
+ * the subset of C that C++ (host/src/exact.cpp, the reference) and OpenCL C
+ * with cl_khr_fp64 (kernels/exact.cl) both compile, with one arithmetic.
+ *
+ * At a fixed point the scene's colour is piecewise constant in time: it
+ * changes only when an edge sweeps across the point. Each object type states
+ * its edges as scalar functions g(t) of the point in its moving frame and the
+ * levels at which its coverage can change (a lattice of levels for a fence's
+ * slats, a sector's rays, an image's texel grid; single levels for a circle
+ * or an edge's line). exact_next_crossing finds the first time after t at
+ * which g crosses a level, to EXACT_EPS, never missing one: it bisects the
+ * interval and discards a piece only when a bound on |g'| over the piece
+ * proves that g cannot reach a level on it.
+ */
+#ifndef ACCUMCL_EXACT_COMMON_H
+#define ACCUMCL_EXACT_COMMON_H
+
+#ifdef __OPENCL_C_VERSION__
+#define EXACT_FN inline
+#define EXACT_GLOBAL __global
+#else
+#define EXACT_FN static inline
+#define EXACT_GLOBAL
+#endif
+
+EXACT_FN int exact_mini(int a, int b) { return a < b ? a : b; }
+
+#define EXACT_TWO_PI 6.283185307179586476925286766559
+/* Width below which a bracket is not split again (frames). */
+#define EXACT_EPS 1e-12
+/* Deepest bracket stack: the window halved 64 times is far below EXACT_EPS. */
+#define EXACT_STACK 64
+#define EXACT_NONE 1e300
+
+/* Where a point is relative to a moving object at time t. */
+typedef struct ExactFrame {
+  double dx, dy;  /* the point minus the object's position */
+  double ca, sa;  /* cos and sin of the object's angle */
+  double angle;   /* turns */
+} ExactFrame;
+
+EXACT_FN ExactFrame exact_frame(EXACT_GLOBAL const ExactObject* o, double x, double y, double t) {
+  ExactFrame f;
+  f.dx = x - (o->pos[0] + o->vel[0] * t + 0.5 * o->acc[0] * t * t);
+  f.dy = y - (o->pos[1] + o->vel[1] * t + 0.5 * o->acc[1] * t * t);
+  if (o->omega == 0.0 && o->alpha == 0.0) {
+    f.angle = o->angle;
+    f.ca = o->cos0;
+    f.sa = o->sin0;
+  } else {
+    f.angle = o->angle + o->omega * t + 0.5 * o->alpha * t * t;
+    f.ca = cos(EXACT_TWO_PI * f.angle);
+    f.sa = sin(EXACT_TWO_PI * f.angle);
+  }
+  return f;
+}
+
+/* Bounds over [a, b] on how fast the point moves relative to the object. */
+typedef struct ExactRates {
+  double speed;  /* max |c'(t)|, px/frame */
+  double turn;   /* max |angle'(t)|, turns/frame */
+  double dmax;   /* max |p - c(t)| */
+  double dmin;   /* min |p - c(t)| (a lower bound; 0 when it may vanish) */
+} ExactRates;
+
+EXACT_FN ExactRates exact_rates(EXACT_GLOBAL const ExactObject* o, double x, double y, double a,
+                                double b) {
+  ExactRates r;
+  /* |v + acc t| and |omega + alpha t| are convex in t: their maxima are at the ends. */
+  const double vax = o->vel[0] + o->acc[0] * a, vay = o->vel[1] + o->acc[1] * a;
+  const double vbx = o->vel[0] + o->acc[0] * b, vby = o->vel[1] + o->acc[1] * b;
+  r.speed = fmax(sqrt(vax * vax + vay * vay), sqrt(vbx * vbx + vby * vby));
+  r.turn = fmax(fabs(o->omega + o->alpha * a), fabs(o->omega + o->alpha * b));
+  const double dx = x - (o->pos[0] + o->vel[0] * a + 0.5 * o->acc[0] * a * a);
+  const double dy = y - (o->pos[1] + o->vel[1] * a + 0.5 * o->acc[1] * a * a);
+  const double d = sqrt(dx * dx + dy * dy);
+  r.dmax = d + r.speed * (b - a);
+  r.dmin = fmax(0.0, d - r.speed * (b - a));
+  return r;
+}
+
+/* |d/dt| of a coordinate of the point in the object's turning frame. */
+EXACT_FN double exact_local_rate(ExactRates r) { return r.speed + EXACT_TWO_PI * r.turn * r.dmax; }
+
+/* The levels of an edge function: offsets[0..count) + m * period for every
+ * integer m (period > 0), or just the offsets (period 0). */
+typedef struct ExactLevels {
+  double period;
+  double offsets[4];
+  int count;
+} ExactLevels;
+
+/* Distance from g to the nearest level. */
+EXACT_FN double exact_level_distance(double g, const ExactLevels* L) {
+  double best = EXACT_NONE;
+  for (int j = 0; j < L->count; ++j) {
+    double d = g - L->offsets[j];
+    if (L->period > 0.0) {
+      d = d - L->period * floor(d / L->period);
+      d = fmin(d, L->period - d);
+    }
+    best = fmin(best, fabs(d));
+  }
+  return best;
+}
+
+/* The number of levels below g (up to a constant): it steps by one at every level. */
+EXACT_FN double exact_level_index(double g, const ExactLevels* L) {
+  double n = 0.0;
+  for (int j = 0; j < L->count; ++j) {
+    if (L->period > 0.0)
+      n += floor((g - L->offsets[j]) / L->period);
+    else
+      n += g >= L->offsets[j] ? 1.0 : 0.0;
+  }
+  return n;
+}
+
+/* An edge function: which one of a type's (`which`, its own numbering) and
+ * its levels; the type's exact file evaluates it (exact_edge) and bounds its
+ * rate (exact_edge_rate). */
+typedef struct ExactEdge {
+  int which;
+  ExactLevels levels;
+} ExactEdge;
+
+/* Solver budget: bracket visits left for this sample (overflow: < 0). */
+typedef struct ExactBudget {
+  long visits;
+  int overflow_object;
+} ExactBudget;
+
+/* The signed CDF of the temporal filter as a piecewise polynomial: piece k on
+ * [knots[k], knots[k+1]], coefficients (lowest power first) in t - knots[k];
+ * 0 below the first knot, the end value above the last. */
+typedef struct ExactCdf {
+  EXACT_GLOBAL const double* knots;
+  EXACT_GLOBAL const double* coeffs;
+  int pieces;
+  int degree;
+} ExactCdf;
+
+EXACT_FN double exact_cdf(const ExactCdf* F, double t) {
+  if (F->pieces < 1 || !(t >= F->knots[0])) return 0.0;
+  int k;
+  double x;
+  if (t >= F->knots[F->pieces]) {
+    k = F->pieces - 1;
+    x = F->knots[F->pieces] - F->knots[k];
+  } else {
+    int lo = 0, hi = F->pieces - 1;
+    while (lo < hi) {
+      const int mid = (lo + hi + 1) / 2;
+      if (F->knots[mid] <= t) lo = mid;
+      else hi = mid - 1;
+    }
+    k = lo;
+    x = t - F->knots[k];
+  }
+  EXACT_GLOBAL const double* c = F->coeffs + k * (F->degree + 1);
+  double v = c[F->degree];
+  for (int j = F->degree - 1; j >= 0; --j) v = v * x + c[j];
+  return v;
+}
+
+typedef struct ExactRgb {
+  double r, g, b;
+} ExactRgb;
+
+/* The data records point into: polygon vertices as (x, y) pairs, texels. */
+typedef struct ExactData {
+  EXACT_GLOBAL const double* points;
+  EXACT_GLOBAL const float* texels;
+} ExactData;
+
+EXACT_FN ExactRgb exact_object_color(EXACT_GLOBAL const ExactObject* o) {
+  ExactRgb c;
+  c.r = o->color[0];
+  c.g = o->color[1];
+  c.b = o->color[2];
+  return c;
+}
+
+/* The point in the object's turning frame: x along its angle. */
+EXACT_FN double exact_local_x(ExactFrame f) { return f.dx * f.ca + f.dy * f.sa; }
+EXACT_FN double exact_local_y(ExactFrame f) { return f.dy * f.ca - f.dx * f.sa; }
+
+/* When the object does not turn, a coordinate of the point in its frame is a
+ * quadratic in t: c[0] + c[1] t + c[2] t^2 for local x (axis 0) or y (1). */
+EXACT_FN int exact_local_poly(EXACT_GLOBAL const ExactObject* o, double x, double y, int axis,
+                              double scale, double shift, double* c) {
+  if (o->omega != 0.0 || o->alpha != 0.0) return 0;
+  /* local x = dx ca + dy sa, local y = dy ca - dx sa */
+  const double kx = axis == 0 ? o->cos0 : -o->sin0, ky = axis == 0 ? o->sin0 : o->cos0;
+  c[0] = scale * (kx * (x - o->pos[0]) + ky * (y - o->pos[1])) + shift;
+  c[1] = -scale * (kx * o->vel[0] + ky * o->vel[1]);
+  c[2] = -0.5 * scale * (kx * o->acc[0] + ky * o->acc[1]);
+  return 1;
+}
+
+/* |p - c(t)|^2 as a quadratic in t, when the object does not accelerate. */
+EXACT_FN int exact_distance2_poly(EXACT_GLOBAL const ExactObject* o, double x, double y,
+                                  double* c) {
+  if (o->acc[0] != 0.0 || o->acc[1] != 0.0) return 0;
+  const double dx = x - o->pos[0], dy = y - o->pos[1];
+  c[0] = dx * dx + dy * dy;
+  c[1] = -2.0 * (dx * o->vel[0] + dy * o->vel[1]);
+  c[2] = o->vel[0] * o->vel[0] + o->vel[1] * o->vel[1];
+  return 1;
+}
+
+EXACT_FN ExactLevels exact_levels1(double period, double offset) {
+  ExactLevels L;
+  L.period = period;
+  L.offsets[0] = offset;
+  L.count = 1;
+  return L;
+}
+
+#endif

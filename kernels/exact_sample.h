@@ -1,0 +1,224 @@
+/* Exact temporal integration of one spatial sample (after exact_common.h and
+ * every kernels/exact/NAME.h): the dispatch to each type's edges, the
+ * crossing search, and the sum over the segments between events,
+ *   I = sum_j L_j (F(b_j - centre) - F(a_j - centre)),
+ * L_j the scene's colour at the segment's midpoint (objects painted in order
+ * over the background), F the filter's signed CDF. C++ and OpenCL C. */
+#ifndef ACCUMCL_EXACT_SAMPLE_H
+#define ACCUMCL_EXACT_SAMPLE_H
+
+EXACT_FN int exact_edge_count(EXACT_GLOBAL const ExactObject* o) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge_count(o);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0;
+}
+
+EXACT_FN ExactLevels exact_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge_levels(o, e);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return exact_levels1(0.0, 0.0);
+}
+
+EXACT_FN double exact_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                           double y, double t) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge(o, data, e, x, y, t);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0.0;
+}
+
+EXACT_FN double exact_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                double x, double y, double a, double b) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge_rate(o, data, e, x, y, a, b);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0.0;
+}
+
+EXACT_FN int exact_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                            double y, double* c) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge_poly(o, data, e, x, y, c);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0;
+}
+
+/* The smallest root in (t0, t1] of c0 + c1 t + c2 t^2 = L, or EXACT_NONE. */
+EXACT_FN double exact_quadratic_next(const double* c, double L, double t0, double t1) {
+  const double a = c[2], b = c[1], k = c[0] - L;
+  double r0 = EXACT_NONE, r1 = EXACT_NONE;
+  if (a == 0.0) {
+    if (b != 0.0) r0 = -k / b;
+  } else {
+    const double disc = b * b - 4.0 * a * k;
+    if (disc < 0.0) return EXACT_NONE;
+    const double q = -0.5 * (b + (b >= 0.0 ? sqrt(disc) : -sqrt(disc)));
+    r0 = q / a;
+    if (q != 0.0) r1 = k / q;
+  }
+  double best = EXACT_NONE;
+  if (r0 > t0 && r0 <= t1) best = r0;
+  if (r1 > t0 && r1 <= t1 && r1 < best) best = r1;
+  return best;
+}
+
+/* The first crossing in (t0, t1] of an edge that is a quadratic in t: g is
+ * continuous, so the first level it reaches is a neighbour of g(t0). */
+EXACT_FN double exact_poly_next(const double* c, const ExactLevels* L, double t0, double t1) {
+  const double g0 = c[0] + t0 * (c[1] + t0 * c[2]);
+  double best = EXACT_NONE;
+  for (int j = 0; j < L->count; ++j) {
+    if (L->period > 0.0) {
+      const double below = L->offsets[j] + L->period * floor((g0 - L->offsets[j]) / L->period);
+      best = fmin(best, exact_quadratic_next(c, below, t0, t1));
+      best = fmin(best, exact_quadratic_next(c, below + L->period, t0, t1));
+    } else {
+      best = fmin(best, exact_quadratic_next(c, L->offsets[j], t0, t1));
+    }
+  }
+  return best;
+}
+
+EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
+                          double t, ExactRgb* c) {
+  switch (o->type) {
+#define EXACT_CASE(id, name)             \
+  case id:                               \
+    name##_cover(o, data, x, y, t, c);   \
+    break;
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+}
+
+/* The first time in (t0, t1] at which edge e of object o crosses one of its
+ * levels (to EXACT_EPS: the end of the bracket in which the level count
+ * changes), or EXACT_NONE. A bracket [a, b] is dropped when the distances
+ * of g(a) and g(b) to the nearest level add up to more than D (b - a), D a
+ * bound on |g'| over it: g cannot reach a level there. Visits count against
+ * the budget; past it the search stops and reports EXACT_NONE. */
+EXACT_FN double exact_next_crossing(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                    double x, double y, double t0, double t1,
+                                    ExactBudget* budget) {
+  const ExactLevels L = exact_edge_levels(o, e);
+  double poly[3];
+  if (exact_edge_poly(o, data, e, x, y, poly)) {
+    --budget->visits;
+    return exact_poly_next(poly, &L, t0, t1);
+  }
+  double sa[EXACT_STACK], sb[EXACT_STACK], sga[EXACT_STACK], sgb[EXACT_STACK];
+  int top = 0;
+  sa[0] = t0;
+  sb[0] = t1;
+  sga[0] = exact_edge(o, data, e, x, y, t0);
+  sgb[0] = exact_edge(o, data, e, x, y, t1);
+  top = 1;
+  while (top > 0) {
+    --top;
+    const double a = sa[top], b = sb[top], ga = sga[top], gb = sgb[top];
+    if (--budget->visits < 0) return EXACT_NONE;
+    const double D = exact_edge_rate(o, data, e, x, y, a, b);
+    if (D == 0.0) continue; /* g is constant on [a, b]: it crosses nothing */
+    /* The margin covers the rounding of g itself (a few ulps of its size):
+     * without it a bracket around a crossing at constant speed, where the
+     * two distances add up to D (b - a) exactly, could be dropped. */
+    const double margin = 1e-13 * (1.0 + fabs(ga) + fabs(gb));
+    if (exact_level_distance(ga, &L) + exact_level_distance(gb, &L) > D * (b - a) + margin)
+      continue;
+    const double m = 0.5 * (a + b);
+    if (b - a <= EXACT_EPS || top + 2 > EXACT_STACK || !(m > a && m < b)) {
+      if (exact_level_index(ga, &L) != exact_level_index(gb, &L)) return b;
+      continue;
+    }
+    const double gm = exact_edge(o, data, e, x, y, m);
+    /* Right half first on the stack, so that the left half is searched first. */
+    sa[top] = m, sb[top] = b, sga[top] = gm, sgb[top] = gb, ++top;
+    sa[top] = a, sb[top] = m, sga[top] = ga, sgb[top] = gm, ++top;
+  }
+  return EXACT_NONE;
+}
+
+/* The scene's colour at (x, y) and time t. */
+EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_objects,
+                              ExactData data, ExactRgb background, double x, double y, double t) {
+  ExactRgb c = background;
+  for (int i = 0; i < num_objects; ++i) exact_cover(objects + i, data, x, y, t, &c);
+  return c;
+}
+
+/* What one sample's integration cost. */
+typedef struct ExactCount {
+  long events;  /* segments summed */
+  int overflow; /* 1 + the object whose search ran out of budget, or 0 */
+} ExactCount;
+
+/* The filtered colour at (x, y): the filter F centred at `centre` (absolute
+ * frames), support [centre - R, centre + R] = [t0, t1]. */
+EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_objects,
+                               ExactData data, ExactRgb background, const ExactCdf* F,
+                               double centre, double t0, double t1, double x, double y,
+                               long budget_visits, ExactCount* count) {
+  ExactRgb sum;
+  sum.r = sum.g = sum.b = 0.0;
+  ExactBudget budget;
+  budget.visits = budget_visits;
+  budget.overflow_object = -1;
+  count->events = 0;
+  count->overflow = 0;
+  if (!(t1 > t0)) {  /* the comb: the colour at the centre */
+    count->events = 1;
+    return exact_shade(objects, num_objects, data, background, x, y, centre);
+  }
+  double t = t0;
+  double Fa = exact_cdf(F, t0 - centre);
+  while (t < t1) {
+    double next = t1;
+    for (int i = 0; i < num_objects && !count->overflow; ++i) {
+      EXACT_GLOBAL const ExactObject* o = objects + i;
+      const int edges = exact_edge_count(o);
+      for (int e = 0; e < edges; ++e) {
+        const double c = exact_next_crossing(o, data, e, x, y, t, next, &budget);
+        if (budget.visits < 0) {
+          count->overflow = 1 + i;
+          break;
+        }
+        if (c < next) next = c;
+      }
+    }
+    if (count->overflow) break;
+    const ExactRgb L = exact_shade(objects, num_objects, data, background, x, y, 0.5 * (t + next));
+    const double Fb = exact_cdf(F, next - centre);
+    const double w = Fb - Fa;
+    sum.r += L.r * w;
+    sum.g += L.g * w;
+    sum.b += L.b * w;
+    ++count->events;
+    Fa = Fb;
+    t = next;
+  }
+  return sum;
+}
+
+#endif

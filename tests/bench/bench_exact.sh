@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Exact integration against the fused pass path, same run, same machine:
+# time per frame and RMS error against the exact render, for the fence
+# (3 slats per frame), the star and the wagon wheel, Gaussian (sigma 0.5) and
+# box:width=0.5, 16 spatial samples.
+#   bench_exact.sh ACCUMCL [WIDTH HEIGHT]     (default 256 x 128)
+set -euo pipefail
+accumcl="$1"; W="${2:-256}"; H="${3:-128}"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+cx=$((W / 2)); cy=$((H / 2)); r=$((H / 2 - 8))
+cat > "$work/fence.json" <<J
+{ "width": $W, "height": $H, "objects": [ { "type": "fence", "period": 16, "duty": 0.5,
+  "motion": { "velocity": [48, 0] } } ] }
+J
+cat > "$work/star.json" <<J
+{ "width": $W, "height": $H, "objects": [ { "type": "star", "center": [$cx, $cy], "radius": $r,
+  "spokes": 36, "motion": { "velocity": [12, 0] } } ] }
+J
+cat > "$work/wheel.json" <<J
+{ "width": $W, "height": $H, "background": [0.05, 0.05, 0.05], "objects": [ { "type": "wheel",
+  "center": [$cx, $cy], "radius": $r, "spokes": 8, "spoke_width": 6, "rim_width": 6, "hub_radius": 8,
+  "motion": { "angular_velocity": 0.1125 } } ] }
+J
+seconds() { sed -n 's/.* in \([0-9.]*\) s.*/\1/p'; }
+rms() { oiiotool "$1" "$2" --diff 2>&1 | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'; }
+printf "%-6s %-14s %-10s %9s %12s %s\n" scene filter path seconds "rms vs exact" "events/sample"
+for scene in fence star wheel; do
+  for filter in gaussian box:width=0.5; do
+    tag="$scene.${filter%%:*}"
+    line="$("$accumcl" render "$work/$scene.json" --frames 0 --filter "$filter" --integrate exact \
+            --out "$work/$tag.exact.exr")"
+    ev="$(echo "$line" | sed -n 's/.*exact, \([0-9.]*\) events per sample on average, \([0-9]*\) at most.*/\1 (max \2)/p')"
+    printf "%-6s %-14s %-10s %9s %12s %s\n" "$scene" "$filter" exact "$(echo "$line" | seconds)" 0 "$ev"
+    for n in 16 64 256 1024 4096; do
+      line="$("$accumcl" render "$work/$scene.json" --frames 0 --filter "$filter" --samples "$n" \
+              --fused --accum fp64 --out "$work/$tag.$n.exr")"
+      printf "%-6s %-14s %-10s %9s %12s\n" "$scene" "$filter" "fused N=$n" "$(echo "$line" | seconds)" \
+        "$(rms "$work/$tag.$n.exr" "$work/$tag.exact.exr")"
+    done
+  done
+done

@@ -1,0 +1,306 @@
+// Exact temporal integration (--integrate exact): against the fence's closed
+// form, against high-N pass renders of every example scene, the kernel
+// against the C++ reference, and the crossing search against dense sampling.
+#include "device_fixture.hpp"
+#include "scene_builder.hpp"
+
+#include "accumcl/error.hpp"
+#include "accumcl/exact.hpp"
+#include "accumcl/reference_renderer.hpp"
+#include "accumcl/renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+namespace accumcl {
+namespace {
+
+using testing::DeviceTest;
+
+const char* const kFilters[] = {"comb",     "box:width=0.5", "triangle", "gaussian",
+                                "bspline",  "catmull-rom",   "mitchell", "lanczos"};
+
+// 16-point Gauss-Legendre on [a, b] of the filter (independent of Filter::cdf).
+double integrate_h(const Filter& h, double a, double b) {
+  static const double x[8] = {0.0950125098376374, 0.2816035507792589, 0.4580167776572274,
+                              0.6178762444026438, 0.7554044083550030, 0.8656312023878318,
+                              0.9445750230732326, 0.9894009349916499};
+  static const double w[8] = {0.1894506104550685, 0.1826034150449236, 0.1691565193950025,
+                              0.1495959888165767, 0.1246289712555339, 0.0951585116824928,
+                              0.0622535239386479, 0.0271524594117541};
+  // Split at the filter's pieces so each part is smooth.
+  std::vector<double> cuts{a, b};
+  for (double k : h.breakpoints())
+    if (k > a && k < b) cuts.push_back(k);
+  std::sort(cuts.begin(), cuts.end());
+  double sum = 0;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    // 8 sub-panels each: the Gaussian and Lanczos are smooth but not polynomial.
+    const int panels = 8;
+    for (int p = 0; p < panels; ++p) {
+      const double lo = cuts[i] + (cuts[i + 1] - cuts[i]) * p / panels;
+      const double hi = cuts[i] + (cuts[i + 1] - cuts[i]) * (p + 1) / panels;
+      const double c = 0.5 * (lo + hi), r = 0.5 * (hi - lo);
+      for (int k = 0; k < 8; ++k)
+        sum += w[k] * r * (h.evaluate(c - r * x[k]) + h.evaluate(c + r * x[k]));
+    }
+  }
+  return sum;
+}
+
+// The fence's closed form at point x: slats [m P, m P + d P) in s(t) = x - x0
+// - v t - a t^2 / 2; the times s crosses a slat edge are roots of a quadratic.
+double fence_exact(const Filter& h, double x, double x0, double v, double acc, double P, double d,
+                   double centre) {
+  if (h.is_comb()) {
+    const double s = (x - x0 - v * centre - 0.5 * acc * centre * centre) / P;
+    return s - std::floor(s) < d ? 1.0 : 0.0;
+  }
+  const double t0 = centre - h.radius(), t1 = centre + h.radius();
+  auto s_of = [&](double t) { return x - x0 - v * t - 0.5 * acc * t * t; };
+  std::vector<double> times{t0, t1};
+  const double s0 = s_of(t0), s1 = s_of(t1);
+  double lo = std::min(s0, s1), hi = std::max(s0, s1);
+  if (acc != 0) {
+    const double tv = -v / acc;  // the turning point
+    if (tv > t0 && tv < t1) lo = std::min(lo, s_of(tv)), hi = std::max(hi, s_of(tv));
+  }
+  for (double m = std::floor(lo / P) - 1; m * P <= hi + P; ++m)
+    for (double level : {m * P, m * P + d * P}) {
+      // x - x0 - level - v t - acc t^2 / 2 = 0
+      const double c = x - x0 - level;
+      if (acc == 0) {
+        if (v != 0) times.push_back(c / v);
+        continue;
+      }
+      const double disc = v * v + 2 * acc * c;
+      if (disc < 0) continue;
+      times.push_back((-v + std::sqrt(disc)) / acc);
+      times.push_back((-v - std::sqrt(disc)) / acc);
+    }
+  std::sort(times.begin(), times.end());
+  double sum = 0;
+  for (std::size_t i = 0; i + 1 < times.size(); ++i) {
+    const double a = std::max(times[i], t0), b = std::min(times[i + 1], t1);
+    if (!(b > a)) continue;
+    const double s = s_of(0.5 * (a + b)) / P;
+    if (s - std::floor(s) < d) sum += integrate_h(h, a - centre, b - centre);
+  }
+  return sum;
+}
+
+struct FenceCase {
+  std::string filter;
+  double slats_per_frame;
+  bool accelerating;
+  double offset;
+};
+
+class ExactFence : public ::testing::TestWithParam<FenceCase> {};
+
+TEST_P(ExactFence, EqualsTheClosedFormWithPointSampling) {
+  const FenceCase c = GetParam();
+  constexpr double P = 8, d = 0.5, x0 = 0.3;
+  const double v = c.slats_per_frame * P, acc = c.accelerating ? 0.7 * P : 0.0;
+  Motion m = testing::velocity(v, 0);
+  m.acceleration = {acc, 0};
+  const Scene s = testing::scene(24, 1, {testing::fence(P, d, {x0, 0}, m)});
+  const auto h = parse_filter(c.filter);
+  const std::int64_t frame = 2;
+  const std::vector<double> got =
+      reference_exact(s, *h, {{0, 0, 1}}, {frame, c.offset}, 1);
+  for (int i = 0; i < s.width; ++i) {
+    const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + c.offset);
+    EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, 1e-9) << "pixel " << i;
+  }
+}
+
+std::vector<FenceCase> fence_cases() {
+  std::vector<FenceCase> out;
+  for (const char* f : kFilters)
+    for (double speed : {0.0, 0.3, 1.0, 2.0, 3.0, 5.0, 7.5})
+      for (bool accelerating : {false, true})
+        out.push_back({f, speed, accelerating, accelerating ? 0.25 : 0.0});
+  return out;
+}
+
+std::string fence_name(const ::testing::TestParamInfo<FenceCase>& i) {
+  std::string n = i.param.filter + "_v" + std::to_string(int(i.param.slats_per_frame * 10)) +
+                  (i.param.accelerating ? "_accelerating_offset" : "");
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(Filters, ExactFence, ::testing::ValuesIn(fence_cases()), fence_name);
+
+// Scenes for the comparisons: every example (cut to a window that holds its
+// moving parts) and the mixed scene of every object type.
+Scene windowed(const std::string& file, int x, int y, int w, int h) {
+  Scene s = load_scene(std::string(ACCUMCL_SOURCE_DIR) + "/" + file);
+  for (SceneObject& o : s.objects) o.position.x -= x, o.position.y -= y;
+  s.width = w;
+  s.height = h;
+  return s;
+}
+
+struct SceneCase {
+  std::string name;
+  Scene scene;
+  std::int64_t frame;
+  std::string filter;
+};
+
+std::vector<SceneCase> scene_cases() {
+  return {
+      {"picket_fence", windowed("examples/picket_fence.json", 100, 0, 24, 4), 2, "gaussian"},
+      {"star", windowed("examples/star.json", 118, 30, 20, 12), 0, "box:width=0.5"},
+      {"wagon_wheel", windowed("examples/wagon_wheel.json", 150, 60, 16, 16), 3, "catmull-rom"},
+      {"mixed", windowed("tests/golden/mixed.json", 24, 16, 24, 16), 1, "triangle"},
+  };
+}
+
+class ExactScenes : public DeviceTest, public ::testing::WithParamInterface<SceneCase> {};
+
+// Pass renders in fp64 with a weighted grid approach exact as N grows.
+TEST_P(ExactScenes, PassRendersConvergeToIt) {
+  const SceneCase& c = GetParam();
+  const auto h = parse_filter(c.filter);
+  RenderOptions o;
+  o.filter = h;
+  o.spatial = parse_filter("gaussian:sigma=1");
+  o.spatial_samples = 4;
+  o.integrate = Integrate::Exact;
+  Renderer exact(device(), c.scene, o);
+  const Image e = exact.render(c.frame);
+  std::vector<double> rms;
+  double worst = 0;
+  for (std::int64_t n : {1024, 4096, 16384, 65536}) {
+    RenderOptions p = o;
+    p.integrate = Integrate::Passes;
+    p.fused = true;
+    p.accum.accum = AccumFormat::Fp64;
+    p.schedule.samples = n;
+    Renderer passes(device(), c.scene, p);
+    const Image r = passes.render(c.frame);
+    double sq = 0;
+    worst = 0;
+    for (std::size_t i = 0; i < e.pixels.size(); ++i) {
+      const double dlt = double(r.pixels[i]) - double(e.pixels[i]);
+      sq += dlt * dlt;
+      worst = std::max(worst, std::fabs(dlt));
+    }
+    rms.push_back(std::sqrt(sq / double(e.pixels.size())));
+  }
+  EXPECT_LT(worst, 2e-3) << c.name;
+  EXPECT_LT(rms.back(), 2e-4) << c.name;
+  EXPECT_LT(rms.back(), rms.front() / 4) << c.name << ": " << rms.front() << " -> " << rms.back();
+}
+
+// The kernel and the C++ reference run the same arithmetic.
+TEST_P(ExactScenes, KernelEqualsTheReference) {
+  const SceneCase& c = GetParam();
+  const auto h = parse_filter(c.filter);
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 4);
+  const int channels = c.scene.channels;
+  ExactIntegrator k(device(), c.scene, h, pattern, 0.0, channels);
+  k.enqueue(c.frame);
+  const std::vector<double> got = k.download_exact();
+  ExactStats stats;
+  const std::vector<double> want = reference_exact(c.scene, *h, pattern, {c.frame, 0.0}, channels, &stats);
+  ASSERT_EQ(got.size(), want.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
+  EXPECT_LT(worst, 1e-12) << c.name;
+  EXPECT_GT(stats.mean_events, 1.0) << c.name << ": the window should hold moving edges";
+  EXPECT_EQ(k.exact_stats().max_events, stats.max_events) << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ExactScenes, ::testing::ValuesIn(scene_cases()),
+                         [](const auto& i) { return i.param.name; });
+
+// A still scene: the filter integrates to 1 over one segment, so exact
+// integration is the comb, here the double-precision reference pass (the
+// float pass path may differ at a sample that lies within float rounding of
+// an edge).
+TEST_F(DeviceTest, ExactOfAStillSceneIsTheCombRender) {
+  Scene s = load_scene(std::string(ACCUMCL_SOURCE_DIR) + "/tests/golden/mixed.json");
+  for (SceneObject& o : s.objects) o.motion = Motion{};
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 4);
+  for (const char* f : {"lanczos", "box", "catmull-rom"}) {
+    ExactIntegrator k(device(), s, parse_filter(f), pattern, 0.0, s.channels);
+    k.enqueue(3);
+    const std::vector<double> e = k.download_exact();
+    const std::vector<double> c = reference_pass(s, pattern, 3.0, 0, 0, s.channels);
+    ASSERT_EQ(e.size(), c.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < e.size(); ++i) worst = std::max(worst, std::fabs(e[i] - c[i]));
+    EXPECT_LT(worst, 1e-12) << f;
+    EXPECT_EQ(k.exact_stats().max_events, 1) << f << ": nothing moves, one segment";
+  }
+}
+
+// The crossing search on random polygons and motions: between successive
+// events the reference renderer's colour does not change (dense sampling),
+// and the midpoint's colour is what exact integration paints.
+TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int cases = 0, segments = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<Vec2> pts;
+    const int n = 3 + trial % 6;
+    for (int i = 0; i < n; ++i) pts.push_back({6 * u(rng), 6 * u(rng)});
+    Motion m;
+    m.velocity = {3 * u(rng), 3 * u(rng)};
+    m.acceleration = trial % 2 ? Vec2{2 * u(rng), 2 * u(rng)} : Vec2{};
+    m.angular_velocity = trial % 3 ? 0.2 * u(rng) : 0.0;
+    m.angular_acceleration = trial % 4 == 1 ? 0.1 * u(rng) : 0.0;
+    SceneObject p = testing::polygon({8 + 2 * u(rng), 8 + 2 * u(rng)}, pts, m);
+    p.angle = u(rng);
+    const Scene s = testing::scene(16, 16, {p});
+    for (int q = 0; q < 50; ++q, ++cases) {
+      const double x = 8 + 7 * u(rng), y = 8 + 7 * u(rng);
+      const double t0 = -1.5 + 0.1 * u(rng), t1 = 1.5 + 0.1 * u(rng);
+      const std::vector<double> ev = reference_exact_events(s, x, y, t0, t1);
+      ASSERT_FALSE(ev.empty());
+      EXPECT_EQ(ev.back(), t1);
+      double a = t0;
+      for (double b : ev) {
+        ++segments;
+        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
+        // Dense samples inside the segment (away from its ends by 1e-9).
+        for (int k = 1; k < 16; ++k) {
+          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
+          if (!(t > a && t < b)) continue;
+          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
+              << "trial " << trial << " point (" << x << ", " << y << ") segment [" << a << ", "
+              << b << "] t " << t;
+        }
+        a = b;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 100000);
+  RecordProperty("segments", segments);
+}
+
+TEST_F(DeviceTest, ExactRefusesTheTBufferAndFused) {
+  const Scene s = testing::scene(4, 4, {testing::fence(4, 0.5)});
+  RenderOptions o;
+  o.filter = parse_filter("box");
+  o.integrate = Integrate::Exact;
+  RenderOptions t = o;
+  t.hardware = parse_hardware("tbuffer:4");
+  EXPECT_THROW(Renderer r(device(), s, t), InputError);
+  RenderOptions f = o;
+  f.fused = true;
+  EXPECT_THROW(Renderer r(device(), s, f), InputError);
+}
+
+}  // namespace
+}  // namespace accumcl
