@@ -90,8 +90,8 @@ def main():
     accumcl, frames = sys.argv[1], sys.argv[2]
     period, x0, accel, duty = 16.0, 0.0, 16.0, 0.5
     print("### Picket fence: residual contrast (signed)\n")
-    print("| figure | filter | slats/frame | measured | predicted H_t(v/P) |")
-    print("| --- | --- | ---: | ---: | ---: |")
+    print("| figure | filter | slats/frame | measured (256 passes) | exact | predicted H_t(v/P) |")
+    print("| --- | --- | ---: | ---: | ---: | ---: |")
     still = fence_contrast(read_exr(os.path.join(frames, "fence_box.0000.exr")), period,
                            x0 + duty * period / 2)
     rows = [("a", "box:width=0.5", 0), ("b", "box:width=0.5", 1), ("c", "box:width=0.5", 2),
@@ -101,8 +101,11 @@ def main():
         img = read_exr(os.path.join(frames, "%s.%04d.exr" % (name, k)))
         centre = x0 + 0.5 * accel * k * k + duty * period / 2
         measured = fence_contrast(img, period, centre) / still
+        exact_img = read_exr(os.path.join(frames, "%s_exact.%04d.exr" % (name, k)))
+        exact = fence_contrast(exact_img, period, centre) / still
         predicted = filter_response(accumcl, spec, float(k))
-        print("| 5%s | %s | %d | %+.3f | %+.3f |" % (fig, spec, k, measured, predicted))
+        print("| 5%s | %s | %d | %+.3f | %+.4f | %+.3f |" % (fig, spec, k, measured, exact,
+                                                           predicted))
 
     print("\n### Wagon wheel: apparent rotation per frame\n")
     spokes, omega, centre, radius = 8, 0.1125, (128.0, 128.0), 60.0

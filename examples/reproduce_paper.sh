@@ -41,6 +41,11 @@ render "$here/picket_fence.json" --filter box:width=0.5 --samples 256 --frames 0
   --out "$frames/fence_box.####.exr"
 render "$here/picket_fence.json" --filter gaussian --samples 256 --frames 3 \
   --out "$frames/fence_gaussian.####.exr"
+# The same frames integrated exactly (the N = infinity limit of the passes).
+render "$here/picket_fence.json" --filter box:width=0.5 --integrate exact --frames 0-5 \
+  --out "$frames/fence_box_exact.####.exr"
+render "$here/picket_fence.json" --filter gaussian --integrate exact --frames 3 \
+  --out "$frames/fence_gaussian_exact.####.exr"
 for k in 0 1 2 3 5; do
   oiiotool "$frames/fence_box.000$k.exr" -d uint8 -o "$out/fence_box_$k.png"
 done

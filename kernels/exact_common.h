@@ -198,6 +198,11 @@ EXACT_FN int exact_local_poly(EXACT_GLOBAL const ExactObject* o, double x, doubl
   return 1;
 }
 
+/* The object's position does not change. */
+EXACT_FN int exact_at_rest(EXACT_GLOBAL const ExactObject* o) {
+  return o->vel[0] == 0.0 && o->vel[1] == 0.0 && o->acc[0] == 0.0 && o->acc[1] == 0.0;
+}
+
 /* |p - c(t)|^2 as a quadratic in t, when the object does not accelerate. */
 EXACT_FN int exact_distance2_poly(EXACT_GLOBAL const ExactObject* o, double x, double y,
                                   double* c) {
@@ -207,6 +212,25 @@ EXACT_FN int exact_distance2_poly(EXACT_GLOBAL const ExactObject* o, double x, d
   c[1] = -2.0 * (dx * o->vel[0] + dy * o->vel[1]);
   c[2] = o->vel[0] * o->vel[0] + o->vel[1] * o->vel[1];
   return 1;
+}
+
+/* The smallest root in (t0, t1] of c0 + c1 t + c2 t^2 = L, or EXACT_NONE. */
+EXACT_FN double exact_quadratic_next(const double* c, double L, double t0, double t1) {
+  const double a = c[2], b = c[1], k = c[0] - L;
+  double r0 = EXACT_NONE, r1 = EXACT_NONE;
+  if (a == 0.0) {
+    if (b != 0.0) r0 = -k / b;
+  } else {
+    const double disc = b * b - 4.0 * a * k;
+    if (disc < 0.0) return EXACT_NONE;
+    const double q = -0.5 * (b + (b >= 0.0 ? sqrt(disc) : -sqrt(disc)));
+    r0 = q / a;
+    if (q != 0.0) r1 = k / q;
+  }
+  double best = EXACT_NONE;
+  if (r0 > t0 && r0 <= t1) best = r0;
+  if (r1 > t0 && r1 <= t1 && r1 < best) best = r1;
+  return best;
 }
 
 EXACT_FN ExactLevels exact_levels1(double period, double offset) {

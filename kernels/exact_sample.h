@@ -18,11 +18,12 @@ EXACT_FN int exact_edge_count(EXACT_GLOBAL const ExactObject* o) {
   return 0;
 }
 
-EXACT_FN ExactLevels exact_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+EXACT_FN ExactLevels exact_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                       double y) {
   switch (o->type) {
 #define EXACT_CASE(id, name) \
   case id:                   \
-    return name##_edge_levels(o, e);
+    return name##_edge_levels(o, e, x, y);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
 #undef EXACT_CASE
   }
@@ -65,40 +66,37 @@ EXACT_FN int exact_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0;
 }
 
-/* The smallest root in (t0, t1] of c0 + c1 t + c2 t^2 = L, or EXACT_NONE. */
-EXACT_FN double exact_quadratic_next(const double* c, double L, double t0, double t1) {
-  const double a = c[2], b = c[1], k = c[0] - L;
-  double r0 = EXACT_NONE, r1 = EXACT_NONE;
-  if (a == 0.0) {
-    if (b != 0.0) r0 = -k / b;
-  } else {
-    const double disc = b * b - 4.0 * a * k;
-    if (disc < 0.0) return EXACT_NONE;
-    const double q = -0.5 * (b + (b >= 0.0 ? sqrt(disc) : -sqrt(disc)));
-    r0 = q / a;
-    if (q != 0.0) r1 = k / q;
-  }
-  double best = EXACT_NONE;
-  if (r0 > t0 && r0 <= t1) best = r0;
-  if (r1 > t0 && r1 <= t1 && r1 < best) best = r1;
-  return best;
-}
-
 /* The first crossing in (t0, t1] of an edge that is a quadratic in t: g is
- * continuous, so the first level it reaches is a neighbour of g(t0). */
+ * continuous, so the first level it reaches is one of the levels next to
+ * g(t0): two on each side of it, since t0 is usually the time g crossed a
+ * level and g(t0) may lie on either side of that one by rounding. */
 EXACT_FN double exact_poly_next(const double* c, const ExactLevels* L, double t0, double t1) {
   const double g0 = c[0] + t0 * (c[1] + t0 * c[2]);
   double best = EXACT_NONE;
   for (int j = 0; j < L->count; ++j) {
     if (L->period > 0.0) {
       const double below = L->offsets[j] + L->period * floor((g0 - L->offsets[j]) / L->period);
-      best = fmin(best, exact_quadratic_next(c, below, t0, t1));
-      best = fmin(best, exact_quadratic_next(c, below + L->period, t0, t1));
+      for (int m = -1; m <= 2; ++m)
+        best = fmin(best, exact_quadratic_next(c, below + m * L->period, t0, t1));
     } else {
       best = fmin(best, exact_quadratic_next(c, L->offsets[j], t0, t1));
     }
   }
   return best;
+}
+
+/* A type's closed form for the next crossing of edge e, where it has one
+ * beyond a quadratic edge (returns 1 and sets *next). */
+EXACT_FN int exact_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                             double y, double t0, double t1, double* next) {
+  switch (o->type) {
+#define EXACT_CASE(id, name) \
+  case id:                   \
+    return name##_edge_next(o, data, e, x, y, t0, t1, next);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0;
 }
 
 EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
@@ -122,8 +120,12 @@ EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, dou
 EXACT_FN double exact_next_crossing(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
                                     double x, double y, double t0, double t1,
                                     ExactBudget* budget) {
-  const ExactLevels L = exact_edge_levels(o, e);
-  double poly[3];
+  const ExactLevels L = exact_edge_levels(o, e, x, y);
+  double poly[3], closed;
+  if (exact_edge_next(o, data, e, x, y, t0, t1, &closed)) {
+    --budget->visits;
+    return closed;
+  }
   if (exact_edge_poly(o, data, e, x, y, poly)) {
     --budget->visits;
     return exact_poly_next(poly, &L, t0, t1);

@@ -1,6 +1,7 @@
 // Exact temporal integration (--integrate exact): against the fence's closed
 // form, against high-N pass renders of every example scene, the kernel
 // against the C++ reference, and the crossing search against dense sampling.
+#include "cli_runner.hpp"
 #include "device_fixture.hpp"
 #include "scene_builder.hpp"
 
@@ -12,8 +13,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <random>
+#include <ostream>
 #include <string>
 
 namespace accumcl {
@@ -21,8 +24,8 @@ namespace {
 
 using testing::DeviceTest;
 
-const char* const kFilters[] = {"comb",     "box:width=0.5", "triangle", "gaussian",
-                                "bspline",  "catmull-rom",   "mitchell", "lanczos"};
+const std::vector<std::string> kFilters = {"comb",    "box:width=0.5", "triangle", "gaussian",
+                                           "bspline", "catmull-rom",   "mitchell", "lanczos"};
 
 // 16-point Gauss-Legendre on [a, b] of the filter (independent of Filter::cdf).
 double integrate_h(const Filter& h, double a, double b) {
@@ -93,50 +96,38 @@ double fence_exact(const Filter& h, double x, double x0, double v, double acc, d
   return sum;
 }
 
-struct FenceCase {
-  std::string filter;
-  double slats_per_frame;
-  bool accelerating;
-  double offset;
-};
-
-class ExactFence : public ::testing::TestWithParam<FenceCase> {};
+// One test per filter (each ctest test is a process of its own); inside it,
+// every speed, with and without acceleration and a shutter offset.
+class ExactFence : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ExactFence, EqualsTheClosedFormWithPointSampling) {
-  const FenceCase c = GetParam();
+  const auto h = parse_filter(GetParam());
   constexpr double P = 8, d = 0.5, x0 = 0.3;
-  const double v = c.slats_per_frame * P, acc = c.accelerating ? 0.7 * P : 0.0;
-  Motion m = testing::velocity(v, 0);
-  m.acceleration = {acc, 0};
-  const Scene s = testing::scene(24, 1, {testing::fence(P, d, {x0, 0}, m)});
-  const auto h = parse_filter(c.filter);
-  const std::int64_t frame = 2;
-  const std::vector<double> got =
-      reference_exact(s, *h, {{0, 0, 1}}, {frame, c.offset}, 1);
-  for (int i = 0; i < s.width; ++i) {
-    const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + c.offset);
-    EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, 1e-9) << "pixel " << i;
-  }
+  for (double speed : {0.0, 0.3, 1.0, 2.0, 3.0, 5.0, 7.5})
+    for (bool accelerating : {false, true}) {
+      const double v = speed * P, acc = accelerating ? 0.7 * P : 0.0;
+      const double offset = accelerating ? 0.25 : 0.0;
+      SCOPED_TRACE(std::to_string(speed) + " slats/frame" +
+                   (accelerating ? ", accelerating, shutter offset 0.25" : ""));
+      Motion m = testing::velocity(v, 0);
+      m.acceleration = {acc, 0};
+      const Scene s = testing::scene(24, 1, {testing::fence(P, d, {x0, 0}, m)});
+      const std::int64_t frame = 2;
+      const std::vector<double> got = reference_exact(s, *h, {{0, 0, 1}}, {frame, offset}, 1);
+      for (int i = 0; i < s.width; ++i) {
+        const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + offset);
+        EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, 1e-9) << "pixel " << i;
+      }
+    }
 }
 
-std::vector<FenceCase> fence_cases() {
-  std::vector<FenceCase> out;
-  for (const char* f : kFilters)
-    for (double speed : {0.0, 0.3, 1.0, 2.0, 3.0, 5.0, 7.5})
-      for (bool accelerating : {false, true})
-        out.push_back({f, speed, accelerating, accelerating ? 0.25 : 0.0});
-  return out;
-}
-
-std::string fence_name(const ::testing::TestParamInfo<FenceCase>& i) {
-  std::string n = i.param.filter + "_v" + std::to_string(int(i.param.slats_per_frame * 10)) +
-                  (i.param.accelerating ? "_accelerating_offset" : "");
-  for (char& ch : n)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return n;
-}
-
-INSTANTIATE_TEST_SUITE_P(Filters, ExactFence, ::testing::ValuesIn(fence_cases()), fence_name);
+INSTANTIATE_TEST_SUITE_P(Filters, ExactFence, ::testing::ValuesIn(kFilters),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
 
 // Scenes for the comparisons: every example (cut to a window that holds its
 // moving parts) and the mixed scene of every object type.
@@ -154,6 +145,8 @@ struct SceneCase {
   std::int64_t frame;
   std::string filter;
 };
+
+void PrintTo(const SceneCase& c, std::ostream* os) { *os << c.name << ", " << c.filter; }
 
 std::vector<SceneCase> scene_cases() {
   return {
@@ -273,10 +266,10 @@ TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
       for (double b : ev) {
         ++segments;
         const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
-        // Dense samples inside the segment (away from its ends by 1e-9).
-        for (int k = 1; k < 16; ++k) {
+        // Dense samples inside the segment, away from its ends by 1e-9
+        // (segments narrower than 1e-8, events a rounding apart, weigh nothing).
+        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
           const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
-          if (!(t > a && t < b)) continue;
           ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
               << "trial " << trial << " point (" << x << ", " << y << ") segment [" << a << ", "
               << b << "] t " << t;
@@ -287,6 +280,48 @@ TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
   }
   EXPECT_EQ(cases, 100000);
   RecordProperty("segments", segments);
+}
+
+// The same for every other object type, moving or at rest and turning (the
+// closed-form paths of each type's edges included).
+TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Image img(5, 4, 2);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 7) / 7.0f;
+  for (int trial = 0; trial < 1000; ++trial) {
+    Motion m;
+    const bool at_rest = trial % 2 == 0;
+    if (!at_rest) m.velocity = {4 * u(rng), 4 * u(rng)};
+    if (trial % 4 == 1) m.acceleration = {3 * u(rng), 3 * u(rng)};
+    m.angular_velocity = trial % 3 ? 0.3 * u(rng) : 0.0;
+    m.angular_acceleration = trial % 5 == 1 ? 0.2 * u(rng) : 0.0;
+    const Vec2 c{8 + 2 * u(rng), 8 + 2 * u(rng)};
+    SceneObject o;
+    switch (trial % 4) {
+      case 0: o = testing::wheel(c, 7, 1 + trial % 7, 1 + std::fabs(2 * u(rng)), 1.5, 1.2, m); break;
+      case 1: o = testing::star(c, 7, 3 + trial % 9, m); break;
+      case 2: o = testing::fence(3 + std::fabs(3 * u(rng)), 0.5 + 0.4 * u(rng), c, m); break;
+      default: o = testing::sprite(c, img, m); break;
+    }
+    o.angle = u(rng);
+    const Scene s = testing::scene(16, 16, {o});
+    for (int q = 0; q < 20; ++q) {
+      const double x = 8 + 7 * u(rng), y = 8 + 7 * u(rng);
+      const std::vector<double> ev = reference_exact_events(s, x, y, -1.5, 1.5);
+      double a = -1.5;
+      for (double b : ev) {
+        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
+        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
+          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
+          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
+              << o.type_name() << " trial " << trial << " point (" << x << ", " << y
+              << ") segment [" << a << ", " << b << "] t " << t;
+        }
+        a = b;
+      }
+    }
+  }
 }
 
 TEST_F(DeviceTest, ExactRefusesTheTBufferAndFused) {
@@ -300,6 +335,30 @@ TEST_F(DeviceTest, ExactRefusesTheTBufferAndFused) {
   RenderOptions f = o;
   f.fused = true;
   EXPECT_THROW(Renderer r(device(), s, f), InputError);
+}
+
+// The command: exact mode renders, reports events, notes what it ignores,
+// and refuses what it cannot honour with exit 2 and one line.
+TEST(ExactCli, RendersNotesAndRefuses) {
+  const std::string dir = testing::temp_dir("exact_cli");
+  const std::string scene = std::string(ACCUMCL_SOURCE_DIR) + "/examples/star.json";
+  const std::string base = "render '" + scene + "' --spatial-samples 1 --integrate exact ";
+  const auto ok = testing::run_cli(base + "--filter gaussian --samples 64 --accum snorm16 --out '" +
+                                   dir + "/star.exr'");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("exact,"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("events per sample"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.err.find("ignores --samples, --accum"), std::string::npos) << ok.err;
+  EXPECT_EQ(std::count(ok.err.begin(), ok.err.end(), '\n'), 1) << ok.err;
+  EXPECT_EQ(read_image(dir + "/star.exr").width, 256);
+  for (const std::string& bad : {std::string("--fused"), std::string("--hardware tbuffer:4"),
+                                 std::string("--integrate sideways")}) {
+    const auto r = testing::run_cli(base + bad + " --out '" + dir + "/bad.exr'");
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--integrate"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/bad.exr")) << bad;
+  }
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
  * m * period and m * period + duty * period. */
 EXACT_FN int fence_edge_count(EXACT_GLOBAL const ExactObject* o) { return 1; }
 
-EXACT_FN ExactLevels fence_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+EXACT_FN ExactLevels fence_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                         double y) {
   ExactLevels L = exact_levels1(o->param[0], 0.0);
   L.offsets[1] = o->param[1] * o->param[0];
   L.count = 2;
@@ -24,6 +25,11 @@ EXACT_FN double fence_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
 EXACT_FN int fence_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
   return exact_local_poly(o, x, y, 0, 1.0, 0.0, c);
+}
+
+EXACT_FN int fence_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                          double y, double t0, double t1, double* next) {
+  return 0; /* no closed form beyond fence_edge_poly */
 }
 
 EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,

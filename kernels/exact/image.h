@@ -4,7 +4,8 @@
  * the levels m (the sides included). */
 EXACT_FN int image_edge_count(EXACT_GLOBAL const ExactObject* o) { return 2; }
 
-EXACT_FN ExactLevels image_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+EXACT_FN ExactLevels image_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                         double y) {
   return exact_levels1(1.0, 0.0);
 }
 
@@ -22,6 +23,11 @@ EXACT_FN double image_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
 EXACT_FN int image_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
   return exact_local_poly(o, x, y, e, 1.0, 0.5 * o->param[e], c);
+}
+
+EXACT_FN int image_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                          double y, double t0, double t1, double* next) {
+  return 0; /* no closed form beyond image_edge_poly */
 }
 
 EXACT_FN void image_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,

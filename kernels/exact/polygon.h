@@ -4,7 +4,8 @@
  * the e-th side, level 0 (the side's whole line, a superset). */
 EXACT_FN int polygon_edge_count(EXACT_GLOBAL const ExactObject* o) { return o->count; }
 
-EXACT_FN ExactLevels polygon_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+EXACT_FN ExactLevels polygon_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                         double y) {
   return exact_levels1(0.0, 0.0);
 }
 
@@ -38,6 +39,11 @@ EXACT_FN int polygon_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data
   c[1] = ex * ly[1] - ey * lx[1];
   c[2] = ex * ly[2] - ey * lx[2];
   return 1;
+}
+
+EXACT_FN int polygon_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                          double y, double t0, double t1, double* next) {
+  return 0; /* no closed form beyond polygon_edge_poly */
 }
 
 EXACT_FN void polygon_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,

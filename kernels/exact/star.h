@@ -5,7 +5,8 @@
  * number of periods, so it changes no coverage). */
 EXACT_FN int star_edge_count(EXACT_GLOBAL const ExactObject* o) { return 2; }
 
-EXACT_FN ExactLevels star_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+EXACT_FN ExactLevels star_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                         double y) {
   return e == 0 ? exact_levels1(0.0, o->param[0] * o->param[0]) : exact_levels1(0.5, 0.0);
 }
 
@@ -29,7 +30,48 @@ EXACT_FN double star_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data
 
 EXACT_FN int star_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                             double y, double* c) {
-  return e == 0 ? exact_distance2_poly(o, x, y, c) : 0;
+  if (e == 0) return exact_distance2_poly(o, x, y, c);
+  /* At rest but turning, the polar angle is constant: u is the angle's quadratic. */
+  if (!exact_at_rest(o)) return 0;
+  c[0] = star_edge(o, data, 1, x, y, 0.0);
+  c[1] = -o->omega * o->spokes;
+  c[2] = -0.5 * o->alpha * o->spokes;
+  return 1;
+}
+
+/* A star that moves without turning: u crosses the level j/2 where the point
+ * crosses the ray at polar angle 2 pi (angle + j / (2 spokes)), a root of the
+ * quadratic cross(ray, p - c(t)) with the point on the ray's side. The first
+ * level reached is next to u(t0) (two on each side, as exact_poly_next). */
+EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                            double y, double t0, double t1, double* next) {
+  if (e != 1 || o->omega != 0.0 || o->alpha != 0.0 || exact_at_rest(o)) return 0;
+  const double dx = x - o->pos[0], dy = y - o->pos[1];
+  const double j0 = floor(2.0 * star_edge(o, data, 1, x, y, t0));
+  double best = EXACT_NONE;
+  for (int m = -1; m <= 2; ++m) {
+    const double phi = EXACT_TWO_PI * (o->angle + (j0 + m) / (2.0 * o->spokes));
+    const double cp = cos(phi), sp = sin(phi);
+    /* sp dx(t) - cp dy(t), dx(t) = dx - vel t - acc t^2 / 2 */
+    double c[3];
+    c[0] = sp * dx - cp * dy;
+    c[1] = -(sp * o->vel[0] - cp * o->vel[1]);
+    c[2] = -0.5 * (sp * o->acc[0] - cp * o->acc[1]);
+    double from = t0;
+    for (int root = 0; root < 2; ++root) {
+      const double r = exact_quadratic_next(c, 0.0, from, t1);
+      if (r >= EXACT_NONE) break;
+      const double ax = dx - o->vel[0] * r - 0.5 * o->acc[0] * r * r;
+      const double ay = dy - o->vel[1] * r - 0.5 * o->acc[1] * r * r;
+      if (cp * ax + sp * ay > 0.0) {
+        best = fmin(best, r);
+        break;
+      }
+      from = r;  /* the opposite ray: try the quadratic's other root */
+    }
+  }
+  *next = best;
+  return 1;
 }
 
 EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,

@@ -1,10 +1,33 @@
 /* wheel (host/include/accumcl/objects/wheel.hpp) under exact integration.
- * Edge 0: |p - c|^2 with the levels hub^2, rim_inner^2 and radius^2; then for
- * each spoke k (along the angle + k / spokes) its coordinate across the spoke
- * (levels -w/2 and w/2) and along it (level 0). */
-EXACT_FN int wheel_edge_count(EXACT_GLOBAL const ExactObject* o) { return 1 + 2 * o->spokes; }
+ * Edge 0: |p - c|^2 with the levels hub^2, rim_inner^2 and radius^2. A
+ * moving wheel then has, for each spoke k (along the angle + k / spokes), its
+ * coordinate across the spoke (levels -w/2 and w/2) and along it (level 0).
+ * A wheel at rest (turning only) has instead one edge, the point's angle
+ * from the spokes in spoke periods, rho = (polar angle / 2 pi - angle) *
+ * spokes, with the levels m +- asin(w / 2r) spokes / 2 pi where the point
+ * enters and leaves a spoke at its fixed distance r. */
+EXACT_FN int wheel_edge_count(EXACT_GLOBAL const ExactObject* o) {
+  return exact_at_rest(o) ? 2 : 1 + 2 * o->spokes;
+}
 
-EXACT_FN ExactLevels wheel_edge_levels(EXACT_GLOBAL const ExactObject* o, int e) {
+/* Half the angle a spoke covers at distance r, in spoke periods: asin(w/2r)
+ * turns, or the spoke's whole outward half-plane (1/4 turn) when r <= w/2;
+ * at most 1/2 (then the spokes cover the whole circle). */
+EXACT_FN double wheel_half_angle(EXACT_GLOBAL const ExactObject* o, double r) {
+  const double turns = r > o->param[1] ? asin(o->param[1] / r) / EXACT_TWO_PI : 0.25;
+  return fmin(0.5, turns * o->spokes);
+}
+
+EXACT_FN ExactLevels wheel_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
+                                         double y) {
+  if (e == 1 && exact_at_rest(o)) {
+    const double dx = x - o->pos[0], dy = y - o->pos[1];
+    const double h = wheel_half_angle(o, sqrt(dx * dx + dy * dy));
+    ExactLevels L = exact_levels1(1.0, -h);
+    L.offsets[1] = h;
+    L.count = 2;
+    return L;
+  }
   ExactLevels L = exact_levels1(0.0, 0.0);
   if (e == 0) {
     L.offsets[0] = o->param[3] * o->param[3];
@@ -23,6 +46,7 @@ EXACT_FN double wheel_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, in
                            double y, double t) {
   const ExactFrame f = exact_frame(o, x, y, t);
   if (e == 0) return f.dx * f.dx + f.dy * f.dy;
+  if (exact_at_rest(o)) return (atan2(f.dy, f.dx) / EXACT_TWO_PI - f.angle) * o->spokes;
   const int k = (e - 1) / 2;
   const double phi = EXACT_TWO_PI * (f.angle + (double)k / o->spokes);
   const double cp = cos(phi), sp = sin(phi);
@@ -32,12 +56,19 @@ EXACT_FN double wheel_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, in
 EXACT_FN double wheel_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                                 double y, double a, double b) {
   const ExactRates r = exact_rates(o, x, y, a, b);
-  return e == 0 ? 2.0 * r.dmax * r.speed : exact_local_rate(r);
+  if (e == 0) return 2.0 * r.dmax * r.speed;
+  return exact_at_rest(o) ? o->spokes * r.turn : exact_local_rate(r);
 }
 
 EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
   if (e == 0) return exact_distance2_poly(o, x, y, c);
+  if (exact_at_rest(o)) {
+    c[0] = wheel_edge(o, data, 1, x, y, 0.0);
+    c[1] = -o->omega * o->spokes;
+    c[2] = -0.5 * o->alpha * o->spokes;
+    return 1;
+  }
   if (o->omega != 0.0 || o->alpha != 0.0) return 0;
   /* spoke k's frame is the wheel's turned by k / spokes: rotate the local axes */
   const int k = (e - 1) / 2;
@@ -48,6 +79,11 @@ EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   c[1] = -(kx * o->vel[0] + ky * o->vel[1]);
   c[2] = -0.5 * (kx * o->acc[0] + ky * o->acc[1]);
   return 1;
+}
+
+EXACT_FN int wheel_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                          double y, double t0, double t1, double* next) {
+  return 0; /* no closed form beyond wheel_edge_poly */
 }
 
 EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
