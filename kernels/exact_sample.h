@@ -66,23 +66,58 @@ EXACT_FN int exact_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0;
 }
 
-/* The first crossing in (t0, t1] of an edge that is a quadratic in t: g is
- * continuous, so the first level it reaches is one of the levels next to
- * g(t0): two on each side of it, since t0 is usually the time g crossed a
- * level and g(t0) may lie on either side of that one by rounding. */
-EXACT_FN double exact_poly_next(const double* c, const ExactLevels* L, double t0, double t1) {
-  const double g0 = c[0] + t0 * (c[1] + t0 * c[2]);
-  double best = EXACT_NONE;
+/* The two smallest levels >= x (up) or the two largest <= x (down). */
+EXACT_FN void exact_two_levels(double x, const ExactLevels* L, int up, double* l1, double* l2) {
+  double a = up ? EXACT_NONE : -EXACT_NONE, b = a;
   for (int j = 0; j < L->count; ++j) {
+    double cand[2];
+    int n = 1;
     if (L->period > 0.0) {
-      const double below = L->offsets[j] + L->period * floor((g0 - L->offsets[j]) / L->period);
-      for (int m = -1; m <= 2; ++m)
-        best = fmin(best, exact_quadratic_next(c, below + m * L->period, t0, t1));
+      const double k = up ? ceil((x - L->offsets[j]) / L->period)
+                          : floor((x - L->offsets[j]) / L->period);
+      cand[0] = L->offsets[j] + L->period * k;
+      cand[1] = L->offsets[j] + L->period * (up ? k + 1.0 : k - 1.0);
+      n = 2;
     } else {
-      best = fmin(best, exact_quadratic_next(c, L->offsets[j], t0, t1));
+      cand[0] = L->offsets[j];
+      if (up ? cand[0] < x : cand[0] > x) continue;
+    }
+    for (int q = 0; q < n; ++q) {
+      const double v = cand[q];
+      /* Levels that coincide (to rounding) count once, so that the second is
+       * really the next one. */
+      const double same = 1e-12 * (1.0 + fabs(v));
+      if (fabs(v - a) <= same || fabs(v - b) <= same) continue;
+      if (up ? v < a : v > a) b = a, a = v;
+      else if (up ? v < b : v > b) b = v;
     }
   }
-  return best;
+  *l1 = a;
+  *l2 = b;
+}
+
+/* The first crossing in (t0, t1] of an edge that is a quadratic in t. On
+ * each side of its vertex g is monotone, so the first level it reaches there
+ * is the next one in its direction; t0 is usually the time g crossed a level
+ * and g(t0) may lie on either side of it by rounding, hence the margin and
+ * the second level. */
+EXACT_FN double exact_poly_next(const double* c, const ExactLevels* L, double t0, double t1) {
+  const double slope = c[1] + 2.0 * c[2] * t0;
+  if (slope == 0.0 && c[2] == 0.0) return EXACT_NONE; /* constant */
+  int up = slope > 0.0 || (slope == 0.0 && c[2] > 0.0);
+  const double tv = c[2] != 0.0 ? -c[1] / (2.0 * c[2]) : EXACT_NONE;
+  const int turns = tv > t0 && tv < t1;
+  const double end = turns ? tv : t1;
+  double g = c[0] + t0 * (c[1] + t0 * c[2]);
+  double l1, l2;
+  exact_two_levels(up ? g - 1e-12 * (1.0 + fabs(g)) : g + 1e-12 * (1.0 + fabs(g)), L, up, &l1, &l2);
+  double best = fmin(exact_quadratic_next(c, l1, t0, end), exact_quadratic_next(c, l2, t0, end));
+  if (best < EXACT_NONE || !turns) return best;
+  /* Past the vertex g runs back from its extreme g(tv). */
+  up = !up;
+  g = c[0] + tv * (c[1] + tv * c[2]);
+  exact_two_levels(up ? g - 1e-12 * (1.0 + fabs(g)) : g + 1e-12 * (1.0 + fabs(g)), L, up, &l1, &l2);
+  return fmin(exact_quadratic_next(c, l1, tv, t1), exact_quadratic_next(c, l2, tv, t1));
 }
 
 /* A type's closed form for the next crossing of edge e, where it has one

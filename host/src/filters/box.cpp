@@ -8,9 +8,7 @@ class Box final : public EvenFilter {
  public:
   explicit Box(double width) : w_(width) {}
   static std::shared_ptr<const Filter> create(const FilterParams& p) {
-    const double w = p.get("width");
-    if (auto comb = p.comb_if_degenerate("width", w)) return comb;
-    return std::make_shared<Box>(w);
+    return create_scaled<Box>(p, "width");
   }
 
   std::string name() const override { return "box"; }

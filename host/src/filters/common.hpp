@@ -186,4 +186,13 @@ class FilterParams {
   std::map<std::string, std::string, std::less<>> tokens_;
 };
 
+// The factory of a kind with one scale parameter `key`: the comb when it is
+// degenerate, else T(value).
+template <class T>
+std::shared_ptr<const Filter> create_scaled(const FilterParams& p, std::string_view key) {
+  const double v = p.get(key);
+  if (auto comb = p.comb_if_degenerate(key, v)) return comb;
+  return std::make_shared<T>(v);
+}
+
 }  // namespace accumcl

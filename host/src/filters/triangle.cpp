@@ -8,9 +8,7 @@ class Triangle final : public EvenFilter {
  public:
   explicit Triangle(double radius) : r_(radius) {}
   static std::shared_ptr<const Filter> create(const FilterParams& p) {
-    const double r = p.get("radius");
-    if (auto comb = p.comb_if_degenerate("radius", r)) return comb;
-    return std::make_shared<Triangle>(r);
+    return create_scaled<Triangle>(p, "radius");
   }
 
   std::string name() const override { return "triangle"; }
