@@ -163,6 +163,21 @@ EXACT_FN double exact_cdf(const ExactCdf* F, double t) {
   return v;
 }
 
+/* The same for times that only increase: *piece starts at 0 and moves
+ * forward (the events of a sample come in order). */
+EXACT_FN double exact_cdf_forward(const ExactCdf* F, double t, int* piece) {
+  if (F->pieces < 1 || !(t >= F->knots[0])) return 0.0;
+  if (t >= F->knots[F->pieces]) return exact_cdf(F, t);
+  int k = *piece;
+  while (k + 1 < F->pieces && F->knots[k + 1] <= t) ++k;
+  *piece = k;
+  const double x = t - F->knots[k];
+  EXACT_GLOBAL const double* c = F->coeffs + k * (F->degree + 1);
+  double v = c[F->degree];
+  for (int j = F->degree - 1; j >= 0; --j) v = v * x + c[j];
+  return v;
+}
+
 typedef struct ExactRgb {
   double r, g, b;
 } ExactRgb;

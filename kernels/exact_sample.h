@@ -229,7 +229,8 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
     return exact_shade(objects, num_objects, data, background, x, y, centre);
   }
   double t = t0;
-  double Fa = exact_cdf(F, t0 - centre);
+  int piece = 0;
+  double Fa = exact_cdf_forward(F, t0 - centre, &piece);
   while (t < t1) {
     double next = t1;
     for (int i = 0; i < num_objects && !count->overflow; ++i) {
@@ -246,7 +247,7 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
     }
     if (count->overflow) break;
     const ExactRgb L = exact_shade(objects, num_objects, data, background, x, y, 0.5 * (t + next));
-    const double Fb = exact_cdf(F, next - centre);
+    const double Fb = exact_cdf_forward(F, next - centre, &piece);
     const double w = Fb - Fa;
     sum.r += L.r * w;
     sum.g += L.g * w;

@@ -161,6 +161,14 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
   if (!device.info().fp64)
     throw InputError("--integrate exact needs double precision (cl_khr_fp64), which " +
                      device.info().name + " lacks; use --integrate passes or another --device");
+  const std::uint64_t out_bytes =
+      std::uint64_t(scene.width) * scene.height * std::uint64_t(channels) * sizeof(double);
+  const DeviceInfo& d = device.info();
+  if ((d.max_alloc && out_bytes > d.max_alloc) || (d.global_mem && 2 * out_bytes > d.global_mem))
+    throw InputError("--integrate exact: scene " + std::to_string(scene.width) + "x" +
+                     std::to_string(scene.height) + " needs a " +
+                     std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
+                     d.name + " allows");
   const ExactScene es = pack_exact_scene(scene);
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
   num_objects_ = static_cast<int>(es.objects.size());
