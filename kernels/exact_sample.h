@@ -9,7 +9,7 @@
 
 EXACT_FN int exact_edge_count(EXACT_GLOBAL const ExactObject* o) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge_count(o);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -21,7 +21,7 @@ EXACT_FN int exact_edge_count(EXACT_GLOBAL const ExactObject* o) {
 EXACT_FN ExactLevels exact_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
                                        double y) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge_levels(o, e, x, y);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -33,7 +33,7 @@ EXACT_FN ExactLevels exact_edge_levels(EXACT_GLOBAL const ExactObject* o, int e,
 EXACT_FN double exact_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                            double y, double t) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge(o, data, e, x, y, t);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -45,7 +45,7 @@ EXACT_FN double exact_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, in
 EXACT_FN double exact_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
                                 double x, double y, double a, double b) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge_rate(o, data, e, x, y, a, b);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -57,7 +57,7 @@ EXACT_FN double exact_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
 EXACT_FN int exact_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                             double y, double* c) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge_poly(o, data, e, x, y, c);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -125,7 +125,7 @@ EXACT_FN double exact_poly_next(const double* c, const ExactLevels* L, double t0
 EXACT_FN int exact_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double t0, double t1, double* next) {
   switch (o->type) {
-#define EXACT_CASE(id, name) \
+#define EXACT_CASE(id, name, ...) \
   case id:                   \
     return name##_edge_next(o, data, e, x, y, t0, t1, next);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
@@ -137,7 +137,7 @@ EXACT_FN int exact_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
 EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                           double t, ExactRgb* c) {
   switch (o->type) {
-#define EXACT_CASE(id, name)             \
+#define EXACT_CASE(id, name, ...)             \
   case id:                               \
     name##_cover(o, data, x, y, t, c);   \
     break;

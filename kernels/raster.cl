@@ -30,7 +30,7 @@ inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
   for (int o = 0; o < num_objects; ++o) {
     __global const ObjectRecord* r = rec + o;
     switch (r->type) {
-#define RASTER_SHADE_CASE(id, name) \
+#define RASTER_SHADE_CASE(id, name, ...) \
   case id:                          \
     c = name##_shade(r, points, texels, x, y, c); \
     break;

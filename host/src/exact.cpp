@@ -15,11 +15,7 @@
 namespace accumcl {
 namespace {
 #include "exact_common.h"
-#include "exact/fence.h"
-#include "exact/image.h"
-#include "exact/polygon.h"
-#include "exact/star.h"
-#include "exact/wheel.h"
+#include "exact_types.h"  // every kernels/exact/NAME.h (generated)
 #include "exact_sample.h"
 
 // The filter's support around the frame's centre.

@@ -10,23 +10,24 @@
  * rounded once). Adding a field to a block means updating its *_FLOATS count
  * below; the host build fails until it matches.
  *
- * A new object type: its id in ACCUMCL_OBJECT_TYPES, its block here and in
- * the union, kernels/objects/NAME.cl with NAME_shade(), and its host
- * description host/include/accumcl/objects/NAME.hpp + host/src/objects/NAME.cpp
- * (docs/architecture.md, "A new object type").
+ * A new object type: its line in ACCUMCL_OBJECT_TYPES, its block here and in
+ * the union, kernels/objects/NAME.cl with NAME_shade(), kernels/exact/NAME.h,
+ * and its host description host/include/accumcl/objects/NAME.hpp +
+ * host/src/objects/NAME.cpp (docs/architecture.md, "A new object type").
  */
 #ifndef ACCUMCL_OBJECT_RECORDS_H
 #define ACCUMCL_OBJECT_RECORDS_H
 
-/* X(id, name): every object type, in id order. */
-#define ACCUMCL_OBJECT_TYPES(X) \
-  X(0, fence)                   \
-  X(1, star)                    \
-  X(2, wheel)                   \
-  X(3, polygon)                 \
-  X(4, image)
+/* X(id, name, Record, FLOATS): every object type, in id order, with its
+ * record block and the block's size in floats. */
+#define ACCUMCL_OBJECT_TYPES(X)                            \
+  X(0, fence, FenceRecord, FENCE_RECORD_FLOATS)            \
+  X(1, star, StarRecord, STAR_RECORD_FLOATS)               \
+  X(2, wheel, WheelRecord, WHEEL_RECORD_FLOATS)            \
+  X(3, polygon, PolygonRecord, POLYGON_RECORD_FLOATS)      \
+  X(4, image, ImageRecord, IMAGE_RECORD_FLOATS)
 
-#define ACCUMCL_OBJECT_ID(id, name) OBJ_##name = id,
+#define ACCUMCL_OBJECT_ID(id, name, ...) OBJ_##name = id,
 enum ObjectTypeId { ACCUMCL_OBJECT_TYPES(ACCUMCL_OBJECT_ID) OBJ_COUNT };
 #undef ACCUMCL_OBJECT_ID
 

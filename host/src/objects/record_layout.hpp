@@ -14,15 +14,11 @@ namespace accumcl::objects {
 
 static_assert(sizeof(float) == 4 && sizeof(int) == 4, "records hold 32-bit floats and ints");
 
-#define ACCUMCL_CHECK_BLOCK(Record, FLOATS)                                          \
+#define ACCUMCL_CHECK_BLOCK(id, name, Record, FLOATS)                                 \
   static_assert(sizeof(Record) == (FLOATS) * sizeof(float),                          \
                 #Record " changed: update its " #FLOATS " in object_records.h");     \
   static_assert((FLOATS) <= OBJECT_BLOCK_FLOATS, #Record " does not fit the block");
-ACCUMCL_CHECK_BLOCK(FenceRecord, FENCE_RECORD_FLOATS)
-ACCUMCL_CHECK_BLOCK(StarRecord, STAR_RECORD_FLOATS)
-ACCUMCL_CHECK_BLOCK(WheelRecord, WHEEL_RECORD_FLOATS)
-ACCUMCL_CHECK_BLOCK(PolygonRecord, POLYGON_RECORD_FLOATS)
-ACCUMCL_CHECK_BLOCK(ImageRecord, IMAGE_RECORD_FLOATS)
+ACCUMCL_OBJECT_TYPES(ACCUMCL_CHECK_BLOCK)
 #undef ACCUMCL_CHECK_BLOCK
 
 static_assert(offsetof(ObjectRecord, type) == 0);
