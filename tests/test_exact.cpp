@@ -351,6 +351,12 @@ TEST(ExactCli, RendersNotesAndRefuses) {
   EXPECT_NE(ok.err.find("ignores --samples, --accum"), std::string::npos) << ok.err;
   EXPECT_EQ(std::count(ok.err.begin(), ok.err.end(), '\n'), 1) << ok.err;
   EXPECT_EQ(read_image(dir + "/star.exr").width, 256);
+  // --joint belongs to the pass paths: exact mode keeps the per-pixel pattern.
+  const auto joint = testing::run_cli("render '" + scene + "' --integrate exact --joint --out '" +
+                                      dir + "/joint.exr'");
+  ASSERT_EQ(joint.status, 0) << joint.err;
+  EXPECT_NE(joint.out.find("16 spatial samples per pixel"), std::string::npos) << joint.out;
+  EXPECT_NE(joint.err.find("ignores --joint"), std::string::npos) << joint.err;
   for (const std::string& bad : {std::string("--fused"), std::string("--hardware tbuffer:4"),
                                  std::string("--integrate sideways")}) {
     const auto r = testing::run_cli(base + bad + " --out '" + dir + "/bad.exr'");

@@ -20,6 +20,10 @@ AccumConfig make_config(const Scene& scene, const RenderOptions& o) {
   return c;
 }
 
+bool joint_passes(const RenderOptions& o) {
+  return o.schedule.joint && o.integrate == Integrate::Passes;
+}
+
 std::shared_ptr<const Filter> spatial_of(const RenderOptions& o) {
   return o.spatial ? o.spatial : parse_filter(kDefaultSpatialFilter);
 }
@@ -66,8 +70,11 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     : device_(device),
       options_(std::move(options)),
       config_(make_config(scene, options_)),
-      pattern_(make_spatial_pattern(options_.schedule.joint ? nullptr : spatial_of(options_).get(),
-                                    options_.schedule.joint ? 1 : options_.spatial_samples)),
+      // --joint point-samples each pass; exact integration has no passes and
+      // keeps the per-pixel pattern.
+      pattern_(make_spatial_pattern(
+          joint_passes(options_) ? nullptr : spatial_of(options_).get(),
+          joint_passes(options_) ? 1 : options_.spatial_samples)),
       scene_(std::move(scene)) {
   if (!options_.filter) options_.filter = parse_filter("comb");
   options_.schedule.spatial = spatial_of(options_);
