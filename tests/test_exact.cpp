@@ -324,6 +324,30 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
   }
 }
 
+// Inside the bound the events are enumerated (a fence at 500 slats per frame
+// under the Gaussian crosses a sample about 3000 times); past it the render
+// stops with InputError naming the object, never a wrong image.
+TEST_F(DeviceTest, ExactEnumeratesThousandsOfEventsAndRefusesBeyondItsBound) {
+  RenderOptions o;
+  o.filter = parse_filter("gaussian");
+  o.spatial = parse_filter("box:width=1");
+  o.spatial_samples = 1;
+  o.integrate = Integrate::Exact;
+  Renderer fast(device(), testing::scene(2, 1, {testing::fence(16, 0.5, {}, testing::velocity(8000, 0))}), o);
+  const Image img = fast.render(0);
+  EXPECT_EQ(fast.integrator().last_stats().max_events, 3001);
+  EXPECT_NEAR(img.pixels[0], 0.5, 1e-6);  // 500 slats per frame average to half
+  Motion m = testing::velocity(200000, 0);
+  m.angular_velocity = 0.001;  // turning: the bracketing search, about 100 visits per event
+  Renderer slow(device(), testing::scene(1, 1, {testing::fence(16, 0.5, {}, m)}), o);
+  try {
+    slow.render(0);
+    ADD_FAILURE() << "no error past the bound";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("objects[0] (fence)"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(DeviceTest, ExactRefusesTheTBufferAndFused) {
   const Scene s = testing::scene(4, 4, {testing::fence(4, 0.5)});
   RenderOptions o;
