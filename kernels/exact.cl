@@ -37,7 +37,7 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
     const double x = ((double)px + 0.5) + pattern[3 * j];
     const double y = ((double)py + 0.5) + pattern[3 * j + 1];
     const ExactRgb s =
-        exact_sample(objects, num_objects, data, bg, &F, centre, t0, t1, x, y, budget, &count);
+        exact_sample(objects, num_objects, data, bg, &F, centre, t0, t1, x, y, budget, &count, 0, 0);
     if (count.overflow) atomic_max(overflow, count.overflow);
     const double w = pattern[3 * j + 2];
     sum.r += w * s.r;

@@ -205,6 +205,9 @@ EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_o
   return c;
 }
 
+/* Edges whose next crossing exact_sample keeps per sample. */
+#define EXACT_CACHE 32
+
 /* What one sample's integration cost. */
 typedef struct ExactCount {
   long events;  /* segments summed */
@@ -212,11 +215,13 @@ typedef struct ExactCount {
 } ExactCount;
 
 /* The filtered colour at (x, y): the filter F centred at `centre` (absolute
- * frames), support [centre - R, centre + R] = [t0, t1]. */
+ * frames), support [centre - R, centre + R] = [t0, t1]. With `trace`, the
+ * end of each segment is written there too (at most trace_capacity). */
 EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_objects,
                                ExactData data, ExactRgb background, const ExactCdf* F,
                                double centre, double t0, double t1, double x, double y,
-                               long budget_visits, ExactCount* count) {
+                               long budget_visits, ExactCount* count, double* trace,
+                               int trace_capacity) {
   ExactRgb sum;
   sum.r = sum.g = sum.b = 0.0;
   ExactBudget budget;
@@ -231,30 +236,60 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
   double t = t0;
   int piece = 0;
   double Fa = exact_cdf_forward(F, t0 - centre, &piece);
-  while (t < t1) {
-    double next = t1;
-    for (int i = 0; i < num_objects && !count->overflow; ++i) {
-      EXACT_GLOBAL const ExactObject* o = objects + i;
-      const int edges = exact_edge_count(o);
-      for (int e = 0; e < edges; ++e) {
-        const double c = exact_next_crossing(o, data, e, x, y, t, next, &budget);
-        if (budget.visits < 0) {
-          count->overflow = 1 + i;
-          break;
-        }
-        if (c < next) next = c;
+  /* Each edge's next crossing, kept until the sweep reaches it (an edge
+   * crosses nothing before it): at an event only the edges that fired are
+   * searched again. Scenes with more edges than the cache search every edge
+   * at every event. */
+  double cache[EXACT_CACHE];
+  int edges_total = 0;
+  for (int i = 0; i < num_objects; ++i) edges_total += exact_edge_count(objects + i);
+  const int cached = edges_total <= EXACT_CACHE;
+  if (cached) {
+    int k = 0;
+    for (int i = 0; i < num_objects && !count->overflow; ++i)
+      for (int e = 0; e < exact_edge_count(objects + i); ++e, ++k) {
+        cache[k] = exact_next_crossing(objects + i, data, e, x, y, t0, t1, &budget);
+        if (budget.visits < 0) count->overflow = 1 + i;
       }
+  }
+  while (t < t1 && !count->overflow) {
+    double next = t1;
+    if (cached) {
+      for (int k = 0; k < edges_total; ++k) next = fmin(next, cache[k]);
+    } else {
+      for (int i = 0; i < num_objects && !count->overflow; ++i) {
+        EXACT_GLOBAL const ExactObject* o = objects + i;
+        const int edges = exact_edge_count(o);
+        for (int e = 0; e < edges; ++e) {
+          const double c = exact_next_crossing(o, data, e, x, y, t, next, &budget);
+          if (budget.visits < 0) {
+            count->overflow = 1 + i;
+            break;
+          }
+          if (c < next) next = c;
+        }
+      }
+      if (count->overflow) break;
     }
-    if (count->overflow) break;
     const ExactRgb L = exact_shade(objects, num_objects, data, background, x, y, 0.5 * (t + next));
     const double Fb = exact_cdf_forward(F, next - centre, &piece);
     const double w = Fb - Fa;
     sum.r += L.r * w;
     sum.g += L.g * w;
     sum.b += L.b * w;
+    if (trace && count->events < trace_capacity) trace[count->events] = next;
     ++count->events;
     Fa = Fb;
     t = next;
+    if (cached && t < t1) {
+      int k = 0;
+      for (int i = 0; i < num_objects && !count->overflow; ++i)
+        for (int e = 0; e < exact_edge_count(objects + i); ++e, ++k)
+          if (cache[k] <= t) {
+            cache[k] = exact_next_crossing(objects + i, data, e, x, y, t, t1, &budget);
+            if (budget.visits < 0) count->overflow = 1 + i;
+          }
+    }
   }
   return sum;
 }

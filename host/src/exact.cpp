@@ -95,7 +95,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
         const ExactRgb c =
             exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, bg, &F,
                          w.centre, w.t0, w.t1, (px + 0.5) + s.dx, (py + 0.5) + s.dy,
-                         kExactBudget, &count);
+                         kExactBudget, &count, nullptr, 0);
         overflow = std::max(overflow, count.overflow);
         sum.r += s.weight * c.r;
         sum.g += s.weight * c.g;
@@ -120,19 +120,17 @@ std::vector<double> reference_exact_events(const Scene& scene, double x, double 
                                            double t1) {
   const ExactScene es = pack_exact_scene(scene);
   const ExactData data{es.points.data(), es.texels.data()};
-  ExactBudget budget{kExactBudget, -1};
-  std::vector<double> out;
-  double t = t0;
-  while (t < t1) {
-    double next = t1;
-    for (const ExactObject& o : es.objects)
-      for (int e = 0; e < exact_edge_count(&o); ++e)
-        next = std::min(next, exact_next_crossing(&o, data, e, x, y, t, next, &budget));
-    if (budget.visits < 0) throw InputError("reference_exact_events: search budget exceeded");
-    out.push_back(next);
-    t = next;
-  }
-  return out;
+  const ExactCdf none{nullptr, nullptr, 0, 0};  // the weights do not matter here
+  std::vector<double> trace(1 << 16);
+  ExactCount count;
+  exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, ExactRgb{0, 0, 0},
+               &none, 0.5 * (t0 + t1), t0, t1, x, y, kExactBudget, &count, trace.data(),
+               static_cast<int>(trace.size()));
+  if (count.overflow) throw InputError("reference_exact_events: search budget exceeded");
+  if (count.events > static_cast<long>(trace.size()))
+    throw InputError("reference_exact_events: more events than it records");
+  trace.resize(static_cast<std::size_t>(count.events));
+  return trace;
 }
 
 std::vector<std::string> ExactIntegrator::kernel_files() {

@@ -51,7 +51,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     const ExactFrameSpec& spec, int channels,
                                     ExactStats* stats = nullptr);
 
-// The event times the crossing search finds at point (x, y) in [t0, t1]
+// The event times exact_sample's sweep finds at point (x, y) in [t0, t1]
 // (absolute frames), in order: the ends of the segments exact integration
 // sums, t1 last. For tests of the solvers.
 std::vector<double> reference_exact_events(const Scene& scene, double x, double y, double t0,
