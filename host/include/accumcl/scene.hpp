@@ -53,10 +53,6 @@ struct Scene {
   std::vector<SceneObject> objects;
 };
 
-// The largest scene the loader accepts (a device may allow less: the
-// renderer checks its memory).
-inline constexpr int kMaxSceneSide = 32768;
-inline constexpr std::int64_t kMaxScenePixels = std::int64_t{1} << 28;
 
 // Loads a scene file. Throws InputError naming the file and the JSON path of
 // the first problem ("scene.json: objects[2].motion.velocity: expected an

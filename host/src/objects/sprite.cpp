@@ -1,6 +1,5 @@
 #include "accumcl/objects/sprite.hpp"
 
-#include "accumcl/scene.hpp"
 #include "object_math.hpp"
 
 #include <algorithm>

@@ -78,6 +78,11 @@ class ObjectFields {
   [[noreturn]] virtual void fail(const char* key, const std::string& what) const = 0;
 };
 
+// The largest scene the loader accepts (a device may allow less: the
+// renderer checks its memory).
+inline constexpr int kMaxSceneSide = 32768;
+inline constexpr std::int64_t kMaxScenePixels = std::int64_t{1} << 28;
+
 // Data the records point into, uploaded once per scene: polygon vertices as
 // (x, y) pairs and image texels.
 struct RecordData {
