@@ -29,26 +29,13 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
   F.degree = degree;
   ExactRgb bg;
   bg.r = bg_r, bg.g = bg_g, bg.b = bg_b;
-  ExactRgb sum;
-  sum.r = sum.g = sum.b = 0.0;
-  int total = 0, most = 0;
-  for (int j = 0; j < pattern_size; ++j) {
-    ExactCount count;
-    const double x = ((double)px + 0.5) + pattern[3 * j];
-    const double y = ((double)py + 0.5) + pattern[3 * j + 1];
-    const ExactRgb s =
-        exact_sample(objects, num_objects, data, bg, &F, centre, t0, t1, x, y, budget, &count, 0, 0);
-    if (count.overflow) atomic_max(overflow, count.overflow);
-    const double w = pattern[3 * j + 2];
-    sum.r += w * s.r;
-    sum.g += w * s.g;
-    sum.b += w * s.b;
-    total += (int)count.events;
-    most = max(most, (int)count.events);
-  }
+  ExactPixelCount count;
+  const ExactRgb sum = exact_pixel(objects, num_objects, data, bg, &F, centre, t0, t1, px, py,
+                                   pattern, pattern_size, budget, &count);
+  if (count.overflow) atomic_max(overflow, count.overflow);
   const size_t pix = (size_t)py * width + px;
   const double c[3] = {sum.r, sum.g, sum.b};
   for (int k = 0; k < CHANNELS; ++k) out[pix * CHANNELS + k] = k < 3 ? c[k] : 1.0;
-  events_sum[pix] = total;
-  events_max[pix] = most;
+  events_sum[pix] = (int)count.events;
+  events_max[pix] = (int)count.most;
 }

@@ -200,16 +200,22 @@ EXACT_FN ExactRgb exact_object_color(EXACT_GLOBAL const ExactObject* o) {
 EXACT_FN double exact_local_x(ExactFrame f) { return f.dx * f.ca + f.dy * f.sa; }
 EXACT_FN double exact_local_y(ExactFrame f) { return f.dy * f.ca - f.dx * f.sa; }
 
-/* When the object does not turn, a coordinate of the point in its frame is a
- * quadratic in t: c[0] + c[1] t + c[2] t^2 for local x (axis 0) or y (1). */
+/* (p - c(t)) . (kx, ky) + shift as a quadratic in t: c[0] + c[1] t + c[2] t^2. */
+EXACT_FN void exact_projection_poly(EXACT_GLOBAL const ExactObject* o, double x, double y,
+                                    double kx, double ky, double shift, double* c) {
+  c[0] = (kx * (x - o->pos[0]) + ky * (y - o->pos[1])) + shift;
+  c[1] = -(kx * o->vel[0] + ky * o->vel[1]);
+  c[2] = -0.5 * (kx * o->acc[0] + ky * o->acc[1]);
+}
+
+/* When the object does not turn, a coordinate of the point in its frame
+ * (local x for axis 0, y for axis 1), plus `shift`, is such a quadratic. */
 EXACT_FN int exact_local_poly(EXACT_GLOBAL const ExactObject* o, double x, double y, int axis,
-                              double scale, double shift, double* c) {
+                              double shift, double* c) {
   if (o->omega != 0.0 || o->alpha != 0.0) return 0;
   /* local x = dx ca + dy sa, local y = dy ca - dx sa */
-  const double kx = axis == 0 ? o->cos0 : -o->sin0, ky = axis == 0 ? o->sin0 : o->cos0;
-  c[0] = scale * (kx * (x - o->pos[0]) + ky * (y - o->pos[1])) + shift;
-  c[1] = -scale * (kx * o->vel[0] + ky * o->vel[1]);
-  c[2] = -0.5 * scale * (kx * o->acc[0] + ky * o->acc[1]);
+  exact_projection_poly(o, x, y, axis == 0 ? o->cos0 : -o->sin0, axis == 0 ? o->sin0 : o->cos0,
+                        shift, c);
   return 1;
 }
 

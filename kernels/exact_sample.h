@@ -294,4 +294,40 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
   return sum;
 }
 
+/* What one pixel's samples cost. */
+typedef struct ExactPixelCount {
+  long events;   /* segments summed over the pixel's samples */
+  long most;     /* the most of one sample */
+  int overflow;  /* 1 + the object whose search ran out of budget, or 0 */
+} ExactPixelCount;
+
+/* Pixel (px, py): the weighted sum of its spatial samples, `pattern` holding
+ * (dx, dy, weight) for each, in pattern order. */
+EXACT_FN ExactRgb exact_pixel(EXACT_GLOBAL const ExactObject* objects, int num_objects,
+                              ExactData data, ExactRgb background, const ExactCdf* F,
+                              double centre, double t0, double t1, int px, int py,
+                              EXACT_GLOBAL const double* pattern, int pattern_size,
+                              long budget_visits, ExactPixelCount* pc) {
+  ExactRgb sum;
+  sum.r = sum.g = sum.b = 0.0;
+  pc->events = 0;
+  pc->most = 0;
+  pc->overflow = 0;
+  for (int j = 0; j < pattern_size; ++j) {
+    ExactCount count;
+    const double x = ((double)px + 0.5) + pattern[3 * j];
+    const double y = ((double)py + 0.5) + pattern[3 * j + 1];
+    const ExactRgb s = exact_sample(objects, num_objects, data, background, F, centre, t0, t1, x,
+                                    y, budget_visits, &count, 0, 0);
+    if (count.overflow > pc->overflow) pc->overflow = count.overflow;
+    const double w = pattern[3 * j + 2];
+    sum.r += w * s.r;
+    sum.g += w * s.g;
+    sum.b += w * s.b;
+    pc->events += count.events;
+    if (count.events > pc->most) pc->most = count.events;
+  }
+  return sum;
+}
+
 #endif

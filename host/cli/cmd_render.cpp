@@ -62,17 +62,18 @@ int run(const RenderArgs& a) {
   o.filter = sched.filter;
   o.schedule = sched.options;
   o.spatial = sched.options.spatial;
-  // The rasterizer's default is the paper's 16 samples per pixel.
-  o.spatial_samples = a.app->count("--spatial-samples") ? sched.spatial_samples
-                                                          : (o.schedule.joint ? 1 : kDefaultSpatialSamples);
+  o.integrate = with_option("--integrate", [&] { return parse_integrate(a.integrate); });
+  const bool exact = o.integrate == Integrate::Exact;
+  // The rasterizer's default is the paper's 16 samples per pixel (1 when
+  // --joint point-samples each pass; exact integration has no passes).
+  o.spatial_samples = a.app->count("--spatial-samples")
+                          ? sched.spatial_samples
+                          : (o.schedule.joint && !exact ? 1 : kDefaultSpatialSamples);
   o.accum = buf.config;
   o.hardware = buf.hardware;
   o.fused = a.fused;
-  o.integrate = with_option("--integrate", [&] { return parse_integrate(a.integrate); });
-  const bool exact = o.integrate == Integrate::Exact;
   if (exact) {
     // Exact integration has no schedule and no buffer: say which options it ignores.
-    if (o.schedule.joint && !a.app->count("--spatial-samples")) o.spatial_samples = kDefaultSpatialSamples;
     std::string ignored;
     for (const char* opt : {"--samples", "--weighting", "--points", "--seed", "--normalize",
                             "--scramble", "--joint", "--accum", "--color", "--overflow"})

@@ -34,9 +34,9 @@ std::vector<double> flat_pattern(const std::vector<SpatialSample>& pattern) {
   return p;
 }
 
-std::string overflow_message(const Scene& scene, int object) {
-  const SceneObject& o = scene.objects[static_cast<std::size_t>(object - 1)];
-  return "--integrate exact: objects[" + std::to_string(object - 1) + "] (" + o.type_name() +
+// `object` is 1 + the index of the object, `type` its type's name.
+std::string overflow_message(int object, const char* type) {
+  return "--integrate exact: objects[" + std::to_string(object - 1) + "] (" + type +
          ") crosses a sample too often within the filter's support to enumerate (over " +
          std::to_string(kExactBudget) +
          " search steps); use a shorter filter, slower motion, or --integrate passes";
@@ -84,30 +84,26 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
   const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
   const Window w = window_of(filter, spec);
   std::vector<double> out(static_cast<std::size_t>(scene.width) * scene.height * channels, 0.0);
+  const std::vector<double> flat = flat_pattern(pattern);
   double total = 0;
   std::int64_t most = 0;
   int overflow = 0;
   for (int py = 0; py < scene.height; ++py)
     for (int px = 0; px < scene.width; ++px) {
-      ExactRgb sum{0, 0, 0};
-      for (const SpatialSample& s : pattern) {
-        ExactCount count;
-        const ExactRgb c =
-            exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, bg, &F,
-                         w.centre, w.t0, w.t1, (px + 0.5) + s.dx, (py + 0.5) + s.dy,
-                         kExactBudget, &count, nullptr, 0);
-        overflow = std::max(overflow, count.overflow);
-        sum.r += s.weight * c.r;
-        sum.g += s.weight * c.g;
-        sum.b += s.weight * c.b;
-        total += static_cast<double>(count.events);
-        most = std::max<std::int64_t>(most, count.events);
-      }
+      ExactPixelCount count;
+      const ExactRgb sum = exact_pixel(es.objects.data(), static_cast<int>(es.objects.size()), data,
+                                       bg, &F, w.centre, w.t0, w.t1, px, py, flat.data(),
+                                       static_cast<int>(pattern.size()), kExactBudget, &count);
+      overflow = std::max(overflow, count.overflow);
+      total += static_cast<double>(count.events);
+      most = std::max<std::int64_t>(most, count.most);
       double* o = out.data() + (static_cast<std::size_t>(py) * scene.width + px) * channels;
       const double c[3] = {sum.r, sum.g, sum.b};
       for (int k = 0; k < channels; ++k) o[k] = k < 3 ? c[k] : 1.0;
     }
-  if (overflow && !stats) throw InputError(overflow_message(scene, overflow));
+  if (overflow && !stats)
+    throw InputError(
+        overflow_message(overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
   if (stats) {
     stats->mean_events = total / std::max<double>(1.0, double(scene.width) * scene.height * pattern.size());
     stats->max_events = most;
@@ -182,11 +178,10 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
   events_sum_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
   events_max_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
   overflow_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, sizeof(cl_int));
-  scene_ = scene;
+  for (const SceneObject& o : scene.objects) type_names_.push_back(o.type_name());
 }
 
 void ExactIntegrator::enqueue(std::int64_t frame) {
-  frame_ = frame;
   const Window w = window_of(*filter_, {frame, offset_});
   const cl_int zero = 0;
   device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
@@ -221,7 +216,8 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   device_.queue().enqueueReadBuffer(events_sum_, CL_TRUE, 0, pixels * sizeof(cl_int), sum.data());
   device_.queue().enqueueReadBuffer(events_max_, CL_TRUE, 0, pixels * sizeof(cl_int), most.data());
   device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
-  if (overflow) throw InputError(overflow_message(scene_, overflow));
+  if (overflow)
+    throw InputError(overflow_message(overflow, type_names_[std::size_t(overflow - 1)]));
   double total = 0;
   stats_.max_events = 0;
   for (std::size_t i = 0; i < pixels; ++i) {

@@ -24,7 +24,7 @@ EXACT_FN double fence_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
 
 EXACT_FN int fence_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
-  return exact_local_poly(o, x, y, 0, 1.0, 0.0, c);
+  return exact_local_poly(o, x, y, 0, 0.0, c);
 }
 
 EXACT_FN int fence_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,

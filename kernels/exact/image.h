@@ -22,7 +22,7 @@ EXACT_FN double image_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
 
 EXACT_FN int image_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
-  return exact_local_poly(o, x, y, e, 1.0, 0.5 * o->param[e], c);
+  return exact_local_poly(o, x, y, e, 0.5 * o->param[e], c);
 }
 
 EXACT_FN int image_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,

@@ -29,7 +29,7 @@ EXACT_FN double polygon_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData d
 EXACT_FN int polygon_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
                                double x, double y, double* c) {
   double lx[3], ly[3];
-  if (!exact_local_poly(o, x, y, 0, 1.0, 0.0, lx) || !exact_local_poly(o, x, y, 1, 1.0, 0.0, ly))
+  if (!exact_local_poly(o, x, y, 0, 0.0, lx) || !exact_local_poly(o, x, y, 1, 0.0, ly))
     return 0;
   EXACT_GLOBAL const double* p = data.points + 2 * o->first;
   const int j = e == 0 ? o->count - 1 : e - 1;

@@ -52,11 +52,9 @@ EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, i
   for (int m = -1; m <= 2; ++m) {
     const double phi = EXACT_TWO_PI * (o->angle + (j0 + m) / (2.0 * o->spokes));
     const double cp = cos(phi), sp = sin(phi);
-    /* sp dx(t) - cp dy(t), dx(t) = dx - vel t - acc t^2 / 2 */
+    /* the point's side of the ray's line, sp dx(t) - cp dy(t) */
     double c[3];
-    c[0] = sp * dx - cp * dy;
-    c[1] = -(sp * o->vel[0] - cp * o->vel[1]);
-    c[2] = -0.5 * (sp * o->acc[0] - cp * o->acc[1]);
+    exact_projection_poly(o, x, y, sp, -cp, 0.0, c);
     double from = t0;
     for (int root = 0; root < 2; ++root) {
       const double r = exact_quadratic_next(c, 0.0, from, t1);

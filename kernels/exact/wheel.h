@@ -74,10 +74,10 @@ EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   const int k = (e - 1) / 2;
   const double phi = EXACT_TWO_PI * (o->angle + (double)k / o->spokes);
   const double cp = cos(phi), sp = sin(phi);
-  const double kx = (e - 1) % 2 == 0 ? -sp : cp, ky = (e - 1) % 2 == 0 ? cp : sp;
-  c[0] = kx * (x - o->pos[0]) + ky * (y - o->pos[1]);
-  c[1] = -(kx * o->vel[0] + ky * o->vel[1]);
-  c[2] = -0.5 * (kx * o->acc[0] + ky * o->acc[1]);
+  if ((e - 1) % 2 == 0)
+    exact_projection_poly(o, x, y, -sp, cp, 0.0, c);  /* across */
+  else
+    exact_projection_poly(o, x, y, cp, sp, 0.0, c);   /* along */
   return 1;
 }
 

@@ -86,8 +86,7 @@ class ExactIntegrator final : public Integrator {
   cl::Buffer objects_, points_, texels_, pattern_, knots_, coeffs_, out_, events_sum_,
       events_max_, overflow_;
   ExactStats stats_;
-  std::int64_t frame_ = 0;
-  Scene scene_;  // for messages
+  std::vector<const char*> type_names_;  // of the objects, for messages
 };
 
 }  // namespace accumcl

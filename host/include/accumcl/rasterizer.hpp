@@ -41,6 +41,7 @@ class Rasterizer {
  public:
   // `config` gives the colour format, the channels and (for the fused
   // kernel) the accumulation format; its width and height must be the scene's.
+  // The scene must outlive the rasterizer (the Renderer owns both).
   Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config);
 
   const Scene& scene() const { return scene_; }
@@ -73,7 +74,7 @@ class Rasterizer {
 
  private:
   const Device& device_;
-  Scene scene_;
+  const Scene& scene_;
   AccumConfig config_;
   cl::Program program_;
   cl::Kernel raster_;
