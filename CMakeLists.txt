@@ -85,17 +85,19 @@ file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host
 add_executable(accumcl_cli ${ACCUMCL_CLI_SOURCES})
 set_target_properties(accumcl_cli PROPERTIES OUTPUT_NAME accumcl)
 target_link_libraries(accumcl_cli PRIVATE accumcl::accumcl CLI11::CLI11)
-# `accumcl filters --plot` finds plot_filters.py relative to the executable
-# (host/cli/cmd_filters.cpp): installed in <prefix>/share/accumcl below, and
+# `accumcl filters --plot` and `accumcl study` find their Python scripts
+# relative to the executable (host/cli/share_script.cpp): installed in <prefix>/share/accumcl below, and
 # in the build tree in share/accumcl beside the executable, copied here.
-configure_file(examples/plot_filters.py ${CMAKE_CURRENT_BINARY_DIR}/share/accumcl/plot_filters.py COPYONLY)
+foreach(script plot_filters.py plot_study.py)
+  configure_file(examples/${script} ${CMAKE_CURRENT_BINARY_DIR}/share/accumcl/${script} COPYONLY)
+endforeach()
 
 # --- install + exported package ---------------------------------------------
 include(CMakePackageConfigHelpers)
 install(TARGETS accumcl EXPORT accumclTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS accumcl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY host/include/accumcl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES examples/plot_filters.py DESTINATION ${CMAKE_INSTALL_DATADIR}/accumcl)
+install(FILES examples/plot_filters.py examples/plot_study.py DESTINATION ${CMAKE_INSTALL_DATADIR}/accumcl)
 install(EXPORT accumclTargets NAMESPACE accumcl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/accumcl)
 configure_package_config_file(cmake/accumclConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/accumclConfig.cmake

@@ -25,4 +25,15 @@ void show_progress(std::int64_t done, std::int64_t total, double elapsed) {
   std::fflush(stderr);
 }
 
+void show_progress(double done, double total, double elapsed, const char* unit) {
+  constexpr int kWidth = 30;
+  const double f = total > 0 ? std::clamp(done / total, 0.0, 1.0) : 1.0;
+  std::string bar(static_cast<std::size_t>(kWidth * f), '#');
+  bar.resize(kWidth, ' ');
+  const double eta = f > 0 ? elapsed / f * (1.0 - f) : 0.0;
+  std::fprintf(stderr, "\r[%s] %3.0f%% %s, %s elapsed, ETA %s  ", bar.c_str(), 100.0 * f, unit,
+               seconds_text(elapsed).c_str(), f > 0 ? seconds_text(eta).c_str() : "?");
+  std::fflush(stderr);
+}
+
 }  // namespace accumcl::cli

@@ -12,5 +12,8 @@ std::string seconds_text(double seconds);
 
 // "\r[#####     ] 5/10 frames, 1.2 s elapsed, ETA 1.2 s", flushed.
 void show_progress(std::int64_t done, std::int64_t total, double elapsed_seconds);
+// "\r[#####     ] 50% of the passes, 1.2 s elapsed, ETA 1.2 s": the same for
+// work that is not counted in frames (`unit` follows the percentage).
+void show_progress(double done, double total, double elapsed_seconds, const char* unit);
 
 }  // namespace accumcl::cli

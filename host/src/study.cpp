@@ -1,0 +1,788 @@
+#include "accumcl/study.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace accumcl::study {
+
+namespace fs = std::filesystem;
+
+// --- metrics ----------------------------------------------------------------
+
+namespace {
+
+void check_same_shape(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height || a.channels != b.channels)
+    throw InputError("cannot compare a " + std::to_string(a.width) + "x" + std::to_string(a.height) +
+                     "x" + std::to_string(a.channels) + " image with a " + std::to_string(b.width) +
+                     "x" + std::to_string(b.height) + "x" + std::to_string(b.channels) + " one");
+}
+
+}  // namespace
+
+double psnr_from_rmse(double rmse) {
+  return rmse > 0 ? -20.0 * std::log10(rmse) : std::numeric_limits<double>::infinity();
+}
+
+ErrorMetrics compare(const Image& image, const Image& reference) {
+  check_same_shape(image, reference);
+  double sum = 0, worst = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+    const double d = double(image.pixels[i]) - double(reference.pixels[i]);
+    sum += d * d;
+    worst = std::max(worst, std::fabs(d));
+  }
+  ErrorMetrics m;
+  m.rmse = image.pixels.empty() ? 0.0 : std::sqrt(sum / double(image.pixels.size()));
+  m.psnr = psnr_from_rmse(m.rmse);
+  m.max_abs = worst;
+  return m;
+}
+
+BiasSpread bias_spread(const std::vector<Image>& seeds, const Image& reference) {
+  if (seeds.empty()) throw InputError("bias_spread: no images");
+  for (const Image& s : seeds) check_same_shape(s, reference);
+  const double k = double(seeds.size());
+  double bias2 = 0, var = 0;
+  const std::size_t n = reference.pixels.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    double mean = 0;
+    for (const Image& s : seeds) mean += double(s.pixels[i]);
+    mean /= k;
+    double v = 0;
+    for (const Image& s : seeds) v += (double(s.pixels[i]) - mean) * (double(s.pixels[i]) - mean);
+    const double d = mean - double(reference.pixels[i]);
+    bias2 += d * d;
+    var += v / k;
+  }
+  return n ? BiasSpread{std::sqrt(bias2 / double(n)), std::sqrt(var / double(n))} : BiasSpread{};
+}
+
+Phasor fence_fundamental(const Image& image, double period) {
+  Phasor c;
+  if (image.width <= 0 || image.height <= 0 || !(period > 0)) return c;
+  const int y = image.height / 2;
+  for (int x = 0; x < image.width; ++x) {
+    const double phase = 2.0 * M_PI * (x + 0.5) / period;
+    const double v = image.at(x, y, 0);
+    c.re += v * std::cos(phase);
+    c.im -= v * std::sin(phase);
+  }
+  c.re *= 2.0 / image.width;
+  c.im *= 2.0 / image.width;
+  return c;
+}
+
+double fundamental_contrast(const Phasor& c, const Phasor& still) {
+  const double norm = still.re * still.re + still.im * still.im;
+  if (!(norm > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return (c.re * still.re + c.im * still.im) / norm;
+}
+
+// --- lists ------------------------------------------------------------------
+
+std::vector<std::string> split_list(std::string_view list, const std::string& option) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', start);
+    const std::string item(list.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                                : comma - start));
+    if (item.empty())
+      throw InputError(option + ": empty item in '" + std::string(list) + "'");
+    out.push_back(item);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+std::vector<std::string> split_filter_list(std::string_view list) {
+  std::vector<std::string> out;
+  for (const std::string& item : split_list(list, "--filters")) {
+    const bool continues = item.find(':') == std::string::npos && item.find('=') != std::string::npos;
+    if (!continues) {
+      out.push_back(item);
+      continue;
+    }
+    if (out.empty())
+      throw InputError("--filters: '" + item + "' continues a filter's parameters, but no filter comes before it");
+    out.back() += (out.back().find(':') == std::string::npos ? ":" : ",") + item;
+  }
+  return out;
+}
+
+std::vector<std::shared_ptr<const Filter>> default_filters() {
+  std::vector<std::shared_ptr<const Filter>> f;
+  for (const char* s : {"box:width=0.5", "box", "triangle", "gaussian", "mitchell", "catmull-rom"})
+    f.push_back(parse_filter(s));
+  return f;
+}
+
+std::vector<Hardware> default_hardware() {
+  return {parse_hardware("accum"), parse_hardware("tbuffer:2"), parse_hardware("tbuffer:4"),
+          parse_hardware("tbuffer:8")};
+}
+
+std::vector<Setting> enumerate_settings(const Plan& plan, std::vector<std::string>* skipped) {
+  std::vector<Setting> out;
+  const std::vector<Hardware> hardware = plan.hardware.empty() ? default_hardware() : plan.hardware;
+  for (const auto& filter : plan.filters)
+    for (const Hardware& hw : hardware) {
+      const bool tbuffer = hw.kind == Hardware::Kind::TBuffer;
+      if (tbuffer && filter->negative_area() > 0) {
+        if (skipped)
+          skipped->push_back(filter->spec() + " on " + to_string(hw) +
+                             ": the T-buffer averages equal positive weights and cannot subtract "
+                             "the filter's negative lobes");
+        continue;
+      }
+      for (Weighting w : plan.weightings)
+        for (PointSet p : plan.points)
+          for (std::int64_t n : plan.samples) {
+            if (tbuffer && (w != Weighting::Importance || n != hw.buffers)) continue;
+            for (AccumFormat a : plan.accum) {
+              // The T-buffer's buffers are colour buffers: no accumulation format.
+              if (tbuffer && a != plan.accum.front()) continue;
+              Setting s;
+              s.filter = filter;
+              s.weighting = w;
+              s.points = p;
+              s.samples = n;
+              s.hardware = hw;
+              s.accum = a;
+              out.push_back(s);
+            }
+          }
+    }
+  return out;
+}
+
+// --- CSV --------------------------------------------------------------------
+
+const std::vector<std::string>& csv_columns() {
+  static const std::vector<std::string> c{
+      "scene",          "frame",       "filter",      "weighting",   "points",
+      "samples",        "hardware",    "accum",       "seed",        "rmse",
+      "psnr",           "max_abs",     "seconds_median", "seconds_min", "seconds_max",
+      "reference",      "bias",        "spread",      "contrast",    "contrast_reference",
+      "path",           "spatial_samples", "reference_key"};
+  return c;
+}
+
+namespace {
+
+std::string quoted(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char ch : s) {
+    if (ch == '"') q += '"';
+    q += ch;
+  }
+  return q + "\"";
+}
+
+std::string join(const std::vector<std::string>& fields) {
+  std::string line;
+  for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + quoted(fields[i]);
+  return line;
+}
+
+// Splits one CSV line (RFC 4180 quoting); nullopt for an unterminated quote.
+std::optional<std::vector<std::string>> split_csv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool in_quotes = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (in_quotes) {
+      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else if (ch == '"') {
+        in_quotes = false;
+      } else {
+        out.back() += ch;
+      }
+    } else if (ch == '"') {
+      in_quotes = true;
+    } else if (ch == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += ch;
+    }
+  }
+  if (in_quotes) return std::nullopt;
+  return out;
+}
+
+std::string number(double v, int digits = 9) {
+  if (std::isnan(v)) return "";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+bool read_number(const std::string& s, double& v, bool empty_is_nan = false) {
+  if (s.empty()) {
+    v = std::numeric_limits<double>::quiet_NaN();
+    return empty_is_nan;
+  }
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return *end == '\0';
+}
+
+bool read_integer(const std::string& s, std::int64_t& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtoll(s.c_str(), &end, 10);
+  return *end == '\0';
+}
+
+}  // namespace
+
+std::string csv_header() { return join(csv_columns()); }
+
+std::string csv_line(const Row& r) {
+  return join({r.scene, std::to_string(r.frame), r.filter, r.weighting, r.points,
+               std::to_string(r.samples), r.hardware, r.accum,
+               r.seed ? std::to_string(*r.seed) : std::string(), number(r.error.rmse),
+               number(r.error.psnr, 6), number(r.error.max_abs), number(r.seconds_median, 6),
+               number(r.seconds_min, 6), number(r.seconds_max, 6), r.reference, number(r.bias),
+               number(r.spread), number(r.contrast), number(r.contrast_reference), r.path,
+               std::to_string(r.spatial_samples), r.reference_key});
+}
+
+std::optional<Row> parse_csv_line(const std::string& line) {
+  const auto f = split_csv(line);
+  if (!f || f->size() != csv_columns().size()) return std::nullopt;
+  const std::vector<std::string>& v = *f;
+  Row r;
+  std::int64_t n = 0;
+  bool ok = true;
+  r.scene = v[0];
+  ok = ok && read_integer(v[1], r.frame);
+  r.filter = v[2];
+  r.weighting = v[3];
+  r.points = v[4];
+  ok = ok && read_integer(v[5], r.samples);
+  r.hardware = v[6];
+  r.accum = v[7];
+  if (!v[8].empty()) {
+    ok = ok && read_integer(v[8], n);
+    r.seed = static_cast<std::uint64_t>(n);
+  }
+  ok = ok && read_number(v[9], r.error.rmse) && read_number(v[10], r.error.psnr) &&
+       read_number(v[11], r.error.max_abs) && read_number(v[12], r.seconds_median) &&
+       read_number(v[13], r.seconds_min) && read_number(v[14], r.seconds_max);
+  r.reference = v[15];
+  ok = ok && read_number(v[16], r.bias) && read_number(v[17], r.spread) &&
+       read_number(v[18], r.contrast, true) && read_number(v[19], r.contrast_reference, true);
+  r.path = v[20];
+  ok = ok && read_integer(v[21], n);
+  r.spatial_samples = static_cast<int>(n);
+  r.reference_key = v[22];
+  if (!ok || r.reference_key.empty()) return std::nullopt;
+  return r;
+}
+
+std::string run_key(const Row& r) {
+  return join({r.scene, std::to_string(r.frame), r.filter, r.weighting, r.points,
+               std::to_string(r.samples), r.hardware, r.accum,
+               r.seed ? std::to_string(*r.seed) : std::string(), r.path,
+               std::to_string(r.spatial_samples), r.reference_key});
+}
+
+// --- summary ----------------------------------------------------------------
+
+std::vector<SummaryRow> summarize(const std::vector<Row>& rows) {
+  std::vector<SummaryRow> out;
+  std::map<std::string, std::size_t> index;
+  struct Acc {
+    std::vector<double> seconds;
+    std::set<std::int64_t> frames;
+    std::set<std::uint64_t> seeds;
+    double rmse = 0, bias2 = 0, spread2 = 0, contrast = 0;
+    int count = 0, contrast_count = 0;
+  };
+  std::vector<Acc> acc;
+  for (const Row& r : rows) {
+    const std::string key =
+        join({r.scene, r.filter, r.weighting, r.points, std::to_string(r.samples), r.hardware, r.accum});
+    auto [it, fresh] = index.emplace(key, out.size());
+    if (fresh) {
+      SummaryRow s;
+      s.scene = r.scene;
+      s.filter = r.filter;
+      s.weighting = r.weighting;
+      s.points = r.points;
+      s.samples = r.samples;
+      s.hardware = r.hardware;
+      s.accum = r.accum;
+      s.reference = r.reference;
+      s.rmse_min = r.error.rmse;
+      s.rmse_max = r.error.rmse;
+      out.push_back(s);
+      acc.emplace_back();
+    }
+    SummaryRow& s = out[it->second];
+    Acc& a = acc[it->second];
+    a.seconds.push_back(r.seconds_median);
+    a.frames.insert(r.frame);
+    if (r.seed) a.seeds.insert(*r.seed);
+    a.rmse += r.error.rmse;
+    a.bias2 += r.bias * r.bias;
+    a.spread2 += r.spread * r.spread;
+    ++a.count;
+    if (!std::isnan(r.contrast) && !std::isnan(r.contrast_reference)) {
+      a.contrast += r.contrast - r.contrast_reference;
+      ++a.contrast_count;
+    }
+    s.rmse_min = std::min(s.rmse_min, r.error.rmse);
+    s.rmse_max = std::max(s.rmse_max, r.error.rmse);
+    s.max_abs = std::max(s.max_abs, r.error.max_abs);
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    SummaryRow& s = out[i];
+    Acc& a = acc[i];
+    s.frames = static_cast<int>(a.frames.size());
+    s.seeds = static_cast<int>(a.seeds.size());
+    s.rmse_mean = a.rmse / a.count;
+    s.psnr = psnr_from_rmse(s.rmse_mean);
+    s.bias = std::sqrt(a.bias2 / a.count);
+    s.spread = std::sqrt(a.spread2 / a.count);
+    std::sort(a.seconds.begin(), a.seconds.end());
+    const std::size_t m = a.seconds.size();
+    s.seconds = m % 2 ? a.seconds[m / 2] : 0.5 * (a.seconds[m / 2 - 1] + a.seconds[m / 2]);
+    s.contrast_error = a.contrast_count ? a.contrast / a.contrast_count
+                                        : std::numeric_limits<double>::quiet_NaN();
+  }
+  return out;
+}
+
+namespace {
+
+// Writes `text` to `path` through a temporary name in the same folder.
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw IoError("cannot write " + path);
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError("cannot write " + path);
+  }
+}
+
+}  // namespace
+
+void write_summary(const std::string& path, const std::vector<SummaryRow>& rows) {
+  std::string text = join({"scene", "filter", "weighting", "points", "samples", "hardware", "accum",
+                           "seeds", "frames", "rmse_mean", "rmse_min", "rmse_max", "psnr",
+                           "max_abs", "bias", "spread", "seconds", "contrast_error", "reference"}) +
+                     "\n";
+  for (const SummaryRow& s : rows)
+    text += join({s.scene, s.filter, s.weighting, s.points, std::to_string(s.samples), s.hardware,
+                  s.accum, std::to_string(s.seeds), std::to_string(s.frames), number(s.rmse_mean),
+                  number(s.rmse_min), number(s.rmse_max), number(s.psnr, 6), number(s.max_abs),
+                  number(s.bias), number(s.spread), number(s.seconds, 6), number(s.contrast_error),
+                  s.reference}) +
+            "\n";
+  write_file_atomically(path, text);
+}
+
+// --- references -------------------------------------------------------------
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+struct Reference {
+  Image image;
+  std::string method;  // "exact" or "sobol:N=...,fp64"
+  std::string key;
+};
+
+class ReferenceCache {
+ public:
+  ReferenceCache(const Device& device, const Plan& plan, const Scene& scene, std::string scene_text,
+                 std::string dir, const Callbacks& cb)
+      : device_(device), plan_(plan), scene_(scene), scene_text_(std::move(scene_text)),
+        dir_(std::move(dir)), cb_(cb) {}
+
+  // The reference of frame k under `filter`: exact where the scene allows it,
+  // else the fp64 Sobol' render at `fallback_samples` passes.
+  Reference get(const std::shared_ptr<const Filter>& filter, std::int64_t frame,
+                std::int64_t fallback_samples) {
+    const std::string exact_text = key_text(*filter, frame, "exact");
+    const std::string exact_key = fnv1a_hex(exact_text);
+    const std::string label = "reference for " + filter->spec() + ", frame " + std::to_string(frame);
+    if (auto img = load(exact_key)) return {std::move(*img), "exact", exact_key};
+    const fs::path refused = fs::path(dir_) / (exact_key + ".refused");
+    if (!fs::exists(refused)) {
+      try {
+        Image img = render(filter, frame, nullptr);
+        store(exact_key, exact_text, img);
+        info(label + ": exact (computed)");
+        return {std::move(img), "exact", exact_key};
+      } catch (const InputError& e) {
+        write_file_atomically(refused.string(), std::string(e.what()) + "\n");
+        info(label + ": exact integration refused (" + e.what() + "): using Sobol' fp64");
+      }
+    }
+    const std::string method = "sobol:N=" + std::to_string(fallback_samples) + ",fp64";
+    const std::string text = key_text(*filter, frame, method);
+    const std::string key = fnv1a_hex(text);
+    if (auto img = load(key)) return {std::move(*img), method, key};
+    Image img = render(filter, frame, &fallback_samples);
+    store(key, text, img);
+    info(label + ": " + method + " (computed)");
+    return {std::move(img), method, key};
+  }
+
+  std::int64_t reused() const { return reused_; }
+
+ private:
+  std::string key_text(const Filter& filter, std::int64_t frame, const std::string& method) const {
+    std::ostringstream k;
+    k.precision(17);
+    k << "accumcl study reference 1\nmethod=" << method << "\nframe=" << frame
+      << "\nfilter=" << filter.spec() << "\nspatial=" << spatial()->spec()
+      << "\nspatial_samples=" << plan_.spatial_samples << "\nshutter_offset=" << plan_.shutter_offset
+      << "\nscene=\n"
+      << scene_text_;
+    return k.str();
+  }
+
+  std::shared_ptr<const Filter> spatial() const {
+    return plan_.spatial ? plan_.spatial : parse_filter(kDefaultSpatialFilter);
+  }
+
+  std::optional<Image> load(const std::string& key) {
+    const fs::path p = fs::path(dir_) / (key + ".exr");
+    if (!fs::exists(p)) return std::nullopt;
+    try {
+      Image img = read_image(p.string());
+      ++reused_;
+      return img;
+    } catch (const InputError&) {
+      return std::nullopt;  // unreadable (truncated): compute it again
+    }
+  }
+
+  void store(const std::string& key, const std::string& text, const Image& img) {
+    write_image((fs::path(dir_) / (key + ".exr")).string(), img);
+    write_file_atomically((fs::path(dir_) / (key + ".txt")).string(), text);
+  }
+
+  Image render(const std::shared_ptr<const Filter>& filter, std::int64_t frame,
+               const std::int64_t* sobol_samples) {
+    RenderOptions o;
+    o.filter = filter;
+    o.spatial = spatial();
+    o.spatial_samples = plan_.spatial_samples;
+    o.schedule.shutter_offset = plan_.shutter_offset;
+    if (sobol_samples) {
+      o.schedule.samples = *sobol_samples;
+      o.schedule.points = PointSet::Sobol;
+      o.schedule.weighting = Weighting::Weighted;
+      o.accum.accum = AccumFormat::Fp64;
+      o.fused = true;
+    } else {
+      o.integrate = Integrate::Exact;
+    }
+    Renderer r(device_, scene_, o);
+    return r.render(frame);
+  }
+
+  void info(const std::string& s) const {
+    if (cb_.info) cb_.info(s);
+  }
+
+  const Device& device_;
+  const Plan& plan_;
+  const Scene& scene_;
+  std::string scene_text_;
+  std::string dir_;
+  const Callbacks& cb_;
+  std::int64_t reused_ = 0;
+};
+
+// The first fence of the scene whose slats are vertical at every time (angle
+// 0, no turning): its period, for the contrast columns; 0 when there is none.
+double fence_period(const Scene& scene) {
+  for (const SceneObject& o : scene.objects)
+    if (const Fence* f = o.as<Fence>())
+      if (o.angle == 0 && o.motion.angular_velocity == 0 && o.motion.angular_acceleration == 0)
+        return f->period;
+  return 0;
+}
+
+std::string describe(const Setting& s) {
+  return s.filter->spec() + " " + to_string(s.weighting) + " " + to_string(s.points) +
+         " N=" + std::to_string(s.samples) + " on " + to_string(s.hardware) + " (" +
+         to_string(s.accum) + ")";
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size();
+  return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+}
+
+}  // namespace
+
+// --- the runner -------------------------------------------------------------
+
+Outcome run_study(const Device& device, const Plan& plan, const std::string& dir,
+                  const Callbacks& cb) {
+  Outcome outcome;
+  const std::vector<Setting> settings = enumerate_settings(plan, &outcome.skipped);
+  if (settings.empty())
+    throw InputError(
+        "the sweep has no settings to run (T-buffer rows need --weightings importance, a "
+        "--samples value equal to the T-buffer's size and a filter without negative lobes)");
+  if (plan.frames.size() <= 0) throw InputError("--frames: no frames to study");
+  if (plan.repeats < 1 || plan.seeds < 1) throw InputError("--repeats and --seeds must be at least 1");
+
+  const std::string scene_text = read_text(plan.scene_path);
+  const Scene scene = load_scene(plan.scene_path);
+
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "reference", ec);
+  if (ec || !fs::is_directory(fs::path(dir) / "reference"))
+    throw InputError("--out " + dir + ": cannot create the directory (" + ec.message() + ")");
+  {
+    const fs::path probe = fs::path(dir) / ".accumcl-write-test";
+    std::ofstream t(probe);
+    if (!t) throw InputError("--out " + dir + ": the directory is not writable");
+    t.close();
+    fs::remove(probe, ec);
+  }
+
+  ReferenceCache refs(device, plan, scene, scene_text, (fs::path(dir) / "reference").string(), cb);
+  const std::int64_t max_n = *std::max_element(plan.samples.begin(), plan.samples.end());
+  const std::int64_t fallback_n = std::min<std::int64_t>(16 * max_n, kMaxSamples);
+  const double period = fence_period(scene);
+  const std::string path = plan.fused ? "fused" : "multipass";
+
+  // The references, per filter and frame, and the still fence's phasor per
+  // frame (the comb, exact where it can be).
+  std::map<std::pair<std::string, std::int64_t>, Reference> reference;
+  for (const auto& f : plan.filters)
+    for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k)
+      if (!reference.count({f->spec(), k})) reference[{f->spec(), k}] = refs.get(f, k, fallback_n);
+  std::map<std::int64_t, Phasor> still;
+  if (period > 0)
+    for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k)
+      still[k] = fence_fundamental(refs.get(parse_filter("comb"), k, 1).image, period);
+
+  // What results.csv already holds (resume), keeping only whole lines.
+  const fs::path results = fs::path(dir) / "results.csv";
+  std::map<std::string, std::pair<Row, std::string>> existing;  // run key -> row, its line
+  if (fs::exists(results)) {
+    std::ifstream in(results);
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+      if (first) {
+        first = false;
+        if (line != csv_header())
+          throw InputError(results.string() +
+                           " has other columns than this version writes: move it away to start afresh");
+        continue;
+      }
+      if (auto r = parse_csv_line(line)) existing[run_key(*r)] = {*r, line};
+    }
+  }
+
+  auto seeds_of = [&](const Setting& s) {
+    std::vector<std::optional<std::uint64_t>> seeds;
+    if (s.random())
+      for (int i = 0; i < plan.seeds; ++i) seeds.emplace_back(static_cast<std::uint64_t>(i));
+    else
+      seeds.emplace_back(std::nullopt);
+    return seeds;
+  };
+  // Each setting's runs (frame-major, then seed), with the rows found in
+  // results.csv; a setting is redone unless every run of it is there.
+  std::vector<std::vector<Row>> planned;
+  std::vector<bool> present;
+  std::set<std::string> redo;  // run keys of rows to drop from results.csv
+  for (const Setting& s : settings) {
+    std::vector<Row> rows;
+    bool all = true;
+    for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k) {
+      const Reference& ref = reference.at({s.filter->spec(), k});
+      for (const auto& seed : seeds_of(s)) {
+        Row r;
+        r.scene = plan.scene_name;
+        r.frame = k;
+        r.filter = s.filter->spec();
+        r.weighting = to_string(s.weighting);
+        r.points = to_string(s.points);
+        r.samples = s.samples;
+        r.hardware = to_string(s.hardware);
+        r.accum = to_string(s.accum);
+        r.seed = seed;
+        r.reference = ref.method;
+        r.path = path;
+        r.spatial_samples = plan.spatial_samples;
+        r.reference_key = ref.key;
+        const auto it = existing.find(run_key(r));
+        if (it == existing.end()) all = false;
+        else r = it->second.first;
+        rows.push_back(r);
+      }
+    }
+    if (!all)
+      for (const Row& r : rows) redo.insert(run_key(r));
+    planned.push_back(std::move(rows));
+    present.push_back(all);
+  }
+  {
+    // Rewritten without truncated lines and without the rows of settings to redo.
+    std::string text = csv_header() + "\n";
+    for (const auto& [key, row_line] : existing)
+      if (!redo.count(key)) text += row_line.second + "\n";
+    write_file_atomically(results.string(), text);
+  }
+  std::ofstream out(results, std::ios::app);
+  if (!out) throw IoError("cannot append to " + results.string());
+
+  const double frames = double(plan.frames.size());
+  double total_work = 0, done_work = 0;
+  for (const Setting& s : settings)
+    total_work += double(s.samples) * frames * double(seeds_of(s).size()) * plan.repeats;
+
+  std::set<std::string> warmed;  // kernels already built and run once
+  for (std::size_t si = 0; si < settings.size(); ++si) {
+    const Setting& s = settings[si];
+    const auto seeds = seeds_of(s);
+    const double work = double(s.samples) * frames * double(seeds.size()) * plan.repeats;
+    std::vector<Row>& rows = planned[si];
+    if (present[si]) {
+      outcome.reused += std::int64_t(rows.size());
+      for (Row& r : rows) outcome.rows.push_back(std::move(r));
+      done_work += work;
+      if (cb.progress) cb.progress(done_work, total_work);
+      continue;
+    }
+
+    // A setting the schedule or the hardware refuses (a weighted signed
+    // filter whose N weights sum to zero) has no rows: say why in skipped.txt.
+    const double work_before = done_work;
+    try {
+      // One renderer per seed, each rendering every frame.
+      std::vector<std::unique_ptr<Renderer>> renderers;
+      for (const auto& seed : seeds) {
+        RenderOptions o;
+        o.filter = s.filter;
+        o.schedule.samples = s.samples;
+        o.schedule.weighting = s.weighting;
+        o.schedule.points = s.points;
+        o.schedule.seed = seed.value_or(0);
+        o.schedule.shutter_offset = plan.shutter_offset;
+        o.spatial = plan.spatial;
+        o.spatial_samples = plan.spatial_samples;
+        o.accum.accum = s.accum;
+        o.hardware = s.hardware;
+        o.fused = plan.fused;
+        renderers.push_back(std::make_unique<Renderer>(device, scene, o));
+      }
+      const std::string kernel = to_string(s.hardware) + "/" + to_string(s.accum) + "/" + path;
+      if (warmed.insert(kernel).second) renderers.front()->render(plan.frames.first);
+
+      std::size_t row = 0;
+      for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k) {
+        const Reference& ref = reference.at({s.filter->spec(), k});
+        std::vector<Image> images;
+        const std::size_t first_row = row;
+        for (auto& renderer : renderers) {
+          std::vector<double> seconds;
+          Image img;
+          for (int rep = 0; rep < plan.repeats; ++rep) {
+            const auto t0 = std::chrono::steady_clock::now();
+            Image i = renderer->render(k);
+            seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            if (rep == 0) img = std::move(i);
+          }
+          Row& r = rows[row++];
+          r.error = compare(img, ref.image);
+          r.seconds_median = median(seconds);
+          r.seconds_min = *std::min_element(seconds.begin(), seconds.end());
+          r.seconds_max = *std::max_element(seconds.begin(), seconds.end());
+          if (period > 0) {
+            r.contrast = fundamental_contrast(fence_fundamental(img, period), still[k]);
+            r.contrast_reference = fundamental_contrast(fence_fundamental(ref.image, period), still[k]);
+          } else {
+            r.contrast = r.contrast_reference = std::numeric_limits<double>::quiet_NaN();
+          }
+          images.push_back(std::move(img));
+          done_work += double(s.samples) * plan.repeats;
+          if (cb.progress) cb.progress(done_work, total_work);
+        }
+        const BiasSpread bs = bias_spread(images, ref.image);
+        for (std::size_t i = first_row; i < row; ++i) {
+          rows[i].bias = bs.bias;
+          rows[i].spread = bs.spread;
+        }
+      }
+    } catch (const InputError& e) {
+      outcome.skipped.push_back(describe(s) + ": " + e.what());
+      done_work = work_before + work;
+      if (cb.progress) cb.progress(done_work, total_work);
+      continue;
+    }
+    std::string text;
+    for (const Row& r : rows) text += csv_line(r) + "\n";
+    out << text << std::flush;
+    if (!out) throw IoError("cannot append to " + results.string());
+    outcome.computed += std::int64_t(rows.size());
+    for (Row& r : rows) outcome.rows.push_back(std::move(r));
+  }
+
+  write_summary((fs::path(dir) / "summary.csv").string(), summarize(outcome.rows));
+  std::string skipped;
+  for (const std::string& s : outcome.skipped) skipped += s + "\n";
+  write_file_atomically((fs::path(dir) / "skipped.txt").string(), skipped);
+  return outcome;
+}
+
+}  // namespace accumcl::study
