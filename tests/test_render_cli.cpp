@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 namespace accumcl {
 namespace {
@@ -98,6 +99,79 @@ TEST_F(RenderCli, TBufferNeedsEqualWeights) {
                      "--filter gaussian --out '" + dir + "/t.png'");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--weighting importance"), std::string::npos) << bad.err;
+}
+
+// A frame number zero-padded to `width` characters as printf's %0*d writes
+// it: the sign counts in the width and zeros follow it.
+std::string padded(std::int64_t k, std::size_t width) {
+  const std::string digits = std::to_string(k < 0 ? -k : k);
+  std::string out = k < 0 ? "-" : "";
+  while (out.size() + digits.size() < width) out += '0';
+  return out + digits;
+}
+
+std::set<std::string> file_names(const std::string& dir) {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// Issue 12 #2: wide placeholders once went through a 64-byte buffer, so every
+// frame got the same (cut) name. Each frame has its own name at every width
+// up to kMaxFramePadding; wider is refused before anything is written.
+TEST_F(RenderCli, EveryWidthOfPaddingGivesEachFrameItsOwnName) {
+  const std::string dir = temp_dir("render_cli_padding");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  struct Case {
+    std::string placeholder;
+    std::size_t width;
+  };
+  const std::size_t max = kMaxFramePadding;
+  const std::vector<Case> cases = {{"%064d", 64}, {"%065d", 65}, {"%0100d", 100},
+                                   {std::string(64, '#'), 64}, {std::string(70, '#'), 70},
+                                   {std::string("%0").append(std::to_string(max)).append("d"), max}, {std::string(max, '#'), max}};
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string sub = dir + "/w" + std::to_string(i);
+    std::filesystem::create_directories(sub);
+    const auto r = run_cli("render '" + scene + "' --samples 2 --quiet --frames -1-1 --out '" + sub +
+                           "/f." + cases[i].placeholder + ".png'");
+    ASSERT_EQ(r.status, 0) << cases[i].placeholder << ": " << r.err;
+    std::set<std::string> want;
+    for (std::int64_t k = -1; k <= 1; ++k) want.insert("f." + padded(k, cases[i].width) + ".png");
+    EXPECT_EQ(file_names(sub), want) << cases[i].placeholder;
+  }
+  const std::string wider = std::to_string(max + 1);
+  const std::vector<std::string> too_wide = {std::string("%0").append(wider).append("d"),
+                                             std::string(max + 1, '#'), "%0999999999999999999999d",
+                                             std::string("%").append(wider).append("d")};
+  for (const std::string& p : too_wide) {
+    const std::string sub = dir + "/bad";
+    std::filesystem::create_directories(sub);
+    const auto r = run_cli("render '" + scene + "' --samples 2 --frames 0-1 --out '" + sub + "/f." + p + ".png'");
+    EXPECT_EQ(r.status, 2) << p << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: --out: ", 0), 0u) << p << ": " << r.err;
+    EXPECT_NE(r.err.find("at most " + std::to_string(max)), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << p << ": " << r.err;
+    EXPECT_TRUE(file_names(sub).empty()) << p;
+  }
+}
+
+// Issue 12 #14: a pattern with nothing after its placeholder has no
+// extension; the message says so instead of naming ".0000".
+TEST(RenderCliErrors, PatternWithoutExtensionSaysSo) {
+  const std::string dir = temp_dir("render_cli_noext");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  for (const std::string out : {"x.####", "x.%04d", "x####", "x.####.", "x.png.####", "x.####/y"}) {
+    const auto r = run_cli("render '" + scene + "' --frames 0-1 --out '" + dir + "/" + out + "'");
+    EXPECT_EQ(r.status, 2) << out << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: --out: ", 0), 0u) << out << ": " << r.err;
+    EXPECT_NE(r.err.find("no image extension"), std::string::npos) << out << ": " << r.err;
+    EXPECT_EQ(r.err.find("0000"), std::string::npos) << out << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << out << ": " << r.err;
+  }
+  const auto odd = run_cli("render '" + scene + "' --frames 0-1 --out '" + dir + "/x.####.xyz'");
+  EXPECT_EQ(odd.status, 2) << odd.err;
+  EXPECT_NE(odd.err.find("unknown image extension '.xyz'"), std::string::npos) << odd.err;
 }
 
 TEST(RenderCliErrors, BadInputExitsTwoWithOneLine) {

@@ -725,6 +725,35 @@ TEST(ResampleCli, BadInputExitsTwoWithOneLine) {
   }
 }
 
+// Issue 12 #2: a wide placeholder (once cut by a 64-byte buffer, so that
+// every output got one name) names each input and output frame apart, in
+// --in and --out; one wider than kMaxFramePadding is refused naming the option.
+TEST(ResampleCli, WidePaddingNamesEveryFrame) {
+  const std::string dir = temp_dir("resample_padding");
+  const std::string in = dir + "/in." + std::string(70, '#') + ".exr";
+  for (std::int64_t j = 0; j < 8; ++j) write_image(frame_path(in, j), Image(2, 2, 1, 0.25f * (j % 4)));
+  const std::string out = dir + "/out.%0100d.exr";
+  const auto r = run_cli("resample --in '" + in + "' --out '" + out +
+                         "' --in-rate 4 --out-rate 2 --filter box:width=0.5 --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // Outputs 0..3 (centres at inputs 0, 2, 4, 6): each under its own 100-digit name.
+  std::set<std::string> outs;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("out.", 0) == 0) outs.insert(e.path().filename().string());
+  std::set<std::string> want;
+  for (int k = 0; k <= 3; ++k) want.insert("out." + std::string(99, '0') + std::to_string(k) + ".exr");
+  EXPECT_EQ(outs, want);
+  const std::string max = std::to_string(kMaxFramePadding + 1);
+  for (const auto& [option, args] : std::vector<std::pair<std::string, std::string>>{
+           {"--in", "--in '" + dir + "/in.%0" + max + "d.exr' --out '" + dir + "/o.####.exr'"},
+           {"--out", "--in '" + in + "' --out '" + dir + "/o." + std::string(kMaxFramePadding + 1, '#') + ".exr'"}}) {
+    const auto bad = run_cli("resample " + args + " --in-rate 4 --out-rate 2 --filter box");
+    EXPECT_EQ(bad.status, 2) << bad.err;
+    EXPECT_EQ(bad.err.rfind("accumcl: " + option + ": ", 0), 0u) << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  }
+}
+
 // Option values are checked as in the other commands: one line
 // "accumcl: --OPTION: ...", exit 2. --threads takes 1 to kMaxResampleThreads.
 TEST(ResampleCli, OptionErrorsNameTheOption) {

@@ -50,13 +50,12 @@ int run(const RenderArgs& a) {
     first = r.first;
     last = r.last;
   }
-  if (first != last && !has_frame_placeholder(a.out))
+  const bool numbered = with_option("--out", [&] { return has_frame_placeholder(a.out); });
+  if (first != last && !numbered)
     throw InputError("--out " + a.out + ": several frames need a frame number in the pattern "
                      "(#### or %04d)");
-  auto out_path = [&](std::int64_t k) {
-    return has_frame_placeholder(a.out) ? frame_path(a.out, k) : a.out;
-  };
-  with_option("--out", [&] { check_image_extension(out_path(first)); });
+  auto out_path = [&](std::int64_t k) { return numbered ? frame_path(a.out, k) : a.out; };
+  with_option("--out", [&] { check_image_extension(a.out); });
 
   RenderOptions o;
   o.filter = sched.filter;

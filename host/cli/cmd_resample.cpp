@@ -139,7 +139,7 @@ Settings resolve(const Options& o) {
     const auto probe = [&](const std::string& pattern) {
       return std::filesystem::weakly_canonical(frame_path(pattern, 123456789), ec).string();
     };
-    if (has_frame_placeholder(o.in) && probe(o.in) == probe(o.out))
+    if (with_option("--in", [&] { return has_frame_placeholder(o.in); }) && probe(o.in) == probe(o.out))
       throw InputError("--out names the same files as --in; refusing to overwrite the inputs");
   }
   if (!o.in_frames.empty()) s.in_frames = with_option("--in-frames", [&] { return parse_frame_range(o.in_frames); });

@@ -127,10 +127,23 @@ ImageSpec read_image_into(const std::string& path,
 }
 
 void check_image_extension(const std::string& path) {
-  const std::string ext = lower_extension(path);
+  // A pattern's extension is what follows its frame number: "x.####" has
+  // none (its names would end in ".0000", no extension the user wrote).
+  std::string ext;
+  if (has_frame_placeholder(path)) {
+    const std::string after = frame_pattern_parts(path).second;
+    const auto dot = after.find_last_of('.');
+    if (dot != std::string::npos && after.find('/', dot) == std::string::npos) {
+      ext = after.substr(dot);
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    }
+  } else {
+    ext = lower_extension(path);
+  }
+  const char* const kUse = "(use .exr, .tif, .png, .ppm, .pgm or .jpg)";
+  if (ext.size() <= 1) throw InputError(path + ": no image extension " + kUse);  // "" or "."
   if (!is_8bit_ext(ext) && !is_float_format(ext))
-    throw InputError(path + ": unknown image extension '" + ext +
-                     "' (use .exr, .tif, .png, .ppm, .pgm or .jpg)");
+    throw InputError(path + ": unknown image extension '" + ext + "' " + kUse);
 }
 
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
@@ -207,16 +220,33 @@ struct Placeholder {
   bool zero_pad = false;
 };
 
+// A width beyond kMaxFramePadding is refused: no file system takes a name
+// that long (NAME_MAX is 255 bytes), and the digits would only be padding.
+[[noreturn]] void too_wide(const std::string& pattern, const std::string& width) {
+  throw InputError("frame pattern '" + pattern + "': a frame number padded to " + width +
+                   " digits is too wide (at most " + std::to_string(kMaxFramePadding) + ")");
+}
+
 std::optional<Placeholder> find_placeholder(const std::string& pattern) {
   static const std::regex printf_re("%(0?)([0-9]*)d");
   std::smatch m;
-  if (std::regex_search(pattern, m, printf_re))
+  if (std::regex_search(pattern, m, printf_re)) {
+    const std::string digits = m[2].str();
+    // Leading zeros belong to the width ("%0004d" is 4): strip them before
+    // the length check so that stoi never sees more than 4 digits.
+    const std::size_t nz = std::min(digits.find_first_not_of('0'), digits.size());
+    if (digits.size() - nz > 4) too_wide(pattern, digits.substr(nz));
+    const int width = digits.size() > nz ? std::stoi(digits.substr(nz)) : 0;
+    if (width > kMaxFramePadding) too_wide(pattern, std::to_string(width));
     return Placeholder{static_cast<std::size_t>(m.position(0)), static_cast<std::size_t>(m.length(0)),
-                       m[2].length() ? std::stoi(m[2].str()) : 0, m[1].length() > 0};
+                       width, m[1].length() > 0};
+  }
   const auto end = pattern.find_last_of('#');
   if (end == std::string::npos) return std::nullopt;
   auto begin = end;
   while (begin > 0 && pattern[begin - 1] == '#') --begin;
+  if (end - begin + 1 > static_cast<std::size_t>(kMaxFramePadding))
+    too_wide(pattern, std::to_string(end - begin + 1));
   return Placeholder{begin, end - begin + 1, static_cast<int>(end - begin + 1), true};
 }
 
@@ -233,9 +263,16 @@ bool has_frame_placeholder(const std::string& pattern) { return find_placeholder
 
 std::string frame_path(const std::string& pattern, std::int64_t frame) {
   const Placeholder p = placeholder_or_throw(pattern);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, p.zero_pad ? "%0*lld" : "%*lld", p.width, static_cast<long long>(frame));
-  return pattern.substr(0, p.pos) + buf + pattern.substr(p.pos + p.length);
+  // As printf's %0*lld / %*lld, without a fixed buffer (one of 64 bytes once
+  // cut every name of a wider pattern to the same text): the sign counts in
+  // the width and zeros go after it.
+  std::string number = std::to_string(frame);
+  if (number.size() < static_cast<std::size_t>(p.width)) {
+    const std::size_t fill = static_cast<std::size_t>(p.width) - number.size();
+    if (p.zero_pad) number.insert(frame < 0 ? 1 : 0, fill, '0');
+    else number.insert(0, fill, ' ');
+  }
+  return pattern.substr(0, p.pos) + number + pattern.substr(p.pos + p.length);
 }
 
 std::pair<std::string, std::string> frame_pattern_parts(const std::string& pattern) {

@@ -47,10 +47,14 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
         f.compare(f.size() - after.size(), after.size(), after) != 0)
       continue;
     const std::string digits = f.substr(before.size(), f.size() - before.size() - after.size());
-    if (digits.empty() || digits.size() > 15 ||
+    // Padding zeros may run to kMaxFramePadding; the number itself is read
+    // to 15 digits (exact in int64 and in double).
+    if (digits.empty() ||
         !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
       continue;
-    const std::int64_t n = std::stoll(digits);
+    const std::size_t lead = std::min(digits.find_first_not_of('0'), digits.size() - 1);
+    if (digits.size() - lead > 15) continue;
+    const std::int64_t n = std::stoll(digits.substr(lead));
     if (fs::path(frame_path(pattern, n)).filename().string() != f) continue;
     frames.push_back(n);
   }

@@ -80,7 +80,10 @@ std::uint8_t quantize_unorm8(float v);
 float srgb_encode(float linear);
 
 // Expands a frame PATTERN: runs of '#' (zero-padded to the run's length) or
-// one printf-style %d / %0Nd. A pattern with neither is an InputError.
+// one printf-style %d / %0Nd. A pattern with neither is an InputError, and so
+// is one padded wider than kMaxFramePadding digits (here and in
+// has_frame_placeholder and frame_pattern_parts).
+inline constexpr int kMaxFramePadding = 128;
 std::string frame_path(const std::string& pattern, std::int64_t frame);
 bool has_frame_placeholder(const std::string& pattern);
 // The text before and after the placeholder frame_path replaces ("f." and ".exr"
