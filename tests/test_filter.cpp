@@ -12,6 +12,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -989,6 +990,68 @@ TEST(FiltersCommand, CsvHoldsTheSampledCurves) {
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_EQ(s.out.rfind("filter,curve,x,value\n", 0), 0u) << s.out.substr(0, 200);
   EXPECT_EQ(s.out.find("radius  "), std::string::npos);
+}
+
+// Issue 12 #3: a radius beyond kMaxFilterRadius (gaussian:sigma=1e308 gave an
+// infinite one, whose NaN bracket never closed in the spatial path) is
+// refused where the spec is parsed, with one line naming the parameter, in
+// every command and both roles (temporal and spatial).
+TEST(FilterBounds, RadiusBeyondTheBoundIsRefusedEverywhere) {
+  const std::string dir = temp_dir("filter_bounds");
+  const std::string scene = dir + "/s.json";
+  std::ofstream(scene) << R"({"width": 8, "height": 8, "objects": [{"type": "fence", "period": 4}]})";
+  const double max = accumcl::kMaxFilterRadius;
+  const std::string limit = "at most " + shortest(max);
+  struct Bad {
+    std::string spec, token;
+  };
+  const std::vector<Bad> bad = {
+      {"gaussian:sigma=1e308", "sigma=1e308"},
+      {"gaussian:sigma=" + shortest(max / 3 * 1.001), "sigma="},  // its radius, 3 sigma, is over
+      {"gaussian:sigma=1,radius=" + shortest(std::nextafter(max, 2 * max)), "radius="},
+      {"gaussian:sigma=1e300,radius=1", "sigma=1e300"},
+      {"box:width=" + shortest(2 * max * 1.001), "width="},
+      {"triangle:radius=1e308", "radius=1e308"},
+      {"bspline:radius=" + shortest(max + 1), "radius="},
+      {"catmull-rom:radius=1e200", "radius=1e200"},
+      {"mitchell:radius=1e20", "radius=1e20"},
+      {"lanczos:a=1e308", "a=1e308"},
+  };
+  const std::vector<std::string> uses = {
+      "render '" + scene + "' --out '" + dir + "/x.png' --samples 2 --filter ",
+      "render '" + scene + "' --out '" + dir + "/x.png' --samples 2 --spatial ",
+      "schedule --samples 4 --filter ",
+      "schedule --samples 4 --filter box --joint --spatial ",
+      "resample --in '" + dir + "/in.####.exr' --in-rate 4 --out '" + dir +
+          "/o.####.exr' --out-rate 1 --filter ",
+      "filters --filter ",
+  };
+  for (const Bad& b : bad)
+    for (const std::string& use : uses) {
+      const auto r = run_cli(use + "'" + b.spec + "'");
+      EXPECT_EQ(r.status, 2) << use << b.spec << "\n" << r.err;
+      EXPECT_NE(r.err.find("'" + b.token), std::string::npos) << use << b.spec << "\n" << r.err;
+      EXPECT_NE(r.err.find(limit), std::string::npos) << use << b.spec << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << use << b.spec << "\n" << r.err;
+      EXPECT_FALSE(std::filesystem::exists(dir + "/x.png"));
+    }
+  // Mitchell's B and C have their own bound (the cubic overflows far past it).
+  for (const char* spec : {"mitchell:b=1e308", "mitchell:c=1e300"}) {
+    const auto r = run_cli(std::string("schedule --samples 4 --filter '") + spec + "'");
+    EXPECT_EQ(r.status, 2) << spec << "\n" << r.err;
+    EXPECT_NE(r.err.find("at most " + shortest(accumcl::kMaxMitchellBC)), std::string::npos) << r.err;
+  }
+  // At the bound: accepted, and quick.
+  for (const std::string& spec :
+       {"triangle:radius=" + shortest(max), "box:width=" + shortest(2 * max), "gaussian:sigma=1,radius=" + shortest(max),
+        "lanczos:a=" + shortest(max), "mitchell:b=" + shortest(accumcl::kMaxMitchellBC) + ",radius=" + shortest(max)}) {
+    const auto r = run_cli("schedule --samples 4 --weighting importance --normalize exact --filter '" + spec + "' --spatial '" + spec + "' --joint");
+    EXPECT_EQ(r.status, 0) << spec << "\n" << r.err;
+    EXPECT_EQ(r.out.find("nan"), std::string::npos) << spec << "\n" << r.out;
+    const auto f = parse_filter(spec);
+    EXPECT_EQ(f->radius(), max) << spec;
+    EXPECT_TRUE(std::isfinite(f->abs_integral())) << spec;
+  }
 }
 
 TEST(FiltersCommand, PlotWritesAPng) {

@@ -87,6 +87,14 @@ void FilterParams::require_at_most(std::string_view key, double value, double li
                      filter_detail::format_number(limit) + ")");
 }
 
+void FilterParams::require_radius(std::string_view key, double radius, std::string_view how) const {
+  if (radius <= kMaxFilterRadius) return;  // also refuses NaN and inf (3 sigma of 1e308)
+  const std::string what = how.empty() ? "the radius" : "the radius (" + std::string(how) + ")";
+  throw InputError("'" + token(key, get(key)) + "' is too large in filter '" + spec_ + "': " + what +
+                   " must be at most " + filter_detail::format_number(kMaxFilterRadius) +
+                   " (frames, or pixels for a spatial filter)");
+}
+
 // ---------------------------------------------------------------------------
 // Parsing
 

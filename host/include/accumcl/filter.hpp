@@ -87,8 +87,19 @@ class Filter {
   virtual PiecewisePolynomial exact_cdf() const { return {}; }
 };
 
+// The largest radius of any filter, in frames (pixels for a spatial filter):
+// a wider support is no motion blur a frame sequence shows, and it keeps every
+// sample, bracket and quadrature finite and short. parse_filter refuses a
+// spec whose radius would be larger, naming the parameter (gaussian's sigma
+// through its default radius of 3 sigma, box's width through width/2).
+inline constexpr double kMaxFilterRadius = 1e4;
+// Mitchell's B and C: beyond this the cubic's coefficients hold no filter
+// anyone means, and far beyond it they overflow.
+inline constexpr double kMaxMitchellBC = 1e6;
+
 // Parses "NAME[:key=value,...]". Throws InputError naming the bad token
-// (unknown name or key, a value that is not a finite non-negative number).
+// (unknown name or key, a value that is not a finite non-negative number, a
+// radius above kMaxFilterRadius, Mitchell's B or C above kMaxMitchellBC).
 // Degenerate parameters (sigma, width or radius 0) give the comb and, when
 // `note` is given, a sentence saying so.
 std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* note = nullptr);

@@ -8,7 +8,7 @@ class Box final : public EvenFilter {
  public:
   explicit Box(double width) : w_(width) {}
   static std::shared_ptr<const Filter> create(const FilterParams& p) {
-    return create_scaled<Box>(p, "width");
+    return create_scaled<Box>(p, "width", 0.5, "width/2");
   }
 
   std::string name() const override { return "box"; }

@@ -171,6 +171,10 @@ class FilterParams {
   std::shared_ptr<const Filter> comb_if_degenerate(std::string_view key, double value) const;
   // Throws InputError naming `key`'s token when value > limit.
   void require_at_most(std::string_view key, double value, double limit) const;
+  // Throws InputError naming `key`'s token unless radius <= kMaxFilterRadius;
+  // `how` says how the radius follows from the key ("3 sigma"; empty when
+  // the key is the radius).
+  void require_radius(std::string_view key, double radius, std::string_view how = {}) const;
 
   const FilterKind& kind() const { return *kind_; }
   const std::string& spec() const { return spec_; }
@@ -187,11 +191,14 @@ class FilterParams {
 };
 
 // The factory of a kind with one scale parameter `key`: the comb when it is
-// degenerate, else T(value).
+// degenerate, else T(value). The radius is `radius_per_unit` * value, which
+// `how` describes ("width/2"; empty when the key is the radius).
 template <class T>
-std::shared_ptr<const Filter> create_scaled(const FilterParams& p, std::string_view key) {
+std::shared_ptr<const Filter> create_scaled(const FilterParams& p, std::string_view key,
+                                            double radius_per_unit = 1.0, std::string_view how = {}) {
   const double v = p.get(key);
   if (auto comb = p.comb_if_degenerate(key, v)) return comb;
+  p.require_radius(key, v * radius_per_unit, how);
   return std::make_shared<T>(v);
 }
 

@@ -16,6 +16,10 @@ class Gaussian final : public EvenFilter {
     const double r = p.get("radius", 3.0 * s);
     if (auto comb = p.comb_if_degenerate("sigma", s)) return comb;
     if (auto comb = p.comb_if_degenerate("radius", r)) return comb;
+    // sigma too: a radius given beside a huge sigma is a box by another name.
+    p.require_at_most("sigma", s, kMaxFilterRadius);
+    if (p.has("radius")) p.require_radius("radius", r);
+    else p.require_radius("sigma", r, "3 sigma");
     return std::make_shared<Gaussian>(s, r);
   }
 

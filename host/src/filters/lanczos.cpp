@@ -13,9 +13,6 @@
 namespace accumcl::filter_detail {
 namespace {
 
-// Lanczos is tabulated in cells of 1/16 frame; larger a is refused.
-constexpr double kMaxLanczosA = 1e4;
-
 class Lanczos final : public EvenFilter {
  public:
   explicit Lanczos(double a) : a_(a) {
@@ -49,7 +46,9 @@ class Lanczos final : public EvenFilter {
   static std::shared_ptr<const Filter> create(const FilterParams& p) {
     const double a = p.get("a");
     if (auto comb = p.comb_if_degenerate("a", a)) return comb;
-    p.require_at_most("a", a, kMaxLanczosA);
+    // Tabulated in cells of 1/16 frame: the common radius bound keeps that
+    // table at most 160,000 cells.
+    p.require_radius("a", a);
     return std::make_shared<Lanczos>(a);
   }
 

@@ -90,6 +90,11 @@ class Mitchell final : public EvenFilter {
   static std::shared_ptr<const Filter> create(const FilterParams& p, double b, double c) {
     const double r = p.get("radius");
     if (auto comb = p.comb_if_degenerate("radius", r)) return comb;
+    p.require_radius("radius", r);
+    if (p.kind().name == "mitchell") {
+      p.require_at_most("b", b, kMaxMitchellBC);
+      p.require_at_most("c", c, kMaxMitchellBC);
+    }
     return std::make_shared<Mitchell>(p.kind().name, b, c, r);
   }
 
