@@ -10,7 +10,7 @@ DEPS = cmake g++ make pkg-config \
        libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
        libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench study clean
 
 all: build
 
@@ -39,6 +39,10 @@ test: build
 
 demo: build
 	./examples/demo.sh build
+
+# The speed-accuracy study of docs/results.md (about 10 minutes on 2 cores).
+study: build
+	./examples/study.sh build
 
 bench: build
 	./tests/bench/run_benchmarks.sh build

@@ -129,24 +129,38 @@ def plot_error_vs_samples(rows, accum, path):
 
 
 def plot_error_vs_seconds(rows, path):
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    """One panel per filter: each setting's error against its time, the filter's
+    Pareto front marked (errors are against that filter's own reference, so
+    fronts compare settings of one filter only)."""
     filters = list(dict.fromkeys(r["filter"] for r in rows))
+    cols = min(3, len(filters))
+    nrows = (len(filters) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(5.2 * cols, 4.0 * nrows), squeeze=False)
     for i, flt in enumerate(filters):
+        ax = axes[i // cols][i % cols]
         sel = [r for r in rows if r["filter"] == flt]
-        ax.loglog([r["seconds"] for r in sel], [max(r["rmse_mean"], 1e-12) for r in sel], ".",
-                  color="C%d" % i, alpha=0.6, label=flt)
-    front = pareto(rows)
-    ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front], "k-",
-              drawstyle="steps-post", lw=1.2, label="Pareto front")
-    ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front], "ko",
-              mfc="none", ms=7)
-    for t in TARGETS:
-        ax.axhline(t, color="grey", lw=0.6, ls=":")
-    ax.set_xlabel("seconds per frame (median of the repeats)")
-    ax.set_ylabel("RMSE against the reference (mean over frames and seeds)")
-    ax.set_title("%s: error against time" % rows[0]["scene"], fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+        groups = {}
+        for r in sel:
+            key = "T-buffer" if r["hardware"] != "accum" else r["weighting"]
+            groups.setdefault(key, []).append(r)
+        for j, (key, g) in enumerate(sorted(groups.items())):
+            ax.loglog([r["seconds"] for r in g], [max(r["rmse_mean"], 1e-12) for r in g], ".",
+                      color="C%d" % j, alpha=0.6, label=key)
+        front = pareto(sel)
+        ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front],
+                  "k-", drawstyle="steps-post", lw=1.0, label="Pareto front")
+        ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front],
+                  "ko", mfc="none", ms=6)
+        for t in TARGETS:
+            ax.axhline(t, color="grey", lw=0.6, ls=":")
+        ax.set_title(flt, fontsize=9)
+        ax.set_xlabel("seconds per frame (median of the repeats)")
+        ax.set_ylabel("RMSE against the reference")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    for j in range(len(filters), nrows * cols):
+        axes[j // cols][j % cols].axis("off")
+    fig.suptitle("%s: error against time, Pareto front per filter" % rows[0]["scene"], fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -230,20 +244,32 @@ def report(rows, skipped, formats, out):
         w("| %s | %s | %s | %s |\n" % (f, p, " | ".join(cells), fmt(eq, 2)))
 
     w("\n## Pareto-optimal settings\n\n")
-    front = pareto(rows)
-    w("| error target | fastest setting that reaches it | RMSE | seconds per frame |\n|---|---|---:|---:|\n")
-    for t in TARGETS:
-        ok = [r for r in front if r["rmse_mean"] <= t]
-        if ok:
-            r = ok[0]
-            w("| %g | %s | %s | %s |\n" % (t, label(r), fmt(r["rmse_mean"]), fmt(r["seconds"])))
-        else:
-            best = min(rows, key=lambda r: r["rmse_mean"])
-            w("| %g | none in this sweep (best: %s, RMSE %s) | – | – |\n"
-              % (t, label(best), fmt(best["rmse_mean"])))
-    w("\nThe whole front, fastest first:\n\n| setting | RMSE | seconds |\n|---|---:|---:|\n")
-    for r in front:
-        w("| %s | %s | %s |\n" % (label(r), fmt(r["rmse_mean"]), fmt(r["seconds"])))
+    w("Each filter's error is against its own exact image, so the front is per filter: the "
+      "fastest setting of that filter whose RMSE (mean over frames and seeds) is at or below "
+      "each target. Times are medians on this machine; settings within a few percent of each "
+      "other's time are a tie.\n\n")
+    w("| filter | " + " | ".join("RMSE ≤ %g" % t for t in TARGETS) + " |\n|---|" +
+      "---|" * len(TARGETS) + "\n")
+    fronts = {}
+    for flt in dict.fromkeys(r["filter"] for r in rows):
+        front = pareto([r for r in rows if r["filter"] == flt])
+        fronts[flt] = front
+        cells = []
+        for t in TARGETS:
+            ok = [r for r in front if r["rmse_mean"] <= t]
+            if ok:
+                r = ok[0]
+                setting = label(r)[len(flt) + 1:]
+                cells.append("%s: %s in %s s" % (setting, fmt(r["rmse_mean"], 2), fmt(r["seconds"], 2)))
+            else:
+                best = min((r for r in rows if r["filter"] == flt), key=lambda r: r["rmse_mean"])
+                cells.append("not reached (best %s)" % fmt(best["rmse_mean"], 2))
+        w("| %s | %s |\n" % (flt, " | ".join(cells)))
+    w("\nThe fronts, fastest first:\n\n| filter | setting | RMSE | seconds |\n|---|---|---:|---:|\n")
+    for flt, front in fronts.items():
+        for r in front:
+            w("| %s | %s | %s | %s |\n" % (flt, label(r)[len(flt) + 1:], fmt(r["rmse_mean"]),
+                                          fmt(r["seconds"])))
 
     tb = [r for r in rows if r["hardware"] != "accum"]
     w("\n## T-buffer\n\n")

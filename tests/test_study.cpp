@@ -342,7 +342,7 @@ TEST(StudyRunner, PlotsAndReport) {
   for (const char* f : {"error_vs_samples.png", "error_vs_seconds.png", "accum_formats.png", "report.md"})
     EXPECT_GT(fs::file_size(dir + "/out/" + f), 100u) << f;
   const std::string report = slurp(dir + "/out/report.md");
-  for (const char* s : {"Convergence slopes", "Pareto-optimal", "| 0.01 |", "T-buffer", "tbuffer:4",
+  for (const char* s : {"Convergence slopes", "Pareto-optimal", "RMSE ≤ 0.01", "T-buffer", "tbuffer:4",
                         "Accumulation formats", "residual contrast"})
     EXPECT_NE(report.find(s), std::string::npos) << s;
 }

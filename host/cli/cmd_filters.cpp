@@ -10,12 +10,11 @@
 //   "comb",delta,0,1                the comb: a unit impulse at t = 0
 // Values carry 17 significant digits.
 #include "command.hpp"
+#include "share_script.hpp"
 
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,7 +31,6 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
 
 namespace accumcl::cli {
 namespace {
@@ -134,47 +132,9 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
   if (!out) throw IoError("writing the filter CSV failed");
 }
 
-// Where plot_filters.py is, with no build-machine path compiled in:
-// $ACCUMCL_SHARE_DIR (the folder that holds it, or a source tree), then
-// relative to this executable: ../share/accumcl for an installed command
-// (<prefix>/bin beside <prefix>/share, where CMake installs it) and
-// share/accumcl beside it for the build tree (where CMake copies it when it
-// configures; a multi-config build's <build>/<config>/accumcl finds that copy
-// through ../share/accumcl).
-fs::path plot_script() {
-  std::vector<fs::path> candidates;
-  if (const char* share = std::getenv("ACCUMCL_SHARE_DIR"); share && *share) {
-    candidates.push_back(fs::path(share) / "plot_filters.py");
-    candidates.push_back(fs::path(share) / "examples" / "plot_filters.py");
-  }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path bin = exe.parent_path();
-    candidates.push_back(bin.parent_path() / "share" / "accumcl" / "plot_filters.py");
-    candidates.push_back(bin / "share" / "accumcl" / "plot_filters.py");
-  }
-  for (const fs::path& p : candidates)
-    if (fs::is_regular_file(p)) return p;
-  throw IoError("cannot find plot_filters.py (set ACCUMCL_SHARE_DIR to the folder that holds it)");
-}
-
-// Runs `python script csv png`, without a shell.
+// Runs plot_filters.py CSV PNG (host/cli/share_script.hpp says where it is found).
 void run_plot(const fs::path& csv, const std::string& png) {
-  const char* env_python = std::getenv("ACCUMCL_PYTHON");
-  const std::string python = env_python && *env_python ? env_python : "/usr/bin/python3";
-  const std::string script = plot_script().string();
-  const std::string csv_s = csv.string();
-  std::vector<char*> argv{const_cast<char*>(python.c_str()), const_cast<char*>(script.c_str()),
-                          const_cast<char*>(csv_s.c_str()), const_cast<char*>(png.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) throw IoError("cannot run " + python + " for --plot: " + std::strerror(rc));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw IoError("waiting for " + python + " failed");
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw IoError("plotting with " + python + " " + script + " failed (python3-matplotlib installed?)");
+  run_python(share_script("plot_filters.py"), {csv.string(), png}, "plotting");
 }
 
 Subcommand setup(CLI::App& root) {

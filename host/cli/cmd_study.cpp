@@ -32,7 +32,7 @@ struct StudyArgs {
   std::string samples = "1,2,4,8,16,32,64,128,256";
   std::string hardware = "accum,tbuffer:2,tbuffer:4,tbuffer:8";
   std::string accum = "fp32";
-  std::string seeds = "4", repeats = "3";
+  std::string seeds = "3", repeats = "3";
   std::string spatial = kDefaultSpatialFilter, spatial_samples = "1", shutter_offset = "0";
   std::string path = "fused";
   int device = -1;

@@ -92,7 +92,7 @@ struct Plan {
   std::vector<std::int64_t> samples{1, 2, 4, 8, 16, 32, 64, 128, 256};
   std::vector<Hardware> hardware;  // default: accum, tbuffer:2, tbuffer:4, tbuffer:8
   std::vector<AccumFormat> accum{AccumFormat::Fp32};
-  int seeds = 4;    // K, for the random point sets
+  int seeds = 3;    // K, for the random point sets
   int repeats = 3;  // timing repeats per run
   std::shared_ptr<const Filter> spatial;  // null: kDefaultSpatialFilter
   int spatial_samples = 1;
