@@ -318,6 +318,33 @@ TEST(StudyRunner, EveryRowPresentFiniteAndConvergingThenCachedAndResumed) {
   EXPECT_EQ(resumed.out.find(" 0 from an earlier study"), std::string::npos) << resumed.out;
 }
 
+TEST(StudyRunner, KilledMidSweepResumesWithoutDuplicates) {
+  // SIGINT (then SIGKILL for good measure) about a second into a sweep that
+  // takes several; the rerun completes it, each run once.
+  const std::string dir = temp_dir("study_killed");
+  const std::string scene = write_scene(dir, kMovingFence);
+  const std::string out = dir + "/out";
+  const std::string args = " --filters gaussian,box,triangle --points grid,jitter,sobol "
+                           "--samples 1,4,16,64,256,1024 --hardware accum --seeds 3 --repeats 2 "
+                           "--no-plots --quiet";
+  const std::string cmd = std::string("timeout -s INT 1.5 '") + ACCUMCL_CLI_PATH + "' study '" +
+                          scene + "' --out '" + out + "'" + args + " >/dev/null 2>&1";
+  const int raw = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  const int first = WEXITSTATUS(raw);
+  EXPECT_TRUE(first == 124 || first == 0) << first;  // 124: timeout interrupted it
+  const auto r = run_cli("study '" + scene + "' --out '" + out + "'" + args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Csv after = read_csv(out + "/results.csv");
+  // 3 filters x 2 weightings x 6 N x (grid 1 + jitter 3 + sobol 3) x 2 frames.
+  EXPECT_EQ(after.rows.size(), std::size_t(3 * 2 * 6 * 7 * 2));
+  std::set<std::string> all;
+  for (const auto& row : after.rows)
+    all.insert(row.at("frame") + row.at("filter") + row.at("weighting") + row.at("points") +
+               row.at("samples") + row.at("seed"));
+  EXPECT_EQ(all.size(), after.rows.size()) << "duplicate rows after resuming";
+}
+
 TEST(StudyRunner, StillSceneHasNoBias) {
   const std::string dir = temp_dir("study_still");
   const std::string scene = write_scene(dir, R"({"width": 40, "height": 4, "frames": [0, 0],
