@@ -1,4 +1,5 @@
 // `accumcl render`: outputs, the summary, and bad input exiting 2 with one line.
+#include "accumcl/error.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/renderer.hpp"
 #include "cli_runner.hpp"
@@ -154,6 +155,73 @@ TEST_F(RenderCli, EveryWidthOfPaddingGivesEachFrameItsOwnName) {
     EXPECT_EQ(count_lines(r.err), 1) << p << ": " << r.err;
     EXPECT_TRUE(file_names(sub).empty()) << p;
   }
+}
+
+// Issue 12 #5: frame ranges once wrapped int64 (last - first + 1, ++k) and
+// ran without end. Frame numbers are at most kMaxFrameNumber (2^53) in
+// magnitude and one command renders at most kMaxFramesPerCommand frames,
+// from --frames or from the scene; the shutter offset is bounded too.
+TEST(RenderCliErrors, FrameRangesAndOffsetsAreBounded) {
+  const std::string dir = temp_dir("render_cli_frame_bounds");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  const std::string out = dir + "/out";
+  const std::string base = "render '" + scene + "' --samples 2 --out '" + out + "/f.####.exr' ";
+  const std::string n = std::to_string(kMaxFrameNumber);
+  const std::string count = std::to_string(kMaxFramesPerCommand);
+  struct Bad {
+    std::string args, option, words;
+  };
+  const std::vector<Bad> bad = {
+      {"--frames 9223372036854775806-9223372036854775807", "--frames", "2^53"},
+      {"--frames -9223372036854775808-9223372036854775807", "--frames", "2^53"},
+      {"--frames 0-99999999999999999999999", "--frames", "2^53"},
+      {"--frames " + n + "-" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^53"},
+      {"--frames -" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^53"},
+      {"--frames 0-99999999999", "--frames", "more than the " + count},
+      {"--frames 0-" + count, "--frames", std::to_string(kMaxFramesPerCommand + 1) + " frames"},
+      {"--frames -5-" + std::to_string(kMaxFramesPerCommand - 5), "--frames", "more than the " + count},
+      {"--shutter-offset 1e308", "--shutter-offset", "1000000"},
+      {"--shutter-offset -1000000.5", "--shutter-offset", "1000000"},
+  };
+  for (const Bad& b : bad) {
+    const auto r = run_cli(base + b.args);
+    EXPECT_EQ(r.status, 2) << b.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + b.option + ": ", 0), 0u) << b.args << ": " << r.err;
+    EXPECT_NE(r.err.find(b.words), std::string::npos) << b.args << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << b.args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << b.args;
+  }
+  // The scene's own range is counted the same way, naming the file.
+  const std::string wide = write_scene(dir, "wide.json", R"({"width": 8, "height": 8, "frames": [0, 99999999999],
+    "objects": [{"type": "fence", "period": 4}]})");
+  const auto r = run_cli("render '" + wide + "' --samples 2 --out '" + out + "/f.####.exr'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("accumcl: " + wide + ": frames 0-99999999999: ", 0), 0u) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  // At the bounds: the last two frame numbers, and the largest offsets.
+  const auto top = run_cli(base + "--quiet --frames " + std::to_string(kMaxFrameNumber - 1) + "-" + n);
+  EXPECT_EQ(top.status, 0) << top.err;
+  EXPECT_TRUE(std::filesystem::exists(out + "/f." + n + ".exr"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/f." + std::to_string(kMaxFrameNumber - 1) + ".exr"));
+  for (const char* offset : {"1000000", "-1000000"}) {
+    const auto o = run_cli(base + "--quiet --frames 0 --shutter-offset " + offset);
+    EXPECT_EQ(o.status, 0) << offset << ": " << o.err;
+  }
+  EXPECT_EQ(kMaxShutterOffset, 1e6);  // the bound the messages above name
+}
+
+TEST(FrameRange, SizeSaturatesInsteadOfWrapping) {
+  constexpr std::int64_t lo = INT64_MIN, hi = INT64_MAX;
+  EXPECT_EQ((FrameRange{lo, hi}).size(), hi);
+  EXPECT_EQ((FrameRange{-1, hi}).size(), hi);
+  EXPECT_EQ((FrameRange{0, hi}).size(), hi);  // 2^63 frames: one more than int64 holds
+  EXPECT_EQ((FrameRange{1, hi}).size(), hi);  // exactly 2^63 - 1
+  EXPECT_EQ((FrameRange{hi - 1, hi}).size(), 2);
+  EXPECT_EQ((FrameRange{lo, lo + 2}).size(), 3);
+  EXPECT_EQ((FrameRange{5, 4}).size(), 0);
+  EXPECT_NO_THROW(check_frame_count({1, kMaxFramesPerCommand}, "frames"));
+  EXPECT_THROW(check_frame_count({0, kMaxFramesPerCommand}, "frames"), InputError);
+  EXPECT_THROW(check_frame_count({lo, hi}, "frames"), InputError);
 }
 
 // Issue 12 #14: a pattern with nothing after its placeholder has no

@@ -754,6 +754,62 @@ TEST(ResampleCli, WidePaddingNamesEveryFrame) {
   }
 }
 
+// Issue 12 #6: --in-frames over the int64 range once probed every number on
+// disk, --out-frames -1e9-1e9 ran out of memory, --shutter-offset 1e308
+// overflowed a cast. Each range holds at most kMaxFramesPerCommand frames,
+// each number at most kMaxFrameNumber, the offset at most kMaxShutterOffset,
+// and the default outputs (rates far apart) and the span on disk are counted
+// the same way: one line, exit 2, no output written.
+TEST(ResampleCli, RangesAndOffsetsAreBounded) {
+  const std::string dir = temp_dir("resample_bounds");
+  const std::string in = dir + "/in.####.exr", out = dir + "/out/o.####.exr";
+  for (std::int64_t j = 0; j < 4; ++j) write_image(frame_path(in, j), Image(2, 2, 1, 0.5f));
+  const std::string base = "resample --in '" + in + "' --out '" + out + "' --filter box ";
+  const std::string rates = "--in-rate 4 --out-rate 1 ";
+  const std::string count = std::to_string(kMaxFramesPerCommand);
+  struct Bad {
+    std::string args, prefix, words;
+  };
+  const std::vector<Bad> bad = {
+      {rates + "--in-frames -9223372036854775808-9223372036854775807", "--in-frames: ", "2^53"},
+      {rates + "--in-frames 0-" + count, "--in-frames: ", "more than the " + count},
+      {rates + "--out-frames -1000000000-1000000000", "--out-frames: ", "more than the " + count},
+      {rates + "--out-frames 0-" + std::to_string(kMaxFrameNumber + 1), "--out-frames: ", "2^53"},
+      {rates + "--shutter-offset 1e308", "--shutter-offset: ", "1000000"},
+      {rates + "--shutter-offset -1e308", "--shutter-offset: ", "1000000"},
+      {rates + "--shutter-offset 1000001", "--shutter-offset: ", "1000000"},
+      {"--in-rate 1 --out-rate 1000000", "the default output frames", "more than the " + count},
+      {"--in-rate 1e-300 --out-rate 1e300", "the input frames 0-3", "2^53"},
+  };
+  for (const Bad& b : bad) {
+    const auto r = run_cli(base + b.args);
+    EXPECT_EQ(r.status, 2) << b.args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + b.prefix, 0), 0u) << b.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(b.words), std::string::npos) << b.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << b.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out")) << b.args;
+  }
+  // Frames far apart on disk span more than the bound, missing ones included.
+  const std::string sparse = dir + "/sp.####.exr";
+  write_image(frame_path(sparse, 0), Image(2, 2, 1, 0.5f));
+  write_image(frame_path(sparse, kMaxFramesPerCommand), Image(2, 2, 1, 0.5f));
+  const auto r = run_cli("resample --in '" + sparse + "' --out '" + out + "' --filter box " + rates + "--allow-missing");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("more than the " + count), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // At the bounds: a million input frames looked for, the largest offset.
+  const auto full = run_cli(base + rates + "--quiet --allow-missing --in-frames 0-" +
+                            std::to_string(kMaxFramesPerCommand - 1) + " --out-frames 0-0");
+  EXPECT_EQ(full.status, 0) << full.err;
+  EXPECT_TRUE(fs::exists(frame_path(out, 0)));
+  // Output k is centred on input frame (k + offset) * 4: with the offset at
+  // -1e6, output 1e6 is centred on input 0.
+  const auto far = run_cli(base + rates + "--quiet --shutter-offset -1000000 --out-frames 1000000-1000000");
+  EXPECT_EQ(far.status, 0) << far.err;
+  EXPECT_TRUE(fs::exists(frame_path(out, 1000000)));
+  EXPECT_EQ(kMaxShutterOffset, 1e6);  // the bound the messages above name
+}
+
 // Option values are checked as in the other commands: one line
 // "accumcl: --OPTION: ...", exit 2. --threads takes 1 to kMaxResampleThreads.
 TEST(ResampleCli, OptionErrorsNameTheOption) {

@@ -50,6 +50,9 @@ int run(const RenderArgs& a) {
     first = r.first;
     last = r.last;
   }
+  // The scene's range too: its loader bounds each number (2^53), not the count.
+  if (a.frames.empty()) check_frame_count({first, last}, a.scene + ": frames");
+  else with_option("--frames", [&] { check_frame_count({first, last}, "frames"); });
   const bool numbered = with_option("--out", [&] { return has_frame_placeholder(a.out); });
   if (first != last && !numbered)
     throw InputError("--out " + a.out + ": several frames need a frame number in the pattern "

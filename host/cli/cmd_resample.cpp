@@ -122,7 +122,7 @@ Settings resolve(const Options& o) {
   p.edges = with_option("--edges", [&] { return parse_edge_mode(o.edges); });
   p.normalize = with_option("--normalize", [&] { return parse_normalize(o.normalize); });
   p.allow_missing = o.allow_missing;
-  p.shutter_offset = parse_finite_option("--shutter-offset", o.shutter_offset);
+  p.shutter_offset = parse_shutter_offset(o.shutter_offset);
   s.accum = with_option("--accum", [&] { return parse_accum_format(o.accum); });
   s.write.png_compression = static_cast<int>(parse_integer_option("--png-compression", o.png_compression, 0, 9));
   if (std::find(std::begin(kExrCompressions), std::end(kExrCompressions), o.exr_compression) ==
@@ -142,9 +142,20 @@ Settings resolve(const Options& o) {
     if (with_option("--in", [&] { return has_frame_placeholder(o.in); }) && probe(o.in) == probe(o.out))
       throw InputError("--out names the same files as --in; refusing to overwrite the inputs");
   }
-  if (!o.in_frames.empty()) s.in_frames = with_option("--in-frames", [&] { return parse_frame_range(o.in_frames); });
+  // Each --in-frames number is looked for on disk and each output planned:
+  // both ranges are bounded before any of that.
+  if (!o.in_frames.empty())
+    s.in_frames = with_option("--in-frames", [&] {
+      const FrameRange r = parse_frame_range(o.in_frames);
+      check_frame_count(r, "input frames");
+      return r;
+    });
   if (!o.out_frames.empty())
-    s.out_frames = with_option("--out-frames", [&] { return parse_frame_range(o.out_frames); });
+    s.out_frames = with_option("--out-frames", [&] {
+      const FrameRange r = parse_frame_range(o.out_frames);
+      check_frame_count(r, "output frames");
+      return r;
+    });
   return s;
 }
 
@@ -154,6 +165,8 @@ Work plan(const Options& o, const Settings& s) {
   const ResampleParams& p = s.params;
   w.inputs = with_option("--in", [&] { return discover_sequence(o.in, s.in_frames); });
   w.outputs = s.out_frames ? *s.out_frames : default_output_frames(*s.filter, p, w.inputs, &w.strict_dropped);
+  // The default outputs of a much higher --out-rate than --in-rate.
+  if (!s.out_frames) check_frame_count(w.outputs, "the default output frames");
   if (w.outputs.size() == 0)
     throw InputError("no output frame: the input frames " + to_string(w.inputs.range) + " at " +
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +

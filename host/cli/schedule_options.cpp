@@ -1,6 +1,7 @@
 #include "schedule_options.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
 #include "command.hpp"
 
 #include <cerrno>
@@ -36,6 +37,14 @@ double parse_finite_option(const std::string& option, const std::string& value) 
   const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
   if (value.empty() || *end != '\0' || !std::isfinite(x))
     throw InputError(option + ": '" + value + "' is not a finite number");
+  return x;
+}
+
+double parse_shutter_offset(const std::string& value) {
+  const double x = parse_finite_option("--shutter-offset", value);
+  if (!(std::abs(x) <= kMaxShutterOffset))
+    throw InputError("--shutter-offset: '" + value + "' is beyond the bound of +-" +
+                     std::to_string(static_cast<long long>(kMaxShutterOffset)) + " frames");
   return x;
 }
 
@@ -100,7 +109,7 @@ ScheduleSetup ScheduleArgs::resolve() const {
   if (joint_ && s.spatial_samples != 1)
     throw InputError("--spatial-samples: --joint gives each pass its own spatial offset and point-samples; "
                      "leave --spatial-samples at 1");
-  s.options.shutter_offset = parse_finite_option("--shutter-offset", shutter_offset_);
+  s.options.shutter_offset = parse_shutter_offset(shutter_offset_);
   return s;
 }
 

@@ -58,5 +58,7 @@ class ScheduleArgs {
 std::int64_t parse_integer_option(const std::string& option, const std::string& value,
                                   std::int64_t lo, std::int64_t hi);
 double parse_finite_option(const std::string& option, const std::string& value);
+// --shutter-offset: a finite number of frames, at most kMaxShutterOffset either way.
+double parse_shutter_offset(const std::string& value);
 
 }  // namespace accumcl::cli

@@ -289,8 +289,8 @@ FrameRange parse_frame_range(std::string_view text) {
     char* end = nullptr;
     errno = 0;
     const long long v = std::strtoll(s.c_str(), &end, 10);
-    if (end != s.c_str() + s.size() || errno == ERANGE) return false;
-    out = v;
+    if (end != s.c_str() + s.size()) return false;
+    out = v;  // beyond int64 (ERANGE): LLONG_MIN or LLONG_MAX, refused as too large below
     return true;
   };
   FrameRange r;
@@ -303,7 +303,19 @@ FrameRange parse_frame_range(std::string_view text) {
   }
   if (!ok || r.last < r.first)
     throw InputError("bad frame range '" + std::string(text) + "': expected A-B with A <= B");
+  if (r.first < -kMaxFrameNumber || r.last > kMaxFrameNumber)
+    throw InputError("bad frame range '" + std::string(text) +
+                     "': frame numbers are at most 2^53 = " + std::to_string(kMaxFrameNumber) +
+                     " in magnitude");
   return r;
+}
+
+void check_frame_count(const FrameRange& r, const std::string& what) {
+  if (r.size() <= kMaxFramesPerCommand) return;
+  throw InputError(what + " " + to_string(r) + ": " +
+                   (r.size() == INT64_MAX ? std::string("2^64") : std::to_string(r.size())) +
+                   " frames, more than the " + std::to_string(kMaxFramesPerCommand) +
+                   " one command takes (split the range into parts)");
 }
 
 std::string to_string(const FrameRange& r) {

@@ -113,7 +113,9 @@ void Renderer::finish() const {
 RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
   RenderStats stats;
   if (range.last < range.first) return stats;
-  const std::int64_t total = range.last - range.first + 1;
+  // size() saturates where last - first + 1 would overflow; the loop counts
+  // up from first (never past last), so no frame number wraps either.
+  const std::int64_t total = range.size();
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < total; ++i) {
     if (sink.progress) sink.progress(i, total);

@@ -25,6 +25,7 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
   InputSequence seq;
   seq.pattern = pattern;
   if (range) {
+    check_frame_count(*range, "input frames");  // each one is looked for on disk
     seq.range = *range;
     for (std::int64_t f = range->first; f <= range->last; ++f)
       if (!fs::exists(frame_path(pattern, f))) seq.missing.push_back(f);
@@ -61,6 +62,8 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
   if (frames.empty()) throw InputError("no input frames match '" + pattern + "'");
   std::sort(frames.begin(), frames.end());
   seq.range = {frames.front(), frames.back()};
+  // f.0000 beside f.999999999 would otherwise be a billion missing frames.
+  check_frame_count(seq.range, "the frames of '" + pattern + "' on disk, with the missing ones,");
   std::size_t i = 0;
   for (std::int64_t f = seq.range.first; f <= seq.range.last; ++f) {
     if (i < frames.size() && frames[i] == f) ++i;

@@ -106,7 +106,15 @@ double filter_time(const ResampleParams& p, std::int64_t input, std::int64_t out
 
 std::vector<std::int64_t> support_frames(const Filter& filter, const ResampleParams& p,
                                          std::int64_t output) {
+  if (!(std::abs(p.shutter_offset) <= kMaxShutterOffset))
+    throw InputError("--shutter-offset must be a finite number of frames, at most " +
+                     std::to_string(static_cast<long long>(kMaxShutterOffset)) + " either way");
   const double x = centre_in_input_frames(p, output);
+  // Input frame numbers are at most 2^53: a centre beyond would also
+  // overflow the int64 casts below.
+  if (!(std::abs(x) <= static_cast<double>(kMaxFrameNumber)))
+    throw InputError("output frame " + std::to_string(output) + " is centred on input frame " +
+                     std::to_string(x) + ", beyond the frame numbers a sequence can hold (2^53)");
   std::vector<std::int64_t> frames;
   if (filter.is_comb()) {
     frames.push_back(static_cast<std::int64_t>(std::floor(x + 0.5 + kTimeEps)));
@@ -245,6 +253,13 @@ FrameRange default_output_frames(const Filter& filter, const ResampleParams& p,
   const double a = p.in_rate.num, b = p.in_rate.den, c = p.out_rate.num, d = p.out_rate.den;
   const double lo = static_cast<double>(seq.range.first) * b * c / (a * d) - p.shutter_offset;
   const double hi = static_cast<double>(seq.range.last) * b * c / (a * d) - p.shutter_offset;
+  // A far higher output rate puts them beyond any frame number (and past
+  // the int64 casts below).
+  constexpr double kMax = static_cast<double>(kMaxFrameNumber);
+  if (!(std::abs(lo) <= kMax && std::abs(hi) <= kMax))
+    throw InputError("the input frames " + to_string(seq.range) + " at " + to_string(p.in_rate) +
+                     " fps span output frames beyond 2^53 at " + to_string(p.out_rate) +
+                     " fps; give --out-frames or other rates");
   FrameRange r{static_cast<std::int64_t>(std::ceil(lo - kTimeEps * std::max(1.0, std::abs(lo)))),
                static_cast<std::int64_t>(std::floor(hi + kTimeEps * std::max(1.0, std::abs(hi))))};
   const std::int64_t before = r.size();

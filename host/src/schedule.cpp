@@ -3,6 +3,7 @@
 #include "accumcl/schedule.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
 #include "accumcl/random.hpp"
 #include "accumcl/sobol.hpp"
 
@@ -139,8 +140,9 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
   if (o.samples > kMaxSamples)
     throw InputError("--samples " + std::to_string(o.samples) + " is more than the " +
                      std::to_string(kMaxSamples) + " accepted");
-  if (!std::isfinite(o.shutter_offset))
-    throw InputError("--shutter-offset must be a finite number of frames");
+  if (!(std::abs(o.shutter_offset) <= kMaxShutterOffset))  // also NaN and inf
+    throw InputError("--shutter-offset must be a finite number of frames, at most " +
+                     std::to_string(static_cast<long long>(kMaxShutterOffset)) + " either way");
   if (o.joint && !o.spatial) throw InputError("--joint needs a spatial filter (--spatial)");
 
   Schedule s;
