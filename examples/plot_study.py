@@ -143,9 +143,10 @@ def plot_error_vs_seconds(rows, path):
         for r in sel:
             key = "T-buffer" if r["hardware"] != "accum" else r["weighting"]
             groups.setdefault(key, []).append(r)
-        for j, (key, g) in enumerate(sorted(groups.items())):
+        colours = {"weighted": "C2", "importance": "C1", "T-buffer": "C0"}
+        for key, g in sorted(groups.items()):
             ax.loglog([r["seconds"] for r in g], [max(r["rmse_mean"], 1e-12) for r in g], ".",
-                      color="C%d" % j, alpha=0.6, label=key)
+                      color=colours[key], alpha=0.6, label=key)
         front = pareto(sel)
         ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front],
                   "k-", drawstyle="steps-post", lw=1.0, label="Pareto front")
