@@ -345,6 +345,31 @@ TEST(StudyRunner, KilledMidSweepResumesWithoutDuplicates) {
   EXPECT_EQ(all.size(), after.rows.size()) << "duplicate rows after resuming";
 }
 
+TEST(StudyRunner, SceneOutsideExactModeFallsBackToAHighNSobolReference) {
+  // A fence turning while it races (about 10^5 events per sample) is beyond
+  // exact mode's bound: the reference is the fp64 Sobol' render at 16 x the
+  // largest N, and the CSV says so.
+  const std::string dir = temp_dir("study_fallback");
+  const std::string scene = write_scene(dir, R"({"width": 1, "height": 1, "frames": [0, 0],
+    "objects": [{"type": "fence", "period": 16, "motion": {"velocity": [200000, 0],
+                 "angular_velocity": 0.001}}]})");
+  const std::string cmd = "study '" + scene + "' --out '" + dir + "/out' --filters gaussian "
+                          "--weightings weighted --points grid --samples 1,4 --hardware accum "
+                          "--repeats 1 --no-plots";
+  const auto r = run_cli(cmd);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("exact integration refused"), std::string::npos) << r.out;
+  const Csv results = read_csv(dir + "/out/results.csv");
+  ASSERT_EQ(results.rows.size(), 2u);
+  for (const auto& row : results.rows) EXPECT_EQ(row.at("reference"), "sobol:N=64,fp64");
+  // The refusal is remembered with the cache: the second study neither
+  // retries exact mode nor renders the reference again.
+  const auto again = run_cli(cmd);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(again.out.find("refused"), std::string::npos) << again.out;
+  EXPECT_EQ(again.out.find("(computed)"), std::string::npos) << again.out;
+}
+
 TEST(StudyRunner, StillSceneHasNoBias) {
   const std::string dir = temp_dir("study_still");
   const std::string scene = write_scene(dir, R"({"width": 40, "height": 4, "frames": [0, 0],
