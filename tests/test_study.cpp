@@ -370,6 +370,27 @@ TEST(StudyRunner, SceneOutsideExactModeFallsBackToAHighNSobolReference) {
   EXPECT_EQ(again.out.find("(computed)"), std::string::npos) << again.out;
 }
 
+TEST(StudyRunner, MultipassPathTimesTheSameImages) {
+  // --path multipass times the pass-by-pass emulation; its images, and so its
+  // errors, are the fused path's (the same arithmetic).
+  const std::string dir = temp_dir("study_paths");
+  const std::string scene = write_scene(dir, kMovingFence);
+  const std::string base = "study '" + scene + "' --filters gaussian --weightings importance "
+                           "--points grid,sobol --samples 4,16 --hardware accum --seeds 2 "
+                           "--repeats 1 --no-plots --quiet --frames 1";
+  ASSERT_EQ(run_cli(base + " --out '" + dir + "/fused'").status, 0);
+  ASSERT_EQ(run_cli(base + " --out '" + dir + "/multi' --path multipass").status, 0);
+  const Csv fused = read_csv(dir + "/fused/results.csv"), multi = read_csv(dir + "/multi/results.csv");
+  ASSERT_EQ(fused.rows.size(), 6u);
+  ASSERT_EQ(multi.rows.size(), fused.rows.size());
+  std::map<std::string, double> rmse;
+  for (const auto& row : fused.rows) rmse[row.at("points") + row.at("samples") + row.at("seed")] = num(row, "rmse");
+  for (const auto& row : multi.rows) {
+    EXPECT_EQ(row.at("path"), "multipass");
+    EXPECT_NEAR(num(row, "rmse"), rmse.at(row.at("points") + row.at("samples") + row.at("seed")), 1e-6);
+  }
+}
+
 TEST(StudyRunner, StillSceneHasNoBias) {
   const std::string dir = temp_dir("study_still");
   const std::string scene = write_scene(dir, R"({"width": 40, "height": 4, "frames": [0, 0],
