@@ -98,14 +98,32 @@ def fmt(x, digits=3):
     return "%.*g" % (digits, x)
 
 
-def plot_error_vs_samples(rows, accum, path):
-    cs = curves(rows, accum)
-    filters = list(dict.fromkeys(k[0] for k in cs))
+def panels(filters, draw, xlabel, title, path):
+    """One log-log panel per filter, three to a row: draw(ax, filter) plots
+    into each; the panels share their labels, grid and file."""
     cols = min(3, len(filters))
     nrows = (len(filters) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(5.2 * cols, 4.0 * nrows), squeeze=False)
     for i, flt in enumerate(filters):
         ax = axes[i // cols][i % cols]
+        draw(ax, flt)
+        ax.set_title(flt, fontsize=9)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("RMSE against the reference")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6.5)
+    for j in range(len(filters), nrows * cols):
+        axes[j // cols][j % cols].axis("off")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_error_vs_samples(rows, accum, path):
+    cs = curves(rows, accum)
+
+    def draw(ax, flt):
         for (f, w, p), pts in cs.items():
             if f != flt:
                 continue
@@ -114,57 +132,37 @@ def plot_error_vs_samples(rows, accum, path):
             color, ls = STYLE.get((w, p), ("k", ":"))
             ax.loglog(ns, [max(e, 1e-12) for e in es], ls, color=color, marker=".",
                       label="%s %s (slope %s)" % (w, p, fmt(slope(ns, es), 2)))
-        ax.set_title(flt, fontsize=9)
-        ax.set_xlabel("N (passes per frame)")
-        ax.set_ylabel("RMSE against the reference")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6.5)
-    for j in range(len(filters), nrows * cols):
-        axes[j // cols][j % cols].axis("off")
-    fig.suptitle("%s: error against N (%s accumulation; solid weighted, dashed importance)"
-                 % (rows[0]["scene"], accum), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+
+    panels(list(dict.fromkeys(k[0] for k in cs)), draw, "N (passes per frame)",
+           "%s: error against N (%s accumulation; solid weighted, dashed importance)"
+           % (rows[0]["scene"], accum), path)
 
 
 def plot_error_vs_seconds(rows, path):
     """One panel per filter: each setting's error against its time, the filter's
     Pareto front marked (errors are against that filter's own reference, so
     fronts compare settings of one filter only)."""
-    filters = list(dict.fromkeys(r["filter"] for r in rows))
-    cols = min(3, len(filters))
-    nrows = (len(filters) + cols - 1) // cols
-    fig, axes = plt.subplots(nrows, cols, figsize=(5.2 * cols, 4.0 * nrows), squeeze=False)
-    for i, flt in enumerate(filters):
-        ax = axes[i // cols][i % cols]
+    colours = {"weighted": "C2", "importance": "C1", "T-buffer": "C0"}
+
+    def draw(ax, flt):
         sel = [r for r in rows if r["filter"] == flt]
         groups = {}
         for r in sel:
-            key = "T-buffer" if r["hardware"] != "accum" else r["weighting"]
-            groups.setdefault(key, []).append(r)
-        colours = {"weighted": "C2", "importance": "C1", "T-buffer": "C0"}
+            groups.setdefault("T-buffer" if r["hardware"] != "accum" else r["weighting"], []).append(r)
         for key, g in sorted(groups.items()):
             ax.loglog([r["seconds"] for r in g], [max(r["rmse_mean"], 1e-12) for r in g], ".",
                       color=colours[key], alpha=0.6, label=key)
         front = pareto(sel)
-        ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front],
-                  "k-", drawstyle="steps-post", lw=1.0, label="Pareto front")
-        ax.loglog([r["seconds"] for r in front], [max(r["rmse_mean"], 1e-12) for r in front],
-                  "ko", mfc="none", ms=6)
+        xs = [r["seconds"] for r in front]
+        ys = [max(r["rmse_mean"], 1e-12) for r in front]
+        ax.loglog(xs, ys, "k-", drawstyle="steps-post", lw=1.0, label="Pareto front")
+        ax.loglog(xs, ys, "ko", mfc="none", ms=6)
         for t in TARGETS:
             ax.axhline(t, color="grey", lw=0.6, ls=":")
-        ax.set_title(flt, fontsize=9)
-        ax.set_xlabel("seconds per frame (median of the repeats)")
-        ax.set_ylabel("RMSE against the reference")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    for j in range(len(filters), nrows * cols):
-        axes[j // cols][j % cols].axis("off")
-    fig.suptitle("%s: error against time, Pareto front per filter" % rows[0]["scene"], fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+
+    panels(list(dict.fromkeys(r["filter"] for r in rows)), draw,
+           "seconds per frame (median of the repeats)",
+           "%s: error against time, Pareto front per filter" % rows[0]["scene"], path)
 
 
 def plot_formats(rows, formats, path):
