@@ -10,6 +10,8 @@ endif()
 
 option(ACCUMCL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ACCUMCL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# libFuzzer targets of tests/fuzz/ (clang only; `make fuzz`, docs/sanitizers.md).
+option(ACCUMCL_FUZZ "Build the libFuzzer targets (clang), everything with ASan + UBSan" OFF)
 
 include(GNUInstallDirs)
 
@@ -31,6 +33,12 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+if(ACCUMCL_FUZZ)
+  # Coverage for libFuzzer in every object; the targets link -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- kernels embedded as raw strings --------------------------------------
 # Embedded by their path under kernels/ ("raster.cl", "objects/fence.cl"),
@@ -111,4 +119,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/accumclConfig.cmake
 if(ACCUMCL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(ACCUMCL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

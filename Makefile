@@ -8,9 +8,17 @@ DEPS = cmake g++ make pkg-config \
        pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo \
        libopenimageio-dev openimageio-tools \
        libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
-       libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib
+       libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib \
+       clang-14 libfuzzer-14-dev
 
-.PHONY: all deps configure build test demo bench study clean
+# `make fuzz`: every libFuzzer target of tests/fuzz/ for FUZZ_SECONDS each,
+# built with clang-14 in build-fuzz/ (docs/sanitizers.md); FUZZ_TARGETS picks
+# some ("fuzz_scene fuzz_rate"), default all.
+FUZZ_SECONDS ?= 30
+FUZZ_TARGETS ?=
+FUZZ_DIR     ?= build-fuzz
+
+.PHONY: all deps configure build test demo bench study fuzz clean
 
 all: build
 
@@ -47,5 +55,14 @@ study: build
 bench: build
 	./tests/bench/run_benchmarks.sh build
 
+# The libFuzzer build: clang-14, ASan + UBSan + fuzzer coverage everywhere,
+# no tests or benchmarks, only the fuzz targets built.
+fuzz: deps
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_DIR) -DACCUMCL_FUZZ=ON \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+	  -DACCUMCL_BUILD_TESTS=OFF -DACCUMCL_BUILD_BENCHMARKS=OFF
+	cmake --build $(FUZZ_DIR) --target fuzz_targets -j $(JOBS)
+	./tests/fuzz/run_fuzzers.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 clean:
-	rm -rf build
+	rm -rf build build-asan build-fuzz
