@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 
 namespace accumcl {
@@ -163,6 +166,57 @@ TEST(Scene, ErrorsNameThePathAndTheExpectation) {
             "s.json: objects: expected an array of objects");
   EXPECT_EQ(error_of(R"([1, 2])"), "s.json: expected an object");
   EXPECT_EQ(error_of(R"({"width": 4,)").rfind("s.json: invalid JSON: parse error", 0), 0u);
+}
+
+// Issue 12 #8: numbers beyond double range (once the library's raw message,
+// exit 1), colours beyond float range (once inf pixels, exit 0) and keys given
+// twice (once the last silently won): one line with the file and the JSON
+// path, exit 2, from the command.
+TEST(SceneCli, OutOfRangeNumbersAndDuplicateKeysNameThePath) {
+  const std::string dir = testing::temp_dir("scene_cli_ranges");
+  const std::string head = R"({"width": 8, "height": 8, "objects": [)";
+  const std::string fence = R"({"type": "fence", "period": 4})";
+  // 2^128 is the first double past float range (FLT_MAX < 2^128).
+  const std::string past_float = std::to_string(std::ldexp(1.0, 128));
+  struct Bad {
+    std::string text, path, words;
+  };
+  const std::vector<Bad> bad = {
+      {head + R"({"type": "fence", "period": 1e400}]})", "objects[0].period", "1e400"},
+      {head + fence + R"(, {"type": "fence", "period": 4, "color": [1, -1e400, 1]}]})", "objects[1].color[1]",
+       "-1e400"},
+      {head + R"({"type": "polygon", "points": [[0, 0], [1, 1], [1e999, 0]]}]})", "objects[0].points[2][0]",
+       "1e999"},
+      {R"({"width": 8, "height": 8, "frames": [0, 1e400], "objects": []})", "frames[1]", "1e400"},
+      {R"({"width": 1e400, "height": 8, "objects": []})", "width", "1e400"},
+      {head + R"({"type": "fence", "period": 4, "color": 1e300}]})", "objects[0].color", "float range"},
+      {head + R"({"type": "fence", "period": 4, "color": [0, 1e308, 0]}]})", "objects[0].color", "float range"},
+      {head + R"({"type": "fence", "period": 4, "color": -)" + past_float + "}]}", "objects[0].color",
+       "float range"},
+      {R"({"width": 8, "height": 8, "background": )" + past_float + R"(, "objects": []})", "background",
+       "float range"},
+      {head + R"({"type": "fence", "period": 4, "period": 8}]})", "objects[0].period", "twice"},
+      {R"({"width": 8, "height": 8, "width": 16, "objects": []})", "width", "twice"},
+      {head + fence + R"(, {"type": "fence", "period": 4, "motion": {"velocity": [1, 0], "velocity": [2, 0]}}]})",
+       "objects[1].motion.velocity", "twice"},
+      {R"({"width": 1e30, "height": 8, "objects": []})", "width", "[1, 32768]"},
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const std::string path = dir + "/s" + std::to_string(i) + ".json";
+    std::ofstream(path) << bad[i].text;
+    const auto r = testing::run_cli("render '" + path + "' --samples 2 --out '" + dir + "/x.exr'");
+    EXPECT_EQ(r.status, 2) << bad[i].text << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + path + ": " + bad[i].path + ": ", 0), 0u) << bad[i].text << "\n" << r.err;
+    EXPECT_NE(r.err.find(bad[i].words), std::string::npos) << bad[i].text << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/x.exr"));
+  }
+  // The largest float is a colour; the same key in two objects is no duplicate.
+  const std::string ok = dir + "/ok.json";
+  std::ofstream(ok) << head << R"({"type": "fence", "period": 4, "color": 3.4028234663852886e38},
+                                  {"type": "fence", "period": 4, "color": [0, 0, 0]}]})";
+  const auto r = testing::run_cli("render '" + ok + "' --samples 2 --quiet --out '" + dir + "/ok.exr'");
+  EXPECT_EQ(r.status, 0) << r.err;
 }
 
 TEST(Scene, MissingFileIsAnInputError) {

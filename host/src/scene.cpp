@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <fstream>
 #include <set>
 #include <span>
@@ -117,6 +119,12 @@ class Node {
     }
     for (double v : c)
       if (!std::isfinite(v)) fail("expected finite colour values");
+    // Colours are float on the device: 1e300 would become inf there (and inf
+    // pixels in the image), so the float range is the bound.
+    for (double v : c)
+      if (std::abs(v) > std::numeric_limits<float>::max())
+        fail("colour value " + json(v).dump() +
+             " is beyond float range (at most about 3.4e38 in magnitude)");
     if (c.size() == 1) return {float(c[0]), float(c[0]), float(c[0])};
     return {float(c[0]), float(c[1]), float(c[2])};
   }
@@ -221,6 +229,9 @@ SceneObject parse_object(const Node& n, const std::string& base_dir) {
 }
 
 int side_of(const Node& n) {
+  // The real range first: 1e30 is out of it, whatever integer() would say.
+  if (n.value().is_number() && !(std::abs(n.value().get<double>()) <= kMaxSceneSide))
+    n.fail("expected an integer in [1, " + std::to_string(kMaxSceneSide) + "], got " + n.value().dump());
   const std::int64_t v = n.integer();
   if (v < 1 || v > kMaxSceneSide)
     n.fail("expected an integer in [1, " + std::to_string(kMaxSceneSide) + "], got " +
@@ -242,14 +253,75 @@ int required_channels(const Scene& scene) {
   return colour ? 3 : 1;
 }
 
+// The JSON path the parser has reached, from its events, so that a failure
+// inside the parser (a number beyond double range) and a key given twice
+// (which nlohmann-json would silently let the last one win) name it.
+class PathTracker {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        frames_.push_back({false, "", 0, {}});
+        break;
+      case json::parse_event_t::array_start:
+        frames_.push_back({true, "", 0, {}});
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second)
+          throw InputError(path() + ": key given twice (remove one; JSON would keep only the last)");
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+        break;
+      case json::parse_event_t::value:
+        if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+        break;
+    }
+    return true;
+  }
+  // "objects[2].color[1]": the value being read.
+  std::string path() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.array) p.append("[").append(std::to_string(f.index)).append("]");
+      else if (!f.key.empty()) p.append(p.empty() ? "" : ".").append(f.key);
+    }
+    return p;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::string key;        // object: the key of the value being read
+    std::size_t index;      // array: the index of the element being read
+    std::set<std::string> keys;  // object: the keys seen
+  };
+  std::vector<Frame> frames_;
+};
+
 Scene parse_scene(const std::string& text, const std::string& base_dir, const std::string& name) {
   json doc;
+  PathTracker tracker;
   try {
-    doc = json::parse(text);
+    doc = json::parse(text, std::ref(tracker));
   } catch (const json::parse_error& e) {
     std::string what = e.what();
     if (auto p = what.find("parse error"); p != std::string::npos) what = what.substr(p);
     throw InputError(name + ": invalid JSON: " + what);
+  } catch (const json::out_of_range& e) {
+    // "number overflow parsing '1e400'": a number beyond double range.
+    std::string what = e.what();
+    if (auto p = what.find("number overflow"); p != std::string::npos) what = what.substr(p);
+    const std::string where = tracker.path();
+    throw InputError(name + ": " + (where.empty() ? "" : where + ": ") + what +
+                     " (beyond double range, about 1.8e308)");
+  } catch (const InputError& e) {
+    throw InputError(name + ": " + e.what());
   }
   try {
     const Node root(doc, "");
