@@ -242,6 +242,32 @@ TEST(RenderCliErrors, PatternWithoutExtensionSaysSo) {
   EXPECT_NE(odd.err.find("unknown image extension '.xyz'"), std::string::npos) << odd.err;
 }
 
+// Issue 12 #14: a 300-digit value is not echoed whole, and an output name
+// that is a directory says so (once "cannot rename ... (Success)").
+TEST(RenderCliErrors, MessagesStayShortAndSayWhatIsWrong) {
+  const std::string dir = temp_dir("render_cli_messages");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  const std::string digits(300, '9');
+  const std::string base = "render '" + scene + "' --frames 0 --out '" + dir + "/x.exr' ";
+  for (const std::string& args : {"--samples " + digits, "--samples 1." + digits + "x", "--frames " + digits,
+                                  "--frames 0-" + digits, "--filter 'gaussian:sigma=" + digits + "'",
+                                  "--filter 'gaussian:sigma=0." + digits + "x'", "--filter 'box:width=1e" + digits + "'",
+                                  "--shutter-offset " + digits, "--seed " + digits}) {
+    const auto r = run_cli(base + args);
+    EXPECT_EQ(r.status, 2) << args.substr(0, 30) << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_LT(r.err.size(), 240u) << r.err;
+    EXPECT_EQ(r.err.find(std::string(41, '9')), std::string::npos) << r.err;
+  }
+  std::filesystem::create_directories(dir + "/d.exr");
+  const auto r = run_cli("render '" + scene + "' --frames 0 --samples 2 --out '" + dir + "/d.exr'");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("d.exr: is a directory"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Success"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_TRUE(std::filesystem::is_directory(dir + "/d.exr"));
+}
+
 TEST(RenderCliErrors, BadInputExitsTwoWithOneLine) {
   const std::string dir = temp_dir("render_cli_bad");
   const std::string head = R"({"width": 16, "height": 16, "objects": [)";

@@ -19,14 +19,14 @@ std::int64_t parse_integer_option(const std::string& option, const std::string& 
   errno = 0;
   const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
   if (value.empty() || *end != '\0' || std::isnan(x))
-    throw InputError(option + ": '" + value + "' is not a number" + range);
+    throw InputError(option + ": '" + echo(value) + "' is not a number" + range);
   if (x != std::floor(x) || x < static_cast<double>(lo) || x > static_cast<double>(hi))
-    throw InputError(option + ": '" + value + "' is out of range" + range);
+    throw InputError(option + ": '" + echo(value) + "' is out of range" + range);
   // Whole numbers beyond 2^53 are not exact as doubles: read them as integers.
   if (std::fabs(x) > 9007199254740992.0) {
     errno = 0;
     const long long v = std::strtoll(value.c_str(), &end, 0);
-    if (errno || *end != '\0') throw InputError(option + ": '" + value + "' is not exact" + range);
+    if (errno || *end != '\0') throw InputError(option + ": '" + echo(value) + "' is not exact" + range);
     return v;
   }
   return static_cast<std::int64_t>(x);
@@ -36,14 +36,14 @@ double parse_finite_option(const std::string& option, const std::string& value) 
   char* end = nullptr;
   const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
   if (value.empty() || *end != '\0' || !std::isfinite(x))
-    throw InputError(option + ": '" + value + "' is not a finite number");
+    throw InputError(option + ": '" + echo(value) + "' is not a finite number");
   return x;
 }
 
 double parse_shutter_offset(const std::string& value) {
   const double x = parse_finite_option("--shutter-offset", value);
   if (!(std::abs(x) <= kMaxShutterOffset))
-    throw InputError("--shutter-offset: '" + value + "' is beyond the bound of +-" +
+    throw InputError("--shutter-offset: '" + echo(value) + "' is beyond the bound of +-" +
                      std::to_string(static_cast<long long>(kMaxShutterOffset)) + " frames");
   return x;
 }
@@ -57,7 +57,7 @@ std::uint64_t parse_seed(const std::string& value) {
   errno = 0;
   const unsigned long long v = ok ? std::strtoull(value.c_str(), &end, 0) : 0;
   if (!ok || errno || *end != '\0')
-    throw InputError("--seed: '" + value + "' is not a whole number from 0 to 2^64-1");
+    throw InputError("--seed: '" + echo(value) + "' is not a whole number from 0 to 2^64-1");
   return v;
 }
 

@@ -83,14 +83,14 @@ std::shared_ptr<const Filter> FilterParams::comb_if_degenerate(std::string_view 
 
 void FilterParams::require_at_most(std::string_view key, double value, double limit) const {
   if (value > limit)
-    throw InputError("'" + token(key, value) + "' is too large in filter '" + spec_ + "' (at most " +
+    throw InputError("'" + echo(token(key, value)) + "' is too large in filter '" + echo(spec_) + "' (at most " +
                      filter_detail::format_number(limit) + ")");
 }
 
 void FilterParams::require_radius(std::string_view key, double radius, std::string_view how) const {
   if (radius <= kMaxFilterRadius) return;  // also refuses NaN and inf (3 sigma of 1e308)
   const std::string what = how.empty() ? "the radius" : "the radius (" + std::string(how) + ")";
-  throw InputError("'" + token(key, get(key)) + "' is too large in filter '" + spec_ + "': " + what +
+  throw InputError("'" + echo(token(key, get(key))) + "' is too large in filter '" + echo(spec_) + "': " + what +
                    " must be at most " + filter_detail::format_number(kMaxFilterRadius) +
                    " (frames, or pixels for a spatial filter)");
 }
@@ -132,16 +132,16 @@ double parse_value(const std::string& token, const std::string& value, std::stri
   double x = 0.0;
   const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
   const bool whole = r.ec == std::errc() && r.ptr == v.data() + v.size() && !v.empty();
-  const std::string where = " in filter '" + std::string(spec) + "'";
+  const std::string where = " in filter '" + echo(std::string(spec)) + "'";
   if (!whole) {
     // from_chars reports out-of-range values (1e999) as an error too.
     if (r.ec == std::errc::result_out_of_range)
-      throw InputError("'" + token + "' is out of range" + where + " (want a finite non-negative number)");
-    throw InputError("'" + token + "' is not a number" + where);
+      throw InputError("'" + echo(token) + "' is out of range" + where + " (want a finite non-negative number)");
+    throw InputError("'" + echo(token) + "' is not a number" + where);
   }
-  if (std::isnan(x)) throw InputError("'" + token + "' is not a number" + where);
-  if (std::isinf(x)) throw InputError("'" + token + "' is infinite" + where + " (want a finite non-negative number)");
-  if (x < 0.0 || std::signbit(x)) throw InputError("'" + token + "' is negative" + where + " (want a non-negative number)");
+  if (std::isnan(x)) throw InputError("'" + echo(token) + "' is not a number" + where);
+  if (std::isinf(x)) throw InputError("'" + echo(token) + "' is infinite" + where + " (want a finite non-negative number)");
+  if (x < 0.0 || std::signbit(x)) throw InputError("'" + echo(token) + "' is negative" + where + " (want a non-negative number)");
   return x;
 }
 
@@ -157,7 +157,7 @@ std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* n
   if (!kind) {
     std::string known;
     for (const std::string& n : filter_names()) known += (known.empty() ? "" : ", ") + n;
-    throw InputError("unknown filter '" + raw_name + "' (known: " + known + ")");
+    throw InputError("unknown filter '" + echo(raw_name) + "' (known: " + known + ")");
   }
 
   FilterParams params(*kind, text, note);
@@ -171,7 +171,7 @@ std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* n
       if (item.empty()) throw InputError("empty parameter in filter '" + text + "' (want NAME:key=value,...)");
       const std::size_t eq = item.find('=');
       if (eq == std::string::npos)
-        throw InputError("'" + item + "' is not key=value in filter '" + text + "'");
+        throw InputError("'" + echo(item) + "' is not key=value in filter '" + echo(text) + "'");
       const std::string key = lower(trim(std::string_view(item).substr(0, eq)));
       const std::string value = trim(std::string_view(item).substr(eq + 1));
       if (std::find_if(kind->keys.begin(), kind->keys.end(), [&](const auto& k) { return key == k.first; }) ==

@@ -159,6 +159,9 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   const fs::path final_path(path);
   const fs::path dir = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
   std::error_code ec;
+  // rename() would fail only after the whole write, and with a message of
+  // no help ("Is a directory" at best).
+  if (fs::is_directory(final_path, ec)) throw IoError(path + ": is a directory, not an image file name");
   if (!dir.empty() && !fs::exists(dir)) fs::create_directories(dir, ec);
   static std::atomic<unsigned> counter{0};
   std::string tmp_name = ".";
@@ -205,8 +208,10 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   }
   fs::rename(tmp, final_path, ec);
   if (ec) {
+    // The rename's error, not the clean-up's (which once made it "Success").
+    const std::string why = ec.message();
     fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename temporary file into place (" + ec.message() + ")");
+    throw IoError(path + ": cannot rename temporary file into place (" + why + ")");
   }
 }
 
@@ -302,9 +307,9 @@ FrameRange parse_frame_range(std::string_view text) {
     ok = parse_int(text.substr(0, sep), r.first) && parse_int(text.substr(sep + 1), r.last);
   }
   if (!ok || r.last < r.first)
-    throw InputError("bad frame range '" + std::string(text) + "': expected A-B with A <= B");
+    throw InputError("bad frame range '" + echo(std::string(text)) + "': expected A-B with A <= B");
   if (r.first < -kMaxFrameNumber || r.last > kMaxFrameNumber)
-    throw InputError("bad frame range '" + std::string(text) +
+    throw InputError("bad frame range '" + echo(std::string(text)) +
                      "': frame numbers are at most 2^53 = " + std::to_string(kMaxFrameNumber) +
                      " in magnitude");
   return r;

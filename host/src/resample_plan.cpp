@@ -61,7 +61,7 @@ Rate parse_rate(std::string_view text) {
     ok = parse_double(text.substr(0, slash), r.num) && parse_double(text.substr(slash + 1), r.den);
   }
   if (!ok || !(r.num > 0) || !(r.den > 0) || !std::isfinite(r.value()))
-    throw InputError("bad frame rate '" + std::string(text) +
+    throw InputError("bad frame rate '" + echo(std::string(text)) +
                      "': expected a number > 0 (240, 23.976 or 24000/1001)");
   return r;
 }

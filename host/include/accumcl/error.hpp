@@ -53,4 +53,12 @@ class IoError : public std::runtime_error {
 // Turns a cl::Error into a DeviceError("<call> failed: CL_NAME").
 [[noreturn]] void rethrow_cl(const cl::Error& e);
 
+// A user's value as a message repeats it: as given up to `max` characters,
+// else its first max - 8 and "... (N characters)", so that a 300-digit
+// number leaves the message one readable line.
+inline std::string echo(const std::string& text, std::size_t max = 40) {
+  if (text.size() <= max) return text;
+  return text.substr(0, max - 8) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 }  // namespace accumcl
