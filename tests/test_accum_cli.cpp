@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 
 namespace accumcl {
@@ -140,6 +142,38 @@ TEST(AccumCommand, BadInputExits2NamingTheOp) {
     EXPECT_NE(r.err.find(c.must_name), std::string::npos) << c.args << "\n" << r.err;
   }
   EXPECT_FALSE(std::ifstream(d + "/o.png").good()) << "a failed command wrote its output";
+}
+
+// Issue 12 #14: a finite value beyond float range is out of range (not "not a
+// finite number"), and a 300-digit value is not echoed whole.
+TEST(AccumCommand, ValueMessagesSayWhatIsWrong) {
+  const Frames f = write_frames("accum_values", 1, 2, 2, 1);
+  const std::string a = "accum:0.5:" + f.dir + "/f0.png";
+  // A tenth of a percent past FLT_MAX: a finite double, no float.
+  char past[64];
+  std::snprintf(past, sizeof past, "%.9g", double(std::numeric_limits<float>::max()) * 1.001);
+  for (const std::string& v : {std::string(past), std::string("-").append(past), std::string("3.5e38"), std::string("1e300")}) {
+    const auto r = run_cli("accum " + a + " mult:" + v);
+    EXPECT_EQ(r.status, 2) << v << "\n" << r.err;
+    EXPECT_NE(r.err.find("beyond float range"), std::string::npos) << v << "\n" << r.err;
+    EXPECT_EQ(r.err.find("not a finite number"), std::string::npos) << v << "\n" << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+  }
+  for (const std::string v : {"nan", "inf", "1e400", "x"}) {
+    const auto r = run_cli("accum " + a + " add:" + v);
+    EXPECT_EQ(r.status, 2) << v << "\n" << r.err;
+    EXPECT_NE(r.err.find("not a finite number"), std::string::npos) << v << "\n" << r.err;
+  }
+  const std::string digits(300, '7');
+  for (const std::string& op : {"mult:" + digits, "add:1" + digits + "x", digits + ":1"}) {
+    const auto r = run_cli("accum " + a + " " + op);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_LT(r.err.size(), 300u) << r.err;
+    EXPECT_NE(r.err.find("characters)"), std::string::npos) << r.err;
+  }
+  // FLT_MAX itself is a float.
+  const auto ok = run_cli("accum " + a + " mult:3.4028234e38 return:1:" + f.dir + "/o.exr");
+  EXPECT_EQ(ok.status, 0) << ok.err;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
 #include "cli_runner.hpp"
 #include "device_fixture.hpp"
 
@@ -143,6 +144,66 @@ TEST(DevicesCommand, NoPlatformSaysHowToInstallOneAndExits1) {
   const std::string err = testing::slurp(dir + "/err");
   EXPECT_NE(err.find("apt-get install pocl-opencl-icd"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+}
+
+// Issue 12 #12: --device -1 was taken as "not given" while ACCUMCL_DEVICE=-1
+// was refused, and `devices` said nothing of ACCUMCL_DEVICE=99. Both take an
+// index of 0 or more; one past the last device is refused naming its source,
+// and `devices` warns of a bad ACCUMCL_DEVICE (and marks a good one).
+TEST(DevicesCommand, DeviceIndexAndEnvironmentAgree) {
+  const std::string dir = testing::temp_dir("device_index");
+  const std::string scene = dir + "/s.json";
+  std::ofstream(scene) << R"({"width": 4, "height": 4, "objects": [{"type": "fence", "period": 2}]})";
+  const std::string img = dir + "/a.exr";
+  write_image(img, Image(2, 2, 1, 0.5f));
+  const std::vector<std::string> commands = {
+      "render '" + scene + "' --samples 2 --out '" + dir + "/x.exr'",
+      "accum clear:0 accum:1:'" + img + "' return:1:'" + dir + "/y.exr'",
+      "resample --in '" + dir + "/none.####.exr' --in-rate 2 --out '" + dir + "/o.####.exr' --out-rate 1 --filter box",
+  };
+  const std::size_t count = list_devices().size();
+  const std::string too_many = std::to_string(count);  // one past the last index
+  for (const std::string& c : commands) {
+    for (const std::string bad : {"-1", "-0x1", "1e3", "99999999999", "two"}) {
+      const auto r = testing::run_cli(c + " --device " + bad);
+      EXPECT_EQ(r.status, 2) << c << " --device " << bad << "\n" << r.err;
+      EXPECT_EQ(r.err.rfind("accumcl: --device: expected a device index", 0), 0u) << c << bad << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+  }
+  const auto past = testing::run_cli(commands[0] + " --device " + too_many);
+  EXPECT_EQ(past.status, 2) << past.err;
+  EXPECT_EQ(past.err, "accumcl: --device " + too_many + ": only " + too_many +
+                          " device(s); see `accumcl devices`\n");
+  for (const std::string bad : {"-1", "1e3", "99999999999", "two", " 0"}) {
+    ::setenv("ACCUMCL_DEVICE", bad.c_str(), 1);
+    const auto r = testing::run_cli(commands[0]);
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: ACCUMCL_DEVICE: expected a device index", 0), 0u) << bad << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    const auto d = testing::run_cli("devices");
+    EXPECT_EQ(d.status, 0) << bad << "\n" << d.err;
+    EXPECT_EQ(d.err.rfind("accumcl: warning: ACCUMCL_DEVICE: ", 0), 0u) << bad << "\n" << d.err;
+    EXPECT_EQ(std::count(d.err.begin(), d.err.end(), '\n'), 1) << d.err;
+  }
+  ::setenv("ACCUMCL_DEVICE", too_many.c_str(), 1);
+  const auto r = testing::run_cli(commands[0]);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err, "accumcl: ACCUMCL_DEVICE=" + too_many + ": only " + too_many +
+                       " device(s); see `accumcl devices`\n");
+  const auto d = testing::run_cli("devices");
+  EXPECT_EQ(d.status, 0) << d.err;
+  EXPECT_EQ(d.err.rfind("accumcl: warning: ACCUMCL_DEVICE=" + too_many + ": only ", 0), 0u) << d.err;
+  EXPECT_NE(d.out.find("]* "), std::string::npos) << d.out;  // still marks the default
+  // A good index: taken, marked, no warning.
+  const std::string last = std::to_string(count - 1);
+  ::setenv("ACCUMCL_DEVICE", last.c_str(), 1);
+  const auto ok = testing::run_cli(commands[0] + " --quiet");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  const auto listed = testing::run_cli("devices");
+  EXPECT_EQ(listed.err, "");
+  EXPECT_NE(listed.out.find("[" + last + "]* "), std::string::npos) << listed.out;
+  ::unsetenv("ACCUMCL_DEVICE");
 }
 
 TEST(Cli, UnknownSubcommandExits2) {

@@ -26,7 +26,8 @@ struct Op {
   int index = 0;     // 1-based position
 };
 
-std::string op_name(const Op& op) { return "op " + std::to_string(op.index) + " '" + op.text + "'"; }
+// Cut at 100 characters: room for a file name, not for a 300-digit value.
+std::string op_name(const Op& op) { return "op " + std::to_string(op.index) + " '" + echo(op.text, 100) + "'"; }
 
 Op parse_op(const std::string& text, int index) {
   Op op;
@@ -46,7 +47,7 @@ Op parse_op(const std::string& text, int index) {
   else if (name == "accum") op.kind = Op::Accum, needs_file = true;
   else if (name == "return") op.kind = Op::Return, needs_file = true;
   else
-    throw InputError(where + ": unknown op '" + name +
+    throw InputError(where + ": unknown op '" + echo(name) +
                      "' (expected clear, load, accum, add, mult or return)");
   const auto c2 = needs_file ? text.find(':', c1 + 1) : std::string::npos;
   if (needs_file && c2 == std::string::npos)
@@ -54,8 +55,14 @@ Op parse_op(const std::string& text, int index) {
   const std::string value = text.substr(c1 + 1, needs_file ? c2 - c1 - 1 : std::string::npos);
   char* end = nullptr;
   const float v = value.empty() ? NAN : std::strtof(value.c_str(), &end);
-  if (value.empty() || *end != '\0' || !std::isfinite(v))
-    throw InputError(where + ": '" + value + "' is not a finite number");
+  if (value.empty() || *end != '\0' || !std::isfinite(v)) {
+    // A finite double that overflowed float (3.5e38) is out of range, not "no number".
+    const double d = value.empty() ? NAN : std::strtod(value.c_str(), &end);
+    if (!value.empty() && *end == '\0' && std::isfinite(d))
+      throw InputError(where + ": '" + echo(value) +
+                       "' is beyond float range (at most about 3.4e38 in magnitude; accum values are float)");
+    throw InputError(where + ": '" + echo(value) + "' is not a finite number");
+  }
   op.value = v;
   if (needs_file) {
     op.file = text.substr(c2 + 1);
@@ -161,7 +168,7 @@ Subcommand setup(CLI::App& root) {
   auto args = std::make_shared<Args>();
   auto buffer = std::make_shared<BufferArgs>(*app, BufferArgs::Which{false});
   app->add_option("ops", args->ops, "The ops, in order")->required()->type_name("OP");
-  app->add_option("--device", args->device, "OpenCL device index (see accumcl devices)")->type_name("N");
+  add_device_option(*app, args->device);
   return {app, [args, buffer] { return run(*args, *buffer); }};
 }
 

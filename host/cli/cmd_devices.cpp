@@ -19,13 +19,16 @@ Subcommand setup(CLI::App& root) {
   CLI::App* app = root.add_subcommand("devices", "List OpenCL platforms and devices");
   return {app, [] {
             const std::vector<DeviceInfo> devices = list_devices();
+            // The device the other commands take without --device; a bad
+            // ACCUMCL_DEVICE, which they refuse, is a warning here (the list
+            // is what helps to fix it).
             int default_index = -1;
-            for (const DeviceInfo& d : devices)
-              if (d.type & CL_DEVICE_TYPE_CPU) {
-                default_index = d.index;
-                break;
-              }
-            if (default_index < 0 && !devices.empty()) default_index = 0;
+            try {
+              default_index = default_device_index(devices);
+            } catch (const InputError& e) {
+              warn(std::string(e.what()) + "; commands without --device will refuse it");
+              default_index = default_device_index(devices, false);
+            }
             std::string platform;
             for (const DeviceInfo& d : devices) {
               if (d.platform != platform) {

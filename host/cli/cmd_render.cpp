@@ -159,7 +159,7 @@ Subcommand setup(CLI::App& root) {
       ->type_name("passes|exact")
       ->capture_default_str();
   app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");
-  app->add_option("--device", a->device, "OpenCL device index (see accumcl devices)")->type_name("N");
+  add_device_option(*app, a->device);
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
   app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")
       ->type_name("linear|srgb")

@@ -272,7 +272,7 @@ Subcommand setup(CLI::App& root) {
       ->type_name("INT");
   app->add_option("--exr-compression", o->exr_compression,
                   "Compression of EXR outputs: none rle zips zip piz (default zip)");
-  app->add_option("--device", o->device, "OpenCL device index (see accumcl devices)");
+  add_device_option(*app, o->device);
   app->add_flag("--quiet,-q", o->quiet, "No progress, notes or summary");
   return {app, [o] { return run(*o); }};
 }

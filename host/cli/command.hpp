@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,6 +26,21 @@ using SubcommandSetup = std::function<Subcommand(CLI::App& root)>;
 bool register_subcommand(int order, SubcommandSetup setup);
 
 std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry();
+
+// --device N: a device index, 0 or more, as ACCUMCL_DEVICE takes it (-1, the
+// default, is "not given": ACCUMCL_DEVICE, else the first CPU device).
+inline CLI::Option* add_device_option(CLI::App& app, int& device) {
+  const auto check = [](std::string& v) -> std::string {
+    const bool digits = !v.empty() && v.size() <= 10 &&
+                        std::all_of(v.begin(), v.end(), [](unsigned char c) { return c >= '0' && c <= '9'; });
+    if (digits && std::stoll(v) <= 2147483647LL) return "";
+    return "expected a device index (0 or more, see `accumcl devices`), got '" +
+           (v.size() > 40 ? v.substr(0, 40) + "..." : v) + "'";
+  };
+  return app.add_option("--device", device, "OpenCL device index (see accumcl devices)")
+      ->type_name("N")
+      ->check(CLI::Validator(check, "N"));
+}
 
 // Runs f(); an InputError it throws is rethrown with "OPTION: " in front, so
 // the one line the user sees names the option that was wrong.

@@ -2,6 +2,9 @@
 
 #include "accumcl/error.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <climits>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -210,23 +213,54 @@ std::vector<std::string> kernel_files_under(const std::string& folder) {
   return out;
 }
 
+int device_from_environment() {
+  const char* env = std::getenv("ACCUMCL_DEVICE");
+  if (!env || !*env) return -1;
+  // Digits only, as --device: no sign, no spaces, no hex; at most INT_MAX.
+  const std::string s(env);
+  const bool digits = s.size() <= 10 && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isdigit(c);
+  });
+  const long long v = digits ? std::stoll(s) : -1;
+  if (!digits || v > INT_MAX)
+    throw InputError("ACCUMCL_DEVICE: expected a device index (0 or more, see `accumcl devices`), got '" +
+                     (s.size() > 40 ? s.substr(0, 40) + "..." : s) + "'");
+  return static_cast<int>(v);
+}
+
+namespace {
+
+// "--device 3: only 2 device(s)", or the same for ACCUMCL_DEVICE=3.
+[[noreturn]] void no_such_device(bool from_env, int index, std::size_t count) {
+  throw InputError((from_env ? "ACCUMCL_DEVICE=" : "--device ") + std::to_string(index) + ": only " +
+                   std::to_string(count) + " device(s); see `accumcl devices`");
+}
+
+}  // namespace
+
+int default_device_index(const std::vector<DeviceInfo>& devices, bool use_environment) {
+  if (devices.empty()) return -1;
+  const int env = use_environment ? device_from_environment() : -1;
+  if (env >= 0) {
+    if (env >= static_cast<int>(devices.size())) no_such_device(true, env, devices.size());
+    return env;
+  }
+  for (const DeviceInfo& d : devices)
+    if (d.type & CL_DEVICE_TYPE_CPU) return d.index;
+  return 0;
+}
+
 Device Device::open(int index) {
   const std::vector<Found> devs = all_devices();
   if (devs.empty()) throw DeviceError("no OpenCL device found on any platform");
+  bool from_env = false;
   if (index < 0) {
-    if (const char* env = std::getenv("ACCUMCL_DEVICE"); env && *env) {
-      char* end = nullptr;
-      const long v = std::strtol(env, &end, 10);
-      if (*end != '\0' || v < 0)
-        throw InputError(std::string("ACCUMCL_DEVICE: expected a device index, got '") + env + "'");
-      index = static_cast<int>(v);
-    }
+    index = device_from_environment();
+    from_env = index >= 0;
   }
   const Found* pick = nullptr;
   if (index >= 0) {
-    if (index >= static_cast<int>(devs.size()))
-      throw InputError("--device " + std::to_string(index) + ": only " +
-                       std::to_string(devs.size()) + " device(s); see `accumcl devices`");
+    if (index >= static_cast<int>(devs.size())) no_such_device(from_env, index, devs.size());
     pick = &devs[index];
   } else {
     for (const Found& f : devs)

@@ -44,6 +44,15 @@ std::vector<DeviceInfo> list_devices();
 
 std::string device_type_name(cl_device_type type);
 
+// $ACCUMCL_DEVICE as a device index: -1 when unset or empty; InputError
+// naming it when it is not a whole number from 0 to INT_MAX (as --device).
+int device_from_environment();
+// The index Device::open(-1) takes among `devices` (list_devices()): $ACCUMCL_DEVICE
+// when set (and `use_environment`), else the first CPU device, else 0; -1
+// when there is none. Throws InputError when $ACCUMCL_DEVICE is no index or
+// names no device of the list.
+int default_device_index(const std::vector<DeviceInfo>& devices, bool use_environment = true);
+
 // The source of kernels/<name> (e.g. "accum.cl"): from $ACCUMCL_KERNEL_DIR when
 // that is set, else the copy embedded at build time.
 std::string kernel_source(const std::string& name);
@@ -53,7 +62,8 @@ std::vector<std::string> kernel_files_under(const std::string& folder);
 class Device {
  public:
   // index >= 0: that device; index < 0: $ACCUMCL_DEVICE if set, else the first
-  // CPU device (PoCL), else the first device of any type.
+  // CPU device (PoCL), else the first device of any type. An index (or
+  // $ACCUMCL_DEVICE) past the last device is an InputError naming its source.
   static Device open(int index = -1);
 
   const DeviceInfo& info() const { return impl_->info; }
