@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -1051,6 +1052,51 @@ TEST(FilterBounds, RadiusBeyondTheBoundIsRefusedEverywhere) {
     const auto f = parse_filter(spec);
     EXPECT_EQ(f->radius(), max) << spec;
     EXPECT_TRUE(std::isfinite(f->abs_integral())) << spec;
+  }
+}
+
+// Issue 12 #4, #11: the figures' work is bounded (a radius of at most 100
+// frames; samples x radius x max(fmax, 3) at most 4e6), so that `filters`
+// answers within about a second; --fmax must be finite; a --plot into a
+// directory that does not exist is one line, not Python's traceback.
+TEST(FiltersCommand, WorkIsBoundedAndBadOptionsAreOneLine) {
+  const std::string dir = temp_dir("filters_bounds");
+  struct Bad {
+    std::string args, words;
+  };
+  const std::vector<Bad> bad = {
+      {"--filter gaussian --fmax nan --csv '" + dir + "/c.csv'", "--fmax"},
+      {"--filter gaussian --fmax inf --csv '" + dir + "/c.csv'", "--fmax"},
+      {"--filter gaussian --fmax -1", "--fmax"},
+      {"--filter gaussian:sigma=1e4,radius=1e4", "at most 100 frames"},
+      {"--filter lanczos:a=1000", "at most 100 frames"},
+      {"--filter gaussian:sigma=34", "at most 100 frames"},  // radius 3 sigma = 102
+      {"--filter box:width=201", "at most 100 frames"},
+      {"--filter gaussian --fmax 1e6 --csv '" + dir + "/c.csv'", "too much work"},
+      {"--filter lanczos:a=100 --samples 100000 --csv '" + dir + "/c.csv'", "too much work"},
+      {"--filter gaussian --plot /nonexistent/dir/p.png", "no directory /nonexistent/dir"},
+      {"--filter gaussian --plot '" + dir + "'", "is a directory"},
+  };
+  for (const Bad& b : bad) {
+    const auto r = run_cli("filters " + b.args);
+    EXPECT_EQ(r.status, 2) << b.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(b.words), std::string::npos) << b.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("Traceback"), std::string::npos) << b.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << b.args << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << b.args;  // refused before the table
+    EXPECT_FALSE(std::filesystem::exists(dir + "/c.csv")) << b.args;
+  }
+  // At the bounds: quick, and every value finite.
+  for (const std::string spec : {"lanczos:a=100", "gaussian:sigma=33", "gaussian:sigma=0.5,radius=100", "box:width=200"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run_cli("filters --filter '" + spec + "' --csv '" + dir + "/ok.csv'");
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 0) << spec << "\n" << r.err;
+    EXPECT_LT(seconds, 20.0) << spec;  // about a second unloaded; a shared CI machine is slower
+    const std::string csv = slurp(dir + "/ok.csv");
+    EXPECT_GT(csv.size(), 1000u) << spec;
+    EXPECT_EQ(csv.find("nan"), std::string::npos) << spec;
+    EXPECT_EQ(csv.find("inf"), std::string::npos) << spec;
   }
 }
 

@@ -37,6 +37,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The figures' work is bounded so that the command answers within about a
+// second (docs/reliability.md): H(f) of the Gaussian and of Lanczos is
+// quadrature whose panels follow the cosine, so one value costs about
+// radius x max(f, 1) panels, and the half-|H| search evaluates up to 8192.
+constexpr double kMaxFiguresRadius = 100;  // frames
+// samples x radius x max(fmax, 3): the cosine cycles the sampled H(f) spans.
+constexpr double kMaxFiguresWork = 4e6;
+
 struct Options {
   std::vector<std::string> specs;
   std::string csv;
@@ -152,6 +160,18 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--samples", opt->samples, "Samples per curve in the CSV and the plot")
       ->check(CLI::Range(3, 1000000));
   return {app, [opt, csv] {
+            // CLI::PositiveNumber lets NaN through (NaN <= 0 is false).
+            if (!std::isfinite(opt->fmax))
+              throw InputError("--fmax: " + fmt("%g", opt->fmax) + " is not a finite positive number");
+            if (!opt->plot.empty()) {
+              // Python would say so in a traceback, after the figures: say it here, in one line.
+              const fs::path png(opt->plot);
+              const fs::path dir = png.has_parent_path() ? png.parent_path() : fs::path(".");
+              std::error_code ec;
+              if (!fs::is_directory(dir, ec))
+                throw InputError("--plot " + opt->plot + ": no directory " + dir.string());
+              if (fs::is_directory(png, ec)) throw InputError("--plot " + opt->plot + ": is a directory");
+            }
             std::vector<std::string> specs = opt->specs;
             if (specs.empty())
               for (const std::string& name : filter_names())
@@ -161,6 +181,19 @@ Subcommand setup(CLI::App& root) {
               std::string message;
               filters.push_back(parse_filter(s, &message));
               if (!message.empty()) note(message);
+              const Filter& f = *filters.back();
+              const double r = f.radius();
+              if (r > kMaxFiguresRadius)
+                throw InputError("--filter " + echo(f.spec()) + ": a radius of " + fmt("%g", r) +
+                                 " frames is beyond the figures this command computes (radius at most " +
+                                 fmt("%g", kMaxFiguresRadius) + " frames)");
+              const bool sampled = csv->count() > 0 || !opt->plot.empty();
+              const double work = double(opt->samples) * r * std::max(opt->fmax, 3.0);
+              if (sampled && work > kMaxFiguresWork)
+                throw InputError("--fmax " + fmt("%g", opt->fmax) + ": sampling H(f) of " + echo(f.spec()) + " at " +
+                                 std::to_string(opt->samples) + " frequencies is too much work (samples x radius x "
+                                 "max(fmax, 3) = " + fmt("%.3g", work) + ", at most " + fmt("%g", kMaxFiguresWork) +
+                                 "); lower --fmax or --samples");
             }
             const bool csv_stdout = csv->count() > 0 && (opt->csv.empty() || opt->csv == "-");
             if (!csv_stdout) print_table(filters);
