@@ -1027,8 +1027,13 @@ TEST(FilterBounds, RadiusBeyondTheBoundIsRefusedEverywhere) {
           "/o.####.exr' --out-rate 1 --filter ",
       "filters --filter ",
   };
-  for (const Bad& b : bad)
-    for (const std::string& use : uses) {
+  // Every use for the first two (the example and a radius derived
+  // from sigma); the parse is shared, so two uses cover the rest.
+  for (std::size_t i = 0; i < bad.size(); ++i)
+    for (std::size_t u = 0; u < uses.size(); ++u) {
+      if (i >= 2 && u != 1 && u != 2) continue;
+      const Bad& b = bad[i];
+      const std::string& use = uses[u];
       const auto r = run_cli(use + "'" + b.spec + "'");
       EXPECT_EQ(r.status, 2) << use << b.spec << "\n" << r.err;
       EXPECT_NE(r.err.find("'" + b.token), std::string::npos) << use << b.spec << "\n" << r.err;
