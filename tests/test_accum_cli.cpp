@@ -176,5 +176,25 @@ TEST(AccumCommand, ValueMessagesSayWhatIsWrong) {
   EXPECT_EQ(ok.status, 0) << ok.err;
 }
 
+// Issue 12 #14: OpenImageIO's multi-line error for a truncated PNG once cut
+// our line at its first newline, leaving "(..." unclosed. (libpng itself
+// still prints its own "libpng error:" line before it.)
+TEST(AccumCommand, TruncatedImageMessageIsOneClosedLine) {
+  const Frames f = write_frames("accum_truncated", 1, 64, 64, 3);
+  const std::string whole = testing::slurp(f.dir + "/f0.png");
+  ASSERT_GT(whole.size(), 1000u);
+  std::ofstream(f.dir + "/cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  const auto r = run_cli("accum load:1:" + f.dir + "/cut.png return:1:" + f.dir + "/o.exr");
+  EXPECT_EQ(r.status, 2) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  const std::string body = r.err.substr(0, r.err.size() - 1);  // without the final newline
+  const std::string last = body.substr(body.find_last_of('\n') == std::string::npos ? 0 : body.find_last_of('\n') + 1);
+  EXPECT_EQ(last.rfind("accumcl: op 1 ", 0), 0u) << r.err;
+  EXPECT_NE(last.find("cut.png"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(last.begin(), last.end(), '('), std::count(last.begin(), last.end(), ')')) << r.err;
+  EXPECT_EQ(last.back(), ')') << r.err;
+  EXPECT_FALSE(std::ifstream(f.dir + "/o.exr").good());
+}
+
 }  // namespace
 }  // namespace accumcl

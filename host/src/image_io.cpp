@@ -31,6 +31,19 @@ bool is_float_format(const std::string& ext) {
   return ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".hdr" || ext == ".pfm";
 }
 
+// OpenImageIO's errors may end in a newline or hold several lines; the
+// command prints the first line of a message, which cut "(...)" open.
+std::string one_line(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '\r') continue;
+    if (c == '\n') out += "; ";
+    else out += c;
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  return out;
+}
+
 bool is_8bit_ext(const std::string& ext) {
   return ext == ".png" || ext == ".ppm" || ext == ".pgm" || ext == ".pnm" || ext == ".jpg" ||
          ext == ".jpeg" || ext == ".bmp" || ext == ".tga";
@@ -54,7 +67,7 @@ float srgb_encode(float x) {
 ImageSpec read_image_spec(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": no such file");
   auto in = OIIO::ImageInput::open(path);
-  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
   ImageSpec out;
   out.width = s.width;
@@ -73,7 +86,7 @@ Image read_image(const std::string& path) {
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
     throw InputError(path + ": unsupported image layout");
@@ -83,11 +96,11 @@ Image read_image(const std::string& path) {
     // OIIO's converting read, and the same values (OIIO also computes k * (1/255.f)).
     std::vector<std::uint8_t> raw(img.pixels.size());
     if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::UINT8, raw.data()))
-      throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+      throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
     constexpr float kScale = 1.0f / 255.0f;
     for (std::size_t i = 0; i < raw.size(); ++i) img.pixels[i] = static_cast<float>(raw[i]) * kScale;
   } else if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-    throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+    throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
   }
   in->close();
   return img;
@@ -106,7 +119,7 @@ ImageSpec read_image_into(const std::string& path,
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // as read_image
   auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) throw InputError(path + ": cannot read image (" + OIIO::geterror() + ")");
+  if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
     throw InputError(path + ": unsupported image layout");
@@ -121,7 +134,7 @@ ImageSpec read_image_into(const std::string& path,
   void* data = dest(out, n * (bytes ? 1 : sizeof(float)));
   if (!in->read_image(0, 0, 0, s.nchannels, bytes ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT,
                       data))
-    throw InputError(path + ": cannot read pixels (" + in->geterror() + ")");
+    throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
   in->close();
   return out;
 }
@@ -171,7 +184,7 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   const fs::path tmp = dir / tmp_name;
 
   auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw IoError(path + ": no writer for this format (" + OIIO::geterror() + ")");
+  if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
   OIIO::ImageSpec spec(image.width, image.height, image.channels,
                        eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
   if (ext == ".exr")
@@ -196,10 +209,10 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
       ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
     }
   }
-  std::string err = ok ? "" : out->geterror();
+  std::string err = ok ? "" : one_line(out->geterror());
   if (!out->close() && ok) {
     ok = false;
-    err = out->geterror();
+    err = one_line(out->geterror());
   }
   out.reset();
   if (!ok) {
