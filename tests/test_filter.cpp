@@ -1081,6 +1081,8 @@ TEST(FiltersCommand, WorkIsBoundedAndBadOptionsAreOneLine) {
       {"--filter lanczos:a=100 --samples 100000 --csv '" + dir + "/c.csv'", "too much work"},
       {"--filter gaussian --plot /nonexistent/dir/p.png", "no directory /nonexistent/dir"},
       {"--filter gaussian --plot '" + dir + "'", "is a directory"},
+      {"--filter gaussian --csv /nonexistent/dir/c.csv", "no directory /nonexistent/dir"},
+      {"--filter gaussian --csv '" + dir + "'", "is a directory"},
   };
   for (const Bad& b : bad) {
     const auto r = run_cli("filters " + b.args);
@@ -1103,6 +1105,10 @@ TEST(FiltersCommand, WorkIsBoundedAndBadOptionsAreOneLine) {
     EXPECT_EQ(csv.find("nan"), std::string::npos) << spec;
     EXPECT_EQ(csv.find("inf"), std::string::npos) << spec;
   }
+  // The CSV is written under a temporary name and renamed: none is left.
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"ok.csv"});
 }
 
 TEST(FiltersCommand, PlotWritesAPng) {

@@ -140,6 +140,44 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
   if (!out) throw IoError("writing the filter CSV failed");
 }
 
+// An output file's directory must exist and the name must not be one:
+// checked before the figures, so that the failure is one line, at once
+// (Python would say it in a traceback, after the work).
+void check_output_file(const std::string& option, const std::string& path) {
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(option + " " + path + ": no directory " + dir.string());
+  if (fs::is_directory(p, ec)) throw InputError(option + " " + path + ": is a directory");
+}
+
+// The CSV under a temporary name beside `path`, renamed into place once
+// complete (as write_image does), so that a full disk or a failed write
+// leaves no partial file under `path`.
+void write_csv_file(const std::string& path, const std::vector<std::shared_ptr<const Filter>>& filters,
+                    const Options& opt) {
+  const fs::path final_path(path);
+  const fs::path dir = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
+  std::error_code ec;
+  const fs::path tmp = dir / ("." + final_path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  try {
+    std::ofstream out(tmp);
+    if (!out) throw IoError("cannot write " + path + " (" + tmp.string() + ")");
+    write_csv(out, filters, opt);
+    out.close();
+    if (!out) throw IoError("writing " + path + " failed");
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fs::rename(tmp, final_path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    fs::remove(tmp, ec);
+    throw IoError(path + ": cannot rename temporary file into place (" + why + ")");
+  }
+}
+
 // Runs plot_filters.py CSV PNG (host/cli/share_script.hpp says where it is found).
 void run_plot(const fs::path& csv, const std::string& png) {
   run_python(share_script("plot_filters.py"), {csv.string(), png}, "plotting");
@@ -163,15 +201,8 @@ Subcommand setup(CLI::App& root) {
             // CLI::PositiveNumber lets NaN through (NaN <= 0 is false).
             if (!std::isfinite(opt->fmax))
               throw InputError("--fmax: " + fmt("%g", opt->fmax) + " is not a finite positive number");
-            if (!opt->plot.empty()) {
-              // Python would say so in a traceback, after the figures: say it here, in one line.
-              const fs::path png(opt->plot);
-              const fs::path dir = png.has_parent_path() ? png.parent_path() : fs::path(".");
-              std::error_code ec;
-              if (!fs::is_directory(dir, ec))
-                throw InputError("--plot " + opt->plot + ": no directory " + dir.string());
-              if (fs::is_directory(png, ec)) throw InputError("--plot " + opt->plot + ": is a directory");
-            }
+            if (!opt->plot.empty()) check_output_file("--plot", opt->plot);
+            if (csv->count() > 0 && !opt->csv.empty() && opt->csv != "-") check_output_file("--csv", opt->csv);
             std::vector<std::string> specs = opt->specs;
             if (specs.empty())
               for (const std::string& name : filter_names())
@@ -201,9 +232,7 @@ Subcommand setup(CLI::App& root) {
             if (csv_stdout) {
               write_csv(std::cout, filters, *opt);
             } else if (csv->count() > 0) {
-              std::ofstream out(opt->csv);
-              if (!out) throw IoError("cannot write " + opt->csv);
-              write_csv(out, filters, *opt);
+              write_csv_file(opt->csv, filters, *opt);
             }
             if (!opt->plot.empty()) {
               const fs::path tmp =
