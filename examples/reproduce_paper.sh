@@ -10,7 +10,9 @@
 #
 # Usage: examples/reproduce_paper.sh [BUILD_DIR] [OUT_DIR]
 #   BUILD_DIR holds the accumcl binary (default: build), OUT_DIR receives the
-#   PNG figures and docs/paper_measurements.md's tables (default: docs/img).
+#   PNG figures and paper_measurements.md's tables (default: out/paper, so
+#   that a run leaves the tracked docs/img alone; `reproduce_paper.sh build
+#   docs/img` refreshes the copies that docs/paper.md shows).
 # Needs oiiotool (Debian: openimageio-tools) and /usr/bin/python3 with numpy.
 set -eu
 
@@ -18,7 +20,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
 build=${1:-build}
 case $build in /*) ;; *) build=$root/$build ;; esac
-out=${2:-$root/docs/img}
+out=${2:-$root/out/paper}
 accumcl=$build/accumcl
 [ -x "$accumcl" ] || { echo "reproduce_paper.sh: no $accumcl (build first: make build)" >&2; exit 1; }
 command -v oiiotool >/dev/null || { echo "reproduce_paper.sh: needs oiiotool (apt install openimageio-tools)" >&2; exit 1; }
