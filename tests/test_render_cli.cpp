@@ -144,15 +144,17 @@ TEST_F(RenderCli, EveryWidthOfPaddingGivesEachFrameItsOwnName) {
   const std::string wider = std::to_string(max + 1);
   const std::vector<std::string> too_wide = {std::string("%0").append(wider).append("d"),
                                              std::string(max + 1, '#'), "%0999999999999999999999d",
-                                             std::string("%").append(wider).append("d")};
+                                             std::string("%").append(wider).append("d"),
+                                             std::string("%").append(60000, '7').append("d")};
   for (const std::string& p : too_wide) {
     const std::string sub = dir + "/bad";
     std::filesystem::create_directories(sub);
     const auto r = run_cli("render '" + scene + "' --samples 2 --frames 0-1 --out '" + sub + "/f." + p + ".png'");
     EXPECT_EQ(r.status, 2) << p << ": " << r.err;
     EXPECT_EQ(r.err.rfind("accumcl: --out: ", 0), 0u) << p << ": " << r.err;
-    EXPECT_NE(r.err.find("at most " + std::to_string(max)), std::string::npos) << r.err;
-    EXPECT_EQ(count_lines(r.err), 1) << p << ": " << r.err;
+    EXPECT_NE(r.err.find("at most " + std::to_string(max)), std::string::npos) << r.err.substr(0, 400);
+    EXPECT_EQ(count_lines(r.err), 1) << r.err.substr(0, 400);
+    EXPECT_LT(r.err.size(), 400u) << r.err.substr(0, 400);  // the pattern echoed short
     EXPECT_TRUE(file_names(sub).empty()) << p;
   }
 }

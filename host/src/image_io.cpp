@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <mutex>
 #include <optional>
-#include <regex>
 
 namespace accumcl {
 namespace fs = std::filesystem;
@@ -241,23 +240,35 @@ struct Placeholder {
 // A width beyond kMaxFramePadding is refused: no file system takes a name
 // that long (NAME_MAX is 255 bytes), and the digits would only be padding.
 [[noreturn]] void too_wide(const std::string& pattern, const std::string& width) {
-  throw InputError("frame pattern '" + pattern + "': a frame number padded to " + width +
+  throw InputError("frame pattern '" + echo(pattern, 100) + "': a frame number padded to " + echo(width) +
                    " digits is too wide (at most " + std::to_string(kMaxFramePadding) + ")");
 }
 
 std::optional<Placeholder> find_placeholder(const std::string& pattern) {
-  static const std::regex printf_re("%(0?)([0-9]*)d");
-  std::smatch m;
-  if (std::regex_search(pattern, m, printf_re)) {
-    const std::string digits = m[2].str();
+  // The first "%(0?)([0-9]*)d", scanned by hand: std::regex recurses once per
+  // character and overflowed the stack on a run of tens of thousands of digits.
+  std::optional<Placeholder> printf_match;
+  std::string digits;
+  for (std::size_t i = pattern.find('%'); i != std::string::npos && !printf_match; i = pattern.find('%', i + 1)) {
+    std::size_t j = i + 1;
+    const bool zero = j < pattern.size() && pattern[j] == '0';
+    if (zero) ++j;
+    std::size_t k = j;
+    while (k < pattern.size() && pattern[k] >= '0' && pattern[k] <= '9') ++k;
+    if (k < pattern.size() && pattern[k] == 'd') {
+      printf_match = Placeholder{i, k - i + 1, 0, zero};
+      digits = pattern.substr(j, k - j);
+    }
+  }
+  if (printf_match) {
     // Leading zeros belong to the width ("%0004d" is 4): strip them before
     // the length check so that stoi never sees more than 4 digits.
     const std::size_t nz = std::min(digits.find_first_not_of('0'), digits.size());
     if (digits.size() - nz > 4) too_wide(pattern, digits.substr(nz));
     const int width = digits.size() > nz ? std::stoi(digits.substr(nz)) : 0;
     if (width > kMaxFramePadding) too_wide(pattern, std::to_string(width));
-    return Placeholder{static_cast<std::size_t>(m.position(0)), static_cast<std::size_t>(m.length(0)),
-                       width, m[1].length() > 0};
+    printf_match->width = width;
+    return printf_match;
   }
   const auto end = pattern.find_last_of('#');
   if (end == std::string::npos) return std::nullopt;
