@@ -30,8 +30,11 @@ bool decimal_ratio(std::string_view text, double& num, double& den) {
   if (!parse_double(text, v)) return false;
   num = v;
   den = 1;
+  // Only a plain decimal ([sign]digits.digits): an exponent, a hexadecimal
+  // number ("0x1.1" is 1.0625, not 11/10) or spaces keep strtod's value.
   const auto dot = text.find('.');
-  if (dot == std::string_view::npos || text.find_first_of("eE") != std::string_view::npos) return true;
+  if (dot == std::string_view::npos || text.find_first_not_of("+-0123456789.") != std::string_view::npos)
+    return true;
   const std::size_t decimals = text.size() - dot - 1;
   if (decimals > 9) return true;
   den = std::pow(10.0, static_cast<double>(decimals));

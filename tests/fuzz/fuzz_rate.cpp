@@ -6,6 +6,7 @@
 #include "accumcl/resample_plan.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 using namespace accumcl;
 
@@ -17,6 +18,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double v = r.value();
   FUZZ_CHECK(std::isfinite(v) && v > 0, text);
   FUZZ_CHECK(std::isfinite(r.num) && r.num > 0 && std::isfinite(r.den) && r.den > 0, text);
+  // The rate is the number typed (or the quotient of the two), whatever
+  // exact ratio parse_rate keeps it as.
+  const auto slash = text.find('/');
+  const double typed = slash == std::string::npos
+                           ? std::strtod(text.c_str(), nullptr)
+                           : std::strtod(text.substr(0, slash).c_str(), nullptr) /
+                                 std::strtod(text.substr(slash + 1).c_str(), nullptr);
+  FUZZ_CHECK(std::fabs(typed - v) <= 1e-12 * v, text + " gives " + std::to_string(v));
   const std::string shown = to_string(r);
   Rate again;
   FUZZ_CHECK(fuzz::accepts([&] { again = parse_rate(shown); }), text + " -> " + shown);
