@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -418,6 +420,26 @@ TEST(StudyRunner, PlotsAndReport) {
   for (const char* s : {"Convergence slopes", "Pareto-optimal", "RMSE ≤ 0.01", "T-buffer", "tbuffer:4",
                         "Accumulation formats", "residual contrast"})
     EXPECT_NE(report.find(s), std::string::npos) << s;
+}
+
+TEST(StudyErrors, AFailingPlotScriptIsOneLineNotATraceback) {
+  // A Python without matplotlib: the CSVs are written, the command exits 1
+  // with one line that ends in the script's own last line.
+  const std::string dir = temp_dir("study_python");
+  const std::string scene = write_scene(dir, kMovingFence);
+  const std::string python = dir + "/python";
+  std::ofstream(python) << "#!/bin/sh\necho 'Traceback (most recent call last):' >&2\n"
+                           "echo \"ModuleNotFoundError: No module named 'matplotlib'\" >&2\nexit 1\n";
+  fs::permissions(python, fs::perms::owner_all);
+  ::setenv("ACCUMCL_PYTHON", python.c_str(), 1);
+  const auto r = run_cli("study '" + scene + "' --out '" + dir + "/out' --filters gaussian "
+                         "--samples 1 --hardware accum --quiet");
+  ::unsetenv("ACCUMCL_PYTHON");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("No module named 'matplotlib'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Traceback"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir + "/out/summary.csv"));
 }
 
 TEST(StudyErrors, BadInputExitsTwoWithOneLine) {

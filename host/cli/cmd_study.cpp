@@ -153,7 +153,7 @@ Subcommand setup(CLI::App& root) {
       ->type_name("S")->capture_default_str();
   app->add_option("--shutter-offset", a->shutter_offset, "Frames added to every sample time")->type_name("FRAMES")->capture_default_str();
   app->add_option("--path", a->path, "fused or multipass: the pass path that is timed")->type_name("P")->capture_default_str();
-  app->add_option("--device", a->device, "OpenCL device index (see accumcl devices)")->type_name("N");
+  add_device_option(*app, a->device);
   app->add_flag("--no-plots", a->no_plots, "Write the CSVs only (no matplotlib needed)");
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
   return {app, [a] { return run(*a); }};

@@ -2,12 +2,15 @@
 
 #include "accumcl/error.hpp"
 
+#include <fcntl.h>
 #include <spawn.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 
 extern char** environ;
 
@@ -41,15 +44,32 @@ void run_python(const fs::path& script, const std::vector<std::string>& args,
   std::vector<char*> argv{const_cast<char*>(python.c_str()), const_cast<char*>(script_s.c_str())};
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  // The script's stderr goes to a file: on failure the user gets its last
+  // line (say "ModuleNotFoundError: No module named 'matplotlib'") in our one
+  // line instead of a traceback.
+  const fs::path err = fs::temp_directory_path() / ("accumcl-python-" + std::to_string(::getpid()) + ".err");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw IoError("cannot run " + python + " for " + what + ": " + std::strerror(rc));
   int status = 0;
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) throw IoError("waiting for " + python + " failed");
+  std::string last;
+  {
+    std::ifstream in(err);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) last = line;
+  }
+  std::error_code ec;
+  fs::remove(err, ec);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw IoError(what + " with " + python + " " + script_s +
-                  " failed (python3-matplotlib installed?)");
+    throw IoError(what + " with " + python + " " + script_s + " failed" +
+                  (last.empty() ? std::string() : ": " + last) +
+                  " (python3-matplotlib installed?)");
 }
 
 }  // namespace accumcl::cli
