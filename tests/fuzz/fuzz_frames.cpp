@@ -1,7 +1,10 @@
 // libFuzzer target: frame patterns (frame_path, has_frame_placeholder,
 // frame_pattern_parts) and frame ranges (parse_frame_range, check_frame_count).
 // Input: the first 8 bytes are a frame number, the rest a pattern; the whole
-// input is also tried as a range "A-B".
+// input is also tried as a range "A-B". In the pattern, a byte 0x01 and the
+// character after it stand for 40000 of that character, so that the fuzzer
+// reaches lengths a command line allows (std::regex once overflowed the
+// stack on "%000...0d" with tens of thousands of digits).
 #include "fuzz_common.hpp"
 
 #include "accumcl/image_io.hpp"
@@ -32,7 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     data += sizeof frame;
     size -= sizeof frame;
   }
-  const std::string pattern = fuzz::text_of(data, size);
+  std::string pattern = fuzz::text_of(data, size);
+  if (const auto run = pattern.find('\x01'); run != std::string::npos && run + 1 < pattern.size())
+    pattern.replace(run, 2, std::string(40000, pattern[run + 1]));
   bool has = false;
   const bool checked = fuzz::accepts([&] { has = has_frame_placeholder(pattern); });
   std::string path;
