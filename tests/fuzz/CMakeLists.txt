@@ -9,7 +9,8 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 
 # accum's op parser lives in the command's sources; fuzz_accum_op compiles
-# cmd_accum.cpp in and links the rest of the command (not main.cpp) from here.
+# cmd_accum.cpp in and links the rest of the command (not main.cpp: the
+# registry it registers with is command.cpp) from here.
 file(GLOB ACCUMCL_FUZZ_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/cli/*.cpp)
 list(FILTER ACCUMCL_FUZZ_CLI_SOURCES EXCLUDE REGEX "/(main|cmd_accum)\\.cpp$")
 add_library(accumcl_fuzz_cli STATIC ${ACCUMCL_FUZZ_CLI_SOURCES})

@@ -9,20 +9,9 @@
 
 #include "../../host/cli/cmd_accum.cpp"
 
-// What host/cli/main.cpp defines for the subcommands (main.cpp itself is not
-// linked: it has main()).
-namespace accumcl::cli {
-std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry() {
-  static std::vector<std::pair<int, SubcommandSetup>> registry;
-  return registry;
-}
-bool register_subcommand(int order, SubcommandSetup setup) {
-  subcommand_registry().emplace_back(order, std::move(setup));
-  return true;
-}
-void note(const std::string&) {}
-void warn(const std::string&) {}
-}  // namespace accumcl::cli
+// The registry and note()/warn() it registers with come from
+// host/cli/command.cpp, in the accumcl_fuzz_cli library (main.cpp, with its
+// main(), is left out).
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace accumcl;
