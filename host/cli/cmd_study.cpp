@@ -80,21 +80,6 @@ study::Plan make_plan(const StudyArgs& a) {
 
 int run(const StudyArgs& a) {
   const study::Plan plan = make_plan(a);
-  std::vector<std::string> skipped;
-  const auto settings = study::enumerate_settings(plan, &skipped);
-  if (settings.empty())
-    throw InputError("the sweep has no rows to run: T-buffer rows need --weightings importance, a "
-                     "--samples value equal to the T-buffer's size (2, 4 or 8) and a filter "
-                     "without negative lobes");
-  // The output folder, before any work.
-  std::error_code ec;
-  fs::create_directories(a.out, ec);
-  if (ec || !fs::is_directory(a.out))
-    throw InputError("--out " + a.out + ": cannot create the directory" +
-                     (ec ? " (" + ec.message() + ")" : std::string()));
-  if (::access(a.out.c_str(), W_OK) != 0)
-    throw InputError("--out " + a.out + ": the directory is not writable");
-
   const Device device = Device::open(a.device);
   const bool show = !a.quiet && ::isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
@@ -114,7 +99,7 @@ int run(const StudyArgs& a) {
   for (const std::string& s : o.skipped) note("no rows for " + s);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.quiet)
-    std::cout << "study of " << plan.scene_name << ": " << settings.size() << " settings, "
+    std::cout << "study of " << plan.scene_name << ": " << o.settings << " settings, "
               << o.rows.size() << " runs (" << o.reused << " from an earlier study, " << o.computed
               << " run now) in " << seconds_text(sec) << "\n"
               << "wrote " << (fs::path(a.out) / "results.csv").string() << " and "

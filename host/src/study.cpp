@@ -305,6 +305,16 @@ std::string run_key(const Row& r) {
 
 // --- summary ----------------------------------------------------------------
 
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size();
+  return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+}
+
+}  // namespace
+
 std::vector<SummaryRow> summarize(const std::vector<Row>& rows) {
   std::vector<SummaryRow> out;
   std::map<std::string, std::size_t> index;
@@ -361,9 +371,7 @@ std::vector<SummaryRow> summarize(const std::vector<Row>& rows) {
     s.psnr = psnr_from_rmse(s.rmse_mean);
     s.bias = std::sqrt(a.bias2 / a.count);
     s.spread = std::sqrt(a.spread2 / a.count);
-    std::sort(a.seconds.begin(), a.seconds.end());
-    const std::size_t m = a.seconds.size();
-    s.seconds = m % 2 ? a.seconds[m / 2] : 0.5 * (a.seconds[m / 2 - 1] + a.seconds[m / 2]);
+    s.seconds = median(a.seconds);
     s.contrast_error = a.contrast_count ? a.contrast / a.contrast_count
                                         : std::numeric_limits<double>::quiet_NaN();
   }
@@ -560,12 +568,6 @@ std::string describe(const Setting& s) {
          to_string(s.accum) + ")";
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size();
-  return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
-}
-
 }  // namespace
 
 // --- the runner -------------------------------------------------------------
@@ -574,10 +576,11 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
                   const Callbacks& cb) {
   Outcome outcome;
   const std::vector<Setting> settings = enumerate_settings(plan, &outcome.skipped);
+  outcome.settings = std::int64_t(settings.size());
   if (settings.empty())
-    throw InputError(
-        "the sweep has no settings to run (T-buffer rows need --weightings importance, a "
-        "--samples value equal to the T-buffer's size and a filter without negative lobes)");
+    throw InputError("the sweep has no rows to run: T-buffer rows need --weightings importance, a "
+                     "--samples value equal to the T-buffer's size (2, 4 or 8) and a filter "
+                     "without negative lobes");
   if (plan.frames.size() <= 0) throw InputError("--frames: no frames to study");
   if (plan.repeats < 1 || plan.seeds < 1) throw InputError("--repeats and --seeds must be at least 1");
 

@@ -155,6 +155,7 @@ struct Callbacks {
 };
 
 struct Outcome {
+  std::int64_t settings = 0;  // enumerate_settings(plan).size()
   std::vector<Row> rows;   // every run of the plan, in sweep order
   std::int64_t reused = 0;  // runs found in results.csv
   std::int64_t computed = 0;
