@@ -14,6 +14,7 @@
 
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/output_file.hpp"
 
 #include <unistd.h>
 
@@ -28,6 +29,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -152,30 +154,12 @@ void check_output_file(const std::string& option, const std::string& path) {
 }
 
 // The CSV under a temporary name beside `path`, renamed into place once
-// complete (as write_image does), so that a full disk or a failed write
-// leaves no partial file under `path`.
+// complete, so that a full disk or a failed write leaves no partial file.
 void write_csv_file(const std::string& path, const std::vector<std::shared_ptr<const Filter>>& filters,
                     const Options& opt) {
-  const fs::path final_path(path);
-  const fs::path dir = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
-  std::error_code ec;
-  const fs::path tmp = dir / ("." + final_path.filename().string() + ".tmp" + std::to_string(::getpid()));
-  try {
-    std::ofstream out(tmp);
-    if (!out) throw IoError("cannot write " + path + " (" + tmp.string() + ")");
-    write_csv(out, filters, opt);
-    out.close();
-    if (!out) throw IoError("writing " + path + " failed");
-  } catch (...) {
-    fs::remove(tmp, ec);
-    throw;
-  }
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename temporary file into place (" + why + ")");
-  }
+  std::ostringstream text;
+  write_csv(text, filters, opt);
+  write_text_atomically(path, text.str());
 }
 
 // Runs plot_filters.py CSV PNG (host/cli/share_script.hpp says where it is found).
@@ -233,6 +217,7 @@ Subcommand setup(CLI::App& root) {
               write_csv(std::cout, filters, *opt);
             } else if (csv->count() > 0) {
               write_csv_file(opt->csv, filters, *opt);
+              std::cout << "wrote " << opt->csv << "\n";
             }
             if (!opt->plot.empty()) {
               const fs::path tmp =

@@ -1,12 +1,11 @@
 #include "accumcl/image_io.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/output_file.hpp"
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -168,63 +167,40 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
   for (float v : image.pixels)
     if (std::isnan(v)) throw IoError(path + ": refusing to write an image that holds NaN");
 
-  const fs::path final_path(path);
-  const fs::path dir = final_path.has_parent_path() ? final_path.parent_path() : fs::path(".");
-  std::error_code ec;
-  // rename() would fail only after the whole write, and with a message of
-  // no help ("Is a directory" at best).
-  if (fs::is_directory(final_path, ec)) throw IoError(path + ": is a directory, not an image file name");
-  if (!dir.empty() && !fs::exists(dir)) fs::create_directories(dir, ec);
-  static std::atomic<unsigned> counter{0};
-  std::string tmp_name = ".";
-  tmp_name += final_path.stem().string();
-  tmp_name += ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-  tmp_name += final_path.extension().string();
-  const fs::path tmp = dir / tmp_name;
-
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
-  OIIO::ImageSpec spec(image.width, image.height, image.channels,
-                       eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  if (ext == ".exr")
-    spec.attribute("compression", options.exr_compression.empty() ? "zip" : options.exr_compression);
-  // The pixels are written as given; PNG would otherwise un-premultiply them.
-  if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (ext == ".png" && options.png_compression > 0)
-    spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 1, 9));
-  bool ok = out->open(tmp.string(), spec);
-  if (ok) {
-    if (eight) {
-      std::vector<std::uint8_t> q(image.pixels.size());
-      for (std::size_t i = 0; i < q.size(); ++i) {
-        float v = image.pixels[i];
-        // Alpha (4th channel) is never transfer-encoded.
-        const bool alpha = image.channels == 4 && i % 4 == 3;
-        if (options.transfer == Transfer::Srgb && !alpha) v = srgb_encode(std::clamp(v, 0.0f, 1.0f));
-        q[i] = quantize_unorm8(v);
+  write_file_atomically(path, [&](const std::string& tmp) {
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
+    OIIO::ImageSpec spec(image.width, image.height, image.channels,
+                         eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    if (ext == ".exr")
+      spec.attribute("compression", options.exr_compression.empty() ? "zip" : options.exr_compression);
+    // The pixels are written as given; PNG would otherwise un-premultiply them.
+    if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (ext == ".png" && options.png_compression > 0)
+      spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 1, 9));
+    bool ok = out->open(tmp, spec);
+    if (ok) {
+      if (eight) {
+        std::vector<std::uint8_t> q(image.pixels.size());
+        for (std::size_t i = 0; i < q.size(); ++i) {
+          float v = image.pixels[i];
+          // Alpha (4th channel) is never transfer-encoded.
+          const bool alpha = image.channels == 4 && i % 4 == 3;
+          if (options.transfer == Transfer::Srgb && !alpha) v = srgb_encode(std::clamp(v, 0.0f, 1.0f));
+          q[i] = quantize_unorm8(v);
+        }
+        ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
+      } else {
+        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
       }
-      ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
-    } else {
-      ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
     }
-  }
-  std::string err = ok ? "" : one_line(out->geterror());
-  if (!out->close() && ok) {
-    ok = false;
-    err = one_line(out->geterror());
-  }
-  out.reset();
-  if (!ok) {
-    fs::remove(tmp, ec);
-    throw IoError(path + ": write failed (" + err + ")");
-  }
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    // The rename's error, not the clean-up's (which once made it "Success").
-    const std::string why = ec.message();
-    fs::remove(tmp, ec);
-    throw IoError(path + ": cannot rename temporary file into place (" + why + ")");
-  }
+    std::string err = ok ? "" : one_line(out->geterror());
+    if (!out->close() && ok) {
+      ok = false;
+      err = one_line(out->geterror());
+    }
+    if (!ok) throw IoError(path + ": write failed (" + err + ")");
+  });
 }
 
 namespace {

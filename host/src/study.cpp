@@ -1,6 +1,7 @@
 #include "accumcl/study.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/output_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -378,31 +379,6 @@ std::vector<SummaryRow> summarize(const std::vector<Row>& rows) {
   return out;
 }
 
-namespace {
-
-// Writes `text` to `path` through a temporary name in the same folder.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError("cannot write " + path);
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError("cannot write " + path);
-  }
-}
-
-}  // namespace
-
 void write_summary(const std::string& path, const std::vector<SummaryRow>& rows) {
   std::string text = join({"scene", "filter", "weighting", "points", "samples", "hardware", "accum",
                            "seeds", "frames", "rmse_mean", "rmse_min", "rmse_max", "psnr",
@@ -415,7 +391,7 @@ void write_summary(const std::string& path, const std::vector<SummaryRow>& rows)
                   number(s.bias), number(s.spread), number(s.seconds, 6), number(s.contrast_error),
                   s.reference}) +
             "\n";
-  write_file_atomically(path, text);
+  write_text_atomically(path, text);
 }
 
 // --- references -------------------------------------------------------------
@@ -470,7 +446,7 @@ class ReferenceCache {
         info(label + ": exact (computed)");
         return {std::move(img), "exact", exact_key};
       } catch (const InputError& e) {
-        write_file_atomically(refused.string(), std::string(e.what()) + "\n");
+        write_text_atomically(refused.string(), std::string(e.what()) + "\n");
         info(label + ": exact integration refused (" + e.what() + "): using Sobol' fp64");
       }
     }
@@ -516,7 +492,7 @@ class ReferenceCache {
 
   void store(const std::string& key, const std::string& text, const Image& img) {
     write_image((fs::path(dir_) / (key + ".exr")).string(), img);
-    write_file_atomically((fs::path(dir_) / (key + ".txt")).string(), text);
+    write_text_atomically((fs::path(dir_) / (key + ".txt")).string(), text);
   }
 
   Image render(const std::shared_ptr<const Filter>& filter, std::int64_t frame,
@@ -684,7 +660,7 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
     std::string text = csv_header() + "\n";
     for (const auto& [key, row_line] : existing)
       if (!redo.count(key)) text += row_line.second + "\n";
-    write_file_atomically(results.string(), text);
+    write_text_atomically(results.string(), text);
   }
   std::ofstream out(results, std::ios::app);
   if (!out) throw IoError("cannot append to " + results.string());
@@ -784,7 +760,7 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
   write_summary((fs::path(dir) / "summary.csv").string(), summarize(outcome.rows));
   std::string skipped;
   for (const std::string& s : outcome.skipped) skipped += s + "\n";
-  write_file_atomically((fs::path(dir) / "skipped.txt").string(), skipped);
+  write_text_atomically((fs::path(dir) / "skipped.txt").string(), skipped);
   return outcome;
 }
 
