@@ -5,6 +5,7 @@
 
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/output_file.hpp"
 
 #include <algorithm>
 #include <iostream>
@@ -20,6 +21,8 @@ std::string first_line(const std::string& s) {
 
 int main(int argc, char** argv) {
   using namespace accumcl;
+  // First, before OpenCL or OpenImageIO start threads (they inherit the mask).
+  install_interrupt_cleanup("accumcl");
   CLI::App app{"accumcl: accumulation-buffer and T-buffer motion blur on OpenCL"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
@@ -55,29 +58,30 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // A failure the interrupt caused (a child killed by the same Ctrl-C) is
+  // not reported: the interrupt's thread ends the process with status 130.
+  const auto fail = [](int status, const std::string& line) {
+    wait_if_interrupted();
+    std::cerr << "accumcl: " << line << "\n";
+    return status;
+  };
   try {
     for (const cli::Subcommand& s : subs)
       if (s.app->parsed()) return s.run();
     std::cerr << "accumcl: no subcommand given (see accumcl --help)\n";
     return 2;
   } catch (const InputError& e) {
-    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
-    return 2;
+    return fail(2, first_line(e.what()));
   } catch (const BuildError& e) {
-    std::cerr << "accumcl: " << e.what() << "\n";
-    return 1;
+    return fail(1, e.what());
   } catch (const DeviceError& e) {
-    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
-    return 1;
+    return fail(1, first_line(e.what()));
   } catch (const cl::Error& e) {
     // The one place an OpenCL failure becomes a message (accumcl/error.hpp).
-    std::cerr << "accumcl: " << e.what() << " failed: " << cl_error_name(e.err()) << "\n";
-    return 1;
+    return fail(1, std::string(e.what()) + " failed: " + cl_error_name(e.err()));
   } catch (const std::bad_alloc&) {
-    std::cerr << "accumcl: out of memory\n";
-    return 1;
+    return fail(1, "out of memory");
   } catch (const std::exception& e) {
-    std::cerr << "accumcl: " << first_line(e.what()) << "\n";
-    return 1;
+    return fail(1, first_line(e.what()));
   }
 }
