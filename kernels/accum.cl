@@ -94,3 +94,77 @@ __kernel void accum_accum_from_unorm8(__global acc_t* acc, __global const uchar*
   const size_t i = acc_rect_index(base, row);
   acc_accum_unit(acc, i, acc_from_unorm8(src[i]), w);
 }
+
+// ---- Over tiles (culled frames, accumcl/tile_bounds.hpp) ----------------------
+// Global size (T * channels, T, count): element (gx, gy) of tile
+// tiles[get_global_id(2)], tiles of T x T px, grid.x tiles across a frame of
+// grid.y x grid.z px and grid.w channels. Elements outside the frame are
+// skipped. The same per-element arithmetic as the whole-buffer kernels.
+
+inline bool acc_tile_index(__global const int* tiles, int4 grid, size_t* i) {
+  const int tile = tiles[get_global_id(2)];
+  const int t = (int)get_global_size(1);
+  const int row = grid.y * grid.w;
+  const int x = (tile % grid.x) * t * grid.w + (int)get_global_id(0);
+  const int y = (tile / grid.x) * t + (int)get_global_id(1);
+  if (x >= row || y >= grid.z) return false;
+  *i = (size_t)y * row + x;
+  return true;
+}
+
+// ACCUM w over the listed tiles.
+__kernel void accum_accum_tiles(__global acc_t* acc, __global const color_t* col,
+                                __global const int* tiles, int4 grid, float w) {
+  size_t i;
+  if (!acc_tile_index(tiles, grid, &i)) return;
+#ifdef ACC_COLOR_UNORM8
+  acc_accum_unit(acc, i, acc_color_read(col, i), w);
+#else
+  acc_accum(acc, i, acc_color_read(col, i), w);
+#endif
+}
+
+// ACCUM weights[0], ..., weights[n - 1] in that order over the listed tiles,
+// whose colour is the same in every pass: n ACCUM ops of the same colour,
+// without reading it n times. ACCUM 0 is skipped, as the host skips it.
+__kernel void accum_accum_still_tiles(__global acc_t* acc, __global const color_t* col,
+                                      __global const int* tiles, int4 grid,
+                                      __global const float* weights, int n) {
+  size_t i;
+  if (!acc_tile_index(tiles, grid, &i)) return;
+  const float c = acc_color_read(col, i);
+  for (int p = 0; p < n; ++p) {
+    const float w = weights[p];
+    if (w == 0.0f) continue;
+#ifdef ACC_COLOR_UNORM8
+    acc_accum_unit(acc, i, c, w);
+#else
+    acc_accum(acc, i, c, w);
+#endif
+  }
+}
+
+// tbuffer_commit over the listed tiles.
+__kernel void tbuffer_commit_tiles(__global const color_t* col, __global uchar* sub, uint index,
+                                   uint n, __global const int* tiles, int4 grid) {
+  size_t i;
+  if (!acc_tile_index(tiles, grid, &i)) return;
+#ifdef ACC_COLOR_UNORM8
+  sub[(size_t)index * n + i] = col[i];
+#else
+  sub[(size_t)index * n + i] = acc_to_unorm8(col[i]);
+#endif
+}
+
+// tbuffer_commit into every one of the m sub-buffers over the listed tiles.
+__kernel void tbuffer_commit_still_tiles(__global const color_t* col, __global uchar* sub, uint m,
+                                         uint n, __global const int* tiles, int4 grid) {
+  size_t i;
+  if (!acc_tile_index(tiles, grid, &i)) return;
+#ifdef ACC_COLOR_UNORM8
+  const uchar q = col[i];
+#else
+  const uchar q = acc_to_unorm8(col[i]);
+#endif
+  for (uint k = 0; k < m; ++k) sub[(size_t)k * n + i] = q;
+}

@@ -20,24 +20,27 @@
 #ifndef CHANNELS
 #define CHANNELS 3
 #endif
+// Paints object record `r` over c at (x, y): its type's NAME_shade() in
+// kernels/objects/NAME.cl.
+inline float4 raster_shade_object(__global const ObjectRecord* r, __global const float2* points,
+                                  __global const float* texels, float x, float y, float4 c) {
+  switch (r->type) {
+#define RASTER_SHADE_CASE(id, name, ...) \
+  case id:                          \
+    return name##_shade(r, points, texels, x, y, c);
+    ACCUMCL_OBJECT_TYPES(RASTER_SHADE_CASE)
+#undef RASTER_SHADE_CASE
+  }
+  return c;
+}
+
 // The scene's colour at (x, y) for one pass: objects painted in order over the
-// background, each by its type's NAME_shade() in kernels/objects/NAME.cl.
-// `rec` points at the pass's first object record.
+// background. `rec` points at the pass's first object record.
 inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
                            __global const float2* points, __global const float* texels,
                            float4 background, float x, float y) {
   float4 c = background;
-  for (int o = 0; o < num_objects; ++o) {
-    __global const ObjectRecord* r = rec + o;
-    switch (r->type) {
-#define RASTER_SHADE_CASE(id, name, ...) \
-  case id:                          \
-    c = name##_shade(r, points, texels, x, y, c); \
-    break;
-      ACCUMCL_OBJECT_TYPES(RASTER_SHADE_CASE)
-#undef RASTER_SHADE_CASE
-    }
-  }
+  for (int o = 0; o < num_objects; ++o) c = raster_shade_object(rec + o, points, texels, x, y, c);
   return c;
 }
 
@@ -98,6 +101,20 @@ __kernel void raster_only(__global const ObjectRecord* records, int num_objects,
   for (int k = 0; k < CHANNELS; ++k) out[base + k] = sum[k];
 }
 
+// One pass's ACCUM w in the fused kernels: the colour quantised as the colour
+// buffer would hold it, then the accumulation format's own arithmetic.
+inline void fused_accum(__global acc_t* acc, size_t base, float4 v, float w) {
+  const float c[4] = {v.x, v.y, v.z, v.w};
+  for (int k = 0; k < CHANNELS; ++k) {
+#ifdef ACC_COLOR_UNORM8
+    const float ck = acc_from_unorm8(acc_to_unorm8(c[k]));
+#else
+    const float ck = c[k];
+#endif
+    acc_accum(acc, base + k, ck, w);
+  }
+}
+
 // Fused path: CLEAR 0, then per pass the same colour (quantised as the colour
 // buffer would hold it) ACCUMulated with the pass weight in pass order, then
 // RETURN: the multi-pass path's arithmetic without its intermediate buffers.
@@ -117,19 +134,31 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
   for (int p = 0; p < num_passes; ++p) {
     const float w = pass_offsets[p].z;
     if (w == 0.0f) continue;
-    const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, px, py);
-    const float c[4] = {v.x, v.y, v.z, v.w};
-    for (int k = 0; k < CHANNELS; ++k) {
-#ifdef ACC_COLOR_UNORM8
-      const float ck = acc_from_unorm8(acc_to_unorm8(c[k]));
-#else
-      const float ck = c[k];
-#endif
-      acc_accum(acc, base + k, ck, w);
-    }
+    fused_accum(acc, base,
+                raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size, points,
+                             texels, background, px, py),
+                w);
   }
   for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
+}
+
+// The T-buffer's sub-buffers in the fused kernels: `times` passes of colour v
+// quantised to 8 bits and summed, then the scan-out of kernels/accum.cl,
+// (sum + M/2) / M, written in the colour format.
+inline void tbuffer_add(uint* sum, float4 v, uint times) {
+  const float c[4] = {v.x, v.y, v.z, v.w};
+  for (int k = 0; k < CHANNELS; ++k) sum[k] += times * (uint)acc_to_unorm8(c[k]);
+}
+
+inline void tbuffer_store(__global color_t* color, size_t base, const uint* sum, uint m) {
+  for (int k = 0; k < CHANNELS; ++k) {
+    const uchar q = (uchar)((sum[k] + m / 2) / m);
+#ifdef ACC_COLOR_UNORM8
+    color[base + k] = q;
+#else
+    color[base + k] = acc_from_unorm8(q);
+#endif
+  }
 }
 
 // Fused T-buffer (--hardware tbuffer:M): each of the M passes quantised to
@@ -146,18 +175,140 @@ __kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   uint sum[4] = {0u, 0u, 0u, 0u};
   for (int p = 0; p < num_passes; ++p) {
-    const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, px, py);
-    const float c[4] = {v.x, v.y, v.z, v.w};
-    for (int k = 0; k < CHANNELS; ++k) sum[k] += acc_to_unorm8(c[k]);
+    tbuffer_add(sum, raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                  points, texels, background, px, py), 1u);
   }
-  const uint m = (uint)num_passes;
-  for (int k = 0; k < CHANNELS; ++k) {
-    const uchar q = (uchar)((sum[k] + m / 2) / m);
-#ifdef ACC_COLOR_UNORM8
-    color[base + k] = q;
-#else
-    color[base + k] = acc_from_unorm8(q);
-#endif
+  tbuffer_store(color, base, sum, (uint)num_passes);
+}
+
+// ---- Culling (accumcl/tile_bounds.hpp) ----------------------------------------
+// The frame in tiles of get_local_size(0) x get_local_size(1) px (one
+// work-group per tile), `cols` tiles across. Tile k's objects are
+// entries[first[k] .. first[k + 1]): TileRecords in painter's order, each
+// evaluated at a pass whose time (pass_offsets[p].w) lies in its interval.
+// An object left out covers no sample of the tile at that pass, and a shade
+// function returns c unchanged where its object covers nothing, so every
+// pixel gets the colour of raster_pixel bit for bit.
+
+inline float4 raster_shade_tile(__global const ObjectRecord* rec, __global const TileRecord* list,
+                                int n, float t, __global const float2* points,
+                                __global const float* texels, float4 background, float x, float y) {
+  float4 c = background;
+  for (int e = 0; e < n; ++e) {
+    const TileRecord tr = list[e];
+    if (t >= tr.t_lo && t <= tr.t_hi)
+      c = raster_shade_object(rec + tr.object, points, texels, x, y, c);
   }
+  return c;
+}
+
+// raster_pixel with the tile's list.
+inline float4 raster_pixel_tile(__global const ObjectRecord* records, int num_objects, int pass,
+                                __global const float4* pass_offsets, __global const float4* pattern,
+                                int pattern_size, __global const float2* points,
+                                __global const float* texels, float4 background,
+                                __global const TileRecord* list, int n, int px, int py) {
+  __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
+  const float4 po = pass_offsets[pass];
+  const float cx = ((float)px + 0.5f) + po.x;
+  const float cy = ((float)py + 0.5f) + po.y;
+  float4 sum = (float4)(0.0f);
+  for (int j = 0; j < pattern_size; ++j) {
+    const float4 s = pattern[j];
+    sum += s.z * raster_shade_tile(rec, list, n, po.w, points, texels, background, cx + s.x,
+                                   cy + s.y);
+  }
+  return sum;
+}
+
+// Multi-pass path, culled: pass `pass` into the colour buffer over the listed
+// tiles only (global size (T, T * count), local (T, T); group y is
+// tiles[group]). The rest of the colour buffer is left as it is.
+__kernel void raster_tiles(__global const ObjectRecord* records, int num_objects, int pass,
+                           __global const float4* pass_offsets, __global const float4* pattern,
+                           int pattern_size, __global const float2* points,
+                           __global const float* texels, float4 background, int width, int height,
+                           __global color_t* color, __global const int* tiles,
+                           __global const TileRecord* entries, __global const int* first,
+                           int cols) {
+  const int tile = tiles[get_group_id(1)];
+  const int px = (tile % cols) * (int)get_local_size(0) + (int)get_local_id(0);
+  const int py = (tile / cols) * (int)get_local_size(1) + (int)get_local_id(1);
+  if (px >= width || py >= height) return;
+  const int e0 = first[tile];
+  const float4 v = raster_pixel_tile(records, num_objects, pass, pass_offsets, pattern,
+                                     pattern_size, points, texels, background, entries + e0,
+                                     first[tile + 1] - e0, px, py);
+  raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
+}
+
+// Fused path, culled: raster_fused over the whole frame in tiles (global
+// size (T * cols, T * rows), local (T, T)). A still tile (still[tile] = 1)
+// is rasterized once and that colour ACCUMulated with every pass's weight
+// in pass order: the same ops on the same values as the full render.
+__kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_objects,
+                                 int num_passes, __global const float4* pass_offsets,
+                                 __global const float4* pattern, int pattern_size,
+                                 __global const float2* points, __global const float* texels,
+                                 float4 background, int width, int height, __global acc_t* acc,
+                                 __global color_t* color, float return_scale,
+                                 __global const TileRecord* entries, __global const int* first,
+                                 __global const uchar* still) {
+  const int tile = (int)(get_group_id(1) * get_num_groups(0) + get_group_id(0));
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  const size_t base = ((size_t)py * width + px) * CHANNELS;
+  const int e0 = first[tile], n = first[tile + 1] - e0;
+  __global const TileRecord* list = entries + e0;
+  for (int k = 0; k < CHANNELS; ++k) acc_clear(acc, base + k, 0.0f);
+  if (still[tile]) {
+    const float4 v = raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern,
+                                       pattern_size, points, texels, background, list, n, px, py);
+    for (int p = 0; p < num_passes; ++p) {
+      const float w = pass_offsets[p].z;
+      if (w != 0.0f) fused_accum(acc, base, v, w);
+    }
+  } else {
+    for (int p = 0; p < num_passes; ++p) {
+      const float w = pass_offsets[p].z;
+      if (w == 0.0f) continue;
+      fused_accum(acc, base,
+                  raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                    points, texels, background, list, n, px, py),
+                  w);
+    }
+  }
+  for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
+}
+
+// Fused T-buffer, culled: as raster_fused_tbuffer, in tiles as raster_fused_tiles.
+__kernel void raster_fused_tbuffer_tiles(__global const ObjectRecord* records, int num_objects,
+                                         int num_passes, __global const float4* pass_offsets,
+                                         __global const float4* pattern, int pattern_size,
+                                         __global const float2* points,
+                                         __global const float* texels, float4 background,
+                                         int width, int height, __global color_t* color,
+                                         __global const TileRecord* entries,
+                                         __global const int* first,
+                                         __global const uchar* still) {
+  const int tile = (int)(get_group_id(1) * get_num_groups(0) + get_group_id(0));
+  const int px = get_global_id(0), py = get_global_id(1);
+  if (px >= width || py >= height) return;
+  const size_t base = ((size_t)py * width + px) * CHANNELS;
+  const int e0 = first[tile], n = first[tile + 1] - e0;
+  __global const TileRecord* list = entries + e0;
+  uint sum[4] = {0u, 0u, 0u, 0u};
+  if (still[tile]) {
+    tbuffer_add(sum,
+                raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern, pattern_size,
+                                  points, texels, background, list, n, px, py),
+                (uint)num_passes);
+  } else {
+    for (int p = 0; p < num_passes; ++p)
+      tbuffer_add(sum,
+                  raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
+                                    points, texels, background, list, n, px, py),
+                  1u);
+  }
+  tbuffer_store(color, base, sum, (uint)num_passes);
 }

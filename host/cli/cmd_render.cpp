@@ -28,6 +28,7 @@ struct RenderArgs {
   std::string transfer = "linear";
   std::string integrate = "passes";
   bool fused = false;
+  bool full = false;
   bool quiet = false;
   int device = -1;
   CLI::App* app = nullptr;
@@ -74,6 +75,7 @@ int run(const RenderArgs& a) {
   o.accum = buf.config;
   o.hardware = buf.hardware;
   o.fused = a.fused;
+  o.cull = !a.full;
   if (exact) {
     // Exact integration has no schedule and no buffer: say which options it ignores.
     std::string ignored;
@@ -127,13 +129,18 @@ int run(const RenderArgs& a) {
                     spp == 1 ? "" : "s", sec,
                     double(s.width) * s.height * double(spp) * double(total) / std::max(sec, 1e-9));
     else
+    // Rates count every pixel of every pass (what the frames amount to);
+    // the share rasterized is what culling left to draw.
     std::snprintf(line, sizeof line,
                   "rendered %lld frame%s (%dx%d, %lld passes, %zu spatial sample%s per pixel) in "
-                  "%.2f s: %.3g pixel-passes/s, %.3g samples/s\n",
+                  "%.2f s: %.3g pixel-passes/s, %.3g samples/s; rasterized %.3g samples per "
+                  "frame (%.3g%% of all)\n",
                   static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
                   static_cast<long long>(passes), spp, spp == 1 ? "" : "s", sec,
                   pixel_passes / std::max(sec, 1e-9),
-                  pixel_passes * double(spp) / std::max(sec, 1e-9));
+                  pixel_passes * double(spp) / std::max(sec, 1e-9),
+                  double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
+                  100.0 * double(stats.pixel_passes) / std::max(pixel_passes, 1.0));
     std::cout << line << "output: " << (total == 1 ? out_path(first) : a.out) << "\n";
   }
   return 0;
@@ -159,6 +166,9 @@ Subcommand setup(CLI::App& root) {
       ->type_name("passes|exact")
       ->capture_default_str();
   app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");
+  app->add_flag("--full", a->full,
+                "Rasterize every pixel and object in every pass (no tile culling, no still "
+                "tiles): the same frames, for comparison");
   add_device_option(*app, a->device);
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
   app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")

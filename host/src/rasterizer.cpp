@@ -78,6 +78,9 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   raster_ = cl::Kernel(program_, "raster");
   fused_ = cl::Kernel(program_, "raster_fused");
   fused_tbuffer_ = cl::Kernel(program_, "raster_fused_tbuffer");
+  raster_tiles_ = cl::Kernel(program_, "raster_tiles");
+  fused_tiles_ = cl::Kernel(program_, "raster_fused_tiles");
+  fused_tbuffer_tiles_ = cl::Kernel(program_, "raster_fused_tbuffer_tiles");
   const RecordData data = pack_object_data(scene_);
   points_ = device.upload(data.points);
   texels_ = device.upload(data.texels);
@@ -102,6 +105,9 @@ void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
                            static_cast<float>(s.weight), 0.0f}});
   pattern_ = device_.upload(p);
   pattern_size_ = static_cast<int>(pattern.size());
+  sample_reach_ = 0;
+  for (const SpatialSample& q : pattern)
+    sample_reach_ = std::max({sample_reach_, std::fabs(q.dx), std::fabs(q.dy)});
 }
 
 void Rasterizer::set_passes(std::int64_t frame, const std::vector<Pass>& passes) {
@@ -111,8 +117,9 @@ void Rasterizer::set_passes(std::int64_t frame, const std::vector<Pass>& passes)
   for (const Pass& p : passes) {
     const std::vector<ObjectRecord> r = pack_objects(scene_, static_cast<double>(frame) + p.t);
     records.insert(records.end(), r.begin(), r.end());
+    // .w: the pass time, which culled kernels compare with the tile bounds.
     offsets.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
-                                 static_cast<float>(p.weight), 0.0f}});
+                                 static_cast<float>(p.weight), static_cast<float>(p.t)}});
   }
   const std::size_t rbytes = std::max<std::size_t>(records.size() * sizeof(ObjectRecord), 16);
   if (rbytes > records_capacity_) {
@@ -161,6 +168,85 @@ void Rasterizer::rasterize(int pass, const cl::Buffer& color) {
   const int next = set_scene_args(raster_, pass);
   raster_.setArg(next, color);
   device_.queue().enqueueNDRangeKernel(raster_, cl::NullRange, global_range(scene_));
+}
+
+namespace {
+
+// Writes `data` into `buffer`, growing it (to at least 16 bytes) when needed.
+template <class T>
+void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
+                 const std::vector<T>& data) {
+  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
+  if (bytes > capacity) {
+    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
+    capacity = bytes;
+  }
+  if (!data.empty())
+    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
+}
+
+// Rounded outward: every double in [lo, hi] rounds to a float in the result.
+float float_below(double v) {
+  const float f = static_cast<float>(v);
+  return static_cast<double>(f) > v ? std::nextafter(f, -INFINITY) : f;
+}
+float float_above(double v) {
+  const float f = static_cast<float>(v);
+  return static_cast<double>(f) < v ? std::nextafter(f, INFINITY) : f;
+}
+
+}  // namespace
+
+void Rasterizer::set_tiles(const TileBounds& b) {
+  std::vector<TileRecord> entries(b.entries.size());
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    entries[i] = {b.entries[i].object, float_below(b.entries[i].lo), float_above(b.entries[i].hi), 0};
+  upload_into(device_, entries_, entries_capacity_, entries);
+  upload_into(device_, first_, first_capacity_, b.first);
+  upload_into(device_, still_flags_, flags_capacity_, b.still);
+  upload_into(device_, still_, still_capacity_, b.still_tiles);
+  upload_into(device_, active_, active_capacity_, b.active_tiles);
+  tile_size_ = b.tile_size;
+  tile_cols_ = b.cols;
+  tile_rows_ = b.rows;
+  bounds_still_ = static_cast<int>(b.still_tiles.size());
+  bounds_active_ = static_cast<int>(b.active_tiles.size());
+}
+
+TileSet Rasterizer::tile_set(const cl::Buffer& list, int count) const {
+  return {&list, count, tile_size_, tile_cols_};
+}
+
+void Rasterizer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) {
+  if (pass < 0 || pass >= num_passes_) throw std::out_of_range("Rasterizer::rasterize_tiles: pass");
+  if (tiles.count == 0) return;
+  int next = set_scene_args(raster_tiles_, pass);
+  raster_tiles_.setArg(next++, color);
+  raster_tiles_.setArg(next++, *tiles.tiles);
+  raster_tiles_.setArg(next++, entries_);
+  raster_tiles_.setArg(next++, first_);
+  raster_tiles_.setArg(next, static_cast<cl_int>(tiles.cols));
+  const auto t = static_cast<std::size_t>(tiles.tile_size);
+  device_.queue().enqueueNDRangeKernel(raster_tiles_, cl::NullRange,
+                                       cl::NDRange(t, t * static_cast<std::size_t>(tiles.count)),
+                                       cl::NDRange(t, t));
+}
+
+void Rasterizer::fused_tiles(const FusedBinding& target) {
+  const bool accum = target.kernel == FusedBinding::Kernel::Accum;
+  cl::Kernel& k = accum ? fused_tiles_ : fused_tbuffer_tiles_;
+  int next = set_scene_args(k, num_passes_);
+  if (accum) k.setArg(next++, *target.accum);
+  k.setArg(next++, *target.color);
+  if (accum) k.setArg(next++, target.return_scale);
+  k.setArg(next++, entries_);
+  k.setArg(next++, first_);
+  k.setArg(next, still_flags_);
+  const auto t = static_cast<std::size_t>(tile_size_);
+  device_.queue().enqueueNDRangeKernel(
+      k, cl::NullRange,
+      cl::NDRange(t * static_cast<std::size_t>(tile_cols_), t * static_cast<std::size_t>(tile_rows_)),
+      cl::NDRange(t, t));
 }
 
 void Rasterizer::fused(const FusedBinding& target) {

@@ -97,7 +97,8 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   else
     target_ = std::make_unique<AccumBuffer>(device, config_);
   integrator_ = std::make_unique<PassIntegrator>(
-      *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused);
+      *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused,
+      options_.cull);
 }
 
 Renderer::~Renderer() = default;
@@ -123,6 +124,7 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
     Image img = renderer.render(k);
     const FrameStats f = renderer.integrator().last_stats();
     stats.passes += f.passes;
+    stats.pixel_passes += f.pixel_passes;
     stats.mean_events += f.mean_events / double(total);
     stats.max_events = std::max(stats.max_events, f.max_events);
     sink.store(k, std::move(img));

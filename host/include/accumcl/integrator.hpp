@@ -2,6 +2,10 @@
 // PassIntegrator is the emulated hardware: the frame's schedule of passes,
 // each rasterized and accumulated into an AccumTarget (the multi-pass path),
 // or all of them in one kernel with the same arithmetic (the fused path).
+// Both cull by default (accumcl/tile_bounds.hpp): each tile evaluates only
+// the objects that can touch it, and a still tile is rasterized once per
+// frame with every pass's accumulation applied to it, so the frame is the
+// full render's, bit for bit.
 #pragma once
 
 #include "accumcl/accum_target.hpp"
@@ -17,6 +21,9 @@ namespace accumcl {
 // What the last frame cost.
 struct FrameStats {
   std::int64_t passes = 0;  // passes drawn (pass integrators)
+  // Pixels rasterized, summed over passes (each point-samples the spatial
+  // pattern): width * height * passes for a full render, less when culling.
+  std::int64_t pixel_passes = 0;
   // Exact integration: segments summed per spatial sample.
   double mean_events = 0;
   std::int64_t max_events = 0;
@@ -35,7 +42,9 @@ class PassIntegrator final : public Integrator {
  public:
   using ScheduleOf = std::function<Schedule(std::int64_t frame)>;
   // `rasterizer` and `target` must outlive the integrator.
-  PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule, bool fused);
+  // `cull` false: every pass rasterizes every pixel and object (--full).
+  PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule, bool fused,
+                 bool cull = true);
 
   void enqueue(std::int64_t frame) override;
   Image download() const override { return target_.download_color(); }
@@ -46,7 +55,10 @@ class PassIntegrator final : public Integrator {
   AccumTarget& target_;
   ScheduleOf schedule_;
   bool fused_ = false;
+  bool cull_ = true;
   FrameStats stats_;
+  void enqueue_full(const std::vector<float>& weights);
+  void enqueue_culled(const TileBounds& bounds, const std::vector<float>& weights);
 };
 
 }  // namespace accumcl

@@ -87,6 +87,16 @@ typedef struct ObjectRecord {
   } u;
 } ObjectRecord;
 
+/* Tile culling (accumcl/tile_bounds.hpp, kernels/raster.cl): one record per
+ * object that can touch a tile, in painter's order; the rasterizer evaluates
+ * the object at a pass whose time (fp32, frames from the frame's centre) lies
+ * in [t_lo, t_hi], bounds rounded outward from the host's double ones. */
+typedef struct TileRecord {
+  int object; /* index of the object's record within the pass */
+  float t_lo, t_hi;
+  int unused;
+} TileRecord;
+
 /* Exact integration (kernels/exact.cl, host/src/exact.cpp): one record per
  * object holding its motion itself, in double precision, rather than its
  * state at one time. Compiled only where doubles are (C++, or OpenCL C with

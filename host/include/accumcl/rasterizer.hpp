@@ -8,6 +8,7 @@
 #include "accumcl/filter.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
+#include "accumcl/tile_bounds.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -62,6 +63,19 @@ class Rasterizer {
   // 8 bits and the scan-out average of them; into the target's buffers.
   void fused(const FusedBinding& target);
 
+  // Culling (accumcl/tile_bounds.hpp). The largest distance of a pattern
+  // sample from its pixel's centre (px), for plan_tile_bounds.
+  double sample_reach() const { return sample_reach_; }
+  // Uploads the tile bounds of the frame whose passes were set last.
+  void set_tiles(const TileBounds& bounds);
+  TileSet still_tiles() const { return tile_set(still_, bounds_still_); }
+  TileSet active_tiles() const { return tile_set(active_, bounds_active_); }
+  // rasterize() over `tiles` only, each object where the bounds list it.
+  void rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color);
+  // fused() with the bounds: each tile's listed objects only, a still tile
+  // rasterized once.
+  void fused_tiles(const FusedBinding& target);
+
   // Sets arguments 0..10 of a kernel with raster()'s leading signature (any
   // kernel of kernel_files(), e.g. the benchmark's raster_only)
   // (records, num_objects, pass or pass count, pass offsets, pattern, pattern
@@ -80,6 +94,8 @@ class Rasterizer {
   cl::Kernel raster_;
   cl::Kernel fused_;
   cl::Kernel fused_tbuffer_;
+  cl::Kernel raster_tiles_, fused_tiles_, fused_tbuffer_tiles_;
+  TileSet tile_set(const cl::Buffer& list, int count) const;
   cl::Buffer records_;
   cl::Buffer pass_offsets_;
   cl::Buffer pattern_;
@@ -89,6 +105,13 @@ class Rasterizer {
   std::size_t offsets_capacity_ = 0;
   int pattern_size_ = 0;
   int num_passes_ = 0;
+  double sample_reach_ = 0;
+  // The tile bounds on the device.
+  int tile_size_ = 0, tile_cols_ = 0, tile_rows_ = 0;
+  int bounds_still_ = 0, bounds_active_ = 0;
+  cl::Buffer entries_, first_, still_flags_, still_, active_;
+  std::size_t entries_capacity_ = 0, first_capacity_ = 0, flags_capacity_ = 0,
+              still_capacity_ = 0, active_capacity_ = 0;
 };
 
 }  // namespace accumcl

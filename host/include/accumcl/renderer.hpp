@@ -50,6 +50,9 @@ struct RenderOptions {
   AccumConfig accum{0, 0, 0};
   Hardware hardware;
   bool fused = false;
+  // Tile culling and still tiles (accumcl/tile_bounds.hpp): the same frames,
+  // less work; false is --full, every pixel and object in every pass.
+  bool cull = true;
   // passes: the emulated hardware (the schedule, the formats); exact: the
   // N = infinity limit (accumcl/exact.hpp), which ignores both.
   Integrate integrate = Integrate::Passes;
@@ -99,6 +102,7 @@ class Renderer {
 struct RenderStats {
   std::int64_t frames = 0;
   std::int64_t passes = 0;  // summed over frames
+  std::int64_t pixel_passes = 0;  // pixels rasterized, summed over passes and frames
   double seconds = 0;       // wall time of the loop
   // Exact integration: segments per spatial sample, mean and max over frames.
   double mean_events = 0;

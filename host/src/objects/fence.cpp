@@ -41,4 +41,7 @@ void Fence::pack_exact(ExactObject& r, ExactScene&) const {
   r.param[1] = duty;
 }
 
+// Slats repeat across the whole plane.
+Box Fence::bounds() const { return {0, 0, 0, 0, true}; }
+
 }  // namespace accumcl

@@ -77,4 +77,13 @@ void Polygon::pack_exact(ExactObject& r, ExactScene& scene) const {
   }
 }
 
+Box Polygon::bounds() const {
+  Box b{1e300, 1e300, -1e300, -1e300};
+  for (const Vec2& q : points) {
+    b.x0 = std::min(b.x0, q.x), b.y0 = std::min(b.y0, q.y);
+    b.x1 = std::max(b.x1, q.x), b.y1 = std::max(b.y1, q.y);
+  }
+  return b;
+}
+
 }  // namespace accumcl

@@ -66,4 +66,8 @@ void Sprite::pack_exact(ExactObject& r, ExactScene& scene) const {
   scene.texels.insert(scene.texels.end(), image.pixels.begin(), image.pixels.end());
 }
 
+Box Sprite::bounds() const {
+  return {-0.5 * image.width, -0.5 * image.height, 0.5 * image.width, 0.5 * image.height};
+}
+
 }  // namespace accumcl

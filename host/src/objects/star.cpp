@@ -41,4 +41,6 @@ void Star::pack_exact(ExactObject& r, ExactScene&) const {
   r.spokes = spokes;
 }
 
+Box Star::bounds() const { return {-radius, -radius, radius, radius}; }
+
 }  // namespace accumcl

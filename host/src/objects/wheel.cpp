@@ -54,4 +54,6 @@ void Wheel::pack_exact(ExactObject& r, ExactScene&) const {
   r.spokes = spokes;
 }
 
+Box Wheel::bounds() const { return {-radius, -radius, radius, radius}; }
+
 }  // namespace accumcl

@@ -12,6 +12,7 @@
 //   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
 //   Coverage cover(double dx, double dy, double angle) const;  the double-precision reference
 //   void pack_exact(ExactObject& r, ExactScene& scene) const;  exact integration's record
+//   Box bounds() const;                                 where it can cover anything (tile culling)
 // implemented in host/src/objects/NAME.cpp, plus its kernel function in
 // kernels/objects/NAME.cl. docs/architecture.md has the whole list.
 #pragma once
@@ -95,6 +96,15 @@ struct RecordData {
 struct RecordOffsets {
   std::int32_t point = 0;  // in points
   std::int32_t texel = 0;  // in floats
+};
+
+// An axis-aligned rectangle in px, closed: [x0, x1] x [y0, y1]. As a type's
+// bounds() it is in the object's local frame (relative to its reference
+// point, at angle 0) and holds every point the object can cover; `unbounded`
+// for a type that covers points anywhere in the plane (the fence).
+struct Box {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool unbounded = false;
 };
 
 // What an object does to a point (dx, dy) from its reference point when it

@@ -21,6 +21,7 @@ struct Sprite {
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
   void pack_exact(ExactObject& r, ExactScene& scene) const;
+  Box bounds() const;
 };
 
 }  // namespace accumcl

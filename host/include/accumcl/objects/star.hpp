@@ -20,6 +20,7 @@ struct Star {
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
   Coverage cover(double dx, double dy, double angle) const;
   void pack_exact(ExactObject& r, ExactScene& scene) const;
+  Box bounds() const;
 };
 
 // The spoke count of a star or wheel: an integer in [1, 100000].

@@ -1,0 +1,208 @@
+#include "accumcl/tile_bounds.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <variant>
+
+namespace accumcl {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+// The range of q(t) = c0 + c1 t + c2 t^2 / 2 over [t0, t1]: its ends and,
+// where the parabola turns inside, its vertex.
+void quadratic_range(double c0, double c1, double c2, double t0, double t1, double& lo,
+                     double& hi) {
+  auto q = [&](double t) { return c0 + c1 * t + 0.5 * c2 * t * t; };
+  lo = std::min(q(t0), q(t1));
+  hi = std::max(q(t0), q(t1));
+  if (c2 != 0) {
+    const double tv = -c1 / c2;
+    if (tv > t0 && tv < t1) {
+      lo = std::min(lo, q(tv));
+      hi = std::max(hi, q(tv));
+    }
+  }
+}
+
+Box local_bounds(const SceneObject& o) {
+  return std::visit([](const auto& shape) { return shape.bounds(); }, o.shape);
+}
+
+// The kernels compute positions, offsets and rotations in fp32: a sample's
+// coordinates and an object's are each off by a few ulps of their magnitude.
+// One pixel plus 2^-16 of the largest coordinate covers that many times over.
+double fp32_margin(const Box& b, double reach) {
+  const double m = std::max({std::fabs(b.x0), std::fabs(b.x1), std::fabs(b.y0), std::fabs(b.y1)});
+  return 1.0 + (m + reach) * 0x1p-16;
+}
+
+}  // namespace
+
+bool is_still(const SceneObject& o) {
+  const Motion& m = o.motion;
+  return m.velocity.x == 0 && m.velocity.y == 0 && m.acceleration.x == 0 &&
+         m.acceleration.y == 0 && m.angular_velocity == 0 && m.angular_acceleration == 0;
+}
+
+Box swept_bounds(const SceneObject& o, double t0, double t1) {
+  const Box local = local_bounds(o);
+  if (local.unbounded) return local;
+  if (t1 < t0) std::swap(t0, t1);
+  const Motion& m = o.motion;
+  double px0, px1, py0, py1, a0, a1;
+  quadratic_range(o.position.x, m.velocity.x, m.acceleration.x, t0, t1, px0, px1);
+  quadratic_range(o.position.y, m.velocity.y, m.acceleration.y, t0, t1, py0, py1);
+  quadratic_range(o.angle, m.angular_velocity, m.angular_acceleration, t0, t1, a0, a1);
+  const double cx[2] = {local.x0, local.x1}, cy[2] = {local.y0, local.y1};
+  Box off{kInf, kInf, -kInf, -kInf};
+  if (a0 == a1) {
+    // One angle: the box of the local box's corners turned by it (local =
+    // R(-angle) * world offset in the kernels, so world offset = R(angle) * local).
+    const double c = std::cos(kTwoPi * a0), s = std::sin(kTwoPi * a0);
+    for (double x : cx)
+      for (double y : cy) {
+        const double wx = x * c - y * s, wy = x * s + y * c;
+        off.x0 = std::min(off.x0, wx), off.x1 = std::max(off.x1, wx);
+        off.y0 = std::min(off.y0, wy), off.y1 = std::max(off.y1, wy);
+      }
+  } else {
+    // Turning: every angle, so the disc of the farthest corner.
+    double r = 0;
+    for (double x : cx)
+      for (double y : cy) r = std::max(r, std::hypot(x, y));
+    off = {-r, -r, r, r};
+  }
+  return {px0 + off.x0, py0 + off.y0, px1 + off.x1, py1 + off.y1};
+}
+
+std::int64_t TileBounds::pixels(int k, int width, int height) const {
+  const int x0 = (k % cols) * tile_size, y0 = (k / cols) * tile_size;
+  return std::int64_t(std::min(tile_size, width - x0)) * std::min(tile_size, height - y0);
+}
+
+TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
+                            const std::vector<Pass>& passes, double reach, int tile_size) {
+  TileBounds tb;
+  tb.tile_size = tile_size;
+  tb.cols = (scene.width + tile_size - 1) / tile_size;
+  tb.rows = (scene.height + tile_size - 1) / tile_size;
+  const int tiles = tb.tiles();
+  const auto ntiles = static_cast<std::size_t>(tiles);
+  const auto nobj = static_cast<std::int32_t>(scene.objects.size());
+
+  std::vector<double> times;
+  double offset_reach = 0;
+  bool one_offset = true;
+  for (const Pass& p : passes) {
+    times.push_back(p.t);
+    offset_reach = std::max({offset_reach, std::fabs(p.dx), std::fabs(p.dy)});
+    // The kernels see the offsets in fp32.
+    one_offset = one_offset && static_cast<float>(p.dx) == static_cast<float>(passes[0].dx) &&
+                 static_cast<float>(p.dy) == static_cast<float>(passes[0].dy);
+  }
+  std::sort(times.begin(), times.end());
+  const double tmin = times.empty() ? 0 : times.front();
+  const double tmax = times.empty() ? 0 : times.back();
+  auto any_pass_in = [&](double lo, double hi) {
+    const auto it = std::lower_bound(times.begin(), times.end(), lo);
+    return it != times.end() && *it <= hi;
+  };
+  const double r = reach + offset_reach;
+  const double fr = static_cast<double>(frame);
+
+  // Calls f(tile) for every tile whose samples a world box can reach.
+  auto for_tiles = [&](const Box& b, auto&& f) {
+    const double m = r + fp32_margin(b, r);
+    const double x0 = std::floor((b.x0 - m) / tile_size), x1 = std::floor((b.x1 + m) / tile_size);
+    const double y0 = std::floor((b.y0 - m) / tile_size), y1 = std::floor((b.y1 + m) / tile_size);
+    if (!(x1 >= 0 && y1 >= 0 && x0 < tb.cols && y0 < tb.rows)) return;
+    const int c0 = static_cast<int>(std::max(x0, 0.0)), c1 = static_cast<int>(std::min(x1, tb.cols - 1.0));
+    const int r0 = static_cast<int>(std::max(y0, 0.0)), r1 = static_cast<int>(std::min(y1, tb.rows - 1.0));
+    for (int row = r0; row <= r1; ++row)
+      for (int col = c0; col <= c1; ++col) f(row * tb.cols + col);
+  };
+
+  // Per object, the tiles it can touch and when, ascending by tile (the
+  // entry's `object` holds the tile until they are gathered below).
+  std::vector<std::vector<TileEntry>> hits(scene.objects.size());
+  std::vector<double> lo(ntiles, kInf), hi(ntiles, -kInf);
+  std::vector<std::int32_t> touched;
+  const int steps = tmax > tmin ? static_cast<int>(std::min<std::size_t>(times.size(), 64)) : 1;
+  for (std::int32_t i = 0; i < nobj; ++i) {
+    const SceneObject& o = scene.objects[static_cast<std::size_t>(i)];
+    std::vector<TileEntry>& h = hits[static_cast<std::size_t>(i)];
+    const bool still = is_still(o);
+    const Box whole = swept_bounds(o, fr + tmin, fr + tmax);
+    if (whole.unbounded) {
+      h.reserve(ntiles);
+      for (std::int32_t k = 0; k < tiles; ++k)
+        h.push_back({k, still ? -kInf : tmin, still ? kInf : tmax});
+      continue;
+    }
+    if (still) {
+      for_tiles(whole, [&](int k) { h.push_back({k, -kInf, kInf}); });
+      continue;
+    }
+    // Steps [a, b] of the passes' time range; a tile's interval is the hull
+    // of the steps whose swept box reaches it.
+    touched.clear();
+    for (int s = 0; s < steps; ++s) {
+      const double a = s == 0 ? tmin : tmin + (tmax - tmin) * s / steps;
+      const double b = s + 1 == steps ? tmax : tmin + (tmax - tmin) * (s + 1) / steps;
+      for_tiles(swept_bounds(o, fr + a, fr + b), [&](int k) {
+        const auto ks = static_cast<std::size_t>(k);
+        if (lo[ks] == kInf) touched.push_back(k);
+        lo[ks] = std::min(lo[ks], a);
+        hi[ks] = std::max(hi[ks], b);
+      });
+    }
+    std::sort(touched.begin(), touched.end());
+    for (std::int32_t k : touched) {
+      const auto ks = static_cast<std::size_t>(k);
+      if (any_pass_in(lo[ks], hi[ks])) h.push_back({k, lo[ks], hi[ks]});
+      lo[ks] = kInf;
+      hi[ks] = -kInf;
+    }
+  }
+
+  // Gathered per tile in scene order.
+  std::vector<std::int32_t> count(ntiles, 0);
+  for (const auto& h : hits)
+    for (const TileEntry& e : h) ++count[static_cast<std::size_t>(e.object)];
+  tb.first.assign(ntiles + 1, 0);
+  for (std::size_t k = 0; k < ntiles; ++k) tb.first[k + 1] = tb.first[k] + count[k];
+  tb.entries.resize(static_cast<std::size_t>(tb.first[ntiles]));
+  std::vector<std::int32_t> next(tb.first.begin(), tb.first.end() - 1);
+  for (std::int32_t i = 0; i < nobj; ++i)
+    for (const TileEntry& e : hits[static_cast<std::size_t>(i)])
+      tb.entries[static_cast<std::size_t>(next[static_cast<std::size_t>(e.object)]++)] = {i, e.lo, e.hi};
+
+  tb.still.assign(ntiles, 0);
+  bool culls_nothing = true;
+  for (std::int32_t k = 0; k < tiles; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    bool moving = false;
+    for (std::int32_t j = tb.first[ks]; j < tb.first[ks + 1]; ++j) {
+      const TileEntry& e = tb.entries[static_cast<std::size_t>(j)];
+      if (!is_still(scene.objects[static_cast<std::size_t>(e.object)])) moving = true;
+      if (!(e.lo <= tmin && e.hi >= tmax)) culls_nothing = false;
+    }
+    const bool empty = tb.first[ks] == tb.first[ks + 1];
+    if (count[ks] != nobj) culls_nothing = false;
+    const bool still = !moving && (one_offset || empty);
+    tb.still[ks] = still ? 1 : 0;
+    if (still) {
+      tb.still_tiles.push_back(k);
+      culls_nothing = false;
+    } else {
+      tb.active_tiles.push_back(k);
+    }
+  }
+  tb.culls_nothing = culls_nothing;
+  return tb;
+}
+
+}  // namespace accumcl
