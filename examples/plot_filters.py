@@ -5,7 +5,9 @@ Usage: /usr/bin/python3 plot_filters.py CURVES.csv OUT.png
 
 CURVES.csv is what `accumcl filters --csv` writes: header
 `filter,curve,x,value`; curve `h` rows sample h(t) (x = t in frames), `H` rows
-sample H(f) (x = f in cycles/frame), a `delta` row marks the comb's unit
+sample H(f) (x = f in cycles/frame; its real part), `Hi` rows its imaginary
+part (only for a filter that is not even, such as a shutter curve: then the
+panel shows |H| solid and Re H dotted), a `delta` row marks the comb's unit
 impulse at t = x. One row of panels per filter, in the order of the file, like
 Figure 1 of Dachille & Kaufman, "High-Degree Temporal Antialiasing".
 `accumcl filters --plot OUT.png` runs this script.
@@ -29,7 +31,7 @@ def read_curves(path):
             name = row["filter"]
             if name not in curves:
                 order.append(name)
-                curves[name] = {"h": ([], []), "H": ([], []), "delta": ([], [])}
+                curves[name] = {"h": ([], []), "H": ([], []), "Hi": ([], []), "delta": ([], [])}
             xs, ys = curves[name][row["curve"]]
             xs.append(float(row["x"]))
             ys.append(float(row["value"]))
@@ -62,7 +64,13 @@ def main():
         ax_h.set_xlim(-tmax, tmax)
         ax_h.text(0.01, 0.93, name, transform=ax_h.transAxes, ha="left", va="top", fontsize=8,
                   bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1.0))
-        ax_f.plot(*c["H"], color="C3", lw=1.2)
+        if c["Hi"][0]:
+            fs, re = c["H"]
+            im = c["Hi"][1]
+            ax_f.plot(fs, [(a * a + b * b) ** 0.5 for a, b in zip(re, im)], color="C3", lw=1.2)
+            ax_f.plot(fs, re, color="C3", lw=0.8, ls="--")
+        else:
+            ax_f.plot(*c["H"], color="C3", lw=1.2)
         ax_f.axhline(0.0, color="0.6", lw=0.6)
         for level in (0.5, -0.5):
             ax_f.axhline(level, color="0.75", lw=0.6, ls=":")
@@ -70,7 +78,10 @@ def main():
         for ax in (ax_h, ax_f):
             ax.tick_params(labelsize=7)
     axes[0][0].set_title("impulse response h(t)", fontsize=9)
-    axes[0][1].set_title("frequency response H(f); dotted: |H| = 1/2", fontsize=9)
+    if any(c["Hi"][0] for c in curves.values()):
+        axes[0][1].set_title("H(f): |H| solid, Re H dashed where complex; dotted: |H| = 1/2", fontsize=9)
+    else:
+        axes[0][1].set_title("frequency response H(f); dotted: |H| = 1/2", fontsize=9)
     axes[-1][0].set_xlabel("t (frames)", fontsize=8)
     axes[-1][1].set_xlabel("f (cycles/frame)", fontsize=8)
     fig.savefig(sys.argv[2], dpi=110)

@@ -24,8 +24,10 @@ namespace {
 
 using testing::DeviceTest;
 
-const std::vector<std::string> kFilters = {"comb",    "box:width=0.5", "triangle", "gaussian",
-                                           "bspline", "catmull-rom",   "mitchell", "lanczos"};
+const std::vector<std::string> kFilters = {"comb",     "box:width=0.5", "triangle",
+                                           "gaussian", "bspline",       "catmull-rom",
+                                           "mitchell", "lanczos",       "curve:points=0/0;0.25/1;1/0",
+                                           "trapezoid:open=0.1,close=0.3,width=1.5"};
 
 // 16-point Gauss-Legendre on [a, b] of the filter (independent of Filter::cdf).
 double integrate_h(const Filter& h, double a, double b) {
@@ -63,7 +65,7 @@ double fence_exact(const Filter& h, double x, double x0, double v, double acc, d
     const double s = (x - x0 - v * centre - 0.5 * acc * centre * centre) / P;
     return s - std::floor(s) < d ? 1.0 : 0.0;
   }
-  const double t0 = centre - h.radius(), t1 = centre + h.radius();
+  const double t0 = centre + h.support_begin(), t1 = centre + h.support_end();
   auto s_of = [&](double t) { return x - x0 - v * t - 0.5 * acc * t * t; };
   std::vector<double> times{t0, t1};
   const double s0 = s_of(t0), s1 = s_of(t1);
@@ -359,6 +361,39 @@ TEST_F(DeviceTest, ExactRefusesTheTBufferAndFused) {
   RenderOptions f = o;
   f.fused = true;
   EXPECT_THROW(Renderer r(device(), s, f), InputError);
+}
+
+// Shutter curves in exact mode: the kernel takes the curve's closed-form
+// CDF (piecewise quadratic) as the reference does, and a curve that is the
+// box gives the box's image bit for bit, with or without a shutter offset.
+TEST_F(DeviceTest, ExactWithShutterCurves) {
+  const Scene s = windowed("examples/wagon_wheel.json", 150, 60, 16, 16);
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 4);
+  for (const char* spec : {"curve:points=0/0;0.25/1;1/0", "trapezoid:open=0.1,close=0.3,width=1.5"}) {
+    const auto h = parse_filter(spec);
+    ExactIntegrator k(device(), s, h, pattern, 0.25, s.channels);
+    k.enqueue(3);
+    const std::vector<double> got = k.download_exact();
+    ExactStats stats;
+    const std::vector<double> want = reference_exact(s, *h, pattern, {3, 0.25}, s.channels, &stats);
+    ASSERT_EQ(got.size(), want.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
+    EXPECT_LT(worst, 1e-12) << spec;
+    EXPECT_GT(stats.mean_events, 1.0) << spec;
+  }
+  for (double offset : {0.0, 0.5}) {
+    RenderOptions o;
+    o.spatial = parse_filter("gaussian:sigma=1");
+    o.spatial_samples = 4;
+    o.integrate = Integrate::Exact;
+    o.schedule.shutter_offset = offset;
+    o.filter = parse_filter("box");
+    const Image box = Renderer(device(), s, o).render(3);
+    o.filter = parse_filter("curve:points=-0.5/1;0.5/1");
+    const Image curve = Renderer(device(), s, o).render(3);
+    EXPECT_EQ(curve.pixels, box.pixels) << "offset " << offset;
+  }
 }
 
 // The command: exact mode renders, reports events, notes what it ignores,

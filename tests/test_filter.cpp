@@ -12,6 +12,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,22 @@ double quad(const std::function<double(double)>& f, double a, double b, double t
   return total;
 }
 
+// The t of a shutter curve's points, read from its spec: curve:points=t/v;...
+// as written, trapezoid:open=A,close=B,width=W as -W/2, -W/2 + AW, -W/2 + BW, W/2.
+std::vector<double> curve_points(const std::string& spec) {
+  std::vector<double> t;
+  if (spec.rfind("curve:points=", 0) == 0) {
+    std::stringstream in(spec.substr(13));
+    std::string item;
+    while (std::getline(in, item, ';')) t.push_back(std::stod(item.substr(0, item.find('/'))));
+  } else if (spec.rfind("trapezoid:", 0) == 0) {
+    double a = 0, b = 1, w = 1;
+    std::sscanf(spec.c_str(), "trapezoid:open=%lf,close=%lf,width=%lf", &a, &b, &w);
+    t = {-w / 2, -w / 2 + a * w, -w / 2 + b * w, w / 2};
+  }
+  return t;
+}
+
 // Kinks of h from its definition: the ends of the support, t = 0 (triangle),
 // the joins of the cubic pieces at |t| = R/2, Lanczos's zeros at the integers.
 std::vector<double> kinks(const Filter& f) {
@@ -87,6 +104,8 @@ std::vector<double> kinks(const Filter& f) {
       c.push_back(k);
       c.push_back(-k);
     }
+  if (f.name() == "curve" || f.name() == "trapezoid")  // its points, from the spec (breakpoints() is under test)
+    for (double t : curve_points(f.spec())) c.push_back(t);
   return c;
 }
 
@@ -99,7 +118,10 @@ const std::vector<std::string>& specs() {
       "bspline",      "catmull-rom",            "catmull-rom:radius=1",
       "mitchell",     "mitchell:b=0,c=1",       "mitchell:b=0.5,c=0.8,radius=3",
       "mitchell:b=1.5,c=0",                     "lanczos",
-      "lanczos:a=3",  "lanczos:a=2.5",          "lanczos:a=0.7"};
+      "lanczos:a=3",  "lanczos:a=2.5",          "lanczos:a=0.7",
+      "curve:points=0/0;0.25/1;1/0",             "curve:points=-0.3/0.2;-0.1/1;0.4/0.5;0.6/0",
+      "curve:points=-2/1;-1/3;1/3;2/1",          "trapezoid:open=0.25,close=0.75",
+      "trapezoid:open=0.1,close=0.3,width=2",    "trapezoid:open=0.5,close=0.5,width=0.4"};
   return s;
 }
 
@@ -155,9 +177,20 @@ TEST(Filter, ZeroPastTheRadius) {
       EXPECT_EQ(f->abs_cdf(-t), 0.0);
       EXPECT_EQ(f->abs_cdf(t), 1.0);
     }
-    // Inside, somewhere it is positive, and it is even.
-    EXPECT_GT(f->evaluate(0.0), 0.0);
-    for (double t : {0.1 * r, 0.37 * r, 0.8 * r}) EXPECT_EQ(f->evaluate(t), f->evaluate(-t));
+    // Zero just outside its support too (inside [-R, R] for a shutter curve).
+    const double lo = f->support_begin(), hi = f->support_end();
+    EXPECT_EQ(f->evaluate(std::nextafter(lo, -HUGE_VAL)), 0.0);
+    EXPECT_EQ(f->evaluate(std::nextafter(hi, HUGE_VAL)), 0.0);
+    EXPECT_EQ(f->abs_cdf(lo), 0.0);
+    EXPECT_EQ(f->abs_cdf(hi), 1.0);
+    // Inside, somewhere it is positive (the middle of the support, 0 for
+    // an even filter), and it is even where it says so.
+    EXPECT_GT(f->evaluate(0.5 * (lo + hi)), 0.0);
+    if (f->is_even()) {
+      EXPECT_EQ(lo, -r);
+      EXPECT_EQ(hi, r);
+      for (double t : {0.1 * r, 0.37 * r, 0.8 * r}) EXPECT_EQ(f->evaluate(t), f->evaluate(-t));
+    }
   }
 }
 
@@ -195,13 +228,13 @@ TEST(Filter, InverseAbsCdfRoundTrip) {
   for (const std::string& spec : specs()) {
     SCOPED_TRACE(trace(spec));
     const auto f = parse_filter(spec);
-    const double r = f->radius();
-    double previous = -r;
+    const double r = f->radius(), lo = f->support_begin(), hi = f->support_end();
+    double previous = lo;
     double worst_abs = 0.0, worst_rel = 0.0;
     for (double u : us) {
       const double t = f->inverse_abs_cdf(u);
-      ASSERT_GE(t, -r);
-      ASSERT_LE(t, r);
+      ASSERT_GE(t, lo);
+      ASSERT_LE(t, hi);
       ASSERT_GE(t, previous) << "not monotone at u = " << u;
       previous = t;
       const double back = f->abs_cdf(t);
@@ -220,9 +253,13 @@ TEST(Filter, InverseAbsCdfRoundTrip) {
     }
     EXPECT_LE(worst_abs, 1e-13);
     EXPECT_LE(worst_rel, 1.0);
-    EXPECT_EQ(f->inverse_abs_cdf(0.0), -r);
-    EXPECT_EQ(f->inverse_abs_cdf(1.0), r);
-    EXPECT_NEAR(f->inverse_abs_cdf(0.5), 0.0, 1e-12 * r);
+    EXPECT_EQ(f->inverse_abs_cdf(0.0), lo);
+    EXPECT_EQ(f->inverse_abs_cdf(1.0), hi);
+    if (f->is_even()) {
+      EXPECT_NEAR(f->inverse_abs_cdf(0.5), 0.0, 1e-12 * r);
+    } else {
+      EXPECT_NEAR(f->abs_cdf(f->inverse_abs_cdf(0.5)), 0.5, 1e-15);
+    }
   }
 }
 
@@ -465,13 +502,19 @@ TEST_P(FilterKinds, EveryKeyIsAcceptedAndNoOther) {
     for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     EXPECT_NO_THROW(parse_filter(k.name + ":" + upper + "=" + shortest(value)));
   }
-  // An unknown key names itself and lists the kind's keys.
+  for (const auto& [key, value] : k.text_keys) {
+    if (value.empty()) continue;  // no default to give (curve's file)
+    SCOPED_TRACE(key);
+    EXPECT_NO_THROW(parse_filter(k.name + ":" + key + "=" + value));
+  }
+  // An unknown key names itself and lists the kind's keys, text keys last.
   try {
     parse_filter(k.name + ":nokey=1");
     ADD_FAILURE() << "no InputError";
   } catch (const InputError& e) {
     std::string keys;
     for (const auto& key : k.keys) keys += (keys.empty() ? "" : ", ") + key.first;
+    for (const auto& key : k.text_keys) keys += (keys.empty() ? "" : ", ") + key.first;
     const std::string what = e.what();
     EXPECT_NE(what.find("'nokey'"), std::string::npos) << what;
     EXPECT_NE(what.find(k.name + " takes " + (keys.empty() ? "no parameters" : keys)), std::string::npos) << what;
@@ -484,6 +527,8 @@ TEST_P(FilterKinds, DefaultsReproduceSpec) {
   std::string expected = k.name;
   for (std::size_t i = 0; i < k.keys.size(); ++i)
     expected += (i == 0 ? ":" : ",") + k.keys[i].first + "=" + shortest(k.keys[i].second);
+  for (const auto& [key, value] : k.text_keys)
+    if (!value.empty()) expected += (expected == k.name ? ":" : ",") + key + "=" + value;
   const auto f = parse_filter(k.name);
   EXPECT_EQ(f->spec(), expected);
   EXPECT_EQ(parse_filter(expected)->spec(), expected);
@@ -533,7 +578,7 @@ TEST(FilterRegistry, CdfSpecsCoverEveryKind) {
       non_default = non_default || g->spec() != f->spec();
     }
     EXPECT_TRUE(covered) << k.name;
-    if (!k.keys.empty()) {
+    if (!k.keys.empty() || !k.text_keys.empty()) {
       EXPECT_TRUE(non_default) << k.name << " with parameters other than its defaults";
     }
   }
@@ -578,14 +623,20 @@ TEST_P(FilterCdf, EndsMiddleAndOutside) {
   EXPECT_EQ(f->cdf(-r), 0.0);
   EXPECT_NEAR(f->cdf(r), f->integral(), 1e-14);
   EXPECT_NEAR(f->cdf(r), 1.0, 1e-12);
-  EXPECT_NEAR(f->cdf(0.0), 0.5 * f->integral(), 1e-15);  // h is even
+  EXPECT_EQ(f->cdf(f->support_begin()), 0.0);
+  EXPECT_NEAR(f->cdf(f->support_end()), f->integral(), 1e-14);
+  if (f->is_even()) {
+    EXPECT_NEAR(f->cdf(0.0), 0.5 * f->integral(), 1e-15);
+  }
   for (double t : {r * (1.0 + 1e-12), r + 0.5, 10.0 * r, 1e300}) {
     EXPECT_EQ(f->cdf(-t), 0.0) << t;
     EXPECT_EQ(f->cdf(t), f->integral()) << t;
   }
   EXPECT_TRUE(std::isnan(f->cdf(std::nan(""))));
   // Even h: cdf(-t) = integral() - cdf(t).
-  for (double x : {0.1, 0.45, 0.77, 0.999}) EXPECT_NEAR(f->cdf(-x * r), f->integral() - f->cdf(x * r), 1e-15);
+  if (f->is_even()) {
+    for (double x : {0.1, 0.45, 0.77, 0.999}) EXPECT_NEAR(f->cdf(-x * r), f->integral() - f->cdf(x * r), 1e-15);
+  }
 }
 
 // Rising where h >= 0, falling where h <= 0 (so the negative lobes subtract),
@@ -686,13 +737,16 @@ TEST_P(FilterCdf, BreakpointsHoldTheEndsAndHIsSmoothBetween) {
   const double r = f->radius();
   const std::vector<double> bp = f->breakpoints();
   ASSERT_GE(bp.size(), 2u);
-  EXPECT_EQ(bp.front(), -r);
-  EXPECT_EQ(bp.back(), r);
+  EXPECT_EQ(bp.front(), f->support_begin());
+  EXPECT_EQ(bp.back(), f->support_end());
+  EXPECT_EQ(std::max(-bp.front(), bp.back()), r);
   for (std::size_t i = 0; i < bp.size(); ++i) {
     if (i > 0) {
       EXPECT_LT(bp[i - 1], bp[i]);
     }
-    EXPECT_EQ(bp[i], -bp[bp.size() - 1 - i]);  // h is even
+    if (f->is_even()) {
+      EXPECT_EQ(bp[i], -bp[bp.size() - 1 - i]);
+    }
   }
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
     SCOPED_TRACE("between " + shortest(bp[i]) + " and " + shortest(bp[i + 1]));
@@ -705,7 +759,7 @@ TEST_P(FilterCdf, BreakpointsHoldTheEndsAndHIsSmoothBetween) {
     EXPECT_GT(interpolation_residual(*f, bp[i - 1], bp[i + 1], 64), 1e-8);
   }
   // And so is the support's end (h drops to 0 there).
-  EXPECT_GT(interpolation_residual(*f, bp[bp.size() - 2], 2.0 * r - bp[bp.size() - 2], 64), 1e-8);
+  EXPECT_GT(interpolation_residual(*f, bp[bp.size() - 2], 2.0 * bp.back() - bp[bp.size() - 2], 64), 1e-8);
 }
 
 // Dense grid over [-1.1 R, 1.1 R], every knot and both its neighbours.
@@ -722,12 +776,13 @@ double tabulate_error(const Filter& f, const accumcl::PiecewisePolynomial& p) {
   }
   check(-r);
   check(r);
+  check(f.support_begin());
+  check(f.support_end());
   return worst;
 }
 
 TEST_P(FilterCdf, TabulatedCdfMatchesCdf) {
   const auto f = parse_filter(GetParam());
-  const double r = f->radius();
   const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
   // The flat layout a kernel searches.
   ASSERT_GE(p.knots.size(), 2u);
@@ -735,16 +790,17 @@ TEST_P(FilterCdf, TabulatedCdfMatchesCdf) {
   EXPECT_EQ(p.coeffs.size(), p.pieces() * static_cast<std::size_t>(p.degree + 1));
   EXPECT_TRUE(std::is_sorted(p.knots.begin(), p.knots.end()));
   EXPECT_EQ(std::adjacent_find(p.knots.begin(), p.knots.end()), p.knots.end());
-  EXPECT_EQ(p.knots.front(), -r);
-  EXPECT_EQ(p.knots.back(), r);
+  const double lo = f->support_begin(), hi = f->support_end();
+  EXPECT_EQ(p.knots.front(), lo);
+  EXPECT_EQ(p.knots.back(), hi);
   EXPECT_LE(p.degree, 7);
   // Every breakpoint is a knot.
   for (double b : f->breakpoints()) EXPECT_TRUE(std::binary_search(p.knots.begin(), p.knots.end(), b)) << b;
   const double err = tabulate_error(*f, p);
   EXPECT_LE(err, 1e-13);
-  EXPECT_EQ(p.eval(-r - 1.0), 0.0);
-  EXPECT_NEAR(p.eval(r), f->integral(), 1e-13);
-  EXPECT_EQ(p.eval(r + 1.0), p.eval(r));
+  EXPECT_EQ(p.eval(lo - 1.0), 0.0);
+  EXPECT_NEAR(p.eval(hi), f->integral(), 1e-13);
+  EXPECT_EQ(p.eval(hi + 1.0), p.eval(hi));
   EXPECT_LE(p.pieces(), 500u);
   RecordProperty("pieces", static_cast<int>(p.pieces()));
   RecordProperty("max_error_vs_cdf", shortest(err));
@@ -1109,6 +1165,241 @@ TEST(FiltersCommand, WorkIsBoundedAndBadOptionsAreOneLine) {
   std::vector<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
   EXPECT_EQ(names, std::vector<std::string>{"ok.csv"});
+}
+
+// ---------------------------------------------------------------------------
+// Shutter curves (curve, trapezoid): piecewise linear, not even in general.
+
+// The shutter curves of specs() and a few more.
+std::vector<std::string> curve_specs() {
+  std::vector<std::string> c;
+  for (const std::string& spec : specs())
+    if (spec.rfind("curve", 0) == 0 || spec.rfind("trapezoid", 0) == 0) c.push_back(spec);
+  for (const char* more : {"curve:points=0/1;1/1", "curve:points=-1/0;-0.9/1;0/1;0.1/0.3;0.2/0",
+                           "trapezoid:open=0,close=0.2,width=0.5", "trapezoid:open=0.6,close=1,width=3"})
+    c.push_back(more);
+  return c;
+}
+
+TEST(ShutterCurve, TransformMatchesQuadrature) {
+  for (const std::string& spec : curve_specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const double r = f->radius();
+    for (double fr : {0.0, 1e-7, 0.01, 0.1, 0.5, 1.0, 2.0, 3.0, 5.5, 17.0}) {
+      const double w = 2.0 * kPi * fr;
+      const double re = quad([&](double t) { return f->evaluate(t) * std::cos(w * t); }, -r, r, 1e-14, kinks(*f));
+      const double im = quad([&](double t) { return -f->evaluate(t) * std::sin(w * t); }, -r, r, 1e-14, kinks(*f));
+      const std::complex<double> h = f->transform(fr);
+      EXPECT_NEAR(h.real(), re, 1e-12) << "f = " << fr;
+      EXPECT_NEAR(h.imag(), im, 1e-12) << "f = " << fr;
+      EXPECT_EQ(f->frequency_response(fr), h.real());
+      if (f->is_even()) {
+        EXPECT_EQ(h.imag(), 0.0);
+      }
+    }
+    EXPECT_NEAR(f->transform(0.0).real(), 1.0, 1e-15);
+  }
+}
+
+TEST(ShutterCurve, TransformClosedForms) {
+  // A box from 0 to 1 (a shutter opening on the frame): sinc(f) e^(-i pi f).
+  const auto open_on_frame = parse_filter("curve:points=0/1;1/1");
+  EXPECT_FALSE(open_on_frame->is_even());
+  // The symmetric trapezoid is a box of width 3/4 convolved with one of 1/4.
+  const auto trap = parse_filter("trapezoid:open=0.25,close=0.75");
+  EXPECT_TRUE(trap->is_even());
+  for (double fr : {0.1, 0.37, 1.0, 2.5, 4.0}) {
+    const std::complex<double> want = sinc(fr) * std::exp(std::complex<double>(0.0, -kPi * fr));
+    EXPECT_NEAR(std::abs(open_on_frame->transform(fr) - want), 0.0, 1e-15) << fr;
+    EXPECT_NEAR(trap->transform(fr).real(), sinc(0.75 * fr) * sinc(0.25 * fr), 1e-15) << fr;
+  }
+}
+
+// The smallest t with F(t) >= u, by bisection over the support: of abs_cdf
+// (checked against quadrature above) for u <= 1/2, of the tail integral of
+// h from t to the end for u > 1/2, keeping the tail's relative precision
+// where 1 - F would round to multiples of 1e-16. The tail: the trapezoid
+// rule on each stretch between the curve's points, exact for linear h.
+double bisect_inverse(const Filter& f, double u) {
+  double lo = f.support_begin(), hi = f.support_end();
+  const std::vector<double> pts = curve_points(f.spec());
+  auto tail = [&](double t) {
+    double sum = 0.0;
+    for (std::size_t k = pts.size() - 1; k-- > 0;) {
+      const double a = std::max(t, pts[k]), b = pts[k + 1];
+      if (a < b) sum += 0.5 * (b - a) * (f.evaluate(a) + f.evaluate(b));
+    }
+    return sum;
+  };
+  for (int i = 0; i < 2000 && std::nextafter(lo, hi) < hi; ++i) {
+    const double mid = lo + 0.5 * (hi - lo);
+    const bool reached = u <= 0.5 ? f.abs_cdf(mid) >= u : tail(mid) <= 1.0 - u;
+    (reached ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+TEST(ShutterCurve, InverseCdfMatchesBisection) {
+  for (const std::string& spec : curve_specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    double worst = 0.0;
+    for (int i = 1; i < 2000; ++i) {
+      const double u = i / 2000.0;
+      worst = std::max(worst, std::abs(f->inverse_abs_cdf(u) - bisect_inverse(*f, u)));
+    }
+    for (double u : {1e-12, 1e-6, 1.0 - 1e-6, 1.0 - 1e-12})
+      worst = std::max(worst, std::abs(f->inverse_abs_cdf(u) - bisect_inverse(*f, u)));
+    EXPECT_LE(worst, 1e-12 * f->radius());
+  }
+}
+
+TEST(ShutterCurve, ExactTableIsQuadratic) {
+  for (const std::string& spec : curve_specs()) {
+    SCOPED_TRACE(trace(spec));
+    const auto f = parse_filter(spec);
+    const accumcl::PiecewisePolynomial p = accumcl::tabulate_cdf(*f);
+    EXPECT_EQ(p.degree, 2);
+    EXPECT_EQ(p.knots, f->breakpoints());
+  }
+}
+
+TEST(ShutterCurve, NormalisedWhateverTheWeightsScale) {
+  const auto a = parse_filter("curve:points=0/0;0.3/2;1/1");
+  const auto b = parse_filter("curve:points=0/0;0.3/20;1/10");
+  // Area of the weights as given: 0.3 * 2 / 2 + 0.7 * 1.5 = 1.35.
+  EXPECT_NEAR(a->evaluate(0.3), 2.0 / 1.35, 1e-15);
+  for (double t : {0.1, 0.3, 0.55, 0.99}) EXPECT_NEAR(a->evaluate(t), b->evaluate(t), 1e-15);
+  EXPECT_EQ(a->support_begin(), 0.0);
+  EXPECT_EQ(a->support_end(), 1.0);
+  EXPECT_EQ(a->radius(), 1.0);
+  EXPECT_FALSE(a->is_even());
+}
+
+// Where a curve and a box or triangle describe the same shutter, they are the
+// same filter: bit for bit where the arithmetic allows (box of any width, the
+// unit triangle), to rounding otherwise.
+TEST(ShutterCurve, EqualsBoxAndTriangle) {
+  struct Case {
+    const char *curve, *filter;
+    bool bitwise;
+  };
+  for (const Case& c : {Case{"curve:points=-0.5/1;0.5/1", "box", true},
+                        Case{"curve:points=-0.15/1;0.15/1", "box:width=0.3", true},
+                        Case{"curve:points=-0.15/7;0.15/7", "box:width=0.3", false},
+                        Case{"trapezoid:open=0,close=1,width=0.3", "box:width=0.3", true},
+                        Case{"trapezoid", "box", true},
+                        Case{"curve:points=-1/0;0/1;1/0", "triangle", true},
+                        Case{"trapezoid:open=0.5,close=0.5,width=2", "triangle", true},
+                        Case{"curve:points=-2.5/0;0/3;2.5/0", "triangle:radius=2.5", false},
+                        Case{"trapezoid:open=0.5,close=0.5,width=0.6", "triangle:radius=0.3", false}}) {
+    SCOPED_TRACE(std::string(c.curve) + " vs " + c.filter);
+    const auto f = parse_filter(c.curve), g = parse_filter(c.filter);
+    EXPECT_EQ(f->radius(), g->radius());
+    EXPECT_EQ(f->support_begin(), g->support_begin());
+    EXPECT_EQ(f->support_end(), g->support_end());
+    EXPECT_TRUE(f->is_even());
+    const double r = g->radius(), tol = c.bitwise ? 0.0 : 4e-16 / r;
+    for (int i = -1100; i <= 1100; ++i) {
+      const double t = r * i / 1000.0, u = (i + 1100) / 2200.0;
+      EXPECT_NEAR(f->evaluate(t), g->evaluate(t), tol) << t;
+      EXPECT_NEAR(f->abs_cdf(t), g->abs_cdf(t), c.bitwise ? 1e-16 : 4e-16) << t;
+      EXPECT_NEAR(f->inverse_abs_cdf(u), g->inverse_abs_cdf(u), c.bitwise ? 0.0 : 1e-15 * r) << u;
+    }
+    for (double fr : {0.3, 1.0, 2.7}) EXPECT_NEAR(f->frequency_response(fr), g->frequency_response(fr), 1e-15);
+  }
+}
+
+TEST(ShutterCurve, BadPointsNameTheProblem) {
+  struct Case {
+    const char *spec, *says;
+  };
+  for (const Case& c : {Case{"curve:points=0/1", "at least two points"},
+                        Case{"curve:points=0/1;0.5/1;0.2/1", "t must increase"},
+                        Case{"curve:points=0/1;0/1", "t must increase"},
+                        Case{"curve:points=0/0;0.5/0;1/0", "every weight of the shutter curve is zero"},
+                        Case{"curve:points=0/1;1/-0.5", "negative"},
+                        Case{"curve:points=0/1;x/1", "'x/1' is not a number"},
+                        Case{"curve:points=0/1;1", "'1' is not a point t/weight"},
+                        Case{"curve:points=0/1;1/2/3", "not a point"},
+                        Case{"curve:points=0/1;inf/1", "infinite"},
+                        Case{"curve:points=0/1;2e4/1", "beyond 10000 frames"},
+                        Case{"curve:points=0/1;1e-9/1", "spans less than"},
+                        Case{"curve:points=0/1;1/1,file=a.csv", "both points= and file="},
+                        Case{"curve:file=", "empty file="},
+                        Case{"curve:file=/no/such/shutter.csv", "cannot open"},
+                        Case{"trapezoid:open=0.7,close=0.2", "0 <= open <= close <= 1"},
+                        Case{"trapezoid:close=1.5", "0 <= open <= close <= 1"}}) {
+    SCOPED_TRACE(c.spec);
+    try {
+      parse_filter(c.spec);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.says), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  EXPECT_EQ(parse_filter("trapezoid:width=0")->name(), "comb");
+}
+
+TEST(ShutterCurve, ReadsACsvFile) {
+  const std::string dir = temp_dir("shutter_csv");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  const std::string good = write("good.csv", "t,weight\n# opening and closing ramps\n0, 0\n0.1,1\n\n0.9,1\r\n1,0\n");
+  const auto f = parse_filter("curve:file=" + good);
+  const auto same = parse_filter("curve:points=0/0;0.1/1;0.9/1;1/0");
+  EXPECT_EQ(f->spec(), "curve:file=" + good);
+  EXPECT_EQ(parse_filter(f->spec())->evaluate(0.05), f->evaluate(0.05));
+  for (double t : {0.0, 0.05, 0.5, 0.93}) EXPECT_EQ(f->evaluate(t), same->evaluate(t));
+  for (double u : {0.01, 0.5, 0.99}) EXPECT_EQ(f->inverse_abs_cdf(u), same->inverse_abs_cdf(u));
+  struct Case {
+    std::string file, says;
+  };
+  for (const Case& c : {Case{write("malformed.csv", "0,0\n0.5,x\n1,0\n"), "malformed.csv:2: '0.5,x' is not two numbers"},
+                        Case{write("three.csv", "0,0,1\n1,1,1\n"), "three.csv:2: '1,1,1' is not two numbers"},
+                        Case{write("unsorted.csv", "0,1\n1,1\n0.5,1\n"), "unsorted.csv:3: t must increase"},
+                        Case{write("single.csv", "0,1\n"), "at least two points"},
+                        Case{write("empty.csv", ""), "at least two points"},
+                        Case{write("zero.csv", "0,0\n1,0\n"), "every weight"},
+                        Case{write("negative.csv", "0,1\n1,-1\n"), "negative.csv:2: the weight is negative"},
+                        Case{dir + "/missing.csv", "cannot open (No such file or directory)"},
+                        Case{dir, "is a directory"}}) {
+    SCOPED_TRACE(c.file);
+    const auto r = run_cli("filters --filter 'curve:file=" + c.file + "'");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+TEST(FiltersCommand, ShutterCurveFiguresAndCsv) {
+  const auto r = run_cli("filters --filter 'curve:points=0/1;1/1' --filter trapezoid:open=0.25,close=0.75");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto c = row_for(r.out, "curve:points=0/1;1/1");
+  ASSERT_EQ(c.size(), 9u) << r.out;
+  EXPECT_EQ(c[1], "1");                                            // radius: the larger end
+  EXPECT_EQ(c[4], g6(std::abs(sinc(0.5))));                       // |H(0.5)|
+  EXPECT_EQ(c[8], row_for(run_cli("filters --filter box").out, "box:width=1")[8]);  // |H| is the box's
+  EXPECT_NE(r.out.find("(curve:points=0/1;1/1 is not even, over [0, 1]: its H columns are |H(f)|)"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("(trapezoid"), std::string::npos) << r.out;  // even: real H, no note
+  const auto t = row_for(r.out, "trapezoid:open=0.25,close=0.75,width=1");
+  ASSERT_EQ(t.size(), 9u) << r.out;
+  EXPECT_EQ(t[6], g6(sinc(0.75 * 2.0) * sinc(0.25 * 2.0)));  // H(2), negative
+  // The CSV: Re H as H, Im H as Hi, h sampled at both edges of [0, 1].
+  const auto csv = run_cli("filters --filter 'curve:points=0/1;1/1' --csv --samples 5");
+  ASSERT_EQ(csv.status, 0) << csv.err;
+  EXPECT_NE(csv.out.find("\"curve:points=0/1;1/1\",h,0,1\n"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\"curve:points=0/1;1/1\",h,-4.9406564584124654e-324,0\n"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\"curve:points=0/1;1/1\",Hi,1,"), std::string::npos) << csv.out;
+  const auto box = run_cli("filters --filter box --csv --samples 5");
+  EXPECT_EQ(box.out.find(",Hi,"), std::string::npos);
 }
 
 TEST(FiltersCommand, PlotWritesAPng) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -100,6 +101,49 @@ TEST_F(RenderCli, TBufferNeedsEqualWeights) {
                      "--filter gaussian --out '" + dir + "/t.png'");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("--weighting importance"), std::string::npos) << bad.err;
+}
+
+// A shutter curve describing the box or the unit triangle renders what
+// they render, bit for bit, on the pass, fused, T-buffer and exact paths,
+// with --shutter-offset; a curve from a CSV file is the same curve.
+TEST_F(RenderCli, ShutterCurvesRenderAsTheFiltersTheyDescribe) {
+  const std::string dir = temp_dir("render_cli_curve");
+  const std::string scene = write_scene(dir, "fence.json", kFence);
+  std::ofstream(dir + "/tri.csv") << "t,weight\n-1,0\n0,1\n1,0\n";
+  struct Case {
+    std::string filter, curve, options;
+  };
+  const Case cases[] = {
+      {"box", "'curve:points=-0.5/1;0.5/1'", "--samples 8"},
+      {"box:width=0.5", "trapezoid:width=0.5", "--samples 8 --fused --shutter-offset 0.25"},
+      {"triangle", "'curve:file=" + dir + "/tri.csv'", "--samples 8 --weighting importance --points sobol"},
+      {"triangle", "trapezoid:open=0.5,close=0.5,width=2",
+       "--samples 4 --weighting importance --hardware tbuffer:4 --shutter-offset -0.5"},
+      {"box", "'curve:points=-0.5/1;0.5/1'", "--integrate exact --shutter-offset 0.5"},
+  };
+  int n = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.curve + " " + c.options);
+    const std::string common = "render '" + scene + "' --frames 1 --quiet " + c.options;
+    const std::string a = dir + "/a" + std::to_string(n) + ".exr", b = dir + "/b" + std::to_string(n) + ".exr";
+    ++n;
+    const auto ra = run_cli(common + " --filter " + c.filter + " --out '" + a + "'");
+    ASSERT_EQ(ra.status, 0) << ra.err;
+    const auto rb = run_cli(common + " --filter " + c.curve + " --out '" + b + "'");
+    ASSERT_EQ(rb.status, 0) << rb.err;
+    const Image ia = read_image(a), ib = read_image(b);
+    EXPECT_EQ(ia.pixels, ib.pixels);
+    // Something moved: the frame is not one flat colour.
+    EXPECT_NE(*std::min_element(ia.pixels.begin(), ia.pixels.end()),
+              *std::max_element(ia.pixels.begin(), ia.pixels.end()));
+  }
+  // Bad curves are refused before anything is written.
+  for (const std::string& bad : {std::string("'curve:points=0/1;0/2'"), "'curve:file=" + dir + "/none.csv'"}) {
+    const auto r = run_cli("render '" + scene + "' --frames 1 --quiet --filter " + bad + " --out '" + dir + "/bad.exr'");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/bad.exr"));
+  }
 }
 
 // A frame number zero-padded to `width` characters as printf's %0*d writes

@@ -514,6 +514,50 @@ TEST(ScheduleWithFilters, GaussianImportanceGridHitsTheQuantiles) {
   }
 }
 
+// A shutter curve that describes a box or a triangle gives that filter's
+// schedule bit for bit, for every weighting, point set and offset (its
+// arithmetic is the same where the weights are 1; docs/filters.md).
+TEST(ScheduleWithFilters, ShutterCurvesEqualBoxAndTriangle) {
+  const std::pair<const char*, const char*> cases[] = {{"curve:points=-0.5/1;0.5/1", "box"},
+                                                       {"curve:points=-0.15/1;0.15/1", "box:width=0.3"},
+                                                       {"trapezoid:width=0.3", "box:width=0.3"},
+                                                       {"curve:points=-1/0;0/1;1/0", "triangle"},
+                                                       {"trapezoid:open=0.5,close=0.5,width=2", "triangle"}};
+  for (const auto& [curve, filter] : cases)
+    for (Weighting w : {Weighting::Weighted, Weighting::Importance})
+      for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Sobol})
+        for (double offset : {0.0, 0.5, -0.25}) {
+          SCOPED_TRACE(std::string(curve) + " vs " + filter + ", offset " + std::to_string(offset));
+          ScheduleOptions o = opts(33, w, p);
+          o.shutter_offset = offset;
+          EXPECT_TRUE(same(make_schedule(*parse_filter(curve), o, 7), make_schedule(*parse_filter(filter), o, 7)));
+        }
+}
+
+// An asymmetric curve (a shutter opening at the frame, ramping up for a
+// quarter frame and closing over three quarters): the weighted grid spreads
+// over its support [0, 1], the importance grid hits its quantiles.
+TEST(ScheduleWithFilters, AsymmetricCurveSamplesItsSupport) {
+  const auto c = parse_filter("curve:points=0/0;0.25/1;1/0");
+  auto h = [](double t) { return t < 0 || t > 1 ? 0.0 : (t < 0.25 ? 8 * t : 2 * (1 - t) / 0.75); };
+  const std::int64_t n = 16;
+  const Schedule weighted = make_schedule(*c, opts(n, Weighting::Weighted, PointSet::Grid), 0);
+  double total = 0;
+  for (std::int64_t i = 0; i < n; ++i) total += h((i + 0.5) / n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(weighted.passes[i].t, (i + 0.5) / n, 1e-15) << i;
+    EXPECT_NEAR(weighted.passes[i].weight, h((i + 0.5) / n) / total, 1e-15) << i;
+  }
+  const Quantiles q(h, 1.0, {0.0, 0.25});
+  ScheduleOptions o = opts(n, Weighting::Importance, PointSet::Grid);
+  o.shutter_offset = -0.5;  // centred on the frame instead: every time 1/2 earlier
+  const Schedule importance = make_schedule(*c, o, 0);
+  for (std::int64_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(importance.passes[i].t, q.quantile((i + 0.5) / n) - 0.5, 1e-9) << i;
+    EXPECT_EQ(importance.passes[i].weight, 1.0 / n);
+  }
+}
+
 TEST(ScheduleWithFilters, TinySigmaIsTheComb) {
   std::string note;
   const auto g = parse_filter("gaussian:sigma=1e-9", &note);

@@ -7,6 +7,8 @@
 //   filter,curve,x,value
 //   "box:width=1",h,-0.625,0        curve h: x = t in frames, value = h(t)
 //   "box:width=1",H,0.005,0.99996   curve H: x = f in cycles/frame, value = H(f)
+//                                   (its real part for a filter that is not even)
+//   "curve:...",Hi,0.005,-0.0157    curve Hi: Im H(f), only for a filter that is not even
 //   "comb",delta,0,1                the comb: a unit impulse at t = 0
 // Values carry 17 significant digits.
 #include "command.hpp"
@@ -71,11 +73,11 @@ std::optional<double> half_frequency(const Filter& filter) {
   double lo = 0.0;
   for (int i = 1; i <= 256 * 32; ++i) {
     const double f = step * i;
-    if (std::abs(filter.frequency_response(f)) < 0.5) {
+    if (std::abs(filter.transform(f)) < 0.5) {
       double hi = f;
       for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
         const double mid = 0.5 * (lo + hi);
-        (std::abs(filter.frequency_response(mid)) < 0.5 ? hi : lo) = mid;
+        (std::abs(filter.transform(mid)) < 0.5 ? hi : lo) = mid;
       }
       return 0.5 * (lo + hi);
     }
@@ -94,19 +96,20 @@ void print_table(const std::vector<std::shared_ptr<const Filter>>& filters) {
   for (const auto& f : filters) {
     std::printf("%-*s", static_cast<int>(width), f->spec().c_str());
     const double neg = std::max(0.0, f->negative_area());
-    const double cols[] = {f->radius(),
-                           f->abs_integral(),
-                           neg < 1e-15 ? 0.0 : neg,
-                           f->frequency_response(0.5),
-                           f->frequency_response(1.0),
-                           f->frequency_response(2.0),
-                           f->frequency_response(3.0)};
+    // H is real for an even filter; for one that is not, |H| (its phase is
+    // the delay of the shutter's centre of mass, and more).
+    auto H = [&](double fr) { return f->is_even() ? f->frequency_response(fr) : std::abs(f->transform(fr)); };
+    const double cols[] = {f->radius(), f->abs_integral(), neg < 1e-15 ? 0.0 : neg, H(0.5), H(1.0), H(2.0), H(3.0)};
     // Magnitudes below 5e-15 are rounding noise of an exact zero (sinc at an
     // integer, say) and print as 0.
     for (double v : cols) std::printf("  %12s", fmt("%.6g", std::abs(v) < 5e-15 ? 0.0 : v).c_str());
     const std::optional<double> half = half_frequency(*f);
     std::printf("  %12s\n", half ? fmt("%.6g", *half).c_str() : "none");
   }
+  for (const auto& f : filters)
+    if (!f->is_even())
+      std::printf("(%s is not even, over [%s, %s]: its H columns are |H(f)|)\n", f->spec().c_str(),
+                  fmt("%.6g", f->support_begin()).c_str(), fmt("%.6g", f->support_end()).c_str());
 }
 
 void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter>>& filters,
@@ -120,15 +123,18 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
     if (f->is_comb()) {
       row(spec, "delta", 0.0, 1.0);
     } else {
-      // t over 1.25 times the support, plus both edges from either side so a
-      // box plots as a box.
+      // t over 1.25 times [-R, R], plus both edges of the support from
+      // either side so a box plots as a box, and a curve's points.
       const double r = f->radius();
       std::vector<double> ts;
       const int n = opt.samples;
       for (int i = 0; i < n; ++i) ts.push_back(-1.25 * r + 2.5 * r * i / (n - 1));
-      for (double e : {-r, r}) {
+      if (!f->is_even())
+        for (double b : f->breakpoints()) ts.push_back(b);
+      const double inf = HUGE_VAL;
+      for (auto [e, out] : {std::pair{f->support_begin(), -inf}, std::pair{f->support_end(), inf}}) {
         ts.push_back(e);
-        ts.push_back(std::nextafter(e, 2.0 * e));
+        ts.push_back(std::nextafter(e, out));
       }
       std::sort(ts.begin(), ts.end());
       ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
@@ -138,6 +144,11 @@ void write_csv(std::ostream& out, const std::vector<std::shared_ptr<const Filter
       const double fr = opt.fmax * i / (opt.samples - 1);
       row(spec, "H", fr, f->frequency_response(fr));
     }
+    if (!f->is_even())
+      for (int i = 0; i < opt.samples; ++i) {
+        const double fr = opt.fmax * i / (opt.samples - 1);
+        row(spec, "Hi", fr, f->transform(fr).imag());
+      }
   }
   if (!out) throw IoError("writing the filter CSV failed");
 }

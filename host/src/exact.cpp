@@ -24,7 +24,7 @@ struct Window {
 };
 Window window_of(const Filter& f, const ExactFrameSpec& s) {
   const double c = static_cast<double>(s.frame) + s.shutter_offset;
-  return {c, c - f.radius(), c + f.radius()};
+  return {c, c + f.support_begin(), c + f.support_end()};
 }
 
 

@@ -25,13 +25,17 @@ FilterKind bspline_kind();
 FilterKind catmull_rom_kind();
 FilterKind mitchell_kind();
 FilterKind lanczos_kind();
+FilterKind curve_kind();
+FilterKind trapezoid_kind();
 
 }  // namespace filter_detail
 
 const std::vector<FilterKind>& filter_kinds() {
   using namespace filter_detail;
-  static const std::vector<FilterKind> kinds{comb_kind(),    box_kind(),         triangle_kind(), gaussian_kind(),
-                                             bspline_kind(), catmull_rom_kind(), mitchell_kind(), lanczos_kind()};
+  static const std::vector<FilterKind> kinds{comb_kind(),     box_kind(),         triangle_kind(),
+                                             gaussian_kind(), bspline_kind(),     catmull_rom_kind(),
+                                             mitchell_kind(), lanczos_kind(),     curve_kind(),
+                                             trapezoid_kind()};
   return kinds;
 }
 
@@ -57,6 +61,14 @@ double FilterParams::get(std::string_view key) const {
   for (const auto& [k, fallback] : kind_->keys)
     if (k == key) return get(key, fallback);
   throw std::logic_error("filter kind '" + kind_->name + "' has no key '" + std::string(key) + "'");
+}
+
+std::string FilterParams::text(std::string_view key) const {
+  const auto it = texts_.find(key);
+  if (it != texts_.end()) return it->second;
+  for (const auto& [k, fallback] : kind_->text_keys)
+    if (k == key) return fallback;
+  throw std::logic_error("filter kind '" + kind_->name + "' has no text key '" + std::string(key) + "'");
 }
 
 double FilterParams::get(std::string_view key, double fallback) const {
@@ -115,6 +127,7 @@ std::string lower(std::string s) {
 std::string join_keys(const FilterKind& k) {
   std::string out;
   for (const auto& key : k.keys) out += (out.empty() ? "" : ", ") + key.first;
+  for (const auto& key : k.text_keys) out += (out.empty() ? "" : ", ") + key.first;
   return out.empty() ? "no parameters" : out;
 }
 
@@ -125,8 +138,10 @@ const FilterKind* find_kind(const std::string& name) {
   return nullptr;
 }
 
-// A finite non-negative number, else InputError naming `token`.
-double parse_value(const std::string& token, const std::string& value, std::string_view spec) {
+}  // namespace
+
+double filter_detail::parse_number(const std::string& token, std::string_view value, std::string_view spec,
+                                   bool allow_negative) {
   std::string_view v = value;
   if (!v.empty() && v.front() == '+') v.remove_prefix(1);
   double x = 0.0;
@@ -141,11 +156,10 @@ double parse_value(const std::string& token, const std::string& value, std::stri
   }
   if (std::isnan(x)) throw InputError("'" + echo(token) + "' is not a number" + where);
   if (std::isinf(x)) throw InputError("'" + echo(token) + "' is infinite" + where + " (want a finite non-negative number)");
-  if (x < 0.0 || std::signbit(x)) throw InputError("'" + echo(token) + "' is negative" + where + " (want a non-negative number)");
+  if (!allow_negative && (x < 0.0 || std::signbit(x)))
+    throw InputError("'" + echo(token) + "' is negative" + where + " (want a non-negative number)");
   return x;
 }
-
-}  // namespace
 
 std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* note) {
   if (note) note->clear();
@@ -174,12 +188,14 @@ std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* n
         throw InputError("'" + echo(item) + "' is not key=value in filter '" + echo(text) + "'");
       const std::string key = lower(trim(std::string_view(item).substr(0, eq)));
       const std::string value = trim(std::string_view(item).substr(eq + 1));
-      if (std::find_if(kind->keys.begin(), kind->keys.end(), [&](const auto& k) { return key == k.first; }) ==
-          kind->keys.end())
+      const auto is_key = [&](const auto& k) { return key == k.first; };
+      const bool text_key = std::find_if(kind->text_keys.begin(), kind->text_keys.end(), is_key) != kind->text_keys.end();
+      if (!text_key && std::find_if(kind->keys.begin(), kind->keys.end(), is_key) == kind->keys.end())
         throw InputError("unknown parameter '" + trim(std::string_view(item).substr(0, eq)) + "' in filter '" +
                          text + "' (" + kind->name + " takes " + join_keys(*kind) + ")");
       if (params.has(key)) throw InputError("parameter '" + key + "' given twice in filter '" + text + "'");
-      params.set(key, parse_value(item, value, text), item);
+      if (text_key) params.set_text(key, value);
+      else params.set(key, filter_detail::parse_number(item, value, text), item);
     }
   }
   return kind->create(params);

@@ -157,6 +157,9 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
   const double R = filter.radius();
   if (!(R > 0) || !std::isfinite(R))
     throw InputError("filter " + filter.spec() + " has no finite support");
+  // Weighted times spread evenly over the support: [-R, R] for the even
+  // filters (lo + span = -R + 2R, as exact as before), [t0, tn] for a curve.
+  const double lo = filter.support_begin(), span = filter.support_end() - lo;
   const auto n = static_cast<std::uint32_t>(o.samples);
   const unsigned dims = o.joint ? 3 : 1;
   const bool spatial_delta = o.joint && o.spatial->is_comb();
@@ -171,7 +174,7 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
     const double u0 = u(i, 0);
     double raw;  // the weight before normalisation (the "sum" numerator)
     if (o.weighting == Weighting::Weighted) {
-      p.t = -R + 2.0 * R * u0;
+      p.t = lo + span * u0;
       raw = filter.evaluate(p.t);
     } else {
       p.t = filter.inverse_abs_cdf(u0);
@@ -194,7 +197,7 @@ Schedule make_schedule(const Filter& filter, const ScheduleOptions& o, std::int6
     for (Pass& p : s.passes) p.weight /= total;
   } else {
     const double scale =
-        (o.weighting == Weighting::Weighted ? 2.0 * R : filter.abs_integral()) * spatial_abs *
+        (o.weighting == Weighting::Weighted ? span : filter.abs_integral()) * spatial_abs *
         spatial_abs / static_cast<double>(n);
     for (Pass& p : s.passes) p.weight *= scale;
   }

@@ -1,9 +1,11 @@
 // Temporal (and spatial) reconstruction filters: pure maths, no OpenCL.
 //
 // Every filter h is normalised so that its integral over its support
-// [-radius(), radius()] is 1. See docs/filters.md for each formula.
+// [support_begin(), support_end()] (within [-radius(), radius()]) is 1. See
+// docs/filters.md for each formula.
 #pragma once
 
+#include <complex>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -45,8 +47,16 @@ class Filter {
   // The spec with every parameter filled in, e.g. "gaussian:sigma=0.5,radius=1.5";
   // parse_filter(spec()) gives the same filter.
   virtual std::string spec() const = 0;
-  // Support is [-radius(), radius()]; 0 for the comb.
+  // h is 0 outside [-radius(), radius()]; 0 for the comb. The even filters'
+  // support is exactly that interval; a shutter curve's is [support_begin(),
+  // support_end()], and its radius is the larger of |begin| and |end|.
   virtual double radius() const = 0;
+  // The support's ends: -radius() and radius() unless a class says otherwise.
+  virtual double support_begin() const { return -radius(); }
+  virtual double support_end() const { return radius(); }
+  // h(-t) == h(t) for every t. Every kind but the shutter curves (curve,
+  // trapezoid) is even by construction; a curve is when its points are.
+  virtual bool is_even() const { return true; }
   // h(t); 0 outside the support. The comb returns 0 everywhere (it is a delta).
   virtual double evaluate(double t) const = 0;
   // Integral of h over its support (1 by construction, up to rounding).
@@ -55,18 +65,22 @@ class Filter {
   virtual double abs_integral() const = 0;
   // Area of the negative lobes, (abs_integral() - integral()) / 2.
   double negative_area() const { return 0.5 * (abs_integral() - integral()); }
-  // F(t) = (1/abs_integral()) * integral_{-R}^{t} |h|; 0 below -R, 1 above R.
+  // F(t) = (1/abs_integral()) * integral_{-R}^{t} |h|; 0 below the support, 1 above.
   virtual double abs_cdf(double t) const = 0;
   // F^-1(u) for u in [0, 1]: the smallest t with F(t) >= u.
   virtual double inverse_abs_cdf(double u) const = 0;
-  // H(f) = integral h(t) cos(2 pi f t) dt, f in cycles per frame (or per pixel
-  // for a spatial filter). Every filter here is even, so this is the whole
-  // Fourier transform.
+  // integral h(t) cos(2 pi f t) dt, f in cycles per frame (or per pixel for a
+  // spatial filter): the real part of transform(f), and for an even filter
+  // the whole of it.
   virtual double frequency_response(double f) const = 0;
+  // H(f) = integral h(t) exp(-2 pi i f t) dt, the whole Fourier transform.
+  // The default, for even filters: {frequency_response(f), 0}.
+  virtual std::complex<double> transform(double f) const { return {frequency_response(f), 0.0}; }
   bool is_comb() const { return radius() == 0.0; }
 
   // The signed CDF, integral_{-R}^{t} h (negative lobes subtract): 0 at and
-  // below -R, integral() at and above R, integral() / 2 at 0. The comb: 0 for
+  // below the support, integral() at and above it, integral() / 2 at 0 for an
+  // even filter. The comb: 0 for
   // t < 0, 1 for t >= 0. Every filter parse_filter makes has its own, exact;
   // the default (for a class defined elsewhere, as in a test) is composite
   // 20-point Gauss-Legendre quadrature of evaluate() between breakpoints().
@@ -74,10 +88,11 @@ class Filter {
   // integral_a^b h = cdf(b) - cdf(a); negative when a > b. (A class that
   // overrides integral() hides this overload: call it through a Filter&.)
   double integral(double a, double b) const { return cdf(b) - cdf(a); }
-  // The sorted points of [-R, R] where h or one of its derivatives is not
-  // smooth, -R and R included (h is analytic between neighbours): the piece
-  // boundaries of the piecewise polynomials, {-R, R} for the Gaussian and
-  // Lanczos. The comb: {0}. The default: {-R, R} ({0} when R = 0).
+  // The sorted points of the support where h or one of its derivatives is
+  // not smooth, its ends included (h is analytic between neighbours): the
+  // piece boundaries of the piecewise polynomials, {-R, R} for the Gaussian
+  // and Lanczos, a curve's points. The comb: {0}. The default: {-R, R} ({0}
+  // when R = 0).
   virtual std::vector<double> breakpoints() const;
 
  private:
@@ -99,7 +114,8 @@ inline constexpr double kMaxMitchellBC = 1e6;
 
 // Parses "NAME[:key=value,...]". Throws InputError naming the bad token
 // (unknown name or key, a value that is not a finite non-negative number, a
-// radius above kMaxFilterRadius, Mitchell's B or C above kMaxMitchellBC).
+// radius above kMaxFilterRadius, Mitchell's B or C above kMaxMitchellBC, a
+// shutter curve's bad points or file).
 // Degenerate parameters (sigma, width or radius 0) give the comb and, when
 // `note` is given, a sentence saying so.
 std::shared_ptr<const Filter> parse_filter(std::string_view spec, std::string* note = nullptr);
@@ -121,6 +137,9 @@ struct FilterKind {
   std::vector<std::pair<std::string, double>> keys;
   // Builds the filter (or the comb, for degenerate parameters); parse_filter calls it.
   std::shared_ptr<const Filter> (*create)(const FilterParams& params) = nullptr;
+  // Keys whose value is text, kept as written (curve's points and file), in
+  // spec() order after `keys`, each with its default ("" for none).
+  std::vector<std::pair<std::string, std::string>> text_keys = {};
 };
 
 // Every kind, in the order filter_names() lists them.

@@ -148,6 +148,11 @@ class EvenFilter : public Filter {
 // The comb: a delta at t = 0.
 std::shared_ptr<const Filter> make_comb();
 
+// `value` (the text after '=' of `token`) as a finite number, non-negative
+// unless `allow_negative`; else InputError naming `token` in filter `spec`.
+double parse_number(const std::string& token, std::string_view value, std::string_view spec,
+                    bool allow_negative = false);
+
 }  // namespace filter_detail
 
 // ---------------------------------------------------------------------------
@@ -160,7 +165,13 @@ class FilterParams {
 
   // Records `key` (lower case, one of the kind's) = value, given as `token`.
   void set(const std::string& key, double value, const std::string& token);
-  bool has(std::string_view key) const { return values_.find(key) != values_.end(); }
+  // Records text key `key` (one of the kind's text_keys) = `value`.
+  void set_text(const std::string& key, std::string value) { texts_[key] = std::move(value); }
+  bool has(std::string_view key) const {
+    return values_.find(key) != values_.end() || texts_.find(key) != texts_.end();
+  }
+  // The text given for text key `key`, else the kind's default for it.
+  std::string text(std::string_view key) const;
   // The value given for `key`, else the kind's default for it.
   double get(std::string_view key) const;
   // The value given for `key`, else `fallback` (a default that depends on
@@ -188,6 +199,7 @@ class FilterParams {
   std::string* note_;
   std::map<std::string, double, std::less<>> values_;
   std::map<std::string, std::string, std::less<>> tokens_;
+  std::map<std::string, std::string, std::less<>> texts_;
 };
 
 // The factory of a kind with one scale parameter `key`: the comb when it is
