@@ -9,12 +9,16 @@
 #define CHANNELS 3
 #endif
 
+// rolling: the rolling shutter's readout time D, frames; row py is exposed
+// D ((py + 1/2)/height - 1/2) frames later (top rows earlier), so its window
+// and centre move by that much. 0: every row at the same time, and the
+// arithmetic of a global shutter untouched.
 __kernel void exact_render(__global const ExactObject* objects, int num_objects,
                            __global const double* points, __global const float* texels,
                            double bg_r, double bg_g, double bg_b, __global const double* pattern,
                            int pattern_size, __global const double* knots,
                            __global const double* coeffs, int pieces, int degree, double centre,
-                           double t0, double t1, int width, int height, long budget,
+                           double t0, double t1, double rolling, int width, int height, long budget,
                            __global double* out, __global int* events_sum,
                            __global int* events_max, __global int* overflow) {
   const int px = get_global_id(0), py = get_global_id(1);
@@ -30,6 +34,10 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
   ExactRgb bg;
   bg.r = bg_r, bg.g = bg_g, bg.b = bg_b;
   ExactPixelCount count;
+  if (rolling != 0.0) {
+    const double shift = rolling * (((double)py + 0.5) / (double)height - 0.5);
+    centre += shift, t0 += shift, t1 += shift;
+  }
   const ExactRgb sum = exact_pixel(objects, num_objects, data, bg, &F, centre, t0, t1, px, py,
                                    pattern, pattern_size, budget, &count);
   if (count.overflow) atomic_max(overflow, count.overflow);

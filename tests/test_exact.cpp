@@ -396,6 +396,92 @@ TEST_F(DeviceTest, ExactWithShutterCurves) {
   }
 }
 
+// Rolling shutter (--rolling-shutter D): row y is exposed D((y + 1/2)/H - 1/2)
+// frames late. A vertical slat sliding at v px/frame then leans: each row's
+// centroid of the blurred slat sits where the slat is at that row's time,
+// x0 + w/2 + v (frame + D((y + 1/2)/H - 1/2)) under a symmetric box shutter.
+TEST(ExactRollingShutter, AFenceLeansByVTimesD) {
+  constexpr double P = 256, duty = 1.0 / 16, x0 = 20, v = 10;  // one slat, 16 px wide
+  const Scene s = testing::scene(96, 32, {testing::fence(P, duty, {x0, 0}, testing::velocity(v, 0))});
+  const auto h = parse_filter("box:width=0.5");
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 16);
+  const std::int64_t frame = 1;
+  for (double D : {0.0, 1.5, -0.75}) {
+    SCOPED_TRACE("D = " + std::to_string(D));
+    const std::vector<double> img = reference_exact(s, *h, pattern, {frame, 0.0, D}, 1);
+    double sy = 0, sc = 0, syy = 0, syc = 0, worst = 0;
+    for (int y = 0; y < s.height; ++y) {
+      double m0 = 0, m1 = 0;
+      for (int x = 0; x < s.width; ++x) {
+        const double c = img[static_cast<std::size_t>(y) * s.width + x];
+        m0 += c, m1 += c * (x + 0.5);
+      }
+      const double centroid = m1 / m0;
+      const double want = x0 + 0.5 * duty * P + v * (frame + D * ((y + 0.5) / s.height - 0.5));
+      worst = std::max(worst, std::fabs(centroid - want));
+      sy += y, sc += centroid, syy += double(y) * y, syc += y * centroid;
+    }
+    const double n = s.height, slope = (n * syc - sy * sc) / (n * syy - sy * sy);
+    EXPECT_LT(worst, 0.02);                              // px, each row where geometry puts it
+    EXPECT_NEAR(slope * s.height, v * D, 0.01 * v + 1e-9);  // the lean over the image: v D
+  }
+  // D = 0 is the global shutter bit for bit.
+  EXPECT_EQ(reference_exact(s, *h, pattern, {frame, 0.0, 0.0}, 1), reference_exact(s, *h, pattern, {frame, 0.0}, 1));
+}
+
+// A still scene looks the same through any readout time (each row's window
+// holds one constant colour, weighted by the whole filter).
+TEST(ExactRollingShutter, AStillSceneIsUnchanged) {
+  Scene s = load_scene(std::string(ACCUMCL_SOURCE_DIR) + "/tests/golden/mixed.json");
+  for (SceneObject& o : s.objects) o.motion = Motion{};
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 4);
+  const auto h = parse_filter("catmull-rom");
+  const std::vector<double> global = reference_exact(s, *h, pattern, {2, 0.0}, s.channels);
+  const std::vector<double> rolling = reference_exact(s, *h, pattern, {2, 0.0, 2.5}, s.channels);
+  ASSERT_EQ(global.size(), rolling.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < global.size(); ++i) worst = std::max(worst, std::fabs(global[i] - rolling[i]));
+  EXPECT_LT(worst, 1e-12);
+}
+
+// The kernel shifts each row's window with the reference's arithmetic; with
+// D = 0 the renderer's frames are those without the option, bit for bit.
+TEST_F(DeviceTest, ExactRollingShutterKernelEqualsTheReference) {
+  const Scene s = windowed("examples/wagon_wheel.json", 150, 60, 16, 16);
+  const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=1").get(), 4);
+  const auto h = parse_filter("curve:points=0/0;0.25/1;1/0");
+  ExactIntegrator k(device(), s, h, pattern, 0.25, s.channels, 0.8);
+  k.enqueue(3);
+  const std::vector<double> got = k.download_exact();
+  const std::vector<double> want = reference_exact(s, *h, pattern, {3, 0.25, 0.8}, s.channels);
+  const std::vector<double> global = reference_exact(s, *h, pattern, {3, 0.25}, s.channels);
+  ASSERT_EQ(got.size(), want.size());
+  double worst = 0, moved = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    worst = std::max(worst, std::fabs(got[i] - want[i]));
+    moved = std::max(moved, std::fabs(want[i] - global[i]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(moved, 0.05);  // the readout changed the picture
+  RenderOptions o;
+  o.filter = h;
+  o.spatial = parse_filter("gaussian:sigma=1");
+  o.spatial_samples = 4;
+  o.integrate = Integrate::Exact;
+  const Image plain = Renderer(device(), s, o).render(3);
+  o.rolling_shutter = 0.0;
+  EXPECT_EQ(Renderer(device(), s, o).render(3).pixels, plain.pixels);
+  // The pass paths refuse it, naming the option; so do NaN and infinity.
+  o.rolling_shutter = 0.5;
+  o.integrate = Integrate::Passes;
+  EXPECT_THROW(Renderer(device(), s, o), InputError);
+  o.integrate = Integrate::Exact;
+  for (double bad : {std::nan(""), HUGE_VAL, 1e4}) {
+    o.rolling_shutter = bad;
+    EXPECT_THROW(Renderer(device(), s, o), InputError) << bad;
+  }
+}
+
 // The command: exact mode renders, reports events, notes what it ignores,
 // and refuses what it cannot honour with exit 2 and one line.
 TEST(ExactCli, RendersNotesAndRefuses) {
@@ -422,6 +508,18 @@ TEST(ExactCli, RendersNotesAndRefuses) {
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
     EXPECT_NE(r.err.find("--integrate"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/bad.exr")) << bad;
+  }
+  // --rolling-shutter: finite, bounded, and (so far) with --integrate exact only.
+  const auto rolled = testing::run_cli(base + "--rolling-shutter 1 --out '" + dir + "/rolled.exr'");
+  ASSERT_EQ(rolled.status, 0) << rolled.err;
+  for (const std::string& bad : {std::string("--rolling-shutter nan"), std::string("--rolling-shutter inf"),
+                                 std::string("--rolling-shutter 1e9"), std::string("--rolling-shutter x"),
+                                 std::string("--rolling-shutter 0.5 --integrate passes")}) {
+    const auto r = testing::run_cli("render '" + scene + "' " + bad + " --out '" + dir + "/bad.exr'");
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--rolling-shutter"), std::string::npos) << bad << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir + "/bad.exr")) << bad;
   }
 }

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -27,6 +28,7 @@ struct RenderArgs {
   std::string frames;
   std::string transfer = "linear";
   std::string integrate = "passes";
+  std::string rolling = "0";
   bool fused = false;
   bool full = false;
   bool quiet = false;
@@ -76,6 +78,13 @@ int run(const RenderArgs& a) {
   o.hardware = buf.hardware;
   o.fused = a.fused;
   o.cull = !a.full;
+  o.rolling_shutter = parse_finite_option("--rolling-shutter", a.rolling);
+  if (!(std::abs(o.rolling_shutter) <= kMaxRollingShutter))
+    throw InputError("--rolling-shutter: '" + echo(a.rolling) + "' is beyond the bound of +-" +
+                     std::to_string(static_cast<int>(kMaxRollingShutter)) + " frames");
+  if (o.rolling_shutter != 0 && !exact)
+    throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
+                     "T-buffer paths would need each row's own time in the raster kernels)");
   if (exact) {
     // Exact integration has no schedule and no buffer: say which options it ignores.
     std::string ignored;
@@ -164,6 +173,11 @@ Subcommand setup(CLI::App& root) {
                   "passes: emulate the hardware pass by pass; exact: the N = infinity limit, "
                   "computed per sample in double precision (docs/render.md)")
       ->type_name("passes|exact")
+      ->capture_default_str();
+  app->add_option("--rolling-shutter", a->rolling,
+                  "Readout time D of a rolling shutter, frames: row y is exposed D((y+1/2)/H - 1/2) "
+                  "frames later, top rows first (with --integrate exact)")
+      ->type_name("FRAMES")
       ->capture_default_str();
   app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");
   app->add_flag("--full", a->full,

@@ -91,8 +91,13 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
   for (int py = 0; py < scene.height; ++py)
     for (int px = 0; px < scene.width; ++px) {
       ExactPixelCount count;
+      Window row = w;  // the kernel's per-row shift, the same arithmetic
+      if (spec.rolling_shutter != 0.0) {
+        const double shift = spec.rolling_shutter * ((static_cast<double>(py) + 0.5) / static_cast<double>(scene.height) - 0.5);
+        row.centre += shift, row.t0 += shift, row.t1 += shift;
+      }
       const ExactRgb sum = exact_pixel(es.objects.data(), static_cast<int>(es.objects.size()), data,
-                                       bg, &F, w.centre, w.t0, w.t1, px, py, flat.data(),
+                                       bg, &F, row.centre, row.t0, row.t1, px, py, flat.data(),
                                        static_cast<int>(pattern.size()), kExactBudget, &count);
       overflow = std::max(overflow, count.overflow);
       total += static_cast<double>(count.events);
@@ -140,10 +145,11 @@ std::vector<std::string> ExactIntegrator::kernel_files() {
 ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                                  std::shared_ptr<const Filter> filter,
                                  const std::vector<SpatialSample>& pattern, double shutter_offset,
-                                 int channels)
+                                 int channels, double rolling_shutter)
     : device_(device),
       filter_(std::move(filter)),
       offset_(shutter_offset),
+      rolling_(rolling_shutter),
       width_(scene.width),
       height_(scene.height),
       channels_(channels),
@@ -200,6 +206,7 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   kernel_.setArg(a++, w.centre);
   kernel_.setArg(a++, w.t0);
   kernel_.setArg(a++, w.t1);
+  kernel_.setArg(a++, rolling_);
   kernel_.setArg(a++, static_cast<cl_int>(width_));
   kernel_.setArg(a++, static_cast<cl_int>(height_));
   kernel_.setArg(a++, static_cast<cl_long>(kExactBudget));

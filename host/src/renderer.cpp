@@ -78,6 +78,12 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
       scene_(std::move(scene)) {
   if (!options_.filter) options_.filter = parse_filter("comb");
   options_.schedule.spatial = spatial_of(options_);
+  if (!(std::abs(options_.rolling_shutter) <= kMaxRollingShutter))  // also NaN and inf
+    throw InputError("--rolling-shutter must be a finite number of frames, at most " +
+                     std::to_string(static_cast<int>(kMaxRollingShutter)) + " either way");
+  if (options_.rolling_shutter != 0 && options_.integrate != Integrate::Exact)
+    throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
+                     "T-buffer paths would need each row's own time in the raster kernels)");
   if (options_.integrate == Integrate::Exact) {
     if (options_.hardware.kind == Hardware::Kind::TBuffer)
       throw InputError("--integrate exact integrates exactly and emulates no hardware: leave out "
@@ -86,7 +92,7 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
       throw InputError("--integrate exact has no passes to fuse: leave out --fused");
     integrator_ = std::make_unique<ExactIntegrator>(device, scene_, options_.filter, pattern_,
                                                     options_.schedule.shutter_offset,
-                                                    config_.channels);
+                                                    config_.channels, options_.rolling_shutter);
     return;
   }
   check_fits(device, config_);

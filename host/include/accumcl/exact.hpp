@@ -34,6 +34,9 @@ ExactScene pack_exact_scene(const Scene& scene);
 struct ExactFrameSpec {
   std::int64_t frame = 0;
   double shutter_offset = 0;
+  // A rolling shutter's readout time D in frames: row y's window and centre
+  // move by D ((y + 1/2)/height - 1/2) (kernels/exact.cl); 0: a global shutter.
+  double rolling_shutter = 0;
 };
 
 // What a frame cost: segments summed per spatial sample.
@@ -62,7 +65,8 @@ class ExactIntegrator final : public Integrator {
  public:
   // Throws InputError when the device has no double precision (naming it).
   ExactIntegrator(const Device& device, const Scene& scene, std::shared_ptr<const Filter> filter,
-                  const std::vector<SpatialSample>& pattern, double shutter_offset, int channels);
+                  const std::vector<SpatialSample>& pattern, double shutter_offset, int channels,
+                  double rolling_shutter = 0);
 
   void enqueue(std::int64_t frame) override;
   Image download() const override;
@@ -76,7 +80,7 @@ class ExactIntegrator final : public Integrator {
  private:
   const Device& device_;
   std::shared_ptr<const Filter> filter_;
-  double offset_ = 0;
+  double offset_ = 0, rolling_ = 0;
   int width_ = 0, height_ = 0, channels_ = 0, pattern_size_ = 0;
   double background_[3] = {0, 0, 0};
   int num_objects_ = 0;

@@ -56,7 +56,15 @@ struct RenderOptions {
   // passes: the emulated hardware (the schedule, the formats); exact: the
   // N = infinity limit (accumcl/exact.hpp), which ignores both.
   Integrate integrate = Integrate::Passes;
+  // A rolling shutter's readout time D in frames (--rolling-shutter): row y
+  // is exposed D ((y + 1/2)/height - 1/2) frames after the frame's time.
+  // Finite, |D| <= kMaxRollingShutter; so far with Integrate::Exact only
+  // (the constructor refuses it on the pass paths). 0: a global shutter.
+  double rolling_shutter = 0;
 };
+
+// The largest readout time --rolling-shutter takes, in frames.
+inline constexpr double kMaxRollingShutter = 1e3;
 
 class Renderer {
  public:
