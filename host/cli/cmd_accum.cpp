@@ -11,6 +11,7 @@
 #include "accumcl/error.hpp"
 #include "accumcl/image_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -153,7 +154,16 @@ int run(const Args& args, const BufferArgs& buffer_args) {
       }
       case Op::Return: {
         buffer.ret(op.value);
-        write_image(op.file, buffer.download_color());
+        const Image out = buffer.download_color();
+        // Overflow to infinity is what the format does (fp16 past 65504),
+        // faithfully emulated; a note says how much of the image it took.
+        const auto inf = std::count_if(out.pixels.begin(), out.pixels.end(), [](float v) { return std::isinf(v); });
+        if (inf > 0)
+          note(op_name(op) + ": " + std::to_string(inf) + " of " + std::to_string(out.pixels.size()) +
+               " values are infinite (" +
+               (cfg.accum == AccumFormat::Fp16 ? "fp16 holds at most 65504 in magnitude: the buffer overflowed, as the format does"
+                                               : "beyond float range, or infinite in an input") + ")");
+        write_image(op.file, out);
         break;
       }
     }

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -29,9 +30,11 @@ struct RenderArgs {
   std::string transfer = "linear";
   std::string integrate = "passes";
   std::string rolling = "0";
+  std::string exr_compression = "zip";
   bool fused = false;
   bool full = false;
   bool quiet = false;
+  bool skip_existing = false;
   int device = -1;
   CLI::App* app = nullptr;
   std::unique_ptr<ScheduleArgs> schedule;
@@ -45,6 +48,7 @@ int run(const RenderArgs& a) {
   if (a.transfer == "linear") transfer = Transfer::Linear;
   else if (a.transfer == "srgb") transfer = Transfer::Srgb;
   else throw InputError("--transfer " + a.transfer + ": expected linear or srgb");
+  check_exr_compression(a.exr_compression);
 
   Scene scene = load_scene(a.scene);
   std::int64_t first = scene.first_frame, last = scene.last_frame;
@@ -113,13 +117,31 @@ int run(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   WriteOptions wo;
   wo.transfer = transfer;
+  wo.exr_compression = a.exr_compression;
   FrameSink sink;
   sink.store = [&](std::int64_t k, Image&& img) { write_image(out_path(k), img, wo); };
+  if (a.skip_existing) {
+    const AccumConfig& c = renderer.config();
+    sink.skip = [&](std::int64_t k) {
+      const std::string path = out_path(k);
+      if (image_complete(path, c.width, c.height, c.channels)) return true;
+      std::error_code ec;
+      if (std::filesystem::exists(path, ec))
+        note("--skip-existing: " + path + " does not read back whole at " + std::to_string(c.width) + "x" +
+             std::to_string(c.height) + "x" + std::to_string(c.channels) + ": rendering it again");
+      return false;
+    };
+  }
   if (show)
     sink.progress = [&](std::int64_t done, std::int64_t total) {
       show_progress(done, total,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       if (done == total) std::fprintf(stderr, "\n");
+    };
+  if (show)
+    sink.passes = [&](std::int64_t done, std::int64_t total, std::int64_t pass, std::int64_t passes) {
+      show_progress(done, total, pass, passes,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
   const RenderStats stats = render_frames(renderer, {first, last}, sink);
   const std::int64_t total = stats.frames, passes = stats.passes;
@@ -150,7 +172,10 @@ int run(const RenderArgs& a) {
                   pixel_passes * double(spp) / std::max(sec, 1e-9),
                   double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
                   100.0 * double(stats.pixel_passes) / std::max(pixel_passes, 1.0));
-    std::cout << line << "output: " << (total == 1 ? out_path(first) : a.out) << "\n";
+    if (stats.skipped > 0)
+      std::cout << "skipped " << stats.skipped << " frame" << (stats.skipped == 1 ? "" : "s")
+                << " already present (--skip-existing)\n";
+    std::cout << line << "output: " << (first == last ? out_path(first) : a.out) << "\n";
   }
   return 0;
 }
@@ -185,6 +210,11 @@ Subcommand setup(CLI::App& root) {
                 "tiles): the same frames, for comparison");
   add_device_option(*app, a->device);
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
+  app->add_flag("--skip-existing", a->skip_existing,
+                "Leave out the frames whose file is already there and reads back whole (resume an interrupted render)");
+  app->add_option("--exr-compression", a->exr_compression,
+                  "Compression of EXR outputs: none rle zips zip piz (all lossless)")
+      ->capture_default_str();
   app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")
       ->type_name("linear|srgb")
       ->capture_default_str();

@@ -41,6 +41,7 @@ struct Options {
   std::string png_compression = "2";
   std::string exr_compression = "zip";
   bool allow_missing = false;
+  bool skip_existing = false;
   bool quiet = false;
   int device = -1;
 };
@@ -61,6 +62,7 @@ struct Work {
   InputSequence inputs;
   FrameRange outputs;
   std::int64_t strict_dropped = 0;  // outputs --edges strict left out
+  std::int64_t skipped = 0;         // outputs --skip-existing found on disk
   std::vector<OutputPlan> plans;
 };
 
@@ -111,8 +113,6 @@ void tune_allocator() {
 #endif
 }
 
-const char* const kExrCompressions[] = {"none", "rle", "zips", "zip", "piz"};
-
 Settings resolve(const Options& o) {
   Settings s;
   s.filter = with_option("--filter", [&] { return parse_filter(o.filter, &s.filter_note); });
@@ -125,10 +125,7 @@ Settings resolve(const Options& o) {
   p.shutter_offset = parse_shutter_offset(o.shutter_offset);
   s.accum = with_option("--accum", [&] { return parse_accum_format(o.accum); });
   s.write.png_compression = static_cast<int>(parse_integer_option("--png-compression", o.png_compression, 0, 9));
-  if (std::find(std::begin(kExrCompressions), std::end(kExrCompressions), o.exr_compression) ==
-      std::end(kExrCompressions))
-    throw InputError("--exr-compression: unknown compression '" + o.exr_compression +
-                     "' (use none, rle, zips, zip or piz; all lossless)");
+  check_exr_compression(o.exr_compression);
   s.write.exr_compression = o.exr_compression;
   if (!o.threads.empty())
     s.threads = static_cast<int>(parse_integer_option("--threads", o.threads, 1, kMaxResampleThreads));
@@ -172,6 +169,20 @@ Work plan(const Options& o, const Settings& s) {
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +
                      " fps" + (p.edges == EdgeMode::Strict ? " with a complete filter support" : ""));
   w.plans = plan_outputs(*s.filter, p, w.inputs, w.outputs);
+  if (o.skip_existing) {
+    // An output is done when it reads back whole at the inputs' size.
+    std::int64_t first = w.inputs.range.first;
+    while (first <= w.inputs.range.last && !w.inputs.exists(first)) ++first;
+    const ImageSpec in = first <= w.inputs.range.last ? read_image_spec(frame_path(o.in, first)) : ImageSpec{};
+    std::vector<OutputPlan> left;
+    for (OutputPlan& plan : w.plans) {
+      if (in.width > 0 && image_complete(frame_path(o.out, plan.frame), in.width, in.height, in.channels))
+        ++w.skipped;
+      else
+        left.push_back(std::move(plan));
+    }
+    w.plans = std::move(left);
+  }
   return w;
 }
 
@@ -180,6 +191,9 @@ void print_notes(const Settings& s, const Work& w) {
   if (w.strict_dropped > 0)
     note("--edges strict: left out " + std::to_string(w.strict_dropped) +
          " output frame(s) whose filter support reaches past the input frames");
+  if (w.skipped > 0)
+    note("--skip-existing: " + std::to_string(w.skipped) + " output frame(s) already present, " +
+         std::to_string(w.plans.size()) + " to make");
   if (!w.inputs.missing.empty())
     note("skipping " + std::to_string(w.inputs.missing.size()) + " missing input frame(s), first " +
          std::to_string(w.inputs.missing.front()) + " (--allow-missing)");
@@ -211,6 +225,10 @@ int run(const Options& o) {
   const bool show = !o.quiet;
   if (show) print_notes(s, w);
 
+  if (w.plans.empty()) {
+    if (show) std::cout << "every output frame is already present (--skip-existing): nothing to do\n";
+    return 0;
+  }
   const Device device = Device::open(o.device);
   const bool tty = show && ::isatty(STDERR_FILENO);
   FrameWriter writer(o.out, s.write);
@@ -263,6 +281,8 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--shutter-offset", o->shutter_offset, "Shift of the filter centre, in output frames (default 0)")
       ->type_name("FLOAT");
   app->add_flag("--allow-missing", o->allow_missing, "Skip missing input frames instead of failing");
+  app->add_flag("--skip-existing", o->skip_existing,
+                "Leave out the output frames whose file is already there and reads back whole (resume)");
   app->add_option("--threads", o->threads,
                   "Decoding threads, 1 to " + std::to_string(kMaxResampleThreads) +
                       " (default: from the hardware, 2 to 8); at most 2 decoded frames each in memory")

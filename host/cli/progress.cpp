@@ -13,15 +13,24 @@ std::string seconds_text(double s) {
 }
 
 void show_progress(std::int64_t done, std::int64_t total, double elapsed) {
+  show_progress(done, total, 0, 0, elapsed);
+}
+
+void show_progress(std::int64_t done, std::int64_t total, std::int64_t passes_done, std::int64_t passes,
+                   double elapsed) {
   constexpr int kWidth = 30;
-  const int filled = static_cast<int>(kWidth * done / std::max<std::int64_t>(total, 1));
-  std::string bar(static_cast<std::size_t>(filled), '#');
+  const double part = passes > 0 ? double(passes_done) / double(passes) : 0.0;
+  const double f = std::clamp((double(done) + part) / double(std::max<std::int64_t>(total, 1)), 0.0, 1.0);
+  std::string bar(static_cast<std::size_t>(kWidth * f), '#');
   bar.resize(kWidth, ' ');
-  const double eta =
-      done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
-  std::fprintf(stderr, "\r[%s] %lld/%lld frames, %s elapsed, ETA %s  ", bar.c_str(),
-               static_cast<long long>(done), static_cast<long long>(total),
-               seconds_text(elapsed).c_str(), done > 0 ? seconds_text(eta).c_str() : "?");
+  const double eta = f > 0 ? elapsed / f * (1.0 - f) : 0.0;
+  char in_frame[64] = "";
+  if (passes > 0)
+    std::snprintf(in_frame, sizeof in_frame, ", pass %lld/%lld", static_cast<long long>(passes_done),
+                  static_cast<long long>(passes));
+  std::fprintf(stderr, "\r[%s] %lld/%lld frames%s, %s elapsed, ETA %s  ", bar.c_str(),
+               static_cast<long long>(done), static_cast<long long>(total), in_frame,
+               seconds_text(elapsed).c_str(), f > 0 ? seconds_text(eta).c_str() : "?");
   std::fflush(stderr);
 }
 

@@ -73,6 +73,7 @@ ScheduleArgs::ScheduleArgs(CLI::App& app, Defaults defaults) {
   auto* samples = app.add_option("--samples", samples_, "Passes per frame, N >= 1")->type_name("N");
   if (defaults.samples <= 0) samples->required();
   else samples->capture_default_str();
+  samples_option_ = samples;
   app.add_option("--weighting", weighting_, "weighted (t on the points, w ~ h(t)) or importance (t ~ |h|, w = sign/N)")
       ->type_name("W")
       ->capture_default_str();
@@ -96,6 +97,9 @@ ScheduleSetup ScheduleArgs::resolve() const {
   s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
   if (!note.empty()) s.notes.push_back(note);
   s.options.samples = parse_integer_option("--samples", samples_, 1, kMaxSamples);
+  // The comb draws one pass whatever N is: a default N the user never typed
+  // is not worth the schedule's "--samples N ignored" note.
+  if (s.filter->is_comb() && samples_option_->count() == 0) s.options.samples = 1;
   s.options.weighting = with_option("--weighting", [&] { return parse_weighting(weighting_); });
   s.options.points = with_option("--points", [&] { return parse_points(points_); });
   s.options.seed = parse_seed(seed_);

@@ -51,6 +51,7 @@ class ScheduleArgs {
       normalize_ = "sum", scramble_ = "owen", spatial_ = "gaussian:sigma=1", spatial_samples_ = "1",
       shutter_offset_ = "0";
   bool joint_ = false;
+  const CLI::Option* samples_option_ = nullptr;
 };
 
 // Helpers for commands' own numeric options, with the same messages:

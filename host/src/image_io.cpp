@@ -104,6 +104,17 @@ Image read_image(const std::string& path) {
   return img;
 }
 
+bool image_complete(const std::string& path, int width, int height, int channels) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  try {
+    const Image img = read_image(path);
+    return img.width == width && img.height == height && img.channels == channels;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 ImageSpec read_image_into(const std::string& path,
                           const std::function<void*(const ImageSpec&, std::size_t)>& dest) {
   // EXR through OpenEXR's core C library (OpenEXR >= 3.1; OpenImageIO calls it
@@ -135,6 +146,13 @@ ImageSpec read_image_into(const std::string& path,
     throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
   in->close();
   return out;
+}
+
+void check_exr_compression(const std::string& name) {
+  static const char* const kLossless[] = {"none", "rle", "zips", "zip", "piz"};
+  if (std::find(std::begin(kLossless), std::end(kLossless), name) == std::end(kLossless))
+    throw InputError("--exr-compression: unknown compression '" + echo(name) +
+                     "' (use none, rle, zips, zip or piz; all lossless)");
 }
 
 void check_image_extension(const std::string& path) {
@@ -206,7 +224,7 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
 namespace {
 
 // Where a pattern's frame number goes: the first printf-style %d / %0Nd, else
-// the last run of '#' (zero-padded to its length).
+// the one run of '#' (zero-padded to its length; two runs are refused).
 struct Placeholder {
   std::size_t pos = 0, length = 0;
   int width = 0;
@@ -252,6 +270,15 @@ std::optional<Placeholder> find_placeholder(const std::string& pattern) {
   while (begin > 0 && pattern[begin - 1] == '#') --begin;
   if (end - begin + 1 > static_cast<std::size_t>(kMaxFramePadding))
     too_wide(pattern, std::to_string(end - begin + 1));
+  // One number per name: a second run would stay literal, silently (only the
+  // last run was once replaced, so "f.##.####.exr" named every frame f.##.*).
+  if (const auto first = pattern.find('#'); first < begin) {
+    int runs = 1;
+    for (std::size_t i = first; i < begin; ++i) runs += pattern[i] == '#' && (i + 1 == begin || pattern[i + 1] != '#');
+    throw InputError("frame pattern '" + echo(pattern, 100) + "' has " + std::to_string(runs) +
+                     " runs of '#': the frame number goes in one (keep one run, or write it as %04d, "
+                     "which leaves every '#' as it is)");
+  }
   return Placeholder{begin, end - begin + 1, static_cast<int>(end - begin + 1), true};
 }
 

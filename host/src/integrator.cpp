@@ -2,6 +2,8 @@
 
 #include "accumcl/tile_bounds.hpp"
 
+#include <algorithm>
+
 namespace accumcl {
 
 PassIntegrator::PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule,
@@ -17,32 +19,50 @@ void PassIntegrator::enqueue(std::int64_t frame) {
   std::vector<double> weights;
   for (const Pass& p : s.passes) weights.push_back(p.weight);
   target_.check_weights(weights);
-  rasterizer_.set_passes(frame, s.passes);
   std::vector<float> w;
   for (double x : weights) w.push_back(static_cast<float>(x));
   stats_.passes = static_cast<std::int64_t>(s.passes.size());
+  // The fused kernels read every pass's records in their one launch; the
+  // multi-pass paths upload them a chunk at a time (for_each_chunk).
+  if (fused_) rasterizer_.set_passes(frame, s.passes);
   if (cull_) {
     const TileBounds bounds =
         plan_tile_bounds(rasterizer_.scene(), frame, s.passes, rasterizer_.sample_reach());
     // Nothing to leave out: the full render's kernels, which cost no lists.
-    if (!bounds.culls_nothing) return enqueue_culled(bounds, w);
+    if (!bounds.culls_nothing) return enqueue_culled(frame, s.passes, bounds, w);
   }
-  enqueue_full(w);
+  enqueue_full(frame, s.passes, w);
 }
 
-void PassIntegrator::enqueue_full(const std::vector<float>& weights) {
+void PassIntegrator::for_each_chunk(std::int64_t frame, std::span<const Pass> passes,
+                                    const std::function<void(std::size_t, std::size_t)>& draw) {
+  const std::size_t n = passes.size();
+  for (std::size_t first = 0; first < n; first += kPassChunk) {
+    const std::size_t count = std::min<std::size_t>(kPassChunk, n - first);
+    // Blocking: returns once the chunk before is drawn (same in-order queue).
+    rasterizer_.set_passes(frame, passes.subspan(first, count));
+    if (progress_ && n > kPassChunk) progress_(static_cast<std::int64_t>(first), static_cast<std::int64_t>(n));
+    draw(first, count);
+  }
+}
+
+void PassIntegrator::enqueue_full(std::int64_t frame, std::span<const Pass> passes,
+                                  const std::vector<float>& weights) {
   const Scene& scene = rasterizer_.scene();
   stats_.pixel_passes = std::int64_t(scene.width) * scene.height * stats_.passes;
   if (fused_) return rasterizer_.fused(target_.fused_binding());
   target_.begin_frame();
-  for (int i = 0; i < rasterizer_.num_passes(); ++i) {
-    rasterizer_.rasterize(i, target_.color_buffer());
-    target_.add_pass(i, weights[static_cast<std::size_t>(i)]);
-  }
+  for_each_chunk(frame, passes, [&](std::size_t first, std::size_t count) {
+    for (std::size_t i = 0; i < count; ++i) {
+      rasterizer_.rasterize(static_cast<int>(i), target_.color_buffer());
+      target_.add_pass(static_cast<int>(first + i), weights[first + i]);
+    }
+  });
   target_.end_frame();
 }
 
-void PassIntegrator::enqueue_culled(const TileBounds& bounds, const std::vector<float>& weights) {
+void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> passes, const TileBounds& bounds,
+                                    const std::vector<float>& weights) {
   const Scene& scene = rasterizer_.scene();
   std::int64_t still_pixels = 0, active_pixels = 0;
   for (std::int32_t k : bounds.still_tiles) still_pixels += bounds.pixels(k, scene.width, scene.height);
@@ -52,17 +72,19 @@ void PassIntegrator::enqueue_culled(const TileBounds& bounds, const std::vector<
   if (fused_) return rasterizer_.fused_tiles(target_.fused_binding());
   const TileSet still = rasterizer_.still_tiles(), active = rasterizer_.active_tiles();
   target_.begin_frame();
-  // Still tiles: one rasterization (any pass's: only still objects reach
-  // them), then every pass's ACCUM of that colour in pass order.
-  if (still.count > 0) {
-    rasterizer_.rasterize_tiles(0, still, target_.color_buffer());
-    target_.add_still_tiles(weights, still);
-  }
-  if (active.count > 0)
-    for (int i = 0; i < rasterizer_.num_passes(); ++i) {
-      rasterizer_.rasterize_tiles(i, active, target_.color_buffer());
-      target_.add_pass_tiles(i, weights[static_cast<std::size_t>(i)], active);
+  for_each_chunk(frame, passes, [&](std::size_t first, std::size_t count) {
+    // Still tiles: one rasterization (any pass's: only still objects reach
+    // them), then every pass's ACCUM of that colour in pass order.
+    if (first == 0 && still.count > 0) {
+      rasterizer_.rasterize_tiles(0, still, target_.color_buffer());
+      target_.add_still_tiles(weights, still);
     }
+    if (active.count > 0)
+      for (std::size_t i = 0; i < count; ++i) {
+        rasterizer_.rasterize_tiles(static_cast<int>(i), active, target_.color_buffer());
+        target_.add_pass_tiles(static_cast<int>(first + i), weights[first + i], active);
+      }
+  });
   target_.end_frame();
 }
 

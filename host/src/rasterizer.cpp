@@ -110,7 +110,7 @@ void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
     sample_reach_ = std::max({sample_reach_, std::fabs(q.dx), std::fabs(q.dy)});
 }
 
-void Rasterizer::set_passes(std::int64_t frame, const std::vector<Pass>& passes) {
+void Rasterizer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
   std::vector<ObjectRecord> records;
   records.reserve(passes.size() * scene_.objects.size());
   std::vector<cl_float4> offsets;

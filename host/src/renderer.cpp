@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <string>
 
 namespace accumcl {
@@ -28,8 +30,21 @@ std::shared_ptr<const Filter> spatial_of(const RenderOptions& o) {
   return o.spatial ? o.spatial : parse_filter(kDefaultSpatialFilter);
 }
 
+// MemAvailable of /proc/meminfo (what can be allocated without swapping);
+// 0 when unknown.
+std::uint64_t host_available_bytes() {
+  std::ifstream in("/proc/meminfo");
+  for (std::string key; in >> key;) {
+    std::uint64_t kib = 0;
+    in >> kib;
+    if (key == "MemAvailable:") return kib * 1024;
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
+  return 0;
+}
+
 // Every device buffer must fit the device's largest allocation, and all of
-// them its memory.
+// them its memory; a frame must fit the host's memory.
 void check_fits(const Device& device, const AccumConfig& c) {
   const auto elements = static_cast<std::uint64_t>(c.width) * c.height * c.channels;
   const std::uint64_t color = elements * (c.color == ColorFormat::Unorm8 ? 1 : 4);
@@ -42,6 +57,15 @@ void check_fits(const Device& device, const AccumConfig& c) {
                      " is too large for the device: its buffers need " + mib(color + acc) +
                      " (one of " + mib(largest) + "); " + d.name + " allows " +
                      mib(d.max_alloc) + " per buffer, " + mib(d.global_mem / 2) + " in all");
+  // The host holds each frame as floats (download_color) and, for an 8-bit
+  // file, its bytes; a CPU device's buffers live in host memory too. A frame
+  // that fits the device may not fit the machine (16384^2 RGB fp64: 12.8 GB).
+  const std::uint64_t host = elements * 4 + elements + ((d.type & CL_DEVICE_TYPE_CPU) ? color + acc : 0);
+  const std::uint64_t available = host_available_bytes();
+  if (available && host > available)
+    throw InputError("scene " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                     " is too large for this machine: a frame needs " + mib(host) +
+                     " of host memory, " + mib(available) + " are available");
 }
 
 }  // namespace
@@ -124,18 +148,33 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
   // up from first (never past last), so no frame number wraps either.
   const std::int64_t total = range.size();
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::int64_t i = 0; i < total; ++i) {
+  std::int64_t i = 0;
+  if (sink.passes)
+    renderer.set_pass_progress([&](std::int64_t done, std::int64_t n) { sink.passes(i, total, done, n); });
+  struct Unset {  // the callback refers to this frame's locals
+    Renderer& r;
+    bool set;
+    ~Unset() {
+      if (set) r.set_pass_progress({});
+    }
+  } unset{renderer, bool(sink.passes)};
+  for (; i < total; ++i) {
     if (sink.progress) sink.progress(i, total);
     const std::int64_t k = range.first + i;
+    if (sink.skip && sink.skip(k)) {
+      ++stats.skipped;
+      continue;
+    }
     Image img = renderer.render(k);
     const FrameStats f = renderer.integrator().last_stats();
     stats.passes += f.passes;
     stats.pixel_passes += f.pixel_passes;
-    stats.mean_events += f.mean_events / double(total);
+    stats.mean_events += f.mean_events;  // divided by the frames rendered below
     stats.max_events = std::max(stats.max_events, f.max_events);
     sink.store(k, std::move(img));
     ++stats.frames;
   }
+  if (stats.frames > 0) stats.mean_events /= double(stats.frames);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sink.progress) sink.progress(total, total);
   return stats;

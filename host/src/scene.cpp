@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -346,6 +347,17 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
     for (std::size_t i = 0; i < objs.value().size(); ++i)
       s.objects.push_back(
           parse_object(Node(objs.value()[i], "objects[" + std::to_string(i) + "]"), base_dir));
+    // A bound that needs the scene's size: the fence's finest period.
+    const double min_period = Fence::min_period(s.width, s.height);
+    for (std::size_t i = 0; i < s.objects.size(); ++i)
+      if (const Fence* f = std::get_if<Fence>(&s.objects[i].shape); f && f->period < min_period) {
+        char what[200];
+        std::snprintf(what, sizeof what,
+                      "a period of %.3g px is finer than the renderer resolves in a %dx%d scene "
+                      "(at least %.3g px; its slat test runs in fp32)",
+                      f->period, s.width, s.height, min_period);
+        Node(objs.value()[i], "objects[" + std::to_string(i) + "]").at("period").fail(what);
+      }
     s.channels = required_channels(s);
     return s;
   } catch (const InputError& e) {

@@ -42,6 +42,11 @@ struct WriteOptions {
   std::string exr_compression;
 };
 
+// Throws InputError("--exr-compression: unknown compression ...") unless
+// `name` is one of the lossless OpenEXR compressions the commands take:
+// none, rle, zips, zip, piz.
+void check_exr_compression(const std::string& name);
+
 // What a file holds, without reading the pixels.
 struct ImageSpec {
   int width = 0, height = 0, channels = 0;
@@ -68,6 +73,11 @@ ImageSpec read_image_into(const std::string& path,
 // extension.
 void write_image(const std::string& path, const Image& image, const WriteOptions& options = {});
 
+// True when `path` holds an image that reads back whole, width x height with
+// `channels` channels: what --skip-existing (render, resample) takes for a
+// frame already done. A missing, truncated or other-sized file is false.
+bool image_complete(const std::string& path, int width, int height, int channels);
+
 // True when `path`'s extension is written as 8-bit integers.
 bool is_8bit_format(const std::string& path);
 
@@ -79,9 +89,10 @@ void check_image_extension(const std::string& path);
 std::uint8_t quantize_unorm8(float v);
 float srgb_encode(float linear);
 
-// Expands a frame PATTERN: runs of '#' (zero-padded to the run's length) or
-// one printf-style %d / %0Nd. A pattern with neither is an InputError, and so
-// is one padded wider than kMaxFramePadding digits (here and in
+// Expands a frame PATTERN: one printf-style %d / %0Nd (the first; any '#'
+// then stays literal), else one run of '#' (zero-padded to the run's length).
+// A pattern with neither is an InputError, and so is one with two runs of '#'
+// and no %d, or one padded wider than kMaxFramePadding digits (here and in
 // has_frame_placeholder and frame_pattern_parts).
 inline constexpr int kMaxFramePadding = 128;
 std::string frame_path(const std::string& pattern, std::int64_t frame);

@@ -15,6 +15,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
+#include <vector>
 
 namespace accumcl {
 
@@ -29,6 +31,10 @@ struct FrameStats {
   std::int64_t max_events = 0;
 };
 
+// Called within a frame with (passes done, passes of the frame), so that a
+// heavy frame shows progress; may be empty.
+using PassProgress = std::function<void(std::int64_t, std::int64_t)>;
+
 class Integrator {
  public:
   virtual ~Integrator() = default;
@@ -36,7 +42,17 @@ class Integrator {
   virtual void enqueue(std::int64_t frame) = 0;
   virtual Image download() const = 0;
   virtual FrameStats last_stats() const = 0;
+  // Integrators with passes report them as they go (multi-pass, by chunk).
+  virtual void set_pass_progress(PassProgress) {}
 };
+
+// The multi-pass path enqueues a frame's passes kPassChunk at a time: the
+// object records of one chunk are uploaded, and the host waits for the chunk
+// before to finish (the upload is blocking on the same in-order queue), so
+// that host memory and the queue's length stay bounded whatever N is (once,
+// all N passes' records and 2N commands were queued at once: 6 GB at
+// --samples 1e7). The fused kernel reads every pass's records in one launch.
+inline constexpr int kPassChunk = 4096;
 
 class PassIntegrator final : public Integrator {
  public:
@@ -49,6 +65,7 @@ class PassIntegrator final : public Integrator {
   void enqueue(std::int64_t frame) override;
   Image download() const override { return target_.download_color(); }
   FrameStats last_stats() const override { return stats_; }
+  void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
 
  private:
   Rasterizer& rasterizer_;
@@ -57,8 +74,15 @@ class PassIntegrator final : public Integrator {
   bool fused_ = false;
   bool cull_ = true;
   FrameStats stats_;
-  void enqueue_full(const std::vector<float>& weights);
-  void enqueue_culled(const TileBounds& bounds, const std::vector<float>& weights);
+  PassProgress progress_;
+  // The multi-pass paths upload the passes' records kPassChunk at a time.
+  void enqueue_full(std::int64_t frame, std::span<const Pass> passes, const std::vector<float>& weights);
+  void enqueue_culled(std::int64_t frame, std::span<const Pass> passes, const TileBounds& bounds,
+                      const std::vector<float>& weights);
+  // Uploads each chunk's records (blocking: the chunk before is drawn by
+  // then), reports progress, and calls draw(first, count).
+  void for_each_chunk(std::int64_t frame, std::span<const Pass> passes,
+                      const std::function<void(std::size_t first, std::size_t count)>& draw);
 };
 
 }  // namespace accumcl

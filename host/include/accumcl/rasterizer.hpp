@@ -11,6 +11,7 @@
 #include "accumcl/tile_bounds.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace accumcl {
@@ -52,7 +53,7 @@ class Rasterizer {
   void set_pattern(const std::vector<SpatialSample>& pattern);
   // The passes of output frame `frame` (absolute time frame + t_i, offsets
   // dx_i, dy_i); uploads one set of object records per pass.
-  void set_passes(std::int64_t frame, const std::vector<Pass>& passes);
+  void set_passes(std::int64_t frame, std::span<const Pass> passes);
   int num_passes() const { return num_passes_; }
 
   // Enqueues pass `pass` into `color` (width*height*channels, of the colour

@@ -94,6 +94,7 @@ class Renderer {
   const Rasterizer* rasterizer() const { return rasterizer_.get(); }
   // The integrator (a PassIntegrator, or an ExactIntegrator with --integrate exact).
   const Integrator& integrator() const { return *integrator_; }
+  void set_pass_progress(PassProgress progress) { integrator_->set_pass_progress(std::move(progress)); }
 
  private:
   const Device& device_;
@@ -108,7 +109,8 @@ class Renderer {
 
 // What render_frames did.
 struct RenderStats {
-  std::int64_t frames = 0;
+  std::int64_t frames = 0;   // rendered
+  std::int64_t skipped = 0;  // left out by FrameSink::skip
   std::int64_t passes = 0;  // summed over frames
   std::int64_t pixel_passes = 0;  // pixels rasterized, summed over passes and frames
   double seconds = 0;       // wall time of the loop
@@ -123,6 +125,11 @@ struct FrameSink {
   std::function<void(std::int64_t, Image&&)> store;
   // Called before each frame and at the end with (done, total); may be empty.
   std::function<void(std::int64_t, std::int64_t)> progress;
+  // True for a frame not to render (already on disk: --skip-existing); may be empty.
+  std::function<bool(std::int64_t)> skip;
+  // Within a frame of more than kPassChunk passes (multi-pass): (frames done,
+  // total, passes done in this frame, its passes); may be empty.
+  std::function<void(std::int64_t, std::int64_t, std::int64_t, std::int64_t)> passes;
 };
 
 // Renders frames range.first..range.last in order into `sink`: the frame loop

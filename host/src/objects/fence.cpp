@@ -2,6 +2,8 @@
 
 #include "object_math.hpp"
 
+#include <cmath>
+
 namespace accumcl {
 using namespace objects;
 
@@ -14,6 +16,10 @@ Fence Fence::parse(const ObjectFields& f, Vec2& position) {
   }
   if (f.has("position")) position = f.vec2("position");
   return o;
+}
+
+double Fence::min_period(int width, int height) {
+  return std::ldexp(1.0, std::ilogb(double(width) + double(height)) - 23 + 8);
 }
 
 bool Fence::coloured(const std::array<float, 3>& color) const { return !grey(color); }
