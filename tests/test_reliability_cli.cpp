@@ -131,33 +131,40 @@ TEST(ManyPasses, MultiPassMemoryGrowsOnlyByTheSchedule) {
 class ManyPassesRender : public testing::DeviceTest {};
 
 // The chunks give the same frame as one launch of every pass (snorm16 is
-// exact: a pass dropped or drawn twice at a chunk's edge would show), and a
-// frame of more than one chunk reports its passes as they go.
+// exact: a pass dropped or drawn twice at a chunk's edge would show), on a
+// fence that covers every tile and on a small moving star whose frame has
+// still tiles (the culled path), and a frame of more than one chunk reports
+// its passes as they go.
 TEST_F(ManyPassesRender, ChunkedPassesEqualTheFusedKernelAndReportProgress) {
-  Scene scene = testing::scene(24, 4, {testing::fence(6, 0.5, {0.25, 0}, testing::velocity(3, 0))});
-  RenderOptions o;
-  o.filter = parse_filter("gaussian");
-  o.schedule.samples = 2 * kPassChunk + 5;
-  o.spatial_samples = 1;
-  o.accum.accum = AccumFormat::Snorm16;
-  Renderer passes(device(), scene, o);
-  o.fused = true;
-  Renderer fused(device(), scene, o);
+  const std::vector<Scene> scenes = {
+      testing::scene(24, 4, {testing::fence(6, 0.5, {0.25, 0}, testing::velocity(3, 0))}),
+      testing::scene(64, 32, {testing::star({12, 12}, 8, 6, testing::velocity(2, 0))}, {0.2f, 0.2f, 0.2f})};
+  for (const Scene& scene : scenes) {
+    SCOPED_TRACE(std::to_string(scene.width) + "x" + std::to_string(scene.height));
+    RenderOptions o;
+    o.filter = parse_filter("gaussian");
+    o.schedule.samples = 2 * kPassChunk + 5;
+    o.spatial_samples = 1;
+    o.accum.accum = AccumFormat::Snorm16;
+    Renderer passes(device(), scene, o);
+    o.fused = true;
+    Renderer fused(device(), scene, o);
 
-  std::vector<std::pair<std::int64_t, std::int64_t>> seen;
-  FrameSink sink;
-  Image got;
-  sink.store = [&](std::int64_t, Image&& img) { got = std::move(img); };
-  sink.passes = [&](std::int64_t frame, std::int64_t frames, std::int64_t done, std::int64_t n) {
-    EXPECT_EQ(frame, 0);
-    EXPECT_EQ(frames, 1);
-    seen.emplace_back(done, n);
-  };
-  render_frames(passes, {0, 0}, sink);
-  EXPECT_EQ(got.pixels, fused.render(0).pixels);
-  const std::int64_t n = o.schedule.samples;
-  const std::vector<std::pair<std::int64_t, std::int64_t>> want{{0, n}, {kPassChunk, n}, {2 * kPassChunk, n}};
-  EXPECT_EQ(seen, want);
+    std::vector<std::pair<std::int64_t, std::int64_t>> seen;
+    FrameSink sink;
+    Image got;
+    sink.store = [&](std::int64_t, Image&& img) { got = std::move(img); };
+    sink.passes = [&](std::int64_t frame, std::int64_t frames, std::int64_t done, std::int64_t n) {
+      EXPECT_EQ(frame, 0);
+      EXPECT_EQ(frames, 1);
+      seen.emplace_back(done, n);
+    };
+    render_frames(passes, {0, 0}, sink);
+    EXPECT_EQ(got.pixels, fused.render(0).pixels);
+    const std::int64_t n = o.schedule.samples;
+    const std::vector<std::pair<std::int64_t, std::int64_t>> want{{0, n}, {kPassChunk, n}, {2 * kPassChunk, n}};
+    EXPECT_EQ(seen, want);
+  }
 }
 
 // #9: fp16 overflow to infinity is the format's, kept; a note counts it.
