@@ -3,6 +3,8 @@
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,17 +32,25 @@ std::shared_ptr<const Filter> spatial_of(const RenderOptions& o) {
   return o.spatial ? o.spatial : parse_filter(kDefaultSpatialFilter);
 }
 
-// MemAvailable of /proc/meminfo (what can be allocated without swapping);
-// 0 when unknown.
+// What the process may still allocate: MemAvailable of /proc/meminfo (what
+// can be allocated without swapping), and at most its data limit (ulimit -d,
+// which counts the heap and private mappings); 0 when neither is known.
 std::uint64_t host_available_bytes() {
+  std::uint64_t available = 0;
   std::ifstream in("/proc/meminfo");
   for (std::string key; in >> key;) {
     std::uint64_t kib = 0;
     in >> kib;
-    if (key == "MemAvailable:") return kib * 1024;
+    if (key == "MemAvailable:") {
+      available = kib * 1024;
+      break;
+    }
     in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
   }
-  return 0;
+  rlimit data{};
+  if (::getrlimit(RLIMIT_DATA, &data) == 0 && data.rlim_cur != RLIM_INFINITY)
+    available = available ? std::min<std::uint64_t>(available, data.rlim_cur) : data.rlim_cur;
+  return available;
 }
 
 // Every device buffer must fit the device's largest allocation, and all of
@@ -65,7 +75,8 @@ void check_fits(const Device& device, const AccumConfig& c) {
   if (available && host > available)
     throw InputError("scene " + std::to_string(c.width) + "x" + std::to_string(c.height) +
                      " is too large for this machine: a frame needs " + mib(host) +
-                     " of host memory, " + mib(available) + " are available");
+                     " of host memory, the process may allocate " + mib(available) +
+                     " (MemAvailable, ulimit -d)");
 }
 
 }  // namespace
