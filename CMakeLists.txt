@@ -12,6 +12,10 @@ option(ACCUMCL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ACCUMCL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # libFuzzer targets of tests/fuzz/ (clang only; `make fuzz`, docs/sanitizers.md).
 option(ACCUMCL_FUZZ "Build the libFuzzer targets (clang), everything with ASan + UBSan" OFF)
+# MPI (docs/cluster.md): render, study and resample distributed over the
+# ranks of mpirun/srun when an MPI is found; without one the command is the
+# same, single-process, and refuses --mpi.
+option(ACCUMCL_MPI "Build MPI support when an MPI library is found" ON)
 
 include(GNUInstallDirs)
 
@@ -31,6 +35,18 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # Random123: the host's Philox (host/src/random.cpp); no shipped kernel
 # includes it, so no include path goes into the kernel build options.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+if(ACCUMCL_MPI)
+  # Only the C API is used (from C++): no C++ bindings.
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "accumcl: MPI on (MPI ${MPI_CXX_VERSION}, launcher ${MPIEXEC_EXECUTABLE})")
+elseif(ACCUMCL_MPI)
+  message(STATUS "accumcl: MPI off (no MPI found: install libopenmpi-dev openmpi-bin, or `make deps`)")
+else()
+  message(STATUS "accumcl: MPI off (ACCUMCL_MPI=OFF)")
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(ACCUMCL_FUZZ)
@@ -93,6 +109,11 @@ file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host
 add_executable(accumcl_cli ${ACCUMCL_CLI_SOURCES})
 set_target_properties(accumcl_cli PROPERTIES OUTPUT_NAME accumcl)
 target_link_libraries(accumcl_cli PRIVATE accumcl::accumcl CLI11::CLI11)
+if(MPI_CXX_FOUND)
+  # Only host/cli/mpi_session.cpp includes <mpi.h>.
+  target_compile_definitions(accumcl_cli PRIVATE ACCUMCL_HAVE_MPI=1)
+  target_link_libraries(accumcl_cli PRIVATE MPI::MPI_CXX)
+endif()
 # `accumcl filters --plot` and `accumcl study` find their Python scripts
 # relative to the executable (host/cli/share_script.cpp): installed in <prefix>/share/accumcl below, and
 # in the build tree in share/accumcl beside the executable, copied here.

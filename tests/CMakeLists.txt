@@ -44,3 +44,12 @@ add_test(NAME ObjectRecords.AddedFieldWithoutItsCountFailsToCompile
          COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/tmp/record_layout
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/objects/record_layout_probe.cmake)
+
+# accumcl under mpirun (tests/mpi/, docs/cluster.md), where CMake found MPI.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  add_executable(test_mpi ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.cpp)
+  target_link_libraries(test_mpi PRIVATE accumcl_testing)
+  target_compile_definitions(test_mpi PRIVATE ACCUMCL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi accumcl_cli)
+  gtest_discover_tests(test_mpi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

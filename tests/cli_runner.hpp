@@ -34,13 +34,14 @@ inline std::string temp_dir(const std::string& name) {
   return p.string();
 }
 
-// `args` is appended to the command verbatim (quote it yourself).
-inline CliResult run_cli(const std::string& args) {
+// `args` is appended to the command verbatim (quote it yourself); `launcher`
+// goes in front of the command ("mpirun -n 2", quoted by the caller).
+inline CliResult run_cli(const std::string& args, const std::string& launcher = "") {
   static int counter = 0;
   const std::string dir = std::string(ACCUMCL_TEST_TMP) + "/cli";
   std::filesystem::create_directories(dir);
   const std::string base = dir + "/run" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-  const std::string cmd = std::string("'") + ACCUMCL_CLI_PATH + "' " + args + " >'" + base +
+  const std::string cmd = launcher + (launcher.empty() ? "" : " ") + "'" + ACCUMCL_CLI_PATH + "' " + args + " >'" + base +
                           ".out' 2>'" + base + ".err' </dev/null";
   const int raw = std::system(cmd.c_str());
   CliResult r;

@@ -2,6 +2,8 @@
 // the emulated accumulation buffer (or T-buffer). docs/render.md.
 #include "buffer_options.hpp"
 #include "command.hpp"
+#include "distributed.hpp"
+#include "mpi_session.hpp"
 #include "progress.hpp"
 #include "schedule_options.hpp"
 
@@ -66,6 +68,9 @@ int run(const RenderArgs& a) {
                      "(#### or %04d)");
   auto out_path = [&](std::int64_t k) { return numbered ? frame_path(a.out, k) : a.out; };
   with_option("--out", [&] { check_image_extension(a.out); });
+  // An output that cannot be written fails now, not after the first frame.
+  make_writable_directory(std::filesystem::path(out_path(first)).parent_path().string(),
+                          "--out " + a.out);
 
   RenderOptions o;
   o.filter = sched.filter;
@@ -113,7 +118,7 @@ int run(const RenderArgs& a) {
     }
   }
 
-  const bool show = !a.quiet && ::isatty(STDERR_FILENO);
+  const bool show = !a.quiet && g_prints_once && ::isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   WriteOptions wo;
   wo.transfer = transfer;
@@ -143,31 +148,32 @@ int run(const RenderArgs& a) {
       show_progress(done, total, pass, passes,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
-  const RenderStats stats = render_frames(renderer, {first, last}, sink);
+  const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink);
   const std::int64_t total = stats.frames, passes = stats.passes;
   const double sec = stats.seconds;
-  if (!a.quiet) {
+  if (!a.quiet && g_prints_once) {
     const Scene& s = renderer.scene();
+    const std::string ranks = mpi::ranks_text();
     const double pixel_passes = double(s.width) * s.height * double(passes);
     const auto spp = renderer.spatial_pattern().size();
     char line[256];
     if (exact)
       std::snprintf(line, sizeof line,
                     "rendered %lld frame%s (%dx%d, exact, %.1f events per sample on average, %lld "
-                    "at most, %zu spatial sample%s per pixel) in %.2f s: %.3g samples/s\n",
+                    "at most, %zu spatial sample%s per pixel) in %.2f s%s: %.3g samples/s\n",
                     static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
                     stats.mean_events, static_cast<long long>(stats.max_events), spp,
-                    spp == 1 ? "" : "s", sec,
+                    spp == 1 ? "" : "s", sec, ranks.c_str(),
                     double(s.width) * s.height * double(spp) * double(total) / std::max(sec, 1e-9));
     else
     // Rates count every pixel of every pass (what the frames amount to);
     // the share rasterized is what culling left to draw.
     std::snprintf(line, sizeof line,
                   "rendered %lld frame%s (%dx%d, %lld passes, %zu spatial sample%s per pixel) in "
-                  "%.2f s: %.3g pixel-passes/s, %.3g samples/s; rasterized %.3g samples per "
+                  "%.2f s%s: %.3g pixel-passes/s, %.3g samples/s; rasterized %.3g samples per "
                   "frame (%.3g%% of all)\n",
                   static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                  static_cast<long long>(passes), spp, spp == 1 ? "" : "s", sec,
+                  static_cast<long long>(passes), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
                   pixel_passes / std::max(sec, 1e-9),
                   pixel_passes * double(spp) / std::max(sec, 1e-9),
                   double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
@@ -209,6 +215,7 @@ Subcommand setup(CLI::App& root) {
                 "Rasterize every pixel and object in every pass (no tile culling, no still "
                 "tiles): the same frames, for comparison");
   add_device_option(*app, a->device);
+  mpi::add_mpi_flag(*app);
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
   app->add_flag("--skip-existing", a->skip_existing,
                 "Leave out the frames whose file is already there and reads back whole (resume an interrupted render)");
@@ -218,7 +225,7 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")
       ->type_name("linear|srgb")
       ->capture_default_str();
-  return {app, [a] { return run(*a); }};
+  return {app, [a] { return mpi::run([&] { return run(*a); }); }};
 }
 
 }  // namespace

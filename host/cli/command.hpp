@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
@@ -53,10 +54,25 @@ auto with_option(const char* option, F f) -> decltype(f()) {
   }
 }
 
-// Prints "accumcl: note: ..." to stderr.
+// Prints "accumcl: note: ..." to stderr (under MPI on rank 0 only: every
+// rank would print the same line).
 void note(const std::string& message);
-// Prints "accumcl: warning: ..." to stderr.
+// Prints "accumcl: warning: ..." to stderr (rank 0 only, as note()).
 void warn(const std::string& message);
+// False on the MPI ranks other than 0 (set by mpi_session.cpp): the lines
+// every rank would print alike (notes, summaries) come from rank 0 alone.
+extern bool g_prints_once;
+
+// The one line and the exit status an exception stands for: the command's
+// single translation of failures (main.cpp prints it; under MPI the failing
+// rank does). 2 for InputError, 1 for every runtime failure.
+int failure_status(const std::exception_ptr& failure, std::string& line);
+
+// Thrown where a failure has already been reported (its line printed):
+// main returns `status` and prints nothing more.
+struct Exit {
+  int status = 1;
+};
 
 }  // namespace accumcl::cli
 

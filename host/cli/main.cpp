@@ -3,8 +3,6 @@
 // 0 success, 2 bad input, 1 runtime failure.
 #include "command.hpp"
 
-#include "accumcl/device.hpp"
-#include "accumcl/error.hpp"
 #include "accumcl/output_file.hpp"
 
 #include <algorithm>
@@ -58,30 +56,18 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  // A failure the interrupt caused (a child killed by the same Ctrl-C) is
-  // not reported: the interrupt's thread ends the process with status 130.
-  const auto fail = [](int status, const std::string& line) {
-    wait_if_interrupted();
-    std::cerr << "accumcl: " << line << "\n";
-    return status;
-  };
   try {
     for (const cli::Subcommand& s : subs)
       if (s.app->parsed()) return s.run();
     std::cerr << "accumcl: no subcommand given (see accumcl --help)\n";
     return 2;
-  } catch (const InputError& e) {
-    return fail(2, first_line(e.what()));
-  } catch (const BuildError& e) {
-    return fail(1, e.what());
-  } catch (const DeviceError& e) {
-    return fail(1, first_line(e.what()));
-  } catch (const cl::Error& e) {
-    // The one place an OpenCL failure becomes a message (accumcl/error.hpp).
-    return fail(1, std::string(e.what()) + " failed: " + cl_error_name(e.err()));
-  } catch (const std::bad_alloc&) {
-    return fail(1, "out of memory");
-  } catch (const std::exception& e) {
-    return fail(1, first_line(e.what()));
+  } catch (...) {
+    // A failure the interrupt caused (a child killed by the same Ctrl-C) is
+    // not reported: the interrupt's thread ends the process with status 130.
+    wait_if_interrupted();
+    std::string line;
+    const int status = cli::failure_status(std::current_exception(), line);
+    if (!line.empty()) std::cerr << line << "\n";
+    return status;
   }
 }

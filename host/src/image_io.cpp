@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <optional>
 
@@ -173,6 +174,21 @@ void check_image_extension(const std::string& path) {
   if (ext.size() <= 1) throw InputError(path + ": no image extension " + kUse);  // "" or "."
   if (!is_8bit_ext(ext) && !is_float_format(ext))
     throw InputError(path + ": unknown image extension '" + ext + "' " + kUse);
+}
+
+void make_writable_directory(const std::string& dir, const std::string& name) {
+  const fs::path d = dir.empty() ? fs::path(".") : fs::path(dir);
+  std::error_code ec;
+  fs::create_directories(d, ec);
+  if (!fs::is_directory(d))
+    throw InputError(name + ": cannot create the directory (" +
+                     (ec ? ec.message() : std::string("a file of that name is in the way")) + ")");
+  const fs::path probe = d / (".accumcl-write-test" + std::to_string(::getpid()));
+  {
+    std::ofstream t(probe);
+    if (!t) throw InputError(name + ": the directory is not writable");
+  }
+  fs::remove(probe, ec);
 }
 
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {

@@ -563,17 +563,8 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
   const std::string scene_text = read_text(plan.scene_path);
   const Scene scene = load_scene(plan.scene_path);
 
-  std::error_code ec;
-  fs::create_directories(fs::path(dir) / "reference", ec);
-  if (ec || !fs::is_directory(fs::path(dir) / "reference"))
-    throw InputError("--out " + dir + ": cannot create the directory (" + ec.message() + ")");
-  {
-    const fs::path probe = fs::path(dir) / ".accumcl-write-test";
-    std::ofstream t(probe);
-    if (!t) throw InputError("--out " + dir + ": the directory is not writable");
-    t.close();
-    fs::remove(probe, ec);
-  }
+  make_writable_directory(dir, "--out " + dir);
+  make_writable_directory((fs::path(dir) / "reference").string(), "--out " + dir);
 
   ReferenceCache refs(device, plan, scene, scene_text, (fs::path(dir) / "reference").string(), cb);
   const std::int64_t max_n = *std::max_element(plan.samples.begin(), plan.samples.end());

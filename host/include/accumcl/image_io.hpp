@@ -85,6 +85,11 @@ bool is_8bit_format(const std::string& path);
 // it before any work so that a bad --out fails at once.
 void check_image_extension(const std::string& path);
 
+// Creates directory `dir` (and its parents) where it is missing and checks
+// that a file can be written in it, before any work: InputError "NAME: cannot
+// create the directory (why)" or "NAME: the directory is not writable".
+void make_writable_directory(const std::string& dir, const std::string& name);
+
 // Quantises as 8-bit outputs do: clamp to [0,1], round to nearest.
 std::uint8_t quantize_unorm8(float v);
 float srgb_encode(float linear);

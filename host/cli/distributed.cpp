@@ -1,0 +1,75 @@
+#include "distributed.hpp"
+
+#include "mpi_session.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+
+namespace accumcl::cli::distributed {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The job's totals from each rank's: frames and passes summed, the mean of
+// the per-frame event means over all frames, the largest maximum.
+RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double mean_sum,
+                      double seconds) {
+  RenderStats all;
+  all.frames = s.sum(mine.frames);
+  all.skipped = s.sum(mine.skipped);
+  all.passes = s.sum(mine.passes);
+  all.pixel_passes = s.sum(mine.pixel_passes);
+  const double means = s.sum(mean_sum);
+  all.mean_events = all.frames > 0 ? means / double(all.frames) : 0.0;
+  all.max_events = s.max(mine.max_events);
+  all.seconds = seconds;
+  return all;
+}
+
+// --split frames: rounds of R frames, frame i on rank i mod R; each round ends
+// in an agreement, so that a rank that fails stops every rank within a frame.
+RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
+  mpi::Session& s = mpi::Session::get();
+  const std::int64_t total = range.size(), ranks = s.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  FrameSink one;
+  one.store = sink.store;
+  one.skip = sink.skip;
+  one.passes = nullptr;  // progress comes from rank 0's frame count
+  RenderStats mine;
+  double mean_sum = 0;
+  const std::int64_t rounds = total / ranks + (total % ranks != 0);
+  for (std::int64_t r = 0; r < rounds; ++r) {
+    if (s.root() && sink.progress) sink.progress(std::min(r * ranks, total), total);
+    s.step([&] {
+      const std::int64_t i = r * ranks + s.rank();
+      if (i >= total) return;
+      const std::int64_t k = range.first + i;
+      const RenderStats f = accumcl::render_frames(renderer, {k, k}, one);
+      mine.frames += f.frames;
+      mine.skipped += f.skipped;
+      mine.passes += f.passes;
+      mine.pixel_passes += f.pixel_passes;
+      mean_sum += f.mean_events;
+      mine.max_events = std::max(mine.max_events, f.max_events);
+    });
+  }
+  if (s.root() && sink.progress) sink.progress(total, total);
+  return job_stats(s, mine, mean_sum, since(t0));
+}
+
+}  // namespace
+
+RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
+  const mpi::Session& s = mpi::Session::get();
+  if (!s.active()) return accumcl::render_frames(renderer, range, sink);
+  if (range.last < range.first) return {};
+  return by_frames(renderer, range, sink);
+}
+
+}  // namespace accumcl::cli::distributed

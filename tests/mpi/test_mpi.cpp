@@ -1,0 +1,117 @@
+// accumcl under mpirun (docs/cluster.md): the distributed commands against
+// their single-process runs, and failures on one rank or on all of them.
+// Built only when CMake found MPI; each test starts mpirun a few times.
+#include "cli_runner.hpp"
+
+#include "accumcl/image_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using accumcl::testing::run_cli;
+using accumcl::testing::temp_dir;
+
+const std::string kScene = std::string(ACCUMCL_SOURCE_DIR) + "/examples/picket_fence.json";
+
+std::string mpirun(int ranks) {
+  return std::string("'") + ACCUMCL_MPIEXEC + "' --allow-run-as-root --oversubscribe -n " +
+         std::to_string(ranks);
+}
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+std::vector<std::string> names_in(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The pixels of two image files, bit for bit (EXR headers carry a date).
+::testing::AssertionResult same_pixels(const std::string& a, const std::string& b) {
+  const accumcl::Image x = accumcl::read_image(a), y = accumcl::read_image(b);
+  if (x.width != y.width || x.height != y.height || x.channels != y.channels)
+    return ::testing::AssertionFailure() << a << " and " << b << " differ in size";
+  if (std::memcmp(x.pixels.data(), y.pixels.data(), x.pixels.size() * sizeof(float)) != 0)
+    return ::testing::AssertionFailure() << a << " and " << b << " differ in their pixels";
+  return ::testing::AssertionSuccess();
+}
+
+// The single-process render of frames 0-4 and the same under 2 and 3 ranks:
+// the same files, the same bits, one summary line naming the ranks.
+TEST(MpiRender, FramesOnTwoAndThreeRanksEqualTheSingleProcess) {
+  const std::string args = " --frames 0-4 --samples 8 --filter triangle";
+  const std::string one = temp_dir("mpi_frames_1");
+  const auto r1 = run_cli("render '" + kScene + "' --out '" + one + "/f.####.exr'" + args);
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  ASSERT_EQ(names_in(one).size(), 5u);
+  for (int ranks : {2, 3}) {
+    const std::string dir = temp_dir("mpi_frames_" + std::to_string(ranks));
+    const auto r = run_cli("render '" + kScene + "' --out '" + dir + "/f.####.exr'" + args, mpirun(ranks));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(count(r.out, "rendered 5 frames"), 1) << r.out;
+    EXPECT_EQ(count(r.out, "on " + std::to_string(ranks) + " ranks"), 1) << r.out;
+    EXPECT_EQ(names_in(dir), names_in(one));
+    for (const std::string& f : names_in(one)) EXPECT_TRUE(same_pixels(one + "/" + f, dir + "/" + f));
+  }
+}
+
+TEST(MpiRender, BadSceneExitsTwoOnEveryRankWithTheMessageOnce) {
+  const std::string dir = temp_dir("mpi_bad_scene");
+  std::ofstream(dir + "/bad.json") << R"({"width": 8, "frames": [0, 3], "objects": []})";
+  const auto single = run_cli("render '" + dir + "/bad.json' --out '" + dir + "/f.####.png'");
+  ASSERT_EQ(single.status, 2);
+  const std::string line = single.err.substr(0, single.err.find('\n'));
+  ASSERT_NE(line.find("height"), std::string::npos) << line;
+  const auto r = run_cli("render '" + dir + "/bad.json' --out '" + dir + "/f.####.png'", mpirun(3));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, line), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+}
+
+TEST(MpiRender, UnwritableOutputExitsTwoWithTheMessageOnce) {
+  const std::string dir = temp_dir("mpi_unwritable");
+  std::ofstream(dir + "/file") << "a file where the output directory would be";
+  const std::string out = " --out '" + dir + "/file/f.####.png' --frames 0-3 --samples 2";
+  const auto single = run_cli("render '" + kScene + "'" + out);
+  ASSERT_EQ(single.status, 2) << single.err;
+  ASSERT_NE(single.err.find("cannot create the directory"), std::string::npos) << single.err;
+  const auto r = run_cli("render '" + kScene + "'" + out, mpirun(2));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, "cannot create the directory"), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+}
+
+// Frame 1 cannot be written (a directory holds its name): rank 1 fails in
+// the first round, every rank stops there with its status, and the message
+// appears once; no later frame is rendered.
+TEST(MpiRender, OneFailingRankStopsEveryRank) {
+  const std::string dir = temp_dir("mpi_one_fails");
+  fs::create_directories(dir + "/f.0001.png");
+  const auto single = run_cli("render '" + kScene + "' --out '" + dir + "/f.####.png' --frames 0-7 --samples 2");
+  ASSERT_EQ(single.status, 1) << single.err;
+  ASSERT_NE(single.err.find("is a directory"), std::string::npos) << single.err;
+  fs::remove(dir + "/f.0000.png");
+  const auto r = run_cli("render '" + kScene + "' --out '" + dir + "/f.####.png' --frames 0-7 --samples 2",
+                         mpirun(2));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(count(r.err, "is a directory"), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+  EXPECT_TRUE(fs::exists(dir + "/f.0000.png"));
+  for (int k = 2; k <= 7; ++k) EXPECT_FALSE(fs::exists(dir + "/f.000" + std::to_string(k) + ".png")) << k;
+}
+
+}  // namespace
