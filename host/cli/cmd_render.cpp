@@ -33,6 +33,7 @@ struct RenderArgs {
   std::string integrate = "passes";
   std::string rolling = "0";
   std::string exr_compression = "zip";
+  std::string split = "frames";
   bool fused = false;
   bool full = false;
   bool quiet = false;
@@ -94,6 +95,7 @@ int run(const RenderArgs& a) {
   if (o.rolling_shutter != 0 && !exact)
     throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
                      "T-buffer paths would need each row's own time in the raster kernels)");
+  const distributed::Split split = distributed::parse_split(a.split);
   if (exact) {
     // Exact integration has no schedule and no buffer: say which options it ignores.
     std::string ignored;
@@ -148,7 +150,7 @@ int run(const RenderArgs& a) {
       show_progress(done, total, pass, passes,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
-  const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink);
+  const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink, split);
   const std::int64_t total = stats.frames, passes = stats.passes;
   const double sec = stats.seconds;
   if (!a.quiet && g_prints_once) {
@@ -216,6 +218,11 @@ Subcommand setup(CLI::App& root) {
                 "tiles): the same frames, for comparison");
   add_device_option(*app, a->device);
   mpi::add_mpi_flag(*app);
+  app->add_option("--split", a->split,
+                  "Under MPI, what the ranks share: frames (each frame on one rank) or passes "
+                  "(each frame's schedule in blocks, added up on rank 0; docs/cluster.md)")
+      ->type_name("frames|passes")
+      ->capture_default_str();
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
   app->add_flag("--skip-existing", a->skip_existing,
                 "Leave out the frames whose file is already there and reads back whole (resume an interrupted render)");

@@ -1,5 +1,6 @@
 #include "distributed.hpp"
 
+#include "command.hpp"
 #include "mpi_session.hpp"
 
 #include "accumcl/error.hpp"
@@ -63,10 +64,46 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
   return job_stats(s, mine, mean_sum, since(t0));
 }
 
+// --split passes: every rank draws its block of each frame; the blocks meet
+// on rank 0, which adds them up in rank order and stores the frame.
+RenderStats by_passes(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
+  mpi::Session& s = mpi::Session::get();
+  with_option("--split passes", [&] { renderer.check_split(); });
+  const std::int64_t total = range.size();
+  const auto t0 = std::chrono::steady_clock::now();
+  RenderStats mine;
+  for (std::int64_t i = 0; i < total; ++i) {
+    if (s.root() && sink.progress) sink.progress(i, total);
+    const std::int64_t k = range.first + i;
+    std::vector<std::uint8_t> part;
+    s.step([&] {
+      part = renderer.accumulate_part(k, s.rank(), s.size());
+      mine.passes += renderer.last_passes();
+      mine.pixel_passes += renderer.integrator().last_stats().pixel_passes;
+    });
+    const std::vector<std::vector<std::uint8_t>> parts = s.gather(part);
+    s.step([&] {
+      if (!s.root()) return;
+      sink.store(k, renderer.return_parts(parts));
+      ++mine.frames;
+    });
+  }
+  if (s.root() && sink.progress) sink.progress(total, total);
+  return job_stats(s, mine, 0.0, since(t0));
+}
+
 }  // namespace
 
-RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
+Split parse_split(std::string_view s) {
+  if (s == "frames") return Split::Frames;
+  if (s == "passes") return Split::Passes;
+  throw InputError("--split " + echo(std::string(s)) + ": expected frames or passes");
+}
+
+RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink,
+                          Split split) {
   const mpi::Session& s = mpi::Session::get();
+  if (split == Split::Passes) return by_passes(renderer, range, sink);
   if (!s.active()) return accumcl::render_frames(renderer, range, sink);
   if (range.last < range.first) return {};
   return by_frames(renderer, range, sink);

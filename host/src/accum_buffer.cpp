@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace accumcl {
 
@@ -224,6 +225,59 @@ std::vector<std::uint8_t> AccumBuffer::download_accum_raw() const {
   std::vector<std::uint8_t> raw(elements_ * accum_bytes_per_element(config_.accum));
   device_.queue().enqueueReadBuffer(accum_, CL_TRUE, 0, raw.size(), raw.data());
   return raw;
+}
+
+void AccumBuffer::upload_accum_raw(const std::vector<std::uint8_t>& raw) {
+  if (raw.size() != elements_ * accum_bytes_per_element(config_.accum))
+    throw std::invalid_argument("AccumBuffer::upload_accum_raw: " + std::to_string(raw.size()) +
+                                " bytes for a buffer of " +
+                                std::to_string(elements_ * accum_bytes_per_element(config_.accum)));
+  device_.queue().enqueueWriteBuffer(accum_, CL_TRUE, 0, raw.size(), raw.data());
+}
+
+void check_accum_split(const AccumConfig& config) {
+  switch (config.accum) {
+    case AccumFormat::Fp32:
+    case AccumFormat::Fp64: return;
+    case AccumFormat::Snorm16:
+      if (config.overflow == Overflow::Wrap) return;
+      throw InputError("--overflow saturate clamps each rank's partial sum, so the partial sums "
+                       "would not add up to one buffer's: use --overflow wrap (Mesa's) or --split "
+                       "frames");
+    case AccumFormat::Fp16:
+    case AccumFormat::Fp32c: break;
+  }
+  throw InputError("--accum " + to_string(config.accum) +
+                   ": partial sums of this format carry rounding state one addition does not "
+                   "combine; use fp32, fp64 or snorm16, or --split frames");
+}
+
+namespace {
+template <class T>
+void add_elements(std::vector<std::uint8_t>& sum, const std::vector<std::uint8_t>& part) {
+  for (std::size_t at = 0; at < sum.size(); at += sizeof(T)) {
+    T a, b;
+    std::memcpy(&a, sum.data() + at, sizeof(T));
+    std::memcpy(&b, part.data() + at, sizeof(T));
+    a = static_cast<T>(a + b);
+    std::memcpy(sum.data() + at, &a, sizeof(T));
+  }
+}
+}  // namespace
+
+void add_accum_raw(const AccumConfig& config, std::vector<std::uint8_t>& sum,
+                   const std::vector<std::uint8_t>& part) {
+  check_accum_split(config);
+  if (sum.size() != part.size())
+    throw std::invalid_argument("add_accum_raw: buffers of " + std::to_string(sum.size()) +
+                                " and " + std::to_string(part.size()) + " bytes");
+  switch (config.accum) {
+    case AccumFormat::Fp32: add_elements<float>(sum, part); break;
+    case AccumFormat::Fp64: add_elements<double>(sum, part); break;
+    // int16 wraps as Mesa's per-pass additions do: modulo 2^16, in uint16.
+    case AccumFormat::Snorm16: add_elements<std::uint16_t>(sum, part); break;
+    default: break;
+  }
 }
 
 namespace detail {

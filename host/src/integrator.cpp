@@ -16,22 +16,34 @@ PassIntegrator::PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, Sche
 
 void PassIntegrator::enqueue(std::int64_t frame) {
   const Schedule s = schedule_(frame);
+  draw(frame, s.passes, s.passes, true);
+}
+
+void PassIntegrator::enqueue_part(std::int64_t frame, std::size_t begin, std::size_t end) {
+  const Schedule s = schedule_(frame);
+  end = std::min(end, s.passes.size());
+  begin = std::min(begin, end);
+  draw(frame, s.passes, std::span<const Pass>(s.passes).subspan(begin, end - begin), false);
+}
+
+void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
+                          std::span<const Pass> passes, bool end) {
   std::vector<double> weights;
-  for (const Pass& p : s.passes) weights.push_back(p.weight);
+  for (const Pass& p : all) weights.push_back(p.weight);
   target_.check_weights(weights);
   std::vector<float> w;
-  for (double x : weights) w.push_back(static_cast<float>(x));
-  stats_.passes = static_cast<std::int64_t>(s.passes.size());
+  for (const Pass& p : passes) w.push_back(static_cast<float>(p.weight));
+  stats_.passes = static_cast<std::int64_t>(passes.size());
   // The fused kernels read every pass's records in their one launch; the
   // multi-pass paths upload them a chunk at a time (for_each_chunk).
-  if (fused_) rasterizer_.set_passes(frame, s.passes);
+  if (fused_) rasterizer_.set_passes(frame, passes);
   if (cull_) {
     const TileBounds bounds =
-        plan_tile_bounds(rasterizer_.scene(), frame, s.passes, rasterizer_.sample_reach());
+        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach());
     // Nothing to leave out: the full render's kernels, which cost no lists.
-    if (!bounds.culls_nothing) return enqueue_culled(frame, s.passes, bounds, w);
+    if (!bounds.culls_nothing) return enqueue_culled(frame, passes, bounds, w, end);
   }
-  enqueue_full(frame, s.passes, w);
+  enqueue_full(frame, passes, w, end);
 }
 
 void PassIntegrator::for_each_chunk(std::int64_t frame, std::span<const Pass> passes,
@@ -47,7 +59,7 @@ void PassIntegrator::for_each_chunk(std::int64_t frame, std::span<const Pass> pa
 }
 
 void PassIntegrator::enqueue_full(std::int64_t frame, std::span<const Pass> passes,
-                                  const std::vector<float>& weights) {
+                                  const std::vector<float>& weights, bool end) {
   const Scene& scene = rasterizer_.scene();
   stats_.pixel_passes = std::int64_t(scene.width) * scene.height * stats_.passes;
   if (fused_) return rasterizer_.fused(target_.fused_binding());
@@ -58,11 +70,11 @@ void PassIntegrator::enqueue_full(std::int64_t frame, std::span<const Pass> pass
       target_.add_pass(static_cast<int>(first + i), weights[first + i]);
     }
   });
-  target_.end_frame();
+  if (end) target_.end_frame();
 }
 
 void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> passes, const TileBounds& bounds,
-                                    const std::vector<float>& weights) {
+                                    const std::vector<float>& weights, bool end) {
   const Scene& scene = rasterizer_.scene();
   std::int64_t still_pixels = 0, active_pixels = 0;
   for (std::int32_t k : bounds.still_tiles) still_pixels += bounds.pixels(k, scene.width, scene.height);
@@ -85,7 +97,7 @@ void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> pa
         target_.add_pass_tiles(static_cast<int>(first + i), weights[first + i], active);
       }
   });
-  target_.end_frame();
+  if (end) target_.end_frame();
 }
 
 }  // namespace accumcl

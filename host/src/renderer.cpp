@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -189,6 +190,42 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sink.progress) sink.progress(total, total);
   return stats;
+}
+
+void Renderer::check_split() const {
+  if (options_.integrate == Integrate::Exact)
+    throw InputError("--integrate exact has no passes to split: use --split frames");
+  if (options_.hardware.kind == Hardware::Kind::TBuffer)
+    throw InputError("--hardware " + to_string(options_.hardware) +
+                     " averages its M sub-buffers at scan-out, it keeps no sum to split: use "
+                     "--hardware accum or --split frames");
+  check_accum_split(config_);
+}
+
+std::vector<std::uint8_t> Renderer::accumulate_part(std::int64_t frame, int part, int parts) {
+  check_split();
+  if (parts < 1 || part < 0 || part >= parts)
+    throw std::invalid_argument("Renderer::accumulate_part: part " + std::to_string(part) +
+                                " of " + std::to_string(parts));
+  const auto n = static_cast<std::uint64_t>(schedule(frame).passes.size());
+  const auto begin = static_cast<std::size_t>(n * static_cast<std::uint64_t>(part) /
+                                              static_cast<std::uint64_t>(parts));
+  const auto end = static_cast<std::size_t>(n * static_cast<std::uint64_t>(part + 1) /
+                                            static_cast<std::uint64_t>(parts));
+  auto& pass = static_cast<PassIntegrator&>(*integrator_);
+  pass.enqueue_part(frame, begin, end);
+  return static_cast<const AccumBuffer&>(*target_).download_accum_raw();
+}
+
+Image Renderer::return_parts(const std::vector<std::vector<std::uint8_t>>& parts) {
+  check_split();
+  if (parts.empty()) throw std::invalid_argument("Renderer::return_parts: no parts");
+  std::vector<std::uint8_t> sum = parts.front();
+  for (std::size_t p = 1; p < parts.size(); ++p) add_accum_raw(config_, sum, parts[p]);
+  auto& buffer = static_cast<AccumBuffer&>(*target_);
+  buffer.upload_accum_raw(sum);
+  buffer.ret(1.0f);
+  return buffer.download_color();
 }
 
 Image Renderer::render(std::int64_t frame) {

@@ -84,7 +84,7 @@ std::int64_t TileBounds::pixels(int k, int width, int height) const {
 }
 
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
-                            const std::vector<Pass>& passes, double reach, int tile_size) {
+                            std::span<const Pass> passes, double reach, int tile_size) {
   TileBounds tb;
   tb.tile_size = tile_size;
   tb.cols = (scene.width + tile_size - 1) / tile_size;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +113,79 @@ TEST(MpiRender, OneFailingRankStopsEveryRank) {
   EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
   EXPECT_TRUE(fs::exists(dir + "/f.0000.png"));
   for (int k = 2; k <= 7; ++k) EXPECT_FALSE(fs::exists(dir + "/f.000" + std::to_string(k) + ".png")) << k;
+}
+
+// --split passes, snorm16 with --overflow wrap: the blocks of 1, 2 and 3
+// ranks add up modulo 2^16 to the single buffer's bits (a weighted
+// Catmull-Rom schedule, whose running sum wraps on the white slats).
+TEST(MpiSplitPasses, Snorm16WrapIsBitIdenticalForOneTwoAndThreeRanks) {
+  const std::string dir = temp_dir("mpi_split_snorm16");
+  // White slats moving slowly: inside them the running sum exceeds 1.
+  const std::string scene = dir + "/white_fence.json";
+  std::ofstream(scene) << R"({"width": 96, "height": 16, "frames": [0, 3], "objects": [
+    {"type": "fence", "period": 12, "duty": 0.5, "color": [1, 1, 1], "motion": {"velocity": [0.25, 0]}}]})";
+  const std::string args = " --frames 2 --samples 40 --filter catmull-rom --accum snorm16 "
+                           "--color unorm8 --spatial-samples 4";
+  const auto single = run_cli("render '" + scene + "' --out '" + dir + "/one.exr'" + args);
+  ASSERT_EQ(single.status, 0) << single.err;
+  const auto saturated = run_cli("render '" + scene + "' --out '" + dir + "/saturated.exr' --overflow saturate" + args);
+  ASSERT_EQ(saturated.status, 0) << saturated.err;
+  ASSERT_FALSE(same_pixels(dir + "/one.exr", dir + "/saturated.exr")) << "the running sum must wrap";
+  const auto split1 = run_cli("render '" + scene + "' --out '" + dir + "/split1.exr' --split passes" + args);
+  ASSERT_EQ(split1.status, 0) << split1.err;
+  EXPECT_TRUE(same_pixels(dir + "/one.exr", dir + "/split1.exr"));
+  for (int ranks : {2, 3}) {
+    const std::string out = dir + "/split" + std::to_string(ranks) + ".exr";
+    const auto r = run_cli("render '" + scene + "' --out '" + out + "' --split passes" + args, mpirun(ranks));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(count(r.out, "rendered 1 frame (96x16, 40 passes"), 1) << r.out;
+    EXPECT_TRUE(same_pixels(dir + "/one.exr", out)) << ranks << " ranks";
+  }
+}
+
+// fp32 and fp64 on 3 ranks: within the bound of docs/cluster.md against the
+// single process, and the same bits on a second run. Box, N = 60: sum|w| = 1,
+// colours in [0, 1] (max c <= 1 + 2^-16 allowing for the spatial weights).
+TEST(MpiSplitPasses, FloatFormatsWithinTheBoundAndRepeatable) {
+  const int n = 60, ranks = 3;
+  const std::string args = " --frames 1 --samples " + std::to_string(n) +
+                           " --filter box --points jitter --spatial-samples 4";
+  for (const char* format : {"fp32", "fp64"}) {
+    const std::string dir = temp_dir(std::string("mpi_split_") + format);
+    const std::string fmt = std::string(" --accum ") + format;
+    const auto single = run_cli("render '" + kScene + "' --out '" + dir + "/one.exr'" + args + fmt);
+    ASSERT_EQ(single.status, 0) << single.err;
+    for (const char* run : {"a", "b"}) {
+      const auto r = run_cli("render '" + kScene + "' --out '" + dir + "/" + run + ".exr' --split passes" +
+                                 args + fmt, mpirun(ranks));
+      ASSERT_EQ(r.status, 0) << r.err;
+    }
+    EXPECT_TRUE(same_pixels(dir + "/a.exr", dir + "/b.exr")) << format;
+    const accumcl::Image one = accumcl::read_image(dir + "/one.exr"), got = accumcl::read_image(dir + "/a.exr");
+    ASSERT_EQ(one.pixels.size(), got.pixels.size());
+    const double u = std::string(format) == "fp32" ? std::ldexp(1.0, -24) : std::ldexp(1.0, -53);
+    auto gamma = [u](double k) { return k * u / (1 - k * u); };
+    const double blocks = std::ceil(double(n) / ranks) + ranks - 2;
+    const double bound = (gamma(n - 1) + gamma(blocks)) * (1 + u) * (1 + std::ldexp(1.0, -16));
+    double worst = 0;
+    for (std::size_t i = 0; i < one.pixels.size(); ++i) {
+      const double a = one.pixels[i], b = got.pixels[i];
+      const double allowed = bound + (u < 1e-10 ? std::ldexp(1.0, -24) * (std::fabs(a) + std::fabs(b)) : 0.0);
+      worst = std::max(worst, std::fabs(a - b) / allowed);
+    }
+    EXPECT_LE(worst, 1.0) << format;
+  }
+}
+
+TEST(MpiSplitPasses, SaturateIsRefusedWithOneLine) {
+  const std::string dir = temp_dir("mpi_split_saturate");
+  const auto r = run_cli("render '" + kScene + "' --out '" + dir + "/x.exr' --frames 0 --split passes "
+                         "--accum snorm16 --overflow saturate",
+                         mpirun(2));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, "--split passes: --overflow saturate"), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/x.exr"));
 }
 
 }  // namespace

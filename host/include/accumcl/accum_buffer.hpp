@@ -55,6 +55,21 @@ std::string accum_build_options(const AccumConfig& config);
 // Bytes of accumulation storage per colour element (fp32c keeps a (hi, lo) pair).
 std::size_t accum_bytes_per_element(AccumFormat format);
 
+// Sums of passes split over several buffers (`render --split passes`,
+// docs/cluster.md). check_accum_split throws InputError when partial sums of
+// `config`'s format cannot be added up to the single buffer's: snorm16 with
+// --overflow saturate (a clamped partial sum loses what the others would
+// have brought back), fp16 and fp32c (their partial sums carry rounding
+// state that one addition does not reproduce). add_accum_raw adds raw
+// storage `part` (download_accum_raw's layout) into `sum`, element by
+// element, in the format's own addition: snorm16 modulo 2^16, so partial
+// sums give the single buffer's bits for any split; fp32 and fp64 one
+// rounded addition, so the result depends on the split (docs/cluster.md
+// gives the bound).
+void check_accum_split(const AccumConfig& config);
+void add_accum_raw(const AccumConfig& config, std::vector<std::uint8_t>& sum,
+                   const std::vector<std::uint8_t>& part);
+
 // The `scale` argument of acc_return / acc_return_value in accum_ops.cl for
 // RETURN v: v/32767 for snorm16 (as Mesa computes it, in float), v otherwise.
 float accum_return_scale(AccumFormat format, float value);
@@ -117,6 +132,8 @@ class AccumBuffer final : public AccumTarget {
   std::vector<double> download_accum() const;
   // Raw storage, for bit-exact tests: snorm16 as int16, fp16 as uint16 bits, ...
   std::vector<std::uint8_t> download_accum_raw() const;
+  // Replaces the storage with `raw` (download_accum_raw's layout and size).
+  void upload_accum_raw(const std::vector<std::uint8_t>& raw);
 
   void set_scissor(std::optional<Rect> rect);
 

@@ -63,6 +63,10 @@ class PassIntegrator final : public Integrator {
                  bool cull = true);
 
   void enqueue(std::int64_t frame) override;
+  // Passes [begin, end) of the frame's schedule (with the whole schedule's
+  // weights) from begin_frame(), without end_frame(): a partial sum left in
+  // the target (the fused kernels' RETURN writes only the colour buffer).
+  void enqueue_part(std::int64_t frame, std::size_t begin, std::size_t end);
   Image download() const override { return target_.download_color(); }
   FrameStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
@@ -75,10 +79,14 @@ class PassIntegrator final : public Integrator {
   bool cull_ = true;
   FrameStats stats_;
   PassProgress progress_;
+  // Draws `passes` (all of `all`, or a part of it; the weights are checked
+  // against the whole schedule), with end_frame() when `end`.
+  void draw(std::int64_t frame, const std::vector<Pass>& all, std::span<const Pass> passes, bool end);
   // The multi-pass paths upload the passes' records kPassChunk at a time.
-  void enqueue_full(std::int64_t frame, std::span<const Pass> passes, const std::vector<float>& weights);
+  void enqueue_full(std::int64_t frame, std::span<const Pass> passes, const std::vector<float>& weights,
+                    bool end);
   void enqueue_culled(std::int64_t frame, std::span<const Pass> passes, const TileBounds& bounds,
-                      const std::vector<float>& weights);
+                      const std::vector<float>& weights, bool end);
   // Uploads each chunk's records (blocking: the chunk before is drawn by
   // then), reports progress, and calls draw(first, count).
   void for_each_chunk(std::int64_t frame, std::span<const Pass> passes,

@@ -86,6 +86,19 @@ class Renderer {
   // spatial_pattern().size() times).
   std::int64_t last_passes() const { return integrator_->last_stats().passes; }
 
+  // --split passes (docs/cluster.md). check_split throws InputError naming
+  // what cannot be split: exact integration, the T-buffer, and the formats
+  // check_accum_split refuses. accumulate_part cuts the frame's schedule of
+  // N passes into `parts` contiguous blocks (block p: passes
+  // [floor(p·N/parts), floor((p+1)·N/parts))) and accumulates block `part`
+  // alone from CLEAR 0, without RETURN: the buffer's raw storage
+  // (AccumBuffer::download_accum_raw). return_parts adds the blocks up in the
+  // order given (add_accum_raw) and RETURNs 1: the frame, as render() would
+  // give it with one block.
+  void check_split() const;
+  std::vector<std::uint8_t> accumulate_part(std::int64_t frame, int part, int parts);
+  Image return_parts(const std::vector<std::vector<std::uint8_t>>& parts);
+
   // For benchmarks: enqueue one frame without reading it back; finish() waits.
   void enqueue(std::int64_t frame) { integrator_->enqueue(frame); }
   void finish() const;

@@ -8,6 +8,7 @@
 #include "accumcl/schedule.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace accumcl {
@@ -64,7 +65,7 @@ struct TileBounds {
 // interval in a tile is the hull of the steps whose box meets the tile,
 // widened for the kernels' fp32 arithmetic.
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
-                            const std::vector<Pass>& passes, double reach,
+                            std::span<const Pass> passes, double reach,
                             int tile_size = kTileSize);
 
 }  // namespace accumcl
