@@ -3,6 +3,7 @@
 #include "accumcl/error.hpp"
 
 #include <climits>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -86,6 +87,11 @@ void Session::agree(const std::exception_ptr& failure) {
     if (!line.empty()) std::cerr << line << std::endl;
   }
   MPI_Bcast(&status, 1, MPI_INT, first, MPI_COMM_WORLD);
+  // Once one rank exits non-zero, the launcher ends the others with SIGTERM;
+  // they are leaving anyway, with the agreed status: the interrupt's line
+  // ("interrupted by SIGTERM") would only be a second message. A rank that
+  // hangs on its way out still gets the launcher's SIGKILL.
+  std::signal(SIGTERM, SIG_IGN);
   throw Exit{status};
 }
 
