@@ -46,7 +46,13 @@ add_test(NAME ObjectRecords.AddedFieldWithoutItsCountFailsToCompile
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/objects/record_layout_probe.cmake)
 
 # accumcl under mpirun (tests/mpi/, docs/cluster.md), where CMake found MPI.
-if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+# Not in sanitizer builds (the asan preset): mpirun's ranks would run with
+# LeakSanitizer over Open MPI's own uninstrumented libraries
+# (docs/sanitizers.md); the arithmetic of the split is tested there in one
+# process (test_split).
+if(CMAKE_CXX_FLAGS MATCHES "fsanitize=address")
+  message(STATUS "accumcl: the mpirun tests are left out of this sanitizer build (docs/sanitizers.md)")
+elseif(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   add_executable(test_mpi ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.cpp)
   target_link_libraries(test_mpi PRIVATE accumcl_testing)
   target_compile_definitions(test_mpi PRIVATE ACCUMCL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
