@@ -169,8 +169,6 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
   k_mult_ = cl::Kernel(program_, "accum_mult");
   k_return_ = cl::Kernel(program_, "accum_return");
   k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
-  k_accum_tiles_ = cl::Kernel(program_, "accum_accum_tiles");
-  k_accum_still_tiles_ = cl::Kernel(program_, "accum_accum_still_tiles");
   const cl_uchar zero = 0;
   device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
   device_.queue().enqueueFillBuffer(accum_, zero, 0,
@@ -382,45 +380,6 @@ void AccumBuffer::accum_from(const cl::Buffer& colour, float weight) {
 
 void AccumBuffer::accum_from_unorm8(const cl::Buffer& bytes, float weight) {
   if (weight != 0.0f) run(k_accum_from_unorm8_, &bytes, weight);
-}
-
-cl_int4 tile_grid(const TileSet& tiles, int width, int height, int channels) {
-  return cl_int4{{tiles.cols, width, height, channels}};
-}
-
-cl::NDRange tile_range(const TileSet& tiles, int channels) {
-  return cl::NDRange(static_cast<std::size_t>(tiles.tile_size) * channels,
-                     static_cast<std::size_t>(tiles.tile_size), static_cast<std::size_t>(tiles.count));
-}
-
-// The culled frame's ops ignore the scissor: the integrator sets none.
-void AccumBuffer::add_pass_tiles(int, float weight, const TileSet& tiles) {
-  if (weight == 0.0f || tiles.count == 0) return;
-  k_accum_tiles_.setArg(0, accum_);
-  k_accum_tiles_.setArg(1, color_);
-  k_accum_tiles_.setArg(2, *tiles.tiles);
-  k_accum_tiles_.setArg(3, tile_grid(tiles, config_.width, config_.height, config_.channels));
-  k_accum_tiles_.setArg(4, weight);
-  device_.queue().enqueueNDRangeKernel(k_accum_tiles_, cl::NullRange,
-                                       tile_range(tiles, config_.channels));
-}
-
-void AccumBuffer::add_still_tiles(const std::vector<float>& weights, const TileSet& tiles) {
-  if (weights.empty() || tiles.count == 0) return;
-  const std::size_t bytes = weights.size() * sizeof(float);
-  if (bytes > weights_capacity_) {
-    weights_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, bytes);
-    weights_capacity_ = bytes;
-  }
-  device_.queue().enqueueWriteBuffer(weights_, CL_TRUE, 0, bytes, weights.data());
-  k_accum_still_tiles_.setArg(0, accum_);
-  k_accum_still_tiles_.setArg(1, color_);
-  k_accum_still_tiles_.setArg(2, *tiles.tiles);
-  k_accum_still_tiles_.setArg(3, tile_grid(tiles, config_.width, config_.height, config_.channels));
-  k_accum_still_tiles_.setArg(4, weights_);
-  k_accum_still_tiles_.setArg(5, static_cast<cl_int>(weights.size()));
-  device_.queue().enqueueNDRangeKernel(k_accum_still_tiles_, cl::NullRange,
-                                       tile_range(tiles, config_.channels));
 }
 
 void AccumBuffer::load(float weight) { run(k_load_, &color_, weight); }

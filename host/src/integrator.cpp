@@ -82,20 +82,19 @@ void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> pa
   stats_.pixel_passes = still_pixels + active_pixels * stats_.passes;
   rasterizer_.set_tiles(bounds);
   if (fused_) return rasterizer_.fused_tiles(target_.fused_binding());
+  // The colour buffer keeps what a pass leaves in it: still tiles are drawn
+  // once (any pass's records: only still objects reach them), active tiles
+  // in every pass; then each pass's ACCUM (T-buffer: commit) over the whole
+  // buffer applies that pass's op to every element, as the full render does.
   const TileSet still = rasterizer_.still_tiles(), active = rasterizer_.active_tiles();
   target_.begin_frame();
   for_each_chunk(frame, passes, [&](std::size_t first, std::size_t count) {
-    // Still tiles: one rasterization (any pass's: only still objects reach
-    // them), then every pass's ACCUM of that colour in pass order.
-    if (first == 0 && still.count > 0) {
-      rasterizer_.rasterize_tiles(0, still, target_.color_buffer());
-      target_.add_still_tiles(weights, still);
-    }
-    if (active.count > 0)
-      for (std::size_t i = 0; i < count; ++i) {
+    if (first == 0 && still.count > 0) rasterizer_.rasterize_tiles(0, still, target_.color_buffer());
+    for (std::size_t i = 0; i < count; ++i) {
+      if (active.count > 0)
         rasterizer_.rasterize_tiles(static_cast<int>(i), active, target_.color_buffer());
-        target_.add_pass_tiles(static_cast<int>(first + i), weights[first + i], active);
-      }
+      target_.add_pass(static_cast<int>(first + i), weights[first + i]);
+    }
   });
   if (end) target_.end_frame();
 }

@@ -58,8 +58,6 @@ TBuffer::TBuffer(const Device& device, const AccumConfig& config, int samples)
   program_ = device_.program({"accum_ops.cl", "accum.cl"}, accum_build_options(opts));
   k_commit_ = cl::Kernel(program_, "tbuffer_commit");
   k_scanout_ = cl::Kernel(program_, "tbuffer_scanout");
-  k_commit_tiles_ = cl::Kernel(program_, "tbuffer_commit_tiles");
-  k_commit_still_tiles_ = cl::Kernel(program_, "tbuffer_commit_still_tiles");
   const cl_uchar zero = 0;
   device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * cbytes);
   device_.queue().enqueueFillBuffer(sub_, zero, 0, elements_ * samples);
@@ -87,33 +85,6 @@ void TBuffer::commit(int index) {
   k_commit_.setArg(2, static_cast<cl_uint>(index));
   k_commit_.setArg(3, static_cast<cl_uint>(elements_));
   device_.queue().enqueueNDRangeKernel(k_commit_, cl::NullRange, cl::NDRange(elements_));
-}
-
-void TBuffer::add_pass_tiles(int index, float, const TileSet& tiles) {
-  if (index < 0 || index >= samples_)
-    throw InputError("T-buffer: sub-buffer " + std::to_string(index) + " of " +
-                     std::to_string(samples_));
-  if (tiles.count == 0) return;
-  k_commit_tiles_.setArg(0, color_);
-  k_commit_tiles_.setArg(1, sub_);
-  k_commit_tiles_.setArg(2, static_cast<cl_uint>(index));
-  k_commit_tiles_.setArg(3, static_cast<cl_uint>(elements_));
-  k_commit_tiles_.setArg(4, *tiles.tiles);
-  k_commit_tiles_.setArg(5, tile_grid(tiles, config_.width, config_.height, config_.channels));
-  device_.queue().enqueueNDRangeKernel(k_commit_tiles_, cl::NullRange,
-                                       tile_range(tiles, config_.channels));
-}
-
-void TBuffer::add_still_tiles(const std::vector<float>&, const TileSet& tiles) {
-  if (tiles.count == 0) return;
-  k_commit_still_tiles_.setArg(0, color_);
-  k_commit_still_tiles_.setArg(1, sub_);
-  k_commit_still_tiles_.setArg(2, static_cast<cl_uint>(samples_));
-  k_commit_still_tiles_.setArg(3, static_cast<cl_uint>(elements_));
-  k_commit_still_tiles_.setArg(4, *tiles.tiles);
-  k_commit_still_tiles_.setArg(5, tile_grid(tiles, config_.width, config_.height, config_.channels));
-  device_.queue().enqueueNDRangeKernel(k_commit_still_tiles_, cl::NullRange,
-                                       tile_range(tiles, config_.channels));
 }
 
 void TBuffer::scanout() {

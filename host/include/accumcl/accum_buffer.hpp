@@ -89,12 +89,6 @@ void write_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer,
 void read_color_buffer(const cl::CommandQueue& queue, const cl::Buffer& buffer, ColorFormat format,
                        Image& image);
 
-// The launch of kernels/accum.cl's *_tiles kernels over a TileSet of a
-// width x height x channels buffer (shared by AccumBuffer and TBuffer): their
-// `grid` argument and global size.
-cl_int4 tile_grid(const TileSet& tiles, int width, int height, int channels);
-cl::NDRange tile_range(const TileSet& tiles, int channels);
-
 // IEEE binary16, round to nearest even (overflow to infinity, subnormals kept,
 // every NaN to the quiet NaN 0x7e00 with the sign kept).
 std::uint16_t float_to_half(float v);
@@ -109,8 +103,6 @@ class AccumBuffer final : public AccumTarget {
   void begin_frame() override { clear(0.0f); }
   void add_pass(int, float weight) override { accum(weight); }
   void end_frame() override { ret(1.0f); }
-  void add_pass_tiles(int index, float weight, const TileSet& tiles) override;
-  void add_still_tiles(const std::vector<float>& weights, const TileSet& tiles) override;
   FusedBinding fused_binding() const override;
 
   const AccumConfig& config() const { return config_; }
@@ -179,9 +171,6 @@ class AccumBuffer final : public AccumTarget {
   cl::Program program_;
   cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
   cl::Kernel k_accum_from_unorm8_;
-  cl::Kernel k_accum_tiles_, k_accum_still_tiles_;
-  cl::Buffer weights_;
-  std::size_t weights_capacity_ = 0;
 };
 
 // The plain C++ model of the same arithmetic, on host memory.

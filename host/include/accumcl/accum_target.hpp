@@ -19,16 +19,6 @@ struct FusedBinding {
   float return_scale = 1.0f;          // Accum only: accum_return_scale(format, 1)
 };
 
-// Tiles of a frame on the device (a culled frame, accumcl/tile_bounds.hpp):
-// `count` tile numbers (int32) in `tiles`, tiles of tile_size px, `cols`
-// across the frame.
-struct TileSet {
-  const cl::Buffer* tiles = nullptr;
-  int count = 0;
-  int tile_size = 0;
-  int cols = 0;
-};
-
 class AccumTarget {
  public:
   virtual ~AccumTarget() = default;
@@ -42,12 +32,6 @@ class AccumTarget {
   virtual const cl::Buffer& color_buffer() const = 0;
   virtual void add_pass(int index, float weight) = 0;
   virtual void end_frame() = 0;
-  // Culled multi-pass frames: between begin_frame() and end_frame(), pass
-  // i's ops over `tiles` only (the colour buffer holds that pass there), and
-  // every pass's ops, in pass order, over tiles whose colour buffer holds
-  // the same colour for every pass (`weights`: all of the frame's).
-  virtual void add_pass_tiles(int index, float weight, const TileSet& tiles) = 0;
-  virtual void add_still_tiles(const std::vector<float>& weights, const TileSet& tiles) = 0;
   // Fused: the kernel that does begin, every pass and end in one launch.
   virtual FusedBinding fused_binding() const = 0;
   virtual Image download_color() const = 0;

@@ -39,6 +39,16 @@ std::vector<ObjectRecord> pack_objects(const Scene& scene, double time);
 // The points and texels the records point into (once per scene).
 RecordData pack_object_data(const Scene& scene);
 
+// Tiles of a frame on the device (a culled frame, accumcl/tile_bounds.hpp):
+// `count` tile numbers (int32) in `tiles`, tiles of tile_size px, `cols`
+// across the frame.
+struct TileSet {
+  const cl::Buffer* tiles = nullptr;
+  int count = 0;
+  int tile_size = 0;
+  int cols = 0;
+};
+
 class Rasterizer {
  public:
   // `config` gives the colour format, the channels and (for the fused

@@ -39,8 +39,6 @@ class TBuffer final : public AccumTarget {
   void begin_frame() override {}
   void add_pass(int index, float) override { commit(index); }
   void end_frame() override { scanout(); }
-  void add_pass_tiles(int index, float weight, const TileSet& tiles) override;
-  void add_still_tiles(const std::vector<float>& weights, const TileSet& tiles) override;
   FusedBinding fused_binding() const override {
     return {FusedBinding::Kernel::TBuffer, nullptr, &color_, 1.0f};
   }
@@ -69,7 +67,7 @@ class TBuffer final : public AccumTarget {
   cl::Buffer color_;
   cl::Buffer sub_;
   cl::Program program_;
-  cl::Kernel k_commit_, k_scanout_, k_commit_tiles_, k_commit_still_tiles_;
+  cl::Kernel k_commit_, k_scanout_;
 };
 
 }  // namespace accumcl

@@ -13,7 +13,8 @@
 
 namespace accumcl {
 
-// Tiles of 16 x 16 px (docs/performance.md, "Culling", says why 16).
+// Tiles of 16 x 16 px, one work-group of 256 work-items each (not tuned:
+// other sizes were not measured).
 inline constexpr int kTileSize = 16;
 
 // True when the object's pose is the same at every time (no velocity,
