@@ -89,9 +89,12 @@ void Session::agree(const std::exception_ptr& failure) {
   MPI_Bcast(&status, 1, MPI_INT, first, MPI_COMM_WORLD);
   // Once one rank exits non-zero, the launcher ends the others with SIGTERM;
   // they are leaving anyway, with the agreed status: the interrupt's line
-  // ("interrupted by SIGTERM") would only be a second message. A rank that
-  // hangs on its way out still gets the launcher's SIGKILL.
+  // ("interrupted by SIGTERM") would only be a second message. Every rank
+  // ignores it before any rank leaves (the barrier), else a slow rank could
+  // still take the launcher's SIGTERM. A rank that hangs on its way out still
+  // gets the launcher's SIGKILL.
   std::signal(SIGTERM, SIG_IGN);
+  MPI_Barrier(MPI_COMM_WORLD);
   throw Exit{status};
 }
 
