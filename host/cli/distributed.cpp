@@ -41,7 +41,7 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
   FrameSink one;
   one.store = sink.store;
   one.skip = sink.skip;
-  one.passes = nullptr;  // progress comes from rank 0's frame count
+  // No per-pass progress: rank 0 reports whole frames, round by round.
   RenderStats mine;
   double mean_sum = 0;
   const std::int64_t rounds = total / ranks + (total % ranks != 0);
