@@ -3,6 +3,7 @@
 // DIR/results.csv and DIR/summary.csv, and draws the plots and DIR/report.md
 // with examples/plot_study.py.
 #include "command.hpp"
+#include "mpi_session.hpp"
 #include "progress.hpp"
 #include "schedule_options.hpp"
 #include "share_script.hpp"
@@ -15,9 +16,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace accumcl::cli {
 namespace {
@@ -81,10 +86,23 @@ study::Plan make_plan(const StudyArgs& a) {
 int run(const StudyArgs& a) {
   const study::Plan plan = make_plan(a);
   const Device device = Device::open(a.device);
-  const bool show = !a.quiet && ::isatty(STDERR_FILENO);
+  // Under MPI only rank 0 shows progress and information (g_prints_once).
+  const bool show = !a.quiet && g_prints_once && ::isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   study::Callbacks cb;
-  if (!a.quiet) cb.info = [&](const std::string& s) {
+  mpi::Session& session = mpi::Session::get();
+  if (session.active()) {
+    cb.ranks.rank = session.rank();
+    cb.ranks.size = session.size();
+    cb.ranks.step = [&session](const std::function<void()>& f) { session.step(f); };
+    cb.ranks.gather = [&session](const std::string& mine) {
+      std::vector<std::string> all;
+      for (const auto& bytes : session.gather(std::vector<std::uint8_t>(mine.begin(), mine.end())))
+        all.emplace_back(bytes.begin(), bytes.end());
+      return all;
+    };
+  }
+  if (!a.quiet && g_prints_once) cb.info = [&](const std::string& s) {
     if (show) std::fprintf(stderr, "\r\033[K");
     std::cout << s << std::endl;
   };
@@ -98,10 +116,11 @@ int run(const StudyArgs& a) {
   if (show) std::fprintf(stderr, "\n");
   for (const std::string& s : o.skipped) note("no rows for " + s);
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!g_prints_once) return 0;  // rank 0 reports and draws the plots
   if (!a.quiet)
     std::cout << "study of " << plan.scene_name << ": " << o.settings << " settings, "
               << o.rows.size() << " runs (" << o.reused << " from an earlier study, " << o.computed
-              << " run now) in " << seconds_text(sec) << "\n"
+              << " run now) in " << seconds_text(sec) << mpi::ranks_text() << "\n"
               << "wrote " << (fs::path(a.out) / "results.csv").string() << " and "
               << (fs::path(a.out) / "summary.csv").string() << "\n";
   if (!a.no_plots) {
@@ -139,9 +158,10 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--shutter-offset", a->shutter_offset, "Frames added to every sample time")->type_name("FRAMES")->capture_default_str();
   app->add_option("--path", a->path, "fused or multipass: the pass path that is timed")->type_name("P")->capture_default_str();
   add_device_option(*app, a->device);
+  mpi::add_mpi_flag(*app);
   app->add_flag("--no-plots", a->no_plots, "Write the CSVs only (no matplotlib needed)");
   app->add_flag("--quiet", a->quiet, "No progress bar and no summary");
-  return {app, [a] { return run(*a); }};
+  return {app, [a] { return mpi::run([&] { return run(*a); }); }};
 }
 
 }  // namespace

@@ -9,9 +9,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace accumcl::study {
 
@@ -254,15 +258,26 @@ bool read_integer(const std::string& s, std::int64_t& v) {
 
 std::string csv_header() { return join(csv_columns()); }
 
-std::string csv_line(const Row& r) {
+namespace {
+
+// A row as a CSV line, its metrics to `digits` significant digits and its
+// seconds to `seconds_digits`; 17 and 17 carry every double exactly (the rows
+// that ranks send to rank 0).
+std::string csv_line_digits(const Row& r, int digits, int seconds_digits) {
   return join({r.scene, std::to_string(r.frame), r.filter, r.weighting, r.points,
                std::to_string(r.samples), r.hardware, r.accum,
-               r.seed ? std::to_string(*r.seed) : std::string(), number(r.error.rmse),
-               number(r.error.psnr, 6), number(r.error.max_abs), number(r.seconds_median, 6),
-               number(r.seconds_min, 6), number(r.seconds_max, 6), r.reference, number(r.bias),
-               number(r.spread), number(r.contrast), number(r.contrast_reference), r.path,
-               std::to_string(r.spatial_samples), r.reference_key});
+               r.seed ? std::to_string(*r.seed) : std::string(), number(r.error.rmse, digits),
+               number(r.error.psnr, std::min(digits, seconds_digits)), number(r.error.max_abs, digits),
+               number(r.seconds_median, seconds_digits), number(r.seconds_min, seconds_digits),
+               number(r.seconds_max, seconds_digits), r.reference, number(r.bias, digits),
+               number(r.spread, digits), number(r.contrast, digits),
+               number(r.contrast_reference, digits), r.path, std::to_string(r.spatial_samples),
+               r.reference_key});
 }
+
+}  // namespace
+
+std::string csv_line(const Row& r) { return csv_line_digits(r, 9, 6); }
 
 std::optional<Row> parse_csv_line(const std::string& line) {
   const auto f = split_csv(line);
@@ -560,11 +575,27 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
   if (plan.frames.size() <= 0) throw InputError("--frames: no frames to study");
   if (plan.repeats < 1 || plan.seeds < 1) throw InputError("--repeats and --seeds must be at least 1");
 
+  // The ranks (study.hpp's Ranks): one process runs every step itself.
+  const Ranks& ranks = cb.ranks;
+  const bool spread = ranks.size > 1;
+  const bool root = ranks.rank == 0;
+  if (spread && (!ranks.step || !ranks.gather || ranks.rank < 0 || ranks.rank >= ranks.size))
+    throw std::invalid_argument("run_study: Ranks of size " + std::to_string(ranks.size) +
+                                " without its collectives or with rank " + std::to_string(ranks.rank));
+  auto step = [&](const std::function<void()>& f) {
+    if (spread) ranks.step(f);
+    else f();
+  };
+
   const std::string scene_text = read_text(plan.scene_path);
   const Scene scene = load_scene(plan.scene_path);
 
-  make_writable_directory(dir, "--out " + dir);
-  make_writable_directory((fs::path(dir) / "reference").string(), "--out " + dir);
+  // Rank 0 makes the folders; the others wait for it (the step's agreement).
+  step([&] {
+    if (!root) return;
+    make_writable_directory(dir, "--out " + dir);
+    make_writable_directory((fs::path(dir) / "reference").string(), "--out " + dir);
+  });
 
   ReferenceCache refs(device, plan, scene, scene_text, (fs::path(dir) / "reference").string(), cb);
   const std::int64_t max_n = *std::max_element(plan.samples.begin(), plan.samples.end());
@@ -573,20 +604,46 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
   const std::string path = plan.fused ? "fused" : "multipass";
 
   // The references, per filter and frame, and the still fence's phasor per
-  // frame (the comb, exact where it can be).
-  std::map<std::pair<std::string, std::int64_t>, Reference> reference;
-  for (const auto& f : plan.filters)
-    for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k)
-      if (!reference.count({f->spec(), k})) reference[{f->spec(), k}] = refs.get(f, k, fallback_n);
-  std::map<std::int64_t, Phasor> still;
+  // frame (the comb, exact where it can be). Spread over ranks, reference i
+  // is computed (or found) by rank i mod R first; after the agreement every
+  // rank reads them all from DIR/reference/.
+  struct Wanted {
+    std::shared_ptr<const Filter> filter;
+    std::int64_t frame, fallback;
+  };
+  std::vector<Wanted> wanted;
+  {
+    std::set<std::pair<std::string, std::int64_t>> seen;
+    for (const auto& f : plan.filters)
+      for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k)
+        if (seen.insert({f->spec(), k}).second) wanted.push_back({f, k, fallback_n});
+  }
+  const std::size_t plan_references = wanted.size();
   if (period > 0)
     for (std::int64_t k = plan.frames.first; k <= plan.frames.last; ++k)
-      still[k] = fence_fundamental(refs.get(parse_filter("comb"), k, 1).image, period);
+      wanted.push_back({parse_filter("comb"), k, 1});
+  if (spread)
+    step([&] {
+      for (std::size_t i = std::size_t(ranks.rank); i < wanted.size(); i += std::size_t(ranks.size))
+        refs.get(wanted[i].filter, wanted[i].frame, wanted[i].fallback);
+    });
+  std::map<std::pair<std::string, std::int64_t>, Reference> reference;
+  std::map<std::int64_t, Phasor> still;
+  step([&] {
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      const Wanted& w = wanted[i];
+      Reference r = refs.get(w.filter, w.frame, w.fallback);
+      if (i < plan_references) reference[{w.filter->spec(), w.frame}] = std::move(r);
+      else still[w.frame] = fence_fundamental(r.image, period);
+    }
+  });
 
-  // What results.csv already holds (resume), keeping only whole lines.
+  // What results.csv already holds (resume), keeping only whole lines. Every
+  // rank reads it before rank 0 rewrites it (the agreement in between).
   const fs::path results = fs::path(dir) / "results.csv";
   std::map<std::string, std::pair<Row, std::string>> existing;  // run key -> row, its line
-  if (fs::exists(results)) {
+  step([&] {
+    if (!fs::exists(results)) return;
     std::ifstream in(results);
     std::string line;
     bool first = true;
@@ -600,7 +657,7 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
       }
       if (auto r = parse_csv_line(line)) existing[run_key(*r)] = {*r, line};
     }
-  }
+  });
 
   auto seeds_of = [&](const Setting& s) {
     std::vector<std::optional<std::uint64_t>> seeds;
@@ -646,37 +703,45 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
     planned.push_back(std::move(rows));
     present.push_back(all);
   }
-  {
+  std::ofstream out;
+  step([&] {
+    if (!root) return;
     // Rewritten without truncated lines and without the rows of settings to redo.
     std::string text = csv_header() + "\n";
     for (const auto& [key, row_line] : existing)
       if (!redo.count(key)) text += row_line.second + "\n";
     write_text_atomically(results.string(), text);
-  }
-  std::ofstream out(results, std::ios::app);
-  if (!out) throw IoError("cannot append to " + results.string());
+    out.open(results, std::ios::app);
+    if (!out) throw IoError("cannot append to " + results.string());
+  });
 
   const double frames = double(plan.frames.size());
+  auto work_of = [&](const Setting& s) {
+    return double(s.samples) * frames * double(seeds_of(s).size()) * plan.repeats;
+  };
   double total_work = 0, done_work = 0;
-  for (const Setting& s : settings)
-    total_work += double(s.samples) * frames * double(seeds_of(s).size()) * plan.repeats;
+  for (const Setting& s : settings) total_work += work_of(s);
 
-  std::set<std::string> warmed;  // kernels already built and run once
+  // The settings to run, in sweep order; the rows found are reused as they are.
+  std::vector<std::size_t> todo;
   for (std::size_t si = 0; si < settings.size(); ++si) {
-    const Setting& s = settings[si];
-    const auto seeds = seeds_of(s);
-    const double work = double(s.samples) * frames * double(seeds.size()) * plan.repeats;
-    std::vector<Row>& rows = planned[si];
-    if (present[si]) {
-      outcome.reused += std::int64_t(rows.size());
-      for (Row& r : rows) outcome.rows.push_back(std::move(r));
-      done_work += work;
-      if (cb.progress) cb.progress(done_work, total_work);
+    if (!present[si]) {
+      todo.push_back(si);
       continue;
     }
+    outcome.reused += std::int64_t(planned[si].size());
+    done_work += work_of(settings[si]);
+  }
+  if (cb.progress) cb.progress(done_work, total_work);
 
-    // A setting the schedule or the hardware refuses (a weighted signed
-    // filter whose N weights sum to zero) has no rows: say why in skipped.txt.
+  // Runs setting si into planned[si]; false (and a line in skipped) when the
+  // schedule or the hardware refuses it (a weighted signed filter whose N
+  // weights sum to zero): such a setting has no rows.
+  std::set<std::string> warmed;  // kernels already built and run once
+  auto run_setting = [&](std::size_t si, std::string* refused) {
+    const Setting& s = settings[si];
+    const auto seeds = seeds_of(s);
+    std::vector<Row>& rows = planned[si];
     const double work_before = done_work;
     try {
       // One renderer per seed, each rendering every frame.
@@ -735,23 +800,126 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
         }
       }
     } catch (const InputError& e) {
-      outcome.skipped.push_back(describe(s) + ": " + e.what());
-      done_work = work_before + work;
-      if (cb.progress) cb.progress(done_work, total_work);
-      continue;
+      *refused = describe(s) + ": " + e.what();
+      done_work = work_before;
+      return false;
     }
+    done_work = work_before;
+    return true;
+  };
+
+  // Appends setting si's rows to results.csv (rank 0).
+  std::vector<bool> computed(settings.size(), false);
+  auto append = [&](std::size_t si) {
     std::string text;
-    for (const Row& r : rows) text += csv_line(r) + "\n";
+    for (const Row& r : planned[si]) text += csv_line(r) + "\n";
     out << text << std::flush;
     if (!out) throw IoError("cannot append to " + results.string());
-    outcome.computed += std::int64_t(rows.size());
-    for (Row& r : rows) outcome.rows.push_back(std::move(r));
+    outcome.computed += std::int64_t(planned[si].size());
+    computed[si] = true;
+  };
+
+  if (!spread) {
+    for (std::size_t si : todo) {
+      std::string refused;
+      if (run_setting(si, &refused)) append(si);
+      else outcome.skipped.push_back(refused);
+      done_work += work_of(settings[si]);
+      if (cb.progress) cb.progress(done_work, total_work);
+    }
+  } else {
+    // Rounds of up to 4 R settings in sweep order, shared out by their work
+    // (the largest first, each to the rank with the least so far), so that
+    // settings of different N keep every rank busy. Each rank sends rank 0
+    // a record per setting it ran: "R si n" and its n rows, every double to
+    // 17 digits so that rank 0 holds the values the rank measured, or
+    // "S si why" for a setting without rows. Rank 0 appends the round's rows
+    // in sweep order.
+    const std::size_t R = std::size_t(ranks.size), per_round = 4 * R;
+    for (std::size_t begin = 0; begin < todo.size(); begin += per_round) {
+      const std::size_t end = std::min(todo.size(), begin + per_round);
+      std::vector<std::size_t> order;
+      for (std::size_t j = begin; j < end; ++j) order.push_back(todo[j]);
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+        return work_of(settings[x]) > work_of(settings[y]);
+      });
+      std::vector<double> load(R, 0.0);
+      std::vector<std::size_t> mine_settings;
+      for (std::size_t si : order) {
+        const std::size_t least = std::size_t(std::min_element(load.begin(), load.end()) - load.begin());
+        load[least] += work_of(settings[si]);
+        if (least == std::size_t(ranks.rank)) mine_settings.push_back(si);
+      }
+      std::string mine;
+      step([&] {
+        for (std::size_t si : mine_settings) {
+          std::string refused;
+          if (run_setting(si, &refused)) {
+            mine += "R " + std::to_string(si) + " " + std::to_string(planned[si].size()) + "\n";
+            for (const Row& r : planned[si]) mine += csv_line_digits(r, 17, 17) + "\n";
+          } else {
+            for (char& c : refused)
+              if (c == '\n') c = ' ';
+            mine += "S " + std::to_string(si) + " " + refused + "\n";
+          }
+        }
+      });
+      const std::vector<std::string> all = ranks.gather(mine);
+      step([&] {
+        if (!root) return;
+        std::map<std::size_t, std::string> refused;  // setting -> why it has no rows
+        std::set<std::size_t> arrived;
+        for (std::size_t q = 0; q < all.size(); ++q) {
+          std::istringstream in(all[q]);
+          auto bad = [&] {
+            return std::logic_error("run_study: rank " + std::to_string(q) + " sent a bad record");
+          };
+          for (std::string head; std::getline(in, head);) {
+            std::istringstream h(head);
+            char kind = 0;
+            std::size_t si = 0;
+            if (!(h >> kind >> si) || si >= settings.size() || !arrived.insert(si).second) throw bad();
+            if (kind == 'S') {
+              std::string why;
+              std::getline(h >> std::ws, why);
+              refused[si] = why;
+              continue;
+            }
+            std::size_t n = 0;
+            if (kind != 'R' || !(h >> n) || n != planned[si].size()) throw bad();
+            for (std::size_t i = 0; i < n; ++i) {
+              std::string line;
+              std::optional<Row> r;
+              if (!std::getline(in, line) || !(r = parse_csv_line(line))) throw bad();
+              planned[si][i] = std::move(*r);
+            }
+          }
+        }
+        for (std::size_t j = begin; j < end; ++j) {
+          const std::size_t si = todo[j];
+          if (!arrived.count(si)) throw std::logic_error("run_study: no rank ran setting " + std::to_string(si));
+          if (refused.count(si)) outcome.skipped.push_back(refused[si]);
+          else append(si);
+          done_work += work_of(settings[si]);
+        }
+        if (cb.progress) cb.progress(done_work, total_work);
+      });
+    }
   }
 
-  write_summary((fs::path(dir) / "summary.csv").string(), summarize(outcome.rows));
-  std::string skipped;
-  for (const std::string& s : outcome.skipped) skipped += s + "\n";
-  write_text_atomically((fs::path(dir) / "skipped.txt").string(), skipped);
+  // Every run of the plan in sweep order (rank 0's outcome under MPI).
+  if (root)
+    for (std::size_t si = 0; si < settings.size(); ++si)
+      if (present[si] || computed[si])
+        for (Row& r : planned[si]) outcome.rows.push_back(std::move(r));
+
+  step([&] {
+    if (!root) return;
+    write_summary((fs::path(dir) / "summary.csv").string(), summarize(outcome.rows));
+    std::string skipped;
+    for (const std::string& s : outcome.skipped) skipped += s + "\n";
+    write_text_atomically((fs::path(dir) / "skipped.txt").string(), skipped);
+  });
   return outcome;
 }
 

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -186,6 +187,134 @@ TEST(MpiSplitPasses, SaturateIsRefusedWithOneLine) {
   EXPECT_EQ(count(r.err, "--split passes: --overflow saturate"), 1) << r.err;
   EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+}
+
+// --- study ---------------------------------------------------------------
+
+// results.csv or summary.csv as lines of fields (quotes kept), the header first.
+std::vector<std::vector<std::string>> csv_fields(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::string cell;
+    bool quoted = false;  // RFC 4180: a quoted field may hold commas
+    for (char c : line) {
+      if (c == '"') {
+        quoted = !quoted;
+        cell += c;
+      } else if (c == ',' && !quoted) {
+        f.push_back(cell);
+        cell.clear();
+      } else {
+        cell += c;
+      }
+    }
+    f.push_back(cell);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+// Two CSV files field for field, leaving out the columns named `timed` (the
+// seconds, which depend on what else runs).
+::testing::AssertionResult same_csv_except(const std::string& a, const std::string& b,
+                                           const std::vector<std::string>& timed) {
+  const auto x = csv_fields(a), y = csv_fields(b);
+  if (x.empty() || y.empty()) return ::testing::AssertionFailure() << a << " or " << b << " is empty";
+  if (x.size() != y.size())
+    return ::testing::AssertionFailure() << a << " has " << x.size() << " lines, " << b << " " << y.size();
+  if (x[0] != y[0]) return ::testing::AssertionFailure() << "the headers differ";
+  std::vector<bool> skip(x[0].size(), false);
+  for (std::size_t c = 0; c < x[0].size(); ++c)
+    skip[c] = std::find(timed.begin(), timed.end(), x[0][c]) != timed.end();
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    if (x[i].size() != y[i].size()) return ::testing::AssertionFailure() << "line " << i << " differs in width";
+    for (std::size_t c = 0; c < x[i].size(); ++c)
+      if (!skip[c] && x[i][c] != y[i][c])
+        return ::testing::AssertionFailure() << "line " << i << ", column " << x[0][c] << ": "
+                                             << x[i][c] << " against " << y[i][c];
+  }
+  return ::testing::AssertionSuccess();
+}
+
+const std::string kStudyScene = R"({"width": 48, "height": 8, "frames": [0, 1], "objects": [
+  {"type": "fence", "period": 12, "duty": 0.5, "motion": {"velocity": [5, 0]}}]})";
+const std::string kStudyArgs = " --filters gaussian,box:width=0.5 --weightings weighted,importance "
+                               "--points grid,sobol --samples 2,8 --hardware accum,tbuffer:2 "
+                               "--seeds 2 --repeats 1 --no-plots";
+
+// The sweep on 2 and 3 ranks writes the single process's results.csv and
+// summary.csv, row for row and digit for digit, but for the seconds.
+TEST(MpiStudy, TwoAndThreeRanksWriteTheSingleProcessResults) {
+  const std::string dir = temp_dir("mpi_study");
+  const std::string scene = dir + "/fence.json";
+  std::ofstream(scene) << kStudyScene;
+  const auto one = run_cli("study '" + scene + "' --out '" + dir + "/one'" + kStudyArgs);
+  ASSERT_EQ(one.status, 0) << one.err;
+  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max", "seconds"};
+  for (int ranks : {2, 3}) {
+    const std::string out = dir + "/ranks" + std::to_string(ranks);
+    const auto r = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(ranks));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(count(r.out, "study of fence:"), 1) << r.out;
+    EXPECT_EQ(count(r.out, "on " + std::to_string(ranks) + " ranks"), 1) << r.out;
+    EXPECT_TRUE(same_csv_except(dir + "/one/results.csv", out + "/results.csv", timed)) << ranks;
+    EXPECT_TRUE(same_csv_except(dir + "/one/summary.csv", out + "/summary.csv", timed)) << ranks;
+  }
+}
+
+// Resume under MPI: a results.csv cut in the middle of a line is completed
+// by a 3-rank rerun, every run once; a rerun after that computes nothing.
+TEST(MpiStudy, ResumesACutResultsFileWithoutDuplicates) {
+  const std::string dir = temp_dir("mpi_study_resume");
+  const std::string scene = dir + "/fence.json";
+  std::ofstream(scene) << kStudyScene;
+  const std::string out = dir + "/out";
+  const auto full = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(2));
+  ASSERT_EQ(full.status, 0) << full.err;
+  const auto before = csv_fields(out + "/results.csv");
+  ASSERT_GT(before.size(), 10u);
+  {
+    std::ifstream in(out + "/results.csv");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(out + "/results.csv", std::ios::trunc) << text.substr(0, text.size() / 2);
+  }
+  const auto r = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(3));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max"};
+  // Rows come back in another order (kept ones first): compare as sets.
+  auto keyed = [&](const std::vector<std::vector<std::string>>& rows) {
+    std::vector<std::string> keys;
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      std::string k;
+      for (std::size_t c = 0; c < rows[i].size(); ++c)
+        if (std::find(timed.begin(), timed.end(), rows[0][c]) == timed.end()) k += rows[i][c] + ",";
+      keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  };
+  const auto after = csv_fields(out + "/results.csv");
+  EXPECT_EQ(keyed(after), keyed(before));
+  const auto again = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(2));
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(count(again.out, " 0 run now"), 1) << again.out;
+}
+
+TEST(MpiStudy, UnwritableOutputExitsTwoWithTheMessageOnce) {
+  const std::string dir = temp_dir("mpi_study_unwritable");
+  const std::string scene = dir + "/fence.json";
+  std::ofstream(scene) << kStudyScene;
+  std::ofstream(dir + "/file") << "a file where the output directory would be";
+  const std::string cmd = "study '" + scene + "' --out '" + dir + "/file/out'" + kStudyArgs;
+  const auto single = run_cli(cmd);
+  ASSERT_EQ(single.status, 2) << single.err;
+  const std::string line = single.err.substr(0, single.err.find('\n'));
+  const auto r = run_cli(cmd, mpirun(3));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, line), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
 }
 
 }  // namespace

@@ -147,11 +147,33 @@ std::string run_key(const Row& row);
 
 // --- the runner -------------------------------------------------------------
 
+// The processes a study is spread over (accumcl study under MPI,
+// docs/cluster.md). The library knows nothing of MPI: the command fills
+// these in. With size 1 (the default) the study runs in this process alone.
+//
+// With size R > 1 every rank calls run_study with the same plan and
+// directory. The references are computed rank by rank (reference i on rank
+// i mod R) into DIR/reference/ and then read back from there by every rank;
+// the settings to run go out in rounds of R, the j-th on rank j mod R, and
+// at the end of each round rank 0 appends the round's rows to results.csv in
+// sweep order, so that resuming works as in one process. Only rank 0 writes
+// results.csv and summary.csv and receives the rows in the Outcome.
+struct Ranks {
+  int rank = 0, size = 1;
+  // Runs f() on every rank and agrees on the outcome: when f threw on any
+  // rank, every rank throws (size > 1 only).
+  std::function<void(const std::function<void()>&)> step;
+  // Collective: rank 0 receives every rank's text in rank order, the other
+  // ranks an empty list (size > 1 only).
+  std::function<std::vector<std::string>(const std::string&)> gather;
+};
+
 struct Callbacks {
   // Progress in passes rendered (done, total), after each run; may be empty.
   std::function<void(double, double)> progress;
   // One line of information ("reference for frame 3: exact (cached)").
   std::function<void(const std::string&)> info;
+  Ranks ranks;
 };
 
 struct Outcome {
