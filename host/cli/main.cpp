@@ -6,6 +6,8 @@
 #include "accumcl/output_file.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 namespace {
@@ -68,6 +70,13 @@ int main(int argc, char** argv) {
     std::string line;
     const int status = cli::failure_status(std::current_exception(), line);
     if (!line.empty()) std::cerr << line << "\n";
-    return status;
+    // Ends without exit()'s static destructors: a PoCL thread may still be
+    // compiling a kernel the failed work had launched, and LLVM's pass
+    // registry destroyed under it crashed the process (SIGSEGV after "out
+    // of memory"). Every output was closed or removed during unwinding.
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::_Exit(status);
   }
 }
