@@ -10,19 +10,25 @@
 #endif
 
 // rolling: the rolling shutter's readout time D, frames; row py is exposed
-// D ((py + 1/2)/height - 1/2) frames later (top rows earlier), so its window
-// and centre move by that much. 0: every row at the same time, and the
-// arithmetic of a global shutter untouched.
+// D ((py + 1/2)/frame_height - 1/2) frames later (top rows earlier), so its
+// window and centre move by that much. 0: every row at the same time, and
+// the arithmetic of a global shutter untouched.
+// A tile of the frame: the kernel covers the width x height rectangle whose
+// top-left pixel is (origin_x, origin_y); out, events_sum and events_max hold
+// that rectangle, indexed from its corner, and every sample is placed (and
+// every row's shutter time taken) in frame coordinates, as untiled.
 __kernel void exact_render(__global const ExactObject* objects, int num_objects,
                            __global const double* points, __global const float* texels,
                            double bg_r, double bg_g, double bg_b, __global const double* pattern,
                            int pattern_size, __global const double* knots,
                            __global const double* coeffs, int pieces, int degree, double centre,
-                           double t0, double t1, double rolling, int width, int height, long budget,
+                           double t0, double t1, double rolling, int width, int height, int origin_x,
+                           int origin_y, int frame_height, long budget,
                            __global double* out, __global int* events_sum,
                            __global int* events_max, __global int* overflow) {
-  const int px = get_global_id(0), py = get_global_id(1);
-  if (px >= width || py >= height) return;
+  const int lx = get_global_id(0), ly = get_global_id(1);
+  if (lx >= width || ly >= height) return;
+  const int px = origin_x + lx, py = origin_y + ly;
   ExactData data;
   data.points = points;
   data.texels = texels;
@@ -35,13 +41,13 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
   bg.r = bg_r, bg.g = bg_g, bg.b = bg_b;
   ExactPixelCount count;
   if (rolling != 0.0) {
-    const double shift = rolling * (((double)py + 0.5) / (double)height - 0.5);
+    const double shift = rolling * (((double)py + 0.5) / (double)frame_height - 0.5);
     centre += shift, t0 += shift, t1 += shift;
   }
   const ExactRgb sum = exact_pixel(objects, num_objects, data, bg, &F, centre, t0, t1, px, py,
                                    pattern, pattern_size, budget, &count);
   if (count.overflow) atomic_max(overflow, count.overflow);
-  const size_t pix = (size_t)py * width + px;
+  const size_t pix = (size_t)ly * width + lx;
   const double c[3] = {sum.r, sum.g, sum.b};
   for (int k = 0; k < CHANNELS; ++k) out[pix * CHANNELS + k] = k < 3 ? c[k] : 1.0;
   events_sum[pix] = (int)count.events;

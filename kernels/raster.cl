@@ -10,6 +10,13 @@
 // reduced in double precision), so the kernel only point-samples. The spatial pattern (dx, dy,
 // weight) comes as a buffer too; see make_spatial_pattern in rasterizer.hpp.
 //
+// Tiles of a frame: every kernel below draws a width x height rectangle of
+// the frame whose top-left pixel is (origin_x, origin_y) (0, 0 for a whole
+// frame). Its buffers hold only that rectangle, indexed from its corner; a
+// pixel's samples are placed in frame coordinates, origin + global id, with
+// the same float arithmetic as in an untiled frame, so a frame assembled from
+// tiles equals the untiled one bit for bit (accumcl/tiling.hpp).
+//
 // Build: Device::program({"accum_ops.cl", "object_records.h", "object_common.cl",
 // "objects/*.cl"..., "raster.cl"}, accum_build_options(config) + " -DCHANNELS=n"): the colour buffer's type and conversions (color_t,
 // acc_color_write) and the fused kernel's accumulation arithmetic come from
@@ -44,8 +51,8 @@ inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
   return c;
 }
 
-// The filtered colour of pixel (px, py) in pass `pass`: the weighted sum over
-// the spatial pattern, in pattern order.
+// The filtered colour of pixel (px, py) of the frame in pass `pass`: the
+// weighted sum over the spatial pattern, in pattern order.
 inline float4 raster_pixel(__global const ObjectRecord* records, int num_objects, int pass,
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
@@ -73,11 +80,11 @@ __kernel void raster(__global const ObjectRecord* records, int num_objects, int 
                      __global const float4* pass_offsets, __global const float4* pattern,
                      int pattern_size, __global const float2* points,
                      __global const float* texels, float4 background, int width, int height,
-                     __global color_t* color) {
+                     int origin_x, int origin_y, __global color_t* color) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   const float4 v = raster_pixel(records, num_objects, pass, pass_offsets, pattern, pattern_size,
-                                points, texels, background, px, py);
+                                points, texels, background, origin_x + px, origin_y + py);
   raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
 }
 
@@ -87,13 +94,13 @@ __kernel void raster_only(__global const ObjectRecord* records, int num_objects,
                           __global const float4* pass_offsets, __global const float4* pattern,
                           int pattern_size, __global const float2* points,
                           __global const float* texels, float4 background, int width,
-                          int height, __global float* out) {
+                          int height, int origin_x, int origin_y, __global float* out) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   for (int p = 0; p < num_passes; ++p) {
     const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, px, py);
+                                  points, texels, background, origin_x + px, origin_y + py);
     const float c[4] = {v.x, v.y, v.z, v.w};
     for (int k = 0; k < CHANNELS; ++k) sum[k] += c[k];
   }
@@ -125,8 +132,8 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int width,
-                           int height, __global acc_t* acc, __global color_t* color,
-                           float return_scale) {
+                           int height, int origin_x, int origin_y, __global acc_t* acc,
+                           __global color_t* color, float return_scale) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
@@ -136,7 +143,7 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
     if (w == 0.0f) continue;
     fused_accum(acc, base,
                 raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size, points,
-                             texels, background, px, py),
+                             texels, background, origin_x + px, origin_y + py),
                 w);
   }
   for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
@@ -168,15 +175,15 @@ __kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num
                                    int num_passes, __global const float4* pass_offsets,
                                    __global const float4* pattern, int pattern_size,
                                    __global const float2* points, __global const float* texels,
-                                   float4 background, int width, int height,
-                                   __global color_t* color) {
+                                   float4 background, int width, int height, int origin_x,
+                                   int origin_y, __global color_t* color) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   uint sum[4] = {0u, 0u, 0u, 0u};
   for (int p = 0; p < num_passes; ++p) {
     tbuffer_add(sum, raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, px, py), 1u);
+                                  points, texels, background, origin_x + px, origin_y + py), 1u);
   }
   tbuffer_store(color, base, sum, (uint)num_passes);
 }
@@ -228,9 +235,9 @@ __kernel void raster_tiles(__global const ObjectRecord* records, int num_objects
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int width, int height,
-                           __global color_t* color, __global const int* tiles,
-                           __global const TileRecord* entries, __global const int* first,
-                           int cols) {
+                           int origin_x, int origin_y, __global color_t* color,
+                           __global const int* tiles, __global const TileRecord* entries,
+                           __global const int* first, int cols) {
   const int tile = tiles[get_group_id(1)];
   const int px = (tile % cols) * (int)get_local_size(0) + (int)get_local_id(0);
   const int py = (tile / cols) * (int)get_local_size(1) + (int)get_local_id(1);
@@ -238,11 +245,11 @@ __kernel void raster_tiles(__global const ObjectRecord* records, int num_objects
   const int e0 = first[tile];
   const float4 v = raster_pixel_tile(records, num_objects, pass, pass_offsets, pattern,
                                      pattern_size, points, texels, background, entries + e0,
-                                     first[tile + 1] - e0, px, py);
+                                     first[tile + 1] - e0, origin_x + px, origin_y + py);
   raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
 }
 
-// Fused path, culled: raster_fused over the whole frame in tiles (global
+// Fused path, culled: raster_fused over the whole rectangle in tiles (global
 // size (T * cols, T * rows), local (T, T)). A still tile (still[tile] = 1)
 // is rasterized once and that colour ACCUMulated with every pass's weight
 // in pass order: the same ops on the same values as the full render.
@@ -250,8 +257,9 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
                                  int num_passes, __global const float4* pass_offsets,
                                  __global const float4* pattern, int pattern_size,
                                  __global const float2* points, __global const float* texels,
-                                 float4 background, int width, int height, __global acc_t* acc,
-                                 __global color_t* color, float return_scale,
+                                 float4 background, int width, int height, int origin_x,
+                                 int origin_y, __global acc_t* acc, __global color_t* color,
+                                 float return_scale,
                                  __global const TileRecord* entries, __global const int* first,
                                  __global const uchar* still) {
   const int tile = (int)(get_group_id(1) * get_num_groups(0) + get_group_id(0));
@@ -263,7 +271,8 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
   for (int k = 0; k < CHANNELS; ++k) acc_clear(acc, base + k, 0.0f);
   if (still[tile]) {
     const float4 v = raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern,
-                                       pattern_size, points, texels, background, list, n, px, py);
+                                       pattern_size, points, texels, background, list, n,
+                                       origin_x + px, origin_y + py);
     for (int p = 0; p < num_passes; ++p) {
       const float w = pass_offsets[p].z;
       if (w != 0.0f) fused_accum(acc, base, v, w);
@@ -274,7 +283,8 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
       if (w == 0.0f) continue;
       fused_accum(acc, base,
                   raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                    points, texels, background, list, n, px, py),
+                                    points, texels, background, list, n, origin_x + px,
+                                    origin_y + py),
                   w);
     }
   }
@@ -287,7 +297,8 @@ __kernel void raster_fused_tbuffer_tiles(__global const ObjectRecord* records, i
                                          __global const float4* pattern, int pattern_size,
                                          __global const float2* points,
                                          __global const float* texels, float4 background,
-                                         int width, int height, __global color_t* color,
+                                         int width, int height, int origin_x, int origin_y,
+                                         __global color_t* color,
                                          __global const TileRecord* entries,
                                          __global const int* first,
                                          __global const uchar* still) {
@@ -301,13 +312,15 @@ __kernel void raster_fused_tbuffer_tiles(__global const ObjectRecord* records, i
   if (still[tile]) {
     tbuffer_add(sum,
                 raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, list, n, px, py),
+                                  points, texels, background, list, n, origin_x + px,
+                                  origin_y + py),
                 (uint)num_passes);
   } else {
     for (int p = 0; p < num_passes; ++p)
       tbuffer_add(sum,
                   raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                    points, texels, background, list, n, px, py),
+                                    points, texels, background, list, n, origin_x + px,
+                                    origin_y + py),
                   1u);
   }
   tbuffer_store(color, base, sum, (uint)num_passes);

@@ -334,12 +334,16 @@ TEST_F(Render, OptionsAreChecked) {
   EXPECT_THROW(parse_hardware("tbuffer:3"), InputError);
   EXPECT_THROW(parse_hardware("tbuffer"), InputError);
   EXPECT_THROW(parse_hardware("gpu"), InputError);
+  // Buffers that do not fit even in tiles of one row (a row of 32768 RGBA
+  // fp64 values needs 1 MiB). A frame beyond the device's own allocation is
+  // rendered in tiles instead: tests/test_tiling.cpp.
   Scene huge = star_scene(0.0);
   huge.width = 32768;
   huge.height = 8192;
   RenderOptions o = opts("comb", 1, 1);
   o.accum.accum = AccumFormat::Fp64;
   o.accum.channels = 4;
+  o.max_alloc_bytes = std::uint64_t(1) << 19;
   EXPECT_THROW(Renderer(device(), huge, o), InputError);
 }
 

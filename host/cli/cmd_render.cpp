@@ -110,6 +110,10 @@ int run(const RenderArgs& a) {
   }
   const Device device = Device::open(a.device);
   Renderer renderer(device, std::move(scene), o);
+  if (const auto& tiles = renderer.tiles(); tiles.size() > 1)
+    note("the frame's buffers do not fit in one piece: rendering each frame in " +
+         std::to_string(tiles.size()) + " tiles of " + std::to_string(tiles.front().height) +
+         " rows (the same frame bit for bit; docs/reliability.md)");
   if (!exact) {
     const Schedule s = renderer.schedule(first);
     for (const std::string& n : s.notes) note(n);

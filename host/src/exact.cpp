@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <variant>
 
 namespace accumcl {
@@ -72,7 +73,9 @@ ExactScene pack_exact_scene(const Scene& scene) {
 
 std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     const std::vector<SpatialSample>& pattern,
-                                    const ExactFrameSpec& spec, int channels, ExactStats* stats) {
+                                    const ExactFrameSpec& spec, int channels, ExactStats* stats,
+                                    std::optional<Rect> region) {
+  const Rect r = region.value_or(Rect{0, 0, scene.width, scene.height});
   const ExactScene es = pack_exact_scene(scene);
   const PiecewisePolynomial cdf = tabulate_cdf(filter);
   ExactCdf F;
@@ -83,13 +86,13 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
   const ExactData data{es.points.data(), es.texels.data()};
   const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
   const Window w = window_of(filter, spec);
-  std::vector<double> out(static_cast<std::size_t>(scene.width) * scene.height * channels, 0.0);
+  std::vector<double> out(static_cast<std::size_t>(r.width) * r.height * channels, 0.0);
   const std::vector<double> flat = flat_pattern(pattern);
   double total = 0;
   std::int64_t most = 0;
   int overflow = 0;
-  for (int py = 0; py < scene.height; ++py)
-    for (int px = 0; px < scene.width; ++px) {
+  for (int py = r.y; py < r.y + r.height; ++py)
+    for (int px = r.x; px < r.x + r.width; ++px) {
       ExactPixelCount count;
       Window row = w;  // the kernel's per-row shift, the same arithmetic
       if (spec.rolling_shutter != 0.0) {
@@ -102,7 +105,8 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
       overflow = std::max(overflow, count.overflow);
       total += static_cast<double>(count.events);
       most = std::max<std::int64_t>(most, count.most);
-      double* o = out.data() + (static_cast<std::size_t>(py) * scene.width + px) * channels;
+      double* o = out.data() +
+                  (static_cast<std::size_t>(py - r.y) * r.width + (px - r.x)) * channels;
       const double c[3] = {sum.r, sum.g, sum.b};
       for (int k = 0; k < channels; ++k) o[k] = k < 3 ? c[k] : 1.0;
     }
@@ -110,7 +114,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
     throw InputError(
         overflow_message(overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
   if (stats) {
-    stats->mean_events = total / std::max<double>(1.0, double(scene.width) * scene.height * pattern.size());
+    stats->mean_events = total / std::max<double>(1.0, double(r.width) * r.height * pattern.size());
     stats->max_events = most;
     stats->overflow_object = overflow;
   }
@@ -145,7 +149,7 @@ std::vector<std::string> ExactIntegrator::kernel_files() {
 ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                                  std::shared_ptr<const Filter> filter,
                                  const std::vector<SpatialSample>& pattern, double shutter_offset,
-                                 int channels, double rolling_shutter)
+                                 int channels, double rolling_shutter, int rows)
     : device_(device),
       filter_(std::move(filter)),
       offset_(shutter_offset),
@@ -153,16 +157,18 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
       width_(scene.width),
       height_(scene.height),
       channels_(channels),
-      pattern_size_(static_cast<int>(pattern.size())) {
+      pattern_size_(static_cast<int>(pattern.size())),
+      rows_(rows > 0 ? std::min(rows, scene.height) : scene.height),
+      region_{0, 0, scene.width, rows_} {
   if (!device.info().fp64)
     throw InputError("--integrate exact needs double precision (cl_khr_fp64), which " +
                      device.info().name + " lacks; use --integrate passes or another --device");
   const std::uint64_t out_bytes =
-      std::uint64_t(scene.width) * scene.height * std::uint64_t(channels) * sizeof(double);
+      std::uint64_t(scene.width) * rows_ * std::uint64_t(channels) * sizeof(double);
   const DeviceInfo& d = device.info();
   if ((d.max_alloc && out_bytes > d.max_alloc) || (d.global_mem && 2 * out_bytes > d.global_mem))
     throw InputError("--integrate exact: scene " + std::to_string(scene.width) + "x" +
-                     std::to_string(scene.height) + " needs a " +
+                     std::to_string(rows_) + " needs a " +
                      std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
                      d.name + " allows");
   const ExactScene es = pack_exact_scene(scene);
@@ -179,7 +185,7 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
   pattern_ = device.upload(flat_pattern(pattern));
   knots_ = device.upload(cdf.knots);
   coeffs_ = device.upload(cdf.coeffs);
-  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+  const std::size_t pixels = static_cast<std::size_t>(width_) * rows_;
   out_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * channels * sizeof(double));
   events_sum_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
   events_max_ = cl::Buffer(device.context(), CL_MEM_READ_WRITE, pixels * sizeof(cl_int));
@@ -207,17 +213,24 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   kernel_.setArg(a++, w.t0);
   kernel_.setArg(a++, w.t1);
   kernel_.setArg(a++, rolling_);
-  kernel_.setArg(a++, static_cast<cl_int>(width_));
+  kernel_.setArg(a++, static_cast<cl_int>(region_.width));
+  kernel_.setArg(a++, static_cast<cl_int>(region_.height));
+  kernel_.setArg(a++, static_cast<cl_int>(region_.x));
+  kernel_.setArg(a++, static_cast<cl_int>(region_.y));
   kernel_.setArg(a++, static_cast<cl_int>(height_));
   kernel_.setArg(a++, static_cast<cl_long>(kExactBudget));
   kernel_.setArg(a++, out_);
   kernel_.setArg(a++, events_sum_);
   kernel_.setArg(a++, events_max_);
   kernel_.setArg(a++, overflow_);
+  // Over the buffers' size, whatever the region (the kernel skips the rest):
+  // one global size for every band, so one work-group size to compile.
   device_.queue().enqueueNDRangeKernel(kernel_, cl::NullRange,
                                        cl::NDRange(static_cast<std::size_t>(width_),
-                                                   static_cast<std::size_t>(height_)));
-  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+                                                   static_cast<std::size_t>(rows_)));
+  // The region's pixels (the buffers' first ones; a shorter last band
+  // leaves the rest of them as they were).
+  const std::size_t pixels = static_cast<std::size_t>(region_.width) * region_.height;
   std::vector<cl_int> sum(pixels), most(pixels);
   cl_int overflow = 0;
   device_.queue().enqueueReadBuffer(events_sum_, CL_TRUE, 0, pixels * sizeof(cl_int), sum.data());
@@ -235,15 +248,22 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   stats_.overflow_object = 0;
 }
 
+void ExactIntegrator::set_region(const Rect& r) {
+  if (r.width < 1 || r.height < 1 || r.width > width_ || r.height > rows_ || r.x < 0 || r.y < 0 ||
+      r.x > width_ - r.width || r.y > height_ - r.height)
+    throw std::invalid_argument("ExactIntegrator::set_region: the rectangle does not fit");
+  region_ = r;
+}
+
 std::vector<double> ExactIntegrator::download_exact() const {
-  std::vector<double> out(static_cast<std::size_t>(width_) * height_ * channels_);
+  std::vector<double> out(static_cast<std::size_t>(width_) * rows_ * channels_);
   device_.queue().enqueueReadBuffer(out_, CL_TRUE, 0, out.size() * sizeof(double), out.data());
   return out;
 }
 
 Image ExactIntegrator::download() const {
   const std::vector<double> d = download_exact();
-  Image img(width_, height_, channels_);
+  Image img(width_, rows_, channels_);
   for (std::size_t i = 0; i < d.size(); ++i) img.pixels[i] = static_cast<float>(d[i]);
   return img;
 }

@@ -3,6 +3,8 @@
 #include "accumcl/tile_bounds.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <stdexcept>
 
 namespace accumcl {
 
@@ -39,7 +41,7 @@ void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
   if (fused_) rasterizer_.set_passes(frame, passes);
   if (cull_) {
     const TileBounds bounds =
-        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach());
+        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(), rasterizer_.region());
     // Nothing to leave out: the full render's kernels, which cost no lists.
     if (!bounds.culls_nothing) return enqueue_culled(frame, passes, bounds, w, end);
   }
@@ -60,8 +62,8 @@ void PassIntegrator::for_each_chunk(std::int64_t frame, std::span<const Pass> pa
 
 void PassIntegrator::enqueue_full(std::int64_t frame, std::span<const Pass> passes,
                                   const std::vector<float>& weights, bool end) {
-  const Scene& scene = rasterizer_.scene();
-  stats_.pixel_passes = std::int64_t(scene.width) * scene.height * stats_.passes;
+  const Rect& r = rasterizer_.region();
+  stats_.pixel_passes = std::int64_t(r.width) * r.height * stats_.passes;
   if (fused_) return rasterizer_.fused(target_.fused_binding());
   target_.begin_frame();
   for_each_chunk(frame, passes, [&](std::size_t first, std::size_t count) {
@@ -75,10 +77,9 @@ void PassIntegrator::enqueue_full(std::int64_t frame, std::span<const Pass> pass
 
 void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> passes, const TileBounds& bounds,
                                     const std::vector<float>& weights, bool end) {
-  const Scene& scene = rasterizer_.scene();
   std::int64_t still_pixels = 0, active_pixels = 0;
-  for (std::int32_t k : bounds.still_tiles) still_pixels += bounds.pixels(k, scene.width, scene.height);
-  for (std::int32_t k : bounds.active_tiles) active_pixels += bounds.pixels(k, scene.width, scene.height);
+  for (std::int32_t k : bounds.still_tiles) still_pixels += bounds.pixels(k);
+  for (std::int32_t k : bounds.active_tiles) active_pixels += bounds.pixels(k);
   stats_.pixel_passes = still_pixels + active_pixels * stats_.passes;
   rasterizer_.set_tiles(bounds);
   if (fused_) return rasterizer_.fused_tiles(target_.fused_binding());
@@ -97,6 +98,56 @@ void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> pa
     }
   });
   if (end) target_.end_frame();
+}
+
+TiledIntegrator::TiledIntegrator(Integrator& inner, int width, int height, int channels,
+                                 std::vector<Rect> bands)
+    : inner_(inner), width_(width), height_(height), channels_(channels), bands_(std::move(bands)) {
+  std::int64_t covered = 0;
+  for (const Rect& b : bands_) {
+    if (b.x < 0 || b.y < 0 || b.width < 1 || b.height < 1 || b.x > width - b.width ||
+        b.y > height - b.height)
+      throw std::invalid_argument("TiledIntegrator: a band outside the frame");
+    covered += std::int64_t(b.width) * b.height;
+  }
+  if (covered != std::int64_t(width) * height)
+    throw std::invalid_argument("TiledIntegrator: the bands do not cover the frame once");
+}
+
+void TiledIntegrator::set_region(const Rect&) {
+  throw std::logic_error("TiledIntegrator::set_region: a tiled frame is drawn whole");
+}
+
+void TiledIntegrator::enqueue(std::int64_t frame) {
+  image_ = Image(width_, height_, channels_);
+  stats_ = {};
+  double events = 0;  // mean events x pixels, summed over the bands
+  const auto bands = static_cast<std::int64_t>(bands_.size());
+  std::int64_t i = 0;
+  struct Unset {  // the inner callback refers to this call's locals
+    Integrator& inner;
+    ~Unset() { inner.set_pass_progress({}); }
+  } unset{inner_};
+  if (progress_)
+    inner_.set_pass_progress([&](std::int64_t done, std::int64_t n) { progress_(i * n + done, bands * n); });
+  for (; i < bands; ++i) {
+    const Rect& b = bands_[static_cast<std::size_t>(i)];
+    inner_.set_region(b);
+    inner_.enqueue(frame);
+    const Image part = inner_.download();
+    // The band is the first b.width * b.height pixels of `part`, row-major.
+    const auto row = static_cast<std::size_t>(b.width) * static_cast<std::size_t>(channels_);
+    for (int y = 0; y < b.height; ++y)
+      std::memcpy(&image_.at(b.x, b.y + y, 0), part.pixels.data() + static_cast<std::size_t>(y) * row,
+                  row * sizeof(float));
+    const FrameStats f = inner_.last_stats();
+    const double pixels = double(b.width) * double(b.height);
+    stats_.passes = f.passes;
+    stats_.pixel_passes += f.pixel_passes;
+    events += f.mean_events * pixels;
+    stats_.max_events = std::max(stats_.max_events, f.max_events);
+  }
+  stats_.mean_events = events / std::max(1.0, double(width_) * double(height_));
 }
 
 }  // namespace accumcl

@@ -72,8 +72,10 @@ RecordData pack_object_data(const Scene& scene) {
 Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config)
     : device_(device), scene_(scene), config_(config) {
   if (config.channels < 1 || config.channels > 4) throw InputError("channels must be 1 to 4");
-  if (config.width != scene.width || config.height != scene.height)
-    throw std::invalid_argument("Rasterizer: the buffer size differs from the scene's");
+  if (config.width < 1 || config.height < 1 || config.width > scene.width ||
+      config.height > scene.height)
+    throw std::invalid_argument("Rasterizer: the buffer size exceeds the scene's");
+  region_ = {0, 0, config.width, config.height};
   program_ = device.program(kernel_files(), build_options());
   raster_ = cl::Kernel(program_, "raster");
   fused_ = cl::Kernel(program_, "raster_fused");
@@ -152,14 +154,27 @@ int Rasterizer::set_scene_args(cl::Kernel& kernel, int pass_or_count) const {
   kernel.setArg(6, points_);
   kernel.setArg(7, texels_);
   kernel.setArg(8, bg);
-  kernel.setArg(9, static_cast<cl_int>(scene_.width));
-  kernel.setArg(10, static_cast<cl_int>(scene_.height));
-  return 11;
+  kernel.setArg(9, static_cast<cl_int>(region_.width));
+  kernel.setArg(10, static_cast<cl_int>(region_.height));
+  kernel.setArg(11, static_cast<cl_int>(region_.x));
+  kernel.setArg(12, static_cast<cl_int>(region_.y));
+  return 13;
+}
+
+void Rasterizer::set_region(const Rect& r) {
+  if (r.width < 1 || r.height < 1 || r.width > config_.width || r.height > config_.height ||
+      r.x < 0 || r.y < 0 || r.x > scene_.width - r.width || r.y > scene_.height - r.height)
+    throw std::invalid_argument("Rasterizer::set_region: the rectangle does not fit");
+  region_ = r;
 }
 
 namespace {
-cl::NDRange global_range(const Scene& s) {
-  return cl::NDRange(static_cast<std::size_t>(s.width), static_cast<std::size_t>(s.height));
+// Over the buffers' whole size, whatever the region (the kernels skip the
+// work-items outside it): every band of a tiled frame, the shorter last one
+// too, then runs one global size, and PoCL compiles each kernel for one
+// work-group size instead of one per band height.
+cl::NDRange global_range(const AccumConfig& c) {
+  return cl::NDRange(static_cast<std::size_t>(c.width), static_cast<std::size_t>(c.height));
 }
 }  // namespace
 
@@ -167,7 +182,7 @@ void Rasterizer::rasterize(int pass, const cl::Buffer& color) {
   if (pass < 0 || pass >= num_passes_) throw std::out_of_range("Rasterizer::rasterize: pass");
   const int next = set_scene_args(raster_, pass);
   raster_.setArg(next, color);
-  device_.queue().enqueueNDRangeKernel(raster_, cl::NullRange, global_range(scene_));
+  device_.queue().enqueueNDRangeKernel(raster_, cl::NullRange, global_range(config_));
 }
 
 namespace {
@@ -198,6 +213,9 @@ float float_above(double v) {
 }  // namespace
 
 void Rasterizer::set_tiles(const TileBounds& b) {
+  if (b.region.x != region_.x || b.region.y != region_.y || b.region.width != region_.width ||
+      b.region.height != region_.height)
+    throw std::invalid_argument("Rasterizer::set_tiles: the bounds cover another rectangle than region()");
   std::vector<TileRecord> entries(b.entries.size());
   for (std::size_t i = 0; i < entries.size(); ++i)
     entries[i] = {b.entries[i].object, float_below(b.entries[i].lo), float_above(b.entries[i].hi), 0};
@@ -255,7 +273,7 @@ void Rasterizer::fused(const FusedBinding& target) {
   if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next++, *target.accum);
   k.setArg(next++, *target.color);
   if (target.kernel == FusedBinding::Kernel::Accum) k.setArg(next, target.return_scale);
-  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(scene_));
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
 }
 
 }  // namespace accumcl

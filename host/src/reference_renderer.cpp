@@ -3,6 +3,12 @@
 #include <variant>
 
 namespace accumcl {
+namespace {
+Rect region_or_frame(const Scene& scene, const std::optional<Rect>& region) {
+  return region.value_or(Rect{0, 0, scene.width, scene.height});
+}
+}  // namespace
+
 std::array<double, 3> reference_shade(const Scene& scene, double x, double y, double time) {
   std::array<double, 3> c{scene.background[0], scene.background[1], scene.background[2]};
   for (const SceneObject& o : scene.objects) {
@@ -19,11 +25,14 @@ std::array<double, 3> reference_shade(const Scene& scene, double x, double y, do
 }
 
 std::vector<double> reference_pass(const Scene& scene, const std::vector<SpatialSample>& pattern,
-                                   double time, double dx, double dy, int channels) {
-  std::vector<double> out(static_cast<std::size_t>(scene.width) * scene.height * channels, 0.0);
-  for (int j = 0; j < scene.height; ++j)
-    for (int i = 0; i < scene.width; ++i) {
-      double* px = out.data() + (static_cast<std::size_t>(j) * scene.width + i) * channels;
+                                   double time, double dx, double dy, int channels,
+                                   std::optional<Rect> region) {
+  const Rect r = region_or_frame(scene, region);
+  std::vector<double> out(static_cast<std::size_t>(r.width) * r.height * channels, 0.0);
+  for (int j = r.y; j < r.y + r.height; ++j)
+    for (int i = r.x; i < r.x + r.width; ++i) {
+      double* px =
+          out.data() + (static_cast<std::size_t>(j - r.y) * r.width + (i - r.x)) * channels;
       for (const SpatialSample& s : pattern) {
         const std::array<double, 3> c =
             reference_shade(scene, i + 0.5 + dx + s.dx, j + 0.5 + dy + s.dy, time);
@@ -35,11 +44,13 @@ std::vector<double> reference_pass(const Scene& scene, const std::vector<Spatial
 
 std::vector<double> reference_render_ideal(const Scene& scene, const Schedule& schedule,
                                            const std::vector<SpatialSample>& pattern,
-                                           std::int64_t frame, int channels) {
-  std::vector<double> acc(static_cast<std::size_t>(scene.width) * scene.height * channels, 0.0);
+                                           std::int64_t frame, int channels,
+                                           std::optional<Rect> region) {
+  const Rect r = region_or_frame(scene, region);
+  std::vector<double> acc(static_cast<std::size_t>(r.width) * r.height * channels, 0.0);
   for (const Pass& p : schedule.passes) {
-    const std::vector<double> c =
-        reference_pass(scene, pattern, static_cast<double>(frame) + p.t, p.dx, p.dy, channels);
+    const std::vector<double> c = reference_pass(scene, pattern, static_cast<double>(frame) + p.t,
+                                                 p.dx, p.dy, channels, r);
     for (std::size_t i = 0; i < acc.size(); ++i) acc[i] += p.weight * c[i];
   }
   return acc;
@@ -47,13 +58,17 @@ std::vector<double> reference_render_ideal(const Scene& scene, const Schedule& s
 
 Image reference_render(const Scene& scene, const Schedule& schedule,
                        const std::vector<SpatialSample>& pattern, std::int64_t frame,
-                       const AccumConfig& config) {
-  ReferenceAccumBuffer acc(config);
+                       const AccumConfig& config, std::optional<Rect> region) {
+  const Rect r = region_or_frame(scene, region);
+  AccumConfig c_r = config;
+  c_r.width = r.width;
+  c_r.height = r.height;
+  ReferenceAccumBuffer acc(c_r);
   acc.clear(0.0f);
   for (const Pass& p : schedule.passes) {
     const std::vector<double> c = reference_pass(scene, pattern, static_cast<double>(frame) + p.t,
-                                                 p.dx, p.dy, config.channels);
-    Image img(scene.width, scene.height, config.channels);
+                                                 p.dx, p.dy, config.channels, r);
+    Image img(r.width, r.height, config.channels);
     for (std::size_t i = 0; i < c.size(); ++i) img.pixels[i] = static_cast<float>(c[i]);
     acc.upload_color(img);
     acc.accum(static_cast<float>(p.weight));

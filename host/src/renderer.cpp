@@ -2,6 +2,8 @@
 
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
+#include "accumcl/tile_bounds.hpp"
+#include "accumcl/tiling.hpp"
 
 #include <sys/resource.h>
 
@@ -9,8 +11,10 @@
 #include <chrono>
 #include <stdexcept>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
+#include <span>
 #include <string>
 
 namespace accumcl {
@@ -54,30 +58,57 @@ std::uint64_t host_available_bytes() {
   return available;
 }
 
-// Every device buffer must fit the device's largest allocation, and all of
-// them its memory; a frame must fit the host's memory.
-void check_fits(const Device& device, const AccumConfig& c) {
-  const auto elements = static_cast<std::uint64_t>(c.width) * c.height * c.channels;
-  const std::uint64_t color = elements * (c.color == ColorFormat::Unorm8 ? 1 : 4);
-  const std::uint64_t acc = elements * accum_bytes_per_element(c.accum);
+std::string bytes_text(std::uint64_t b) {
+  if (b < (std::uint64_t(1) << 20)) return std::to_string(b) + " bytes";
+  return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB";
+}
+
+// The rows of each band of a frame (accumcl/tiling.hpp) whose device buffers
+// need row_bytes[i] bytes a row each: the whole height when they fit the
+// device (each its largest allocation, lowered by `max_alloc` when that is
+// set, all of them half its memory) and, on a CPU device, whose buffers live
+// in host memory, the host beside the frame; else bands that fit. The frame
+// itself must fit the host: the host holds it as floats (the assembled
+// Image) and, for an 8-bit file, its bytes; that is refused, not tiled (a
+// 16384^2 RGB fp64 scene passed the device check and needed 12.8 GB).
+// kHostReserve is kept for the process itself: PoCL, LLVM compiling kernels,
+// OpenImageIO (a 16 x 16 render needs between 128 and 192 MiB of `ulimit -d`
+// to start at all; its peak resident size was 218 MB).
+constexpr std::uint64_t kHostReserve = std::uint64_t(256) << 20;
+
+int plan_rows(const Device& device, const AccumConfig& c, std::span<const std::uint64_t> row_bytes,
+              std::uint64_t max_alloc) {
   const DeviceInfo& d = device.info();
-  const std::uint64_t largest = std::max(color, acc);
-  auto mib = [](std::uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
-  if ((d.max_alloc && largest > d.max_alloc) || (d.global_mem && color + acc > d.global_mem / 2))
-    throw InputError("scene " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                     " is too large for the device: its buffers need " + mib(color + acc) +
-                     " (one of " + mib(largest) + "); " + d.name + " allows " +
-                     mib(d.max_alloc) + " per buffer, " + mib(d.global_mem / 2) + " in all");
-  // The host holds each frame as floats (download_color) and, for an 8-bit
-  // file, its bytes; a CPU device's buffers live in host memory too. A frame
-  // that fits the device may not fit the machine (16384^2 RGB fp64: 12.8 GB).
-  const std::uint64_t host = elements * 4 + elements + ((d.type & CL_DEVICE_TYPE_CPU) ? color + acc : 0);
+  const auto elements = static_cast<std::uint64_t>(c.width) * c.height * c.channels;
+  const std::uint64_t image = elements * 4 + elements;
+  const std::string size = std::to_string(c.width) + "x" + std::to_string(c.height);
   const std::uint64_t available = host_available_bytes();
-  if (available && host > available)
-    throw InputError("scene " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                     " is too large for this machine: a frame needs " + mib(host) +
-                     " of host memory, the process may allocate " + mib(available) +
-                     " (MemAvailable, ulimit -d)");
+  auto too_large_for_host = [&](std::uint64_t need) {
+    return InputError("scene " + size + " is too large for this machine: a frame needs " +
+                      bytes_text(need) + " of host memory (the frame as floats and as 8-bit values, and 256 MiB for the process itself), the process may allocate " +
+                      bytes_text(available) + " (MemAvailable, ulimit -d)");
+  };
+  if (available && image + kHostReserve > available) throw too_large_for_host(image + kHostReserve);
+  std::uint64_t sum = 0, largest = 0;
+  for (std::uint64_t b : row_bytes) sum += b, largest = std::max(largest, b);
+  BufferLimits limits;
+  limits.per_buffer = d.max_alloc;
+  if (max_alloc && (!limits.per_buffer || max_alloc < limits.per_buffer)) limits.per_buffer = max_alloc;
+  limits.in_all = d.global_mem / 2;
+  if ((d.type & CL_DEVICE_TYPE_CPU) && available) {
+    // A band's buffers and its downloaded copy (floats), beside the frame.
+    const std::uint64_t per_row = sum + static_cast<std::uint64_t>(c.width) * c.channels * 4;
+    limits.rows = (available - image - kHostReserve) / per_row;
+    if (limits.rows == 0) throw too_large_for_host(image + kHostReserve + per_row);
+  }
+  const int rows = band_rows(c.height, row_bytes, limits, kTileSize);
+  if (rows == 0)
+    throw InputError("scene " + size + " is too large for the device even in tiles of one row: a row's buffers need " +
+                     bytes_text(sum) + " (the largest " + bytes_text(largest) + "); " + d.name +
+                     " allows " + bytes_text(limits.per_buffer) + " per buffer" +
+                     (max_alloc && limits.per_buffer == max_alloc ? " (ACCUMCL_MAX_ALLOC_BYTES)" : "") +
+                     ", " + bytes_text(limits.in_all) + " in all");
+  return rows;
 }
 
 }  // namespace
@@ -113,6 +144,10 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
           joint_passes(options_) ? 1 : options_.spatial_samples)),
       scene_(std::move(scene)) {
   if (!options_.filter) options_.filter = parse_filter("comb");
+  // The per-buffer limit: the option's or $ACCUMCL_MAX_ALLOC_BYTES, the lower.
+  std::uint64_t max_alloc = max_alloc_from_environment();
+  if (options_.max_alloc_bytes && (!max_alloc || options_.max_alloc_bytes < max_alloc))
+    max_alloc = options_.max_alloc_bytes;
   options_.schedule.spatial = spatial_of(options_);
   if (!(std::abs(options_.rolling_shutter) <= kMaxRollingShutter))  // also NaN and inf
     throw InputError("--rolling-shutter must be a finite number of frames, at most " +
@@ -126,21 +161,47 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
                        "--hardware " + to_string(options_.hardware) + " (or use --integrate passes)");
     if (options_.fused)
       throw InputError("--integrate exact has no passes to fuse: leave out --fused");
-    integrator_ = std::make_unique<ExactIntegrator>(device, scene_, options_.filter, pattern_,
-                                                    options_.schedule.shutter_offset,
-                                                    config_.channels, options_.rolling_shutter);
+    // Its buffers: the frame in double, two event counts per pixel.
+    const std::uint64_t w = static_cast<std::uint64_t>(config_.width);
+    const std::uint64_t rows_of[] = {w * config_.channels * sizeof(double), w * 4, w * 4};
+    const int rows = plan_rows(device, config_, rows_of, max_alloc);
+    inner_ = std::make_unique<ExactIntegrator>(device, scene_, options_.filter, pattern_,
+                                               options_.schedule.shutter_offset, config_.channels,
+                                               options_.rolling_shutter, rows);
+    tile(rows);
     return;
   }
-  check_fits(device, config_);
-  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, config_);
+  // Its buffers: the colour buffer, and the accumulation buffer or the
+  // T-buffer's M 8-bit sub-buffers.
+  const std::uint64_t row = static_cast<std::uint64_t>(config_.width) * config_.channels;
+  const bool tbuffer = options_.hardware.kind == Hardware::Kind::TBuffer;
+  const std::uint64_t rows_of[] = {
+      row * (config_.color == ColorFormat::Unorm8 ? 1 : 4),
+      tbuffer ? row * static_cast<std::uint64_t>(options_.hardware.buffers)
+              : row * accum_bytes_per_element(config_.accum)};
+  const int rows = plan_rows(device, config_, rows_of, max_alloc);
+  AccumConfig band = config_;
+  band.height = rows;
+  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, band);
   rasterizer_->set_pattern(pattern_);
-  if (options_.hardware.kind == Hardware::Kind::TBuffer)
-    target_ = std::make_unique<TBuffer>(device, config_, options_.hardware.buffers);
+  if (tbuffer)
+    target_ = std::make_unique<TBuffer>(device, band, options_.hardware.buffers);
   else
-    target_ = std::make_unique<AccumBuffer>(device, config_);
-  integrator_ = std::make_unique<PassIntegrator>(
+    target_ = std::make_unique<AccumBuffer>(device, band);
+  inner_ = std::make_unique<PassIntegrator>(
       *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused,
       options_.cull);
+  tile(rows);
+}
+
+void Renderer::tile(int rows) {
+  bands_ = row_bands(config_.width, config_.height, rows);
+  integrator_ = inner_.get();
+  if (bands_.size() > 1) {
+    tiled_ = std::make_unique<TiledIntegrator>(*inner_, config_.width, config_.height,
+                                               config_.channels, bands_);
+    integrator_ = tiled_.get();
+  }
 }
 
 Renderer::~Renderer() = default;
@@ -212,9 +273,24 @@ std::vector<std::uint8_t> Renderer::accumulate_part(std::int64_t frame, int part
                                               static_cast<std::uint64_t>(parts));
   const auto end = static_cast<std::size_t>(n * static_cast<std::uint64_t>(part + 1) /
                                             static_cast<std::uint64_t>(parts));
-  auto& pass = static_cast<PassIntegrator&>(*integrator_);
-  pass.enqueue_part(frame, begin, end);
-  return static_cast<const AccumBuffer&>(*target_).download_accum_raw();
+  auto& pass = static_cast<PassIntegrator&>(*inner_);
+  const auto& buffer = static_cast<const AccumBuffer&>(*target_);
+  if (bands_.size() == 1) {
+    pass.enqueue_part(frame, begin, end);
+    return buffer.download_accum_raw();
+  }
+  // A tiled frame: each band's partial sum into its rows of the frame's.
+  const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
+                          accum_bytes_per_element(config_.accum);
+  std::vector<std::uint8_t> raw(row * static_cast<std::size_t>(config_.height));
+  for (const Rect& b : bands_) {
+    pass.set_region(b);
+    pass.enqueue_part(frame, begin, end);
+    const std::vector<std::uint8_t> part = buffer.download_accum_raw();
+    std::memcpy(raw.data() + row * static_cast<std::size_t>(b.y), part.data(),
+                row * static_cast<std::size_t>(b.height));
+  }
+  return raw;
 }
 
 Image Renderer::return_parts(const std::vector<std::vector<std::uint8_t>>& parts) {
@@ -223,9 +299,27 @@ Image Renderer::return_parts(const std::vector<std::vector<std::uint8_t>>& parts
   std::vector<std::uint8_t> sum = parts.front();
   for (std::size_t p = 1; p < parts.size(); ++p) add_accum_raw(config_, sum, parts[p]);
   auto& buffer = static_cast<AccumBuffer&>(*target_);
-  buffer.upload_accum_raw(sum);
-  buffer.ret(1.0f);
-  return buffer.download_color();
+  if (bands_.size() == 1) {
+    buffer.upload_accum_raw(sum);
+    buffer.ret(1.0f);
+    return buffer.download_color();
+  }
+  // A tiled frame: each band's rows of the sum RETURNed in the band's buffer.
+  const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
+                          accum_bytes_per_element(config_.accum);
+  const std::size_t floats = static_cast<std::size_t>(config_.width) * config_.channels;
+  Image out(config_.width, config_.height, config_.channels);
+  std::vector<std::uint8_t> slice(row * static_cast<std::size_t>(buffer.config().height));
+  for (const Rect& b : bands_) {
+    std::memcpy(slice.data(), sum.data() + row * static_cast<std::size_t>(b.y),
+                row * static_cast<std::size_t>(b.height));
+    buffer.upload_accum_raw(slice);
+    buffer.ret(1.0f);
+    const Image part = buffer.download_color();
+    std::memcpy(out.pixels.data() + floats * static_cast<std::size_t>(b.y), part.pixels.data(),
+                floats * static_cast<std::size_t>(b.height) * sizeof(float));
+  }
+  return out;
 }
 
 Image Renderer::render(std::int64_t frame) {

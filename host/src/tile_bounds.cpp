@@ -78,17 +78,25 @@ Box swept_bounds(const SceneObject& o, double t0, double t1) {
   return {px0 + off.x0, py0 + off.y0, px1 + off.x1, py1 + off.y1};
 }
 
-std::int64_t TileBounds::pixels(int k, int width, int height) const {
+std::int64_t TileBounds::pixels(int k) const {
   const int x0 = (k % cols) * tile_size, y0 = (k / cols) * tile_size;
-  return std::int64_t(std::min(tile_size, width - x0)) * std::min(tile_size, height - y0);
+  return std::int64_t(std::min(tile_size, region.width - x0)) *
+         std::min(tile_size, region.height - y0);
 }
 
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
-                            std::span<const Pass> passes, double reach, int tile_size) {
+                            std::span<const Pass> passes, double reach) {
+  return plan_tile_bounds(scene, frame, passes, reach, Rect{0, 0, scene.width, scene.height});
+}
+
+TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
+                            std::span<const Pass> passes, double reach, const Rect& region,
+                            int tile_size) {
   TileBounds tb;
   tb.tile_size = tile_size;
-  tb.cols = (scene.width + tile_size - 1) / tile_size;
-  tb.rows = (scene.height + tile_size - 1) / tile_size;
+  tb.region = region;
+  tb.cols = (region.width + tile_size - 1) / tile_size;
+  tb.rows = (region.height + tile_size - 1) / tile_size;
   const int tiles = tb.tiles();
   const auto ntiles = static_cast<std::size_t>(tiles);
   const auto nobj = static_cast<std::int32_t>(scene.objects.size());
@@ -113,11 +121,13 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
   const double r = reach + offset_reach;
   const double fr = static_cast<double>(frame);
 
-  // Calls f(tile) for every tile whose samples a world box can reach.
+  // Calls f(tile) for every tile whose samples a world box can reach (the
+  // box in frame coordinates, the tiles from the region's corner).
+  const double ox = region.x, oy = region.y;
   auto for_tiles = [&](const Box& b, auto&& f) {
     const double m = r + fp32_margin(b, r);
-    const double x0 = std::floor((b.x0 - m) / tile_size), x1 = std::floor((b.x1 + m) / tile_size);
-    const double y0 = std::floor((b.y0 - m) / tile_size), y1 = std::floor((b.y1 + m) / tile_size);
+    const double x0 = std::floor((b.x0 - m - ox) / tile_size), x1 = std::floor((b.x1 + m - ox) / tile_size);
+    const double y0 = std::floor((b.y0 - m - oy) / tile_size), y1 = std::floor((b.y1 + m - oy) / tile_size);
     if (!(x1 >= 0 && y1 >= 0 && x0 < tb.cols && y0 < tb.rows)) return;
     const int c0 = static_cast<int>(std::max(x0, 0.0)), c1 = static_cast<int>(std::min(x1, tb.cols - 1.0));
     const int r0 = static_cast<int>(std::max(y0, 0.0)), r1 = static_cast<int>(std::min(y1, tb.rows - 1.0));

@@ -9,6 +9,7 @@
 #include "accumcl/accum_target.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/image_io.hpp"
+#include "accumcl/rect.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -39,10 +40,8 @@ struct AccumConfig {
   Overflow overflow = Overflow::Wrap;  // snorm16 only
 };
 
-// The rectangle an op is limited to (glScissor); pixels outside are untouched.
-struct Rect {
-  int x = 0, y = 0, width = 0, height = 0;
-};
+// An op's scissor (glScissor) is a Rect (accumcl/rect.hpp); pixels outside
+// it are untouched.
 
 // The part of a width x height buffer an op touches: the whole buffer, or the
 // scissor rectangle clipped to it (possibly empty: width or height 0).

@@ -15,10 +15,12 @@
 #include "accumcl/integrator.hpp"
 #include "accumcl/object_records.h"
 #include "accumcl/rasterizer.hpp"
+#include "accumcl/rect.hpp"
 #include "accumcl/scene.hpp"
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace accumcl {
@@ -48,11 +50,14 @@ struct ExactStats {
 };
 
 // The C++ reference: every pixel's samples of `pattern`, in double,
-// `channels` values per pixel (interleaved; a 4th channel is 1).
+// `channels` values per pixel (interleaved; a 4th channel is 1). With a
+// `region`, only that rectangle of the frame (frame pixels), row-major from
+// its corner, each pixel computed at its frame coordinates (a tile).
 std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     const std::vector<SpatialSample>& pattern,
                                     const ExactFrameSpec& spec, int channels,
-                                    ExactStats* stats = nullptr);
+                                    ExactStats* stats = nullptr,
+                                    std::optional<Rect> region = std::nullopt);
 
 // The event times exact_sample's sweep finds at point (x, y) in [t0, t1]
 // (absolute frames), in order: the ends of the segments exact integration
@@ -63,15 +68,21 @@ std::vector<double> reference_exact_events(const Scene& scene, double x, double 
 // The same on the device.
 class ExactIntegrator final : public Integrator {
  public:
-  // Throws InputError when the device has no double precision (naming it).
+  // Throws InputError when the device has no double precision (naming it)
+  // or cannot hold the buffers. `rows`: the buffers' rows (a band of a
+  // tiled frame, accumcl/tiling.hpp); 0 for the scene's height.
   ExactIntegrator(const Device& device, const Scene& scene, std::shared_ptr<const Filter> filter,
                   const std::vector<SpatialSample>& pattern, double shutter_offset, int channels,
-                  double rolling_shutter = 0);
+                  double rolling_shutter = 0, int rows = 0);
 
   void enqueue(std::int64_t frame) override;
   Image download() const override;
   FrameStats last_stats() const override;
-  // The last frame in double (width*height*channels), and its statistics.
+  // The rectangle enqueue() computes (whole rows of at most `rows` rows;
+  // the whole frame at first); std::invalid_argument when it does not fit.
+  void set_region(const Rect& region) override;
+  // The last frame (its region) in double (width*rows*channels, the region
+  // first, row-major), and its statistics.
   std::vector<double> download_exact() const;
   const ExactStats& exact_stats() const { return stats_; }
 
@@ -82,6 +93,8 @@ class ExactIntegrator final : public Integrator {
   std::shared_ptr<const Filter> filter_;
   double offset_ = 0, rolling_ = 0;
   int width_ = 0, height_ = 0, channels_ = 0, pattern_size_ = 0;
+  int rows_ = 0;  // of the buffers
+  Rect region_;
   double background_[3] = {0, 0, 0};
   int num_objects_ = 0;
   int cdf_pieces_ = 0, cdf_degree_ = 0;

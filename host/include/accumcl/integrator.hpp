@@ -11,6 +11,7 @@
 #include "accumcl/accum_target.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/rasterizer.hpp"
+#include "accumcl/rect.hpp"
 #include "accumcl/schedule.hpp"
 
 #include <cstdint>
@@ -44,6 +45,10 @@ class Integrator {
   virtual FrameStats last_stats() const = 0;
   // Integrators with passes report them as they go (multi-pass, by chunk).
   virtual void set_pass_progress(PassProgress) {}
+  // The rectangle of the frame the next enqueue() renders (a band of a
+  // tiled frame, accumcl/tiling.hpp): at most the buffers' size; download()
+  // then holds it from its first element, row-major with its width.
+  virtual void set_region(const Rect& region) = 0;
 };
 
 // The multi-pass path enqueues a frame's passes kPassChunk at a time: the
@@ -70,6 +75,7 @@ class PassIntegrator final : public Integrator {
   Image download() const override { return target_.download_color(); }
   FrameStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
+  void set_region(const Rect& region) override { rasterizer_.set_region(region); }
 
  private:
   Rasterizer& rasterizer_;
@@ -91,6 +97,35 @@ class PassIntegrator final : public Integrator {
   // then), reports progress, and calls draw(first, count).
   void for_each_chunk(std::int64_t frame, std::span<const Pass> passes,
                       const std::function<void(std::size_t first, std::size_t count)>& draw);
+};
+
+// A frame in bands of rows (accumcl/tiling.hpp): enqueue() renders each band
+// through `inner` (its region set, then downloaded) and copies it into one
+// Image of the frame, which download() hands over (once per enqueue: the
+// frame is moved out, not copied, so that a large frame is held once). The
+// stats add up over the bands (pixel_passes summed, the exact path's mean
+// events weighted by the band's pixels, its maximum the largest); pass
+// progress counts the passes of every band.
+class TiledIntegrator final : public Integrator {
+ public:
+  // `inner` must outlive this; `bands` must cover the width x height frame.
+  TiledIntegrator(Integrator& inner, int width, int height, int channels, std::vector<Rect> bands);
+
+  void enqueue(std::int64_t frame) override;
+  Image download() const override { return std::move(image_); }
+  FrameStats last_stats() const override { return stats_; }
+  void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
+  // A tiled frame is always drawn whole: std::logic_error.
+  void set_region(const Rect& region) override;
+  const std::vector<Rect>& bands() const { return bands_; }
+
+ private:
+  Integrator& inner_;
+  int width_, height_, channels_;
+  std::vector<Rect> bands_;
+  mutable Image image_;
+  FrameStats stats_;
+  PassProgress progress_;
 };
 
 }  // namespace accumcl

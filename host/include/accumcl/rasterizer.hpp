@@ -52,13 +52,23 @@ struct TileSet {
 class Rasterizer {
  public:
   // `config` gives the colour format, the channels and (for the fused
-  // kernel) the accumulation format; its width and height must be the scene's.
+  // kernel) the accumulation format; its width and height are the buffers'
+  // (at most the scene's: less for a tiled frame, accumcl/tiling.hpp).
   // The scene must outlive the rasterizer (the Renderer owns both).
   Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config);
 
   const Scene& scene() const { return scene_; }
   int channels() const { return config_.channels; }
   const AccumConfig& config() const { return config_; }
+
+  // The rectangle of the frame the kernels draw (frame pixels): at most
+  // config's width x height, inside the scene; (0, 0, config's size) at
+  // first. The buffers hold it from their start, row-major with its own
+  // width; each pixel is sampled at its frame coordinates, so a tile's
+  // pixels equal the untiled frame's. Throws std::invalid_argument when it
+  // does not fit.
+  void set_region(const Rect& region);
+  const Rect& region() const { return region_; }
 
   void set_pattern(const std::vector<SpatialSample>& pattern);
   // The passes of output frame `frame` (absolute time frame + t_i, offsets
@@ -77,7 +87,8 @@ class Rasterizer {
   // Culling (accumcl/tile_bounds.hpp). The largest distance of a pattern
   // sample from its pixel's centre (px), for plan_tile_bounds.
   double sample_reach() const { return sample_reach_; }
-  // Uploads the tile bounds of the frame whose passes were set last.
+  // Uploads the tile bounds of the frame whose passes were set last,
+  // planned over region() (plan_tile_bounds with it).
   void set_tiles(const TileBounds& bounds);
   TileSet still_tiles() const { return tile_set(still_, bounds_still_); }
   TileSet active_tiles() const { return tile_set(active_, bounds_active_); }
@@ -87,10 +98,11 @@ class Rasterizer {
   // rasterized once.
   void fused_tiles(const FusedBinding& target);
 
-  // Sets arguments 0..10 of a kernel with raster()'s leading signature (any
+  // Sets arguments 0..12 of a kernel with raster()'s leading signature (any
   // kernel of kernel_files(), e.g. the benchmark's raster_only)
   // (records, num_objects, pass or pass count, pass offsets, pattern, pattern
-  // size, points, texels, background, width, height); returns the next index.
+  // size, points, texels, background, the region's width, height, x, y);
+  // returns the next index.
   int set_scene_args(cl::Kernel& kernel, int pass_or_count) const;
 
   // The program: kernel_files() built with build_options().
@@ -101,6 +113,7 @@ class Rasterizer {
   const Device& device_;
   const Scene& scene_;
   AccumConfig config_;
+  Rect region_;
   cl::Program program_;
   cl::Kernel raster_;
   cl::Kernel fused_;

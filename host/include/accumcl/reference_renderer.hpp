@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace accumcl {
@@ -20,19 +21,27 @@ std::array<double, 3> reference_shade(const Scene& scene, double x, double y, do
 
 // One pass: pixel (i, j) = sum_k w_k shade(i + 0.5 + dx + ox_k, j + 0.5 + dy + oy_k),
 // in double. `channels` values per pixel, interleaved.
+//
+// Each function here takes an optional `region` of the frame (frame pixels,
+// as a tile of a tiled render, accumcl/tiling.hpp): the result then holds
+// only its pixels, row-major from its corner, each computed at its frame
+// coordinates (i, j) exactly as in the whole frame.
 std::vector<double> reference_pass(const Scene& scene, const std::vector<SpatialSample>& pattern,
-                                   double time, double dx, double dy, int channels);
+                                   double time, double dx, double dy, int channels,
+                                   std::optional<Rect> region = std::nullopt);
 
 // The ideal frame: sum_i w_i pass_i, in double, with no colour quantisation
 // and no accumulation format.
 std::vector<double> reference_render_ideal(const Scene& scene, const Schedule& schedule,
                                            const std::vector<SpatialSample>& pattern,
-                                           std::int64_t frame, int channels);
+                                           std::int64_t frame, int channels,
+                                           std::optional<Rect> region = std::nullopt);
 
 // The emulated frame in plain C++: each pass rounded to float and put through
-// ReferenceAccumBuffer (CLEAR 0, ACCUM w_i, RETURN 1) with `config`'s formats.
+// ReferenceAccumBuffer (CLEAR 0, ACCUM w_i, RETURN 1) with `config`'s formats
+// (its width and height are replaced by the region's, or the scene's).
 Image reference_render(const Scene& scene, const Schedule& schedule,
                        const std::vector<SpatialSample>& pattern, std::int64_t frame,
-                       const AccumConfig& config);
+                       const AccumConfig& config, std::optional<Rect> region = std::nullopt);
 
 }  // namespace accumcl

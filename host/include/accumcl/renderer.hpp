@@ -11,6 +11,7 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator.hpp"
 #include "accumcl/rasterizer.hpp"
+#include "accumcl/rect.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
 #include "accumcl/tbuffer.hpp"
@@ -56,6 +57,11 @@ struct RenderOptions {
   // passes: the emulated hardware (the schedule, the formats); exact: the
   // N = infinity limit (accumcl/exact.hpp), which ignores both.
   Integrate integrate = Integrate::Passes;
+  // Each device buffer's size at most (0: the device's largest allocation);
+  // $ACCUMCL_MAX_ALLOC_BYTES lowers it too, the lower of the two counts. A
+  // frame whose buffers do not fit is rendered in bands of rows
+  // (accumcl/tiling.hpp), the same frame bit for bit.
+  std::uint64_t max_alloc_bytes = 0;
   // A rolling shutter's readout time D in frames (--rolling-shutter): row y
   // is exposed D ((y + 1/2)/height - 1/2) frames after the frame's time.
   // Finite, |D| <= kMaxRollingShutter; so far with Integrate::Exact only
@@ -69,7 +75,10 @@ inline constexpr double kMaxRollingShutter = 1e3;
 class Renderer {
  public:
   // Throws InputError when the options contradict each other (a weighted
-  // schedule on the T-buffer) or the buffers would not fit the device.
+  // schedule on the T-buffer), when $ACCUMCL_MAX_ALLOC_BYTES is malformed,
+  // when a frame does not fit the host's memory, or when not even one row
+  // of its buffers fits the device. A frame whose buffers do not fit whole
+  // is rendered in bands of rows (tiles()).
   Renderer(const Device& device, Scene scene, RenderOptions options);
   ~Renderer();
 
@@ -77,6 +86,9 @@ class Renderer {
   const RenderOptions& options() const { return options_; }
   const AccumConfig& config() const { return config_; }
   const std::vector<SpatialSample>& spatial_pattern() const { return pattern_; }
+  // The bands a frame is rendered in, top to bottom (accumcl/tiling.hpp):
+  // one, the whole frame, when its buffers fit.
+  const std::vector<Rect>& tiles() const { return bands_; }
 
   // The schedule of output frame `frame` (the filter centred at t = frame).
   Schedule schedule(std::int64_t frame) const;
@@ -117,7 +129,11 @@ class Renderer {
   Scene scene_;
   std::unique_ptr<Rasterizer> rasterizer_;
   std::unique_ptr<AccumTarget> target_;  // AccumBuffer or TBuffer (--hardware)
-  std::unique_ptr<Integrator> integrator_;
+  std::unique_ptr<Integrator> inner_;    // PassIntegrator or ExactIntegrator, one band's size
+  std::vector<Rect> bands_;
+  std::unique_ptr<TiledIntegrator> tiled_;  // over inner_, when there are several bands
+  Integrator* integrator_ = nullptr;     // tiled_ or inner_
+  void tile(int rows);  // sets bands_, tiled_ and integrator_
 };
 
 // What render_frames did.

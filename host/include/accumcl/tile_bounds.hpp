@@ -4,6 +4,7 @@
 // once per frame. docs/render.md, "Culling". Pure maths: no OpenCL here.
 #pragma once
 
+#include "accumcl/rect.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
 
@@ -38,7 +39,11 @@ struct TileEntry {
 
 struct TileBounds {
   int tile_size = kTileSize;
-  int cols = 0, rows = 0;  // tiles across and down; tile k = row * cols + col
+  // The rectangle of the frame the tiles cover (the whole frame, or a band
+  // of a tiled frame: accumcl/tiling.hpp), in frame pixels; tile 0's
+  // top-left pixel is (region.x, region.y).
+  Rect region;
+  int cols = 0, rows = 0;  // tiles across and down the region; tile k = row * cols + col
   // Tile k's entries are entries[first[k] .. first[k + 1]), in scene
   // (painter's) order; an object not listed covers no sample of the tile
   // during the frame.
@@ -55,8 +60,8 @@ struct TileBounds {
   bool culls_nothing = false;
 
   int tiles() const { return cols * rows; }
-  // Pixels of tile k inside the frame (edge tiles are cut).
-  std::int64_t pixels(int k, int width, int height) const;
+  // Pixels of tile k inside the region (edge tiles are cut).
+  std::int64_t pixels(int k) const;
 };
 
 // The bounds of output frame `frame` with its passes: each tile's samples
@@ -64,9 +69,12 @@ struct TileBounds {
 // (reach: the spatial pattern's largest |offset|). Moving objects are swept
 // over the passes' time range in up to 64 equal steps, so an object's
 // interval in a tile is the hull of the steps whose box meets the tile,
-// widened for the kernels' fp32 arithmetic.
+// widened for the kernels' fp32 arithmetic. The tiles cover `region` of the
+// frame (frame coordinates; the whole frame in the overload without it).
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
-                            std::span<const Pass> passes, double reach,
+                            std::span<const Pass> passes, double reach, const Rect& region,
                             int tile_size = kTileSize);
+TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
+                            std::span<const Pass> passes, double reach);
 
 }  // namespace accumcl
