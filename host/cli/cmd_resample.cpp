@@ -19,9 +19,11 @@
 #endif
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -69,7 +71,8 @@ struct Work {
 // Writes the output frames on one background thread, so that PNG/EXR encoding
 // overlaps the next frame's decoding and mixing. At most kInFlight frames are
 // waiting or being written; a failed write is rethrown by the first push()
-// after it, or by finish().
+// after it, or by finish(), and the frames queued behind it are not written
+// (the outputs on disk stay the ones before the failure, in order).
 class FrameWriter {
  public:
   static constexpr std::size_t kInFlight = 3;
@@ -78,17 +81,29 @@ class FrameWriter {
   void push(std::int64_t frame, Image&& image) {
     // Takes the writes that are done (rethrowing a failure at once) and, when
     // kInFlight are still going, waits for the oldest.
+    const auto t0 = std::chrono::steady_clock::now();
     while (queue_.full() || queue_.ready()) queue_.next();
+    wait_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     queue_.submit([this, frame, image = std::move(image)] {
-      write_image(frame_path(pattern_, frame), image, options_);
+      if (failed_) return;  // one thread: an earlier write failed, this one is dropped
+      try {
+        write_image(frame_path(pattern_, frame), image, options_);
+      } catch (...) {
+        failed_ = true;
+        throw;
+      }
     });
   }
   // Waits for every write; rethrows the first that failed.
   void finish() { queue_.finish(); }
+  // Time push() waited for the writer (its queue full).
+  double wait_seconds() const { return wait_seconds_; }
 
  private:
   const std::string pattern_;
   const WriteOptions options_;
+  std::atomic<bool> failed_{false};
+  double wait_seconds_ = 0;
   WorkQueue<void> queue_;  // last: destroyed before what its tasks use
 };
 
@@ -169,11 +184,11 @@ Work plan(const Options& o, const Settings& s) {
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +
                      " fps" + (p.edges == EdgeMode::Strict ? " with a complete filter support" : ""));
   w.plans = plan_outputs(*s.filter, p, w.inputs, w.outputs);
+  // Every input frame's header, before anything is written: a frame of
+  // another size or channel count anywhere in the sequence fails here.
+  const ImageSpec in = check_input_headers(o.in, frames_used(w.plans));
   if (o.skip_existing) {
     // An output is done when it reads back whole at the inputs' size.
-    std::int64_t first = w.inputs.range.first;
-    while (first <= w.inputs.range.last && !w.inputs.exists(first)) ++first;
-    const ImageSpec in = first <= w.inputs.range.last ? read_image_spec(frame_path(o.in, first)) : ImageSpec{};
     std::vector<OutputPlan> left;
     for (OutputPlan& plan : w.plans) {
       if (in.width > 0 && image_complete(frame_path(o.out, plan.frame), in.width, in.height, in.channels))
@@ -202,11 +217,12 @@ void print_notes(const Settings& s, const Work& w) {
 void print_summary(const Options& o, const Settings& s, const Work& w, const ResampleStats& stats,
                    double seconds) {
   const ResampleParams& p = s.params;
-  char buf[640];
+  char buf[800];
   std::snprintf(buf, sizeof buf,
                 "resampled %lld input frames (%s at %s fps) into %lld output frames (%s at %s fps), "
                 "filter %s, edges %s, normalize %s, accum %s: %.2f s, %.2f output fps, "
-                "%.1f input fps (mixing %.2f s, waiting for decoded frames %.2f s), "
+                "%.1f input fps (mixing %.2f s: of it %.2f s waiting for kernels, %.2f s RETURN and "
+                "download; waiting for decoded frames %.2f s, for the writer %.2f s), "
                 "at most %zu decoded frames held",
                 static_cast<long long>(stats.inputs_decoded), to_string(w.inputs.range).c_str(),
                 to_string(p.in_rate).c_str(), static_cast<long long>(stats.outputs),
@@ -214,13 +230,33 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
                 to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
                 to_string(s.accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
                 static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,
-                stats.wait_seconds, stats.peak_ring_frames);
+                stats.kernel_wait_seconds, stats.download_seconds, stats.wait_seconds,
+                stats.store_seconds, stats.peak_ring_frames);
   std::cout << buf << "\noutput: " << o.out << "\n";
 }
+
+// Opens the device on a thread of its own, so that loading the OpenCL
+// platform (PoCL and LLVM) and creating the context overlap reading the
+// input frames' headers; where no thread can be started, opens it at get().
+class DeviceOpener {
+ public:
+  explicit DeviceOpener(int index) : index_(index) {
+    try {
+      future_ = std::async(std::launch::async, [index] { return Device::open(index); });
+    } catch (const std::system_error&) {
+    }
+  }
+  Device get() { return future_.valid() ? future_.get() : Device::open(index_); }
+
+ private:
+  int index_;
+  std::future<Device> future_;  // its destructor waits for the thread
+};
 
 int run(const Options& o) {
   tune_allocator();
   const Settings s = resolve(o);
+  DeviceOpener opener(o.device);
   const Work w = plan(o, s);
   const bool show = !o.quiet;
   if (show) print_notes(s, w);
@@ -229,7 +265,7 @@ int run(const Options& o) {
     if (show) std::cout << "every output frame is already present (--skip-existing): nothing to do\n";
     return 0;
   }
-  const Device device = Device::open(o.device);
+  const Device device = opener.get();
   const bool tty = show && ::isatty(STDERR_FILENO);
   FrameWriter writer(o.out, s.write);
   const auto start = std::chrono::steady_clock::now();

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <set>
 #include <system_error>
 #include <vector>
 
@@ -70,6 +71,43 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
     else seq.missing.push_back(f);
   }
   return seq;
+}
+
+std::vector<std::int64_t> frames_used(const std::vector<OutputPlan>& plans) {
+  std::set<std::int64_t> used;
+  for (const OutputPlan& plan : plans)
+    for (const Tap& t : plan.taps) used.insert(t.frame);
+  return {used.begin(), used.end()};
+}
+
+namespace {
+
+std::string shape_text(const ImageSpec& s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height) + " with " + std::to_string(s.channels) +
+         (s.channels == 1 ? " channel" : " channels");
+}
+
+}  // namespace
+
+ImageSpec check_input_headers(const std::string& pattern, const std::vector<std::int64_t>& frames) {
+  ImageSpec first;
+  std::int64_t first_frame = 0;
+  for (std::size_t n = 0; n < frames.size(); ++n) {
+    // read_image_spec names the path in its own messages (missing, unreadable).
+    const ImageSpec s = read_image_spec(frame_path(pattern, frames[n]));
+    if (s.channels < 1 || s.channels > 4)
+      throw InputError(input_frame_text(pattern, frames[n]) + " has " + std::to_string(s.channels) +
+                       " channels; resample handles 1 to 4");
+    if (n == 0) {
+      first = s;
+      first_frame = frames[n];
+    } else if (s.width != first.width || s.height != first.height || s.channels != first.channels) {
+      throw InputError(input_frame_text(pattern, frames[n]) + " is " + shape_text(s) + ", " +
+                       input_frame_text(pattern, first_frame) + " is " + shape_text(first) +
+                       ": every input frame must have the size and channels of the first");
+    }
+  }
+  return first;
 }
 
 }  // namespace accumcl

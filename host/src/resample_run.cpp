@@ -166,10 +166,43 @@ InputOrder order_inputs(const std::vector<OutputPlan>& plans) {
 
 // --- step 2: decoding -----------------------------------------------------------
 
+// Throws InputError naming input frame j when its float values hold a NaN or
+// an infinity: a weighted mean of them is no value (NaN, or an infinity that
+// a negative lobe turns into NaN), so the input is named here, where it is
+// read, before any output uses it (issue 12 #9).
+void check_finite(const Decoded& d, const std::string& name_pattern, std::int64_t j) {
+  if (d.unorm8 || d.bytes == 0) return;
+  const auto* v = static_cast<const std::uint32_t*>(d.block.data());
+  const std::size_t n = d.bytes / sizeof(float);
+  // Exponent all ones: NaN or infinity. One pass without branches (it
+  // vectorises); the first such value is looked for only when there is one.
+  std::uint32_t any = 0;
+  for (std::size_t i = 0; i < n; ++i) any |= (v[i] & 0x7f800000u) == 0x7f800000u;
+  if (!any) return;
+  std::size_t first = n, count = 0, nans = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if ((v[i] & 0x7f800000u) == 0x7f800000u) {
+      if (first == n) first = i;
+      ++count;
+      nans += (v[i] & 0x007fffffu) != 0;
+    }
+  const std::size_t c = static_cast<std::size_t>(std::max(d.channels, 1));
+  const std::size_t pixel = first / c;
+  const std::size_t w = static_cast<std::size_t>(std::max(d.width, 1));
+  throw InputError(input_frame_text(name_pattern, j) + " holds " +
+                   (nans > 0 ? std::to_string(nans) + " NaN" : std::string()) +
+                   (nans > 0 && count > nans ? " and " : "") +
+                   (count > nans ? std::to_string(count - nans) + " infinite" : std::string()) +
+                   " value(s), the first at x " + std::to_string(pixel % w) + ", y " +
+                   std::to_string(pixel / w) + ", channel " + std::to_string(first % c) +
+                   ": resample mixes finite values only");
+}
+
 // Reads input frame j into a block of `blocks`: from the files, or from run.load.
 std::function<Decoded(std::int64_t)> frame_loader(const ResampleRun& run, BlockPool& blocks) {
+  const std::string name_pattern = run.pattern.empty() ? run.files : run.pattern;
   if (!run.files.empty()) {
-    return [&blocks, files = run.files](std::int64_t j) {
+    return [&blocks, files = run.files, name_pattern](std::int64_t j) {
       const std::string path = frame_path(files, j);
       Decoded d;
       // The channel count is checked by the mixer, where every loader's frames arrive.
@@ -182,10 +215,11 @@ std::function<Decoded(std::int64_t)> frame_loader(const ResampleRun& run, BlockP
       d.height = spec.height;
       d.channels = spec.channels;
       d.unorm8 = !spec.is_float;
+      check_finite(d, name_pattern, j);
       return d;
     };
   }
-  return [&blocks, &run](std::int64_t j) {
+  return [&blocks, &run, name_pattern](std::int64_t j) {
     const Image img = run.load(j);
     Decoded d;
     d.width = img.width;
@@ -194,6 +228,7 @@ std::function<Decoded(std::int64_t)> frame_loader(const ResampleRun& run, BlockP
     d.bytes = img.pixels.size() * sizeof(float);
     d.block = blocks.acquire(d.bytes);
     if (d.bytes) std::memcpy(d.block.data(), img.pixels.data(), d.bytes);
+    check_finite(d, name_pattern, j);
     return d;
   };
 }
@@ -268,9 +303,11 @@ class Mixer {
       else buf.accum_from(source, static_cast<float>(u.weight));
       ++stats.taps;
     }
-    complete(n);
+    complete(n, stats);
     // The frame's memory goes back to the pool once its kernels have run.
+    const Clock::time_point t0 = Clock::now();
     finish_queue(device_);
+    stats.kernel_wait_seconds += seconds_since(t0);
     source = cl::Buffer();
     img = Decoded();
   }
@@ -325,11 +362,13 @@ class Mixer {
   }
 
   // RETURN 1 and download for the outputs whose last input was frames[n].
-  void complete(std::size_t n) {
+  void complete(std::size_t n, ResampleStats& stats) {
     for (auto it = active_.begin(); it != active_.end();) {
       if (inputs_.last_input[it->first] == n) {
+        const Clock::time_point t0 = Clock::now();
         it->second->ret(1.0f);
         finished_.emplace(it->first, it->second->download_color());
+        stats.download_seconds += seconds_since(t0);
         spare_.push_back(std::move(it->second));
         it = active_.erase(it);
       } else {
@@ -354,7 +393,9 @@ class Mixer {
 void hand_on(Mixer& mixer, const std::vector<OutputPlan>& plans, const ResampleRun& run,
              ResampleStats& stats) {
   while (std::optional<Mixer::Output> out = mixer.next_output()) {
+    const Clock::time_point t0 = Clock::now();
     if (run.store) run.store(plans[out->plan].frame, std::move(out->image));
+    stats.store_seconds += seconds_since(t0);
     ++stats.outputs;
     if (run.progress) run.progress(stats.outputs, static_cast<std::int64_t>(plans.size()));
   }

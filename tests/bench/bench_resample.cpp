@@ -49,6 +49,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <memory>
@@ -149,6 +150,15 @@ double cpp_loop_seconds(std::vector<float>& acc, const std::vector<const T*>& sr
   return now_s() - t0;
 }
 
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,8 +166,19 @@ int main(int argc, char** argv) {
   int outputs = 4;  // M + 1
   int size = 1024;
   int reps = 2;
-  bool keep = false;
+  bool keep = false, decode_table = true, mix_table = true;
   std::string baseline;
+  std::vector<std::string> sets = {"noise", "rendered"}, formats = {"png", "exr"};
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::size_t a = 0;
+    while (a <= text.size()) {
+      const std::size_t b = std::min(text.find(',', a), text.size());
+      if (b > a) out.push_back(text.substr(a, b - a));
+      a = b + 1;
+    }
+    return out;
+  };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -167,10 +188,14 @@ int main(int argc, char** argv) {
     else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
     else if (a == "--keep") keep = true;
     else if (a == "--baseline") baseline = next();
+    else if (a == "--sets") sets = split(next());
+    else if (a == "--formats") formats = split(next());
+    else if (a == "--no-decode") decode_table = false;
+    else if (a == "--no-mix") mix_table = false;
     else if (a.rfind("--benchmark_", 0) == 0) continue;  // run_benchmarks.sh passes Google Benchmark's flags to every program
     else {
       std::printf("usage: bench_resample [--dir DIR] [--outputs M+1] [--size S] [--reps R] [--keep] "
-                  "[--baseline CLI]\n");
+                  "[--baseline CLI] [--sets noise,rendered] [--formats png,exr] [--no-decode] [--no-mix]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -183,11 +208,14 @@ int main(int argc, char** argv) {
     weights += std::to_string(ratio - std::abs(d));
   }
   const bool have_ffmpeg = std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
+  const std::string cli = shell_quote(ACCUMCL_CLI_PATH);
   std::printf("bench_resample: %dx%d RGB, %d input frames at 480 fps -> %d output frames at 24 fps, "
-              "triangle (%d taps), %d runs after a warm-up, files in %s\n",
-              size, size, frames, outputs, taps, reps, dir.c_str());
+              "triangle (%d taps), %d runs of each command in turn after a warm-up, files in %s\n"
+              "load average at the start: %s (%u hardware threads)\n",
+              size, size, frames, outputs, taps, reps, dir.c_str(), load_average().c_str(),
+              std::thread::hardware_concurrency());
 
-  // The sequences, written on two threads and kept between runs (same size).
+  // The noise sequences, written on two threads and kept between runs (same size).
   const double g0 = now_s();
   auto generate = [&](int j) {
     const std::string png = accumcl::frame_path(dir + "/in.####.png", j);
@@ -209,51 +237,133 @@ int main(int argc, char** argv) {
     }
     writes.finish();
   }
-  std::printf("  inputs ready in %.1f s\n\n", now_s() - g0);
+  // The rendered sequences: examples/resample_480fps.json (80 frames of
+  // 1024^2 at 480 fps: fence, star, wheel, polygon), each frame a still.
+  const int rendered_frames = 80;
+  for (const std::string ext : {"png", "exr"}) {
+    const std::string pattern = dir + "/r.####." + ext;
+    if (fs::exists(accumcl::frame_path(pattern, rendered_frames - 1))) continue;
+    run_or_die(cli + " render " + shell_quote(std::string(ACCUMCL_SOURCE_DIR) + "/examples/resample_480fps.json") +
+               " --filter comb --quiet --out " + shell_quote(pattern));
+  }
+  std::uintmax_t rendered_bytes = 0;
+  for (int j = 0; j < rendered_frames; ++j) rendered_bytes += fs::file_size(accumcl::frame_path(dir + "/r.####.png", j));
+  std::printf("  inputs ready in %.1f s (rendered PNG frames %.0f kB each on average)\n\n", now_s() - g0,
+              rendered_bytes / 1e3 / rendered_frames);
 
   struct Row {
-    std::string what;
-    Stat s;
-    double cpu = 0;  // CPU seconds per run (user + system, all threads)
-  };
-  // Runs a command `reps` times after a warm-up.
-  const auto timed = [&](const std::string& what, const std::string& cmd) {
-    const double k0 = child_cpu_seconds();
-    const Stat st = time_runs(reps, [&] { run_or_die(cmd); });
-    return Row{what, st, (child_cpu_seconds() - k0) / (reps + 1)};
+    std::string what, set, ext, tool;  // tool: "accumcl", "ffmpeg", "baseline", "variant"
+    std::string cmd;
+    std::vector<double> wall;
+    double cpu = 0;  // CPU seconds per run (user + system, all threads), summed here
+    int runs = 0;
+    Row(std::string w, std::string s, std::string e, std::string t, std::string c)
+        : what(std::move(w)), set(std::move(s)), ext(std::move(e)), tool(std::move(t)), cmd(std::move(c)) {}
   };
   std::vector<Row> e2e;
-  for (const std::string ext : {"png", "exr"}) {
-    const std::string in = dir + "/in.####." + ext;
-    const std::string args = " resample --in '" + in + "' --in-rate 480 --out '" + dir + "/ac.####." +
-                             ext + "' --out-rate 24 --filter triangle --edges clamp --quiet";
-    const std::string ac = std::string("'") + ACCUMCL_CLI_PATH + "'" + args;
-    if (!baseline.empty())
-      e2e.push_back(timed("baseline accumcl resample (" + baseline + "), " + ext, "'" + baseline + "'" + args));
-    e2e.push_back(timed("accumcl resample, " + ext, ac));
-    if (ext == "png")
-      e2e.push_back(timed("accumcl resample --png-compression 0 (OpenImageIO's level 6), png",
-                          ac + " --png-compression 0"));
-    else
-      e2e.push_back(timed("accumcl resample --exr-compression none (as ffmpeg writes), exr",
-                          ac + " --exr-compression none"));
-    if (have_ffmpeg) {
-      const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
-      const std::string ff = "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir +
-                             "/in.%04d." + ext + "' -vf \"tmix=frames=" + std::to_string(taps) +
-                             ":weights='" + weights + "':enable='" + sel + "',select='" + sel +
-                             "'\" -fps_mode passthrough -start_number 0 '" + dir + "/ff.%04d." + ext + "'";
-      e2e.push_back(timed("ffmpeg tmix, " + ext, ff));
-      // Same answer: every 8-bit value within 1 (a check, not a timing).
-      if (ext == "png") {
-        const Image a = accumcl::read_image(accumcl::frame_path(dir + "/ac.####.png", 1));
-        const Image b = accumcl::read_image(accumcl::frame_path(dir + "/ff.%04d.png", 1));
-        float worst = 0;
-        for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
-        std::printf("  check: output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", worst * 255.0f);
+  for (const std::string& set : sets)
+    for (const std::string& ext : formats) {
+      const std::string stem = set == "rendered" ? "/r." : "/in.";
+      const std::string in = dir + stem + "####." + ext;
+      const std::string tag = set + " " + ext;
+      const std::string args = " resample --in '" + in + "' --in-rate 480 --out '" + dir + "/ac.####." + ext +
+                               "' --out-rate 24 --filter triangle --edges clamp --quiet";
+      if (!baseline.empty())
+        e2e.emplace_back("baseline accumcl (" + baseline + "), " + tag, set, ext, "baseline", shell_quote(baseline) + args);
+      e2e.emplace_back("accumcl resample, " + tag, set, ext, "accumcl", cli + args);
+      if (ext == "exr")
+        e2e.emplace_back("accumcl resample --exr-compression none (as ffmpeg writes), " + tag, set, ext, "variant",
+                       cli + args + " --exr-compression none");
+      if (have_ffmpeg) {
+        const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
+        e2e.emplace_back("ffmpeg tmix, " + tag, set, ext, "ffmpeg",
+                       "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir + stem + "%04d." +
+                           ext + "' -vf \"tmix=frames=" + std::to_string(taps) + ":weights='" + weights +
+                           "':enable='" + sel + "',select='" + sel + "'\" -fps_mode passthrough -start_number 0 '" +
+                           dir + "/ff.%04d." + ext + "'");
       }
     }
+  // The two-frame job: frames 0 and 1 at 2 fps into 1 fps with a box of one
+  // output frame (output 0 = their mean), against the floor every
+  // OpenImageIO program pays (a program linked against OpenImageIO only that
+  // reads the same two frames and writes their mean) and `accumcl --help`.
+  std::vector<Row> startup;
+  {
+    const std::string in = dir + "/r.####.png";
+    startup.emplace_back("accumcl resample, two frames (PNG) into one", "", "", "accumcl",
+                       cli + " resample --in '" + in + "' --in-frames 0-1 --in-rate 2 --out '" + dir +
+                           "/two.####.png' --out-rate 1 --filter box:width=1 --quiet");
+    startup.emplace_back("bare OpenImageIO program: read the same two frames, write their mean", "", "", "floor",
+                       shell_quote(ACCUMCL_OIIO_FLOOR_PATH) + " " + shell_quote(accumcl::frame_path(in, 0)) + " " +
+                           shell_quote(accumcl::frame_path(in, 1)) + " " + shell_quote(dir + "/floor.png"));
+    startup.emplace_back("accumcl --help", "", "", "help", cli + " --help >/dev/null");
+    startup.emplace_back("accumcl devices (PoCL's platform and device discovery)", "", "", "devices",
+                       cli + " devices >/dev/null");
   }
+  // Each command once to warm up, then `reps` rounds of every command in
+  // turn, so that a change of load hits all of them alike.
+  const auto run_rounds = [&](std::vector<Row>& rows, int rounds) {
+    for (Row& r : rows) run_or_die(r.cmd);
+    for (int k = 0; k < rounds; ++k)
+      for (Row& r : rows) {
+        const double k0 = child_cpu_seconds();
+        const double t0 = now_s();
+        run_or_die(r.cmd);
+        r.wall.push_back(now_s() - t0);
+        r.cpu += child_cpu_seconds() - k0;
+        ++r.runs;
+      }
+  };
+  run_rounds(e2e, reps);
+  run_rounds(startup, std::max(reps, 5));
+  // Same answer: every 8-bit value within 1 of ffmpeg's (a check, not a
+  // timing), on the last PNG set run.
+  if (have_ffmpeg && std::find(formats.begin(), formats.end(), "png") != formats.end()) {
+    for (const std::string& set : sets) {
+      const std::string stem = set == "rendered" ? "/r." : "/in.";
+      const std::string ac = dir + "/ac.####.png", ff = dir + "/ff.%04d.png";
+      run_or_die(cli + " resample --in '" + dir + stem + "####.png' --in-rate 480 --out '" + ac +
+                 "' --out-rate 24 --filter triangle --edges clamp --quiet");
+      const std::string sel = "eq(mod(n\\,20)\\,19)";
+      run_or_die("ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir + stem +
+                 "%04d.png' -vf \"tmix=frames=39:weights='" + weights + "':enable='" + sel + "',select='" + sel +
+                 "'\" -fps_mode passthrough -start_number 0 '" + ff + "'");
+      const Image a = accumcl::read_image(accumcl::frame_path(ac, 1));
+      const Image b = accumcl::read_image(accumcl::frame_path(ff, 1));
+      float worst = 0;
+      for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
+      std::printf("  check (%s): output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", set.c_str(),
+                  worst * 255.0f);
+    }
+  }
+
+  std::printf("\n| end to end (%d outputs), whole process | min s | median s | CPU s per run |\n"
+              "| --- | --- | --- | --- |\n", outputs);
+  for (const Row& r : e2e) {
+    const Stat st = stats(r.wall);
+    std::printf("| %s | %.2f | %.2f | %.2f |\n", r.what.c_str(), st.min, st.median, r.cpu / r.runs);
+  }
+  // Each accumcl row against the ffmpeg row of its set and format: the ratio
+  // of ffmpeg's median wall time to accumcl's (accumcl's throughput over ffmpeg's).
+  std::printf("\n| throughput / ffmpeg tmix's, same run | median | min | CPU, ffmpeg / accumcl | target |\n"
+              "| --- | --- | --- | --- | --- |\n");
+  for (const Row& a : e2e) {
+    if (a.tool == "ffmpeg") continue;
+    for (const Row& f : e2e)
+      if (f.tool == "ffmpeg" && f.set == a.set && f.ext == a.ext)
+        std::printf("| %s | %.2fx | %.2fx | %.2f | %s |\n", a.what.c_str(), stats(f.wall).median / stats(a.wall).median,
+                    stats(f.wall).min / stats(a.wall).min, (f.cpu / f.runs) / (a.cpu / a.runs),
+                    a.set == "rendered" ? ">= 1.5x (goal 2x)" : ">= 1x");
+  }
+  std::printf("\n| start-up, whole process | min s | median s | CPU s per run |\n| --- | --- | --- | --- |\n");
+  for (const Row& r : startup) {
+    const Stat st = stats(r.wall);
+    std::printf("| %s | %.3f | %.3f | %.3f |\n", r.what.c_str(), st.min, st.median, r.cpu / r.runs);
+  }
+  std::printf("| two-frame resample minus the OpenImageIO floor (target <= 0.1 s) | %.3f | %.3f | |\n",
+              stats(startup[0].wall).min - stats(startup[1].wall).min,
+              stats(startup[0].wall).median - stats(startup[1].wall).median);
+  std::printf("load average at the end: %s\n", load_average().c_str());
 
   // Decoding alone, per frame, over all the input files: OpenImageIO as
   // resample reads (read_image_into, one thread, into one reused buffer) and
@@ -264,34 +374,50 @@ int main(int argc, char** argv) {
     double cpu = 0;  // CPU time per frame, all threads (children for ffmpeg)
   };
   std::vector<DecodeRow> decode;
-  for (const std::string ext : {"png", "exr"}) {
-    std::vector<float> buf(static_cast<std::size_t>(size) * size * 3);
-    const auto read_all = [&] {
-      for (int j = 0; j < frames; ++j)
-        accumcl::read_image_into(accumcl::frame_path(dir + "/in.####." + ext, j),
-                                 [&](const accumcl::ImageSpec&, std::size_t) { return static_cast<void*>(buf.data()); });
-    };
-    // Wall time with OpenImageIO's own threads as they are by default (its
-    // EXR reader uses them), and the process's CPU time (all threads) per frame.
-    const double c0 = cpu_seconds();
-    const Stat oiio = time_runs(reps, read_all);
-    const double cpu = (cpu_seconds() - c0) / ((reps + 1) * frames);
-    decode.push_back({"OpenImageIO read_image_into, one caller, " + ext,
-                      {oiio.min / frames, oiio.median / frames}, cpu});
-    if (have_ffmpeg) {
-      const std::string ff = "ffmpeg -nostdin -v error -framerate 480 -start_number 0 -i '" + dir +
-                             "/in.%04d." + ext + "' -f null -";
-      double k0 = child_cpu_seconds();
-      const Stat one = time_runs(reps, [&] { run_or_die("ffmpeg -threads 1" + ff.substr(6)); });
-      decode.push_back({"ffmpeg -threads 1 ... -f null (whole process), " + ext,
-                        {one.min / frames, one.median / frames},
-                        (child_cpu_seconds() - k0) / ((reps + 1) * frames)});
-      k0 = child_cpu_seconds();
-      const Stat any = time_runs(reps, [&] { run_or_die(ff); });
-      decode.push_back({"ffmpeg ... -f null, its default threads (whole process), " + ext,
-                        {any.min / frames, any.median / frames},
-                        (child_cpu_seconds() - k0) / ((reps + 1) * frames)});
+  for (const std::string& set : decode_table ? sets : std::vector<std::string>{})
+    for (const std::string& ext : formats) {
+      const std::string stem = set == "rendered" ? "/r." : "/in.";
+      const int n = set == "rendered" ? rendered_frames : frames;
+      const std::string tag = set + " " + ext;
+      std::vector<float> buf(static_cast<std::size_t>(size) * size * 4);
+      const auto read_all = [&] {
+        for (int j = 0; j < n; ++j)
+          accumcl::read_image_into(accumcl::frame_path(dir + stem + "####." + ext, j),
+                                   [&](const accumcl::ImageSpec&, std::size_t) { return static_cast<void*>(buf.data()); });
+      };
+      // Wall time with OpenImageIO's own threads as they are by default (its
+      // EXR reader uses them), and the process's CPU time (all threads) per frame.
+      const double c0 = cpu_seconds();
+      const Stat oiio = time_runs(reps, read_all);
+      const double cpu = (cpu_seconds() - c0) / ((reps + 1) * n);
+      decode.push_back({"OpenImageIO read_image_into, one caller, " + tag, {oiio.min / n, oiio.median / n}, cpu});
+      if (have_ffmpeg) {
+        const std::string ff = "ffmpeg -nostdin -v error -framerate 480 -start_number 0 -i '" + dir + stem + "%04d." +
+                               ext + "' -f null -";
+        double k0 = child_cpu_seconds();
+        const Stat one = time_runs(reps, [&] { run_or_die("ffmpeg -threads 1" + ff.substr(6)); });
+        decode.push_back({"ffmpeg -threads 1 ... -f null (whole process), " + tag, {one.min / n, one.median / n},
+                          (child_cpu_seconds() - k0) / ((reps + 1) * n)});
+        k0 = child_cpu_seconds();
+        const Stat any = time_runs(reps, [&] { run_or_die(ff); });
+        decode.push_back({"ffmpeg ... -f null, its default threads (whole process), " + tag,
+                          {any.min / n, any.median / n}, (child_cpu_seconds() - k0) / ((reps + 1) * n)});
+      }
     }
+  if (!decode.empty()) {
+    std::printf("\n| decoding alone | wall ms per frame, min | median | CPU ms per frame (all threads) |\n"
+                "| --- | --- | --- | --- |\n");
+    for (const DecodeRow& r : decode)
+      std::printf("| %s | %.1f | %.1f | %.1f |\n", r.what.c_str(), 1e3 * r.s.min, 1e3 * r.s.median, 1e3 * r.cpu);
+  }
+  if (!mix_table) {
+    if (!keep) {
+      for (const auto& e : fs::directory_iterator(dir)) {
+        const std::string n = e.path().filename().string();
+        if (n.rfind("ac.", 0) == 0 || n.rfind("ff.", 0) == 0) fs::remove(e.path());
+      }
+    }
+    return 0;
   }
 
   // The mix alone.
@@ -395,23 +521,6 @@ int main(int argc, char** argv) {
   const double loop_u8_gbs = gbs(bytes_u8, loop_u8.min);
   const double big_gbs = gbs(static_cast<double>(big_src.size()) * 12.0, big.min);
 
-  std::printf("\n| end to end (%d outputs) | min s | median s | output fps (min) | CPU s per run |\n"
-              "| --- | --- | --- | --- | --- |\n", outputs);
-  for (const Row& r : e2e)
-    std::printf("| %s | %.2f | %.2f | %.2f | %.2f |\n", r.what.c_str(), r.s.min, r.s.median, outputs / r.s.min, r.cpu);
-  // Each accumcl row against the ffmpeg row of its format.
-  for (const Row& a : e2e) {
-    if (a.what.rfind("ffmpeg", 0) == 0) continue;
-    const std::string ext = a.what.substr(a.what.size() - 3);
-    for (const Row& f : e2e)
-      if (f.what == "ffmpeg tmix, " + ext)
-        std::printf("| speed-up of %s | %.2fx (median %.2fx) | | target >= 2x |\n", a.what.c_str(),
-                    f.s.min / a.s.min, f.s.median / a.s.median);
-  }
-  std::printf("\n| decoding alone, %d frames | wall ms per frame, min | median | CPU ms per frame (all threads) |\n"
-              "| --- | --- | --- | --- |\n", frames);
-  for (const DecodeRow& r : decode)
-    std::printf("| %s | %.1f | %.1f | %.1f |\n", r.what.c_str(), 1e3 * r.s.min, 1e3 * r.s.median, 1e3 * r.cpu);
   std::printf("\n| mix of one output frame (%d taps; bytes counted per element and tap: 12 from floats, 9 from bytes) "
               "| min ms | median ms | GB/s (min) | of the C++ loop, same frames and source type | of the C++ loop, 4096^2x4 |\n"
               "| --- | --- | --- | --- | --- | --- |\n",

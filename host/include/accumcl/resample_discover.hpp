@@ -5,8 +5,10 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample_plan.hpp"
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace accumcl {
 
@@ -16,5 +18,16 @@ namespace accumcl {
 // InputError when nothing matches.
 InputSequence discover_sequence(const std::string& pattern,
                                 const std::optional<FrameRange>& range = std::nullopt);
+
+// The input frames a run uses: every tap's frame, each once, increasing.
+std::vector<std::int64_t> frames_used(const std::vector<OutputPlan>& plans);
+
+// Reads the header (no pixels) of every frame frame_path(pattern, j) for j
+// in `frames`, in order, and returns the first one's spec. Throws InputError
+// naming the file at the first frame that cannot be read, has no or more than
+// 4 channels, or differs from the first frame in width, height or channels:
+// a run checks the whole sequence this way before it writes any output
+// (docs/resample.md, "Bad frames").
+ImageSpec check_input_headers(const std::string& pattern, const std::vector<std::int64_t>& frames);
 
 }  // namespace accumcl

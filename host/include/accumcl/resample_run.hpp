@@ -33,6 +33,11 @@ struct ResampleStats {
   double seconds = 0;               // wall time of the whole run
   double mix_seconds = 0;           // main thread in clear/accum/return/download (and their kernels)
   double wait_seconds = 0;          // main thread waiting for decoded frames
+  // Parts of mix_seconds: waiting for a frame's ACCUM kernels to finish, and
+  // RETURN + download of the completed outputs (the rest: enqueueing).
+  double kernel_wait_seconds = 0;
+  double download_seconds = 0;
+  double store_seconds = 0;         // in run.store (handing outputs on: the writer's queue)
 };
 
 struct ResampleRun {
