@@ -344,7 +344,11 @@ TEST_F(ResampleDevice, EachFrameDecodedOnceAndRingBounded) {
   EXPECT_EQ(loads.size(), 401u);
   for (const auto& [j, n] : loads) EXPECT_EQ(n, 1) << "frame " << j;
   EXPECT_EQ(st.inputs_decoded, static_cast<std::int64_t>(loads.size()));
-  EXPECT_LE(st.peak_ring_frames, 4u);  // 2 * decode_threads, far below the 39-frame support
+  // 2 * decode_threads in the decoder and at most 7 in the mixer's batch of
+  // 8 (these frames are small), far below the 39-frame support.
+  EXPECT_LE(st.peak_ring_frames, 4u + kResampleBatchFrames - 1);
+  EXPECT_GT(st.peak_ring_frames, 4u);  // the batch is used
+  EXPECT_LT(st.launches, st.taps / 4);  // up to 8 taps per launch
   for (std::size_t i = 0; i < stored.size(); ++i) EXPECT_EQ(stored[i], static_cast<std::int64_t>(i));
   for (std::int64_t k : {0, 7, 20}) {
     const auto ref = weighted_sum(reference_weights(*tri, s, k), frames);
@@ -471,6 +475,95 @@ TEST_F(ResampleDevice, AccumFromEqualsUploadAndAccum) {
       EXPECT_TRUE(std::all_of(col.pixels.begin(), col.pixels.end(), [](float v) { return v == 0.0f; }));
     }
   }
+}
+
+// resample accumulates up to 8 taps of an output in one launch
+// (accum_from_many): the storage must be bit for bit what one launch per tap
+// gives (accum_from / accum_from_unorm8, in the same order), and what the
+// plain C++ model gives for upload + ACCUM per tap (ReferenceAccumBuffer), in
+// every format, for 1 to 8 taps, with an ACCUM 0 among them (skipped), under a
+// scissor too, and over several calls in a row (8 + 3 taps).
+TEST_F(ResampleDevice, AccumFromManyEqualsOneLaunchPerTap) {
+  const int w = 29, h = 7, c = 3;
+  const std::size_t n = static_cast<std::size_t>(w) * h * c;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.5f, 2.5f), uw(-0.9f, 0.9f);
+  std::uniform_int_distribution<int> q(0, 255);
+  const int kTaps = 11;
+  std::vector<Image> floats, from_bytes;
+  std::vector<std::vector<std::uint8_t>> bytes;
+  std::vector<float> weights;
+  for (int f = 0; f < kTaps; ++f) {
+    Image a(w, h, c), b(w, h, c);
+    std::vector<std::uint8_t> k(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      a.pixels[i] = u(rng);
+      k[i] = static_cast<std::uint8_t>(q(rng));
+      b.pixels[i] = static_cast<float>(k[i]) * (1.0f / 255.0f);
+    }
+    floats.push_back(a);
+    from_bytes.push_back(b);
+    bytes.push_back(k);
+    weights.push_back(f == 3 ? 0.0f : uw(rng));
+  }
+  std::vector<cl::Buffer> df, du8;
+  for (int f = 0; f < kTaps; ++f) {
+    df.emplace_back(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * sizeof(float),
+                    floats[f].pixels.data());
+    du8.emplace_back(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n, bytes[f].data());
+  }
+  std::vector<AccumFormat> formats = {AccumFormat::Fp32, AccumFormat::Fp32c, AccumFormat::Fp16,
+                                      AccumFormat::Snorm16};
+  if (device().info().fp64) formats.push_back(AccumFormat::Fp64);
+  // (first tap, count) of each call: 1..8 taps alone, then 8 + 3 in a row.
+  std::vector<std::vector<std::pair<int, int>>> calls;
+  for (int m = 1; m <= 8; ++m) calls.push_back({{0, m}});
+  calls.push_back({{0, 8}, {8, 3}});
+  for (AccumFormat fmt : formats)
+    for (bool scissor : {false, true})
+      for (bool unorm8 : {false, true})
+        for (const auto& call : calls) {
+          const int taps = call.back().first + call.back().second;
+          SCOPED_TRACE(to_string(fmt) + (scissor ? " scissor" : "") + (unorm8 ? " unorm8" : " float") + " taps " +
+                       std::to_string(taps) + " calls " + std::to_string(call.size()));
+          AccumConfig cfg;
+          cfg.width = w;
+          cfg.height = h;
+          cfg.channels = c;
+          cfg.accum = fmt;
+          AccumBuffer many(device(), cfg), one(device(), cfg);
+          ReferenceAccumBuffer ref(cfg);
+          for (AccumBuffer* b : {&many, &one}) {
+            if (scissor) b->set_scissor(Rect{4, 1, 17, 5});
+            b->clear(0.125f);
+          }
+          if (scissor) ref.set_scissor(Rect{4, 1, 17, 5});
+          ref.clear(0.125f);
+          for (const auto& [first, count] : call) {
+            std::vector<const cl::Buffer*> src;
+            for (int f = first; f < first + count; ++f) src.push_back(unorm8 ? &du8[f] : &df[f]);
+            many.accum_from_many(src.data(), weights.data() + first, static_cast<std::size_t>(count), unorm8);
+          }
+          for (int f = 0; f < taps; ++f) {
+            if (unorm8) one.accum_from_unorm8(du8[f], weights[f]);
+            else one.accum_from(df[f], weights[f]);
+            ref.upload_color(unorm8 ? from_bytes[f] : floats[f]);
+            ref.accum(weights[f]);
+          }
+          const auto got = many.download_accum_raw();
+          EXPECT_EQ(got, one.download_accum_raw());
+          EXPECT_EQ(got, ref.download_accum_raw());
+          AccumBuffer cleared(device(), cfg);
+          cleared.clear(0.125f);
+          EXPECT_NE(got, cleared.download_accum_raw());  // the taps changed the storage
+        }
+  std::vector<const cl::Buffer*> nine(9, &df[0]);
+  AccumConfig cfg;
+  cfg.width = w;
+  cfg.height = h;
+  cfg.channels = c;
+  AccumBuffer b(device(), cfg);
+  EXPECT_THROW(b.accum_from_many(nine.data(), weights.data(), 9, false), std::invalid_argument);
 }
 
 // read_image_into, which resample reads with: an 8-bit file's stored bytes
@@ -854,19 +947,21 @@ TEST(ResampleThreads, RangeAndDefault) {
   for (const int bad : {-1, kMaxResampleThreads + 1}) EXPECT_THROW(resample_decode_threads(bad), InputError);
 }
 
-// docs/resample.md, "Streaming": at most 2 * --threads decoded frames are held
-// at once, the one being mixed included; the summary reports the peak, which
-// a sequence longer than that reaches.
-TEST(ResampleCli, DecodedFramesHeldAreTwiceTheThreads) {
+// docs/resample.md, "Streaming": at most 2 * --threads decoded frames are in
+// flight in the decoder, the one being taken included, and the mixer gathers
+// up to 7 more (a batch of 8 small frames); the summary reports the peak,
+// which a sequence whose outputs close less often than every 8 frames
+// reaches (16 -> 1: every 16 frames).
+TEST(ResampleCli, DecodedFramesHeldAreTwiceTheThreadsAndABatch) {
   const std::string dir = temp_dir("resample_held");
   const std::string in = dir + "/in.####.exr";
-  for (std::int64_t j = 0; j < 24; ++j) write_image(frame_path(in, j), random_frame(4, 3, 3, j, false));
+  for (std::int64_t j = 0; j < 40; ++j) write_image(frame_path(in, j), random_frame(4, 3, 3, j, false));
   for (const int threads : {1, 3}) {
     const auto r = run_cli("resample --in '" + in + "' --out '" + dir + "/o" + std::to_string(threads) +
-                           ".####.exr' --in-rate 4 --out-rate 1 --filter triangle --threads " +
+                           ".####.exr' --in-rate 16 --out-rate 1 --filter triangle --threads " +
                            std::to_string(threads));
     ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.out.find("at most " + std::to_string(2 * threads) + " decoded frames held"), std::string::npos)
+    EXPECT_NE(r.out.find("at most " + std::to_string(2 * threads + 7) + " decoded frames held"), std::string::npos)
         << r.out;
   }
 }

@@ -221,7 +221,7 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
   std::snprintf(buf, sizeof buf,
                 "resampled %lld input frames (%s at %s fps) into %lld output frames (%s at %s fps), "
                 "filter %s, edges %s, normalize %s, accum %s: %.2f s, %.2f output fps, "
-                "%.1f input fps (mixing %.2f s: of it %.2f s waiting for kernels, %.2f s RETURN and "
+                "%.1f input fps (%lld taps in %lld kernel launches; mixing %.2f s: of it %.2f s waiting for kernels, %.2f s RETURN and "
                 "download; waiting for decoded frames %.2f s, for the writer %.2f s), "
                 "at most %zu decoded frames held",
                 static_cast<long long>(stats.inputs_decoded), to_string(w.inputs.range).c_str(),
@@ -229,7 +229,8 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
                 to_string(w.outputs).c_str(), to_string(p.out_rate).c_str(), s.filter->spec().c_str(),
                 to_string(p.edges).c_str(), to_string(p.normalize).c_str(),
                 to_string(s.accum).c_str(), seconds, static_cast<double>(stats.outputs) / seconds,
-                static_cast<double>(stats.inputs_decoded) / seconds, stats.mix_seconds,
+                static_cast<double>(stats.inputs_decoded) / seconds, static_cast<long long>(stats.taps),
+                static_cast<long long>(stats.launches), stats.mix_seconds,
                 stats.kernel_wait_seconds, stats.download_seconds, stats.wait_seconds,
                 stats.store_seconds, stats.peak_ring_frames);
   std::cout << buf << "\noutput: " << o.out << "\n";
@@ -321,7 +322,7 @@ Subcommand setup(CLI::App& root) {
                 "Leave out the output frames whose file is already there and reads back whole (resume)");
   app->add_option("--threads", o->threads,
                   "Decoding threads, 1 to " + std::to_string(kMaxResampleThreads) +
-                      " (default: from the hardware, 2 to 8); at most 2 decoded frames each in memory")
+                      " (default: from the hardware, 2 to 8); at most 2 decoded frames each in memory, and up to 7 more in the mixer's batch")
       ->type_name("INT");
   app->add_option("--png-compression", o->png_compression,
                   "zlib level of PNG outputs, 1 fastest .. 9 smallest, 0 OpenImageIO's 6 (default 2)")

@@ -169,6 +169,8 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
   k_mult_ = cl::Kernel(program_, "accum_mult");
   k_return_ = cl::Kernel(program_, "accum_return");
   k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
+  k_accum_from_many_ = cl::Kernel(program_, "accum_accum_from_many");
+  k_accum_from_many_unorm8_ = cl::Kernel(program_, "accum_accum_from_many_unorm8");
   const cl_uchar zero = 0;
   device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
   device_.queue().enqueueFillBuffer(accum_, zero, 0,
@@ -380,6 +382,35 @@ void AccumBuffer::accum_from(const cl::Buffer& colour, float weight) {
 
 void AccumBuffer::accum_from_unorm8(const cl::Buffer& bytes, float weight) {
   if (weight != 0.0f) run(k_accum_from_unorm8_, &bytes, weight);
+}
+
+void AccumBuffer::accum_from_many(const cl::Buffer* const* sources, const float* weights, std::size_t n,
+                                  bool unorm8) {
+  if (n > kManyTaps) throw std::invalid_argument("AccumBuffer::accum_from_many: more than kManyTaps sources");
+  // ACCUM 0 is not run (as accum_from): those taps are left out.
+  const cl::Buffer* src[kManyTaps];
+  float w[kManyTaps];
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (weights[k] != 0.0f) {
+      src[m] = sources[k];
+      w[m++] = weights[k];
+    }
+  if (m == 0) return;
+  std::size_t base = 0, row = 0;
+  cl::NDRange global;
+  if (!op_range(base, row, global)) return;
+  cl::Kernel& kernel = unorm8 ? k_accum_from_many_unorm8_ : k_accum_from_many_;
+  cl_uint arg = 0;
+  kernel.setArg(arg++, accum_);
+  for (std::size_t k = 0; k < kManyTaps; ++k) kernel.setArg(arg++, *src[k < m ? k : 0]);  // past m: not read
+  kernel.setArg(arg++, static_cast<cl_uint>(base));
+  kernel.setArg(arg++, static_cast<cl_uint>(row));
+  kernel.setArg(arg++, static_cast<cl_uint>(m));
+  for (std::size_t k = 0; k < kManyTaps; ++k) kernel.setArg(arg++, k < m ? w[k] : 0.0f);
+  const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;
+  device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,
+                                       rows ? cl::NDRange(1024, 1) : cl::NullRange);
 }
 
 void AccumBuffer::load(float weight) { run(k_load_, &color_, weight); }

@@ -28,6 +28,11 @@ int resample_decode_threads(int requested) {
   return requested;
 }
 
+std::size_t resample_batch_frames(std::size_t frame_bytes) {
+  const std::size_t fit = frame_bytes == 0 ? kResampleBatchFrames : kResampleBatchBytes / frame_bytes;
+  return std::clamp<std::size_t>(fit, 1, kResampleBatchFrames);
+}
+
 namespace {
 
 // Page-aligned host memory for decoded frames, recycled: a fresh 3-12 MB
@@ -240,12 +245,13 @@ class Decoder {
  public:
   Decoder(const ResampleRun& run, const std::vector<std::int64_t>& frames, int threads)
       : frames_(frames),
-        blocks_(2 * static_cast<std::size_t>(threads) + 2),
+        blocks_(2 * static_cast<std::size_t>(threads) + kResampleBatchFrames + 1),
         load_(frame_loader(run, blocks_)),
         queue_(threads, 2 * static_cast<std::size_t>(threads)) {}
 
   // The next frame, waiting for it; queues the ones behind it first.
-  Decoded next(ResampleStats& stats) {
+  // `held`: the decoded frames the mixer holds, counted in the peak.
+  Decoded next(ResampleStats& stats, std::size_t held) {
     while (submitted_ < frames_.size() && !queue_.full()) {
       const std::int64_t j = frames_[submitted_++];
       queue_.submit([this, j] { return load_(j); });
@@ -254,7 +260,7 @@ class Decoder {
     Decoded d = queue_.next();
     stats.wait_seconds += seconds_since(t0);
     ++stats.inputs_decoded;
-    stats.peak_ring_frames = std::max(stats.peak_ring_frames, queue_.in_flight() + 1);
+    stats.peak_ring_frames = std::max(stats.peak_ring_frames, queue_.in_flight() + 1 + held);
     return d;
   }
 
@@ -272,44 +278,54 @@ class Decoder {
 // first input frame to its last, so at most the support's span in output
 // frames (+1) are open at once. Completed outputs wait here until every
 // output before them is complete.
+//
+// The decoded frames are taken in batches of up to batch_frames() frames
+// (kResampleBatchFrames, fewer for large frames): each output that uses frames
+// of a batch accumulates them in one kernel launch (AccumBuffer::accum_from_many,
+// in the order the frames came: the same operations in the same order as one
+// launch per frame, so the same bits), and the batch ends early at a frame
+// that completes an output, so that no output waits for frames it does not
+// use.
 class Mixer {
  public:
   Mixer(const Device& device, AccumFormat accum, const InputOrder& inputs, std::string name_pattern)
       : device_(device), inputs_(inputs), name_pattern_(std::move(name_pattern)) {
     config_.accum = accum;
     config_.color = ColorFormat::Fp32;
+    closes_.assign(inputs.frames.size(), false);
+    for (std::size_t n : inputs.last_input) closes_[n] = true;
+  }
+  Mixer(const Mixer&) = delete;
+  Mixer& operator=(const Mixer&) = delete;
+  // No kernel still reads a batch frame's memory when it is released (also
+  // when an exception unwinds the run).
+  ~Mixer() {
+    try {
+      device_.queue().finish();
+    } catch (...) {
+    }
   }
 
-  // Accumulates input frame frames[n] (`img`, released on return) into every
-  // output that uses it, and completes the outputs whose last input it is.
+  // Decoded frames the mixer holds (the batch being gathered).
+  std::size_t held() const { return batch_.size(); }
+
+  // Takes input frame frames[n] (`img`) into the batch; mixes the batch when
+  // it is full, when frames[n] is the last input of an output, or at the last
+  // frame.
   void mix(std::size_t n, Decoded img, ResampleStats& stats) {
     const std::int64_t frame = inputs_.frames[n];
     check_format(frame, img);
-    // The frame on the device, where it lies in host memory (no copy on a CPU
-    // device); every output that uses it accumulates from it.
-    cl::Buffer source;
-    // Destroyed before `source` and `img`: when an exception leaves, no
-    // kernel still reads the frame's memory once it is released.
-    QueueDrain frame_drain{device_};
+    Held h{n, std::move(img), {}};
     try {
-      source = cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, img.bytes,
-                          img.block.data());
+      // The frame on the device, where it lies in host memory (no copy on a
+      // CPU device); every output that uses it accumulates from it.
+      h.source = cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, h.img.bytes,
+                            h.img.block.data());
     } catch (const cl::Error& e) {
       rethrow_cl(e);
     }
-    for (const InputOrder::Use& u : inputs_.uses.at(frame)) {
-      AccumBuffer& buf = open(u.plan);
-      if (img.unorm8) buf.accum_from_unorm8(source, static_cast<float>(u.weight));
-      else buf.accum_from(source, static_cast<float>(u.weight));
-      ++stats.taps;
-    }
-    complete(n, stats);
-    // The frame's memory goes back to the pool once its kernels have run.
-    const Clock::time_point t0 = Clock::now();
-    finish_queue(device_);
-    stats.kernel_wait_seconds += seconds_since(t0);
-    source = cl::Buffer();
-    img = Decoded();
+    batch_.push_back(std::move(h));
+    if (batch_.size() >= batch_limit_ || closes_[n] || n + 1 == inputs_.frames.size()) flush(stats);
   }
 
   struct Output {
@@ -325,7 +341,54 @@ class Mixer {
   }
 
  private:
-  // The first frame fixes the size and channels; every other must match.
+  struct Held {
+    std::size_t n;  // position in inputs_.frames
+    Decoded img;
+    cl::Buffer source;
+  };
+
+  // Every output that uses frames of the batch accumulates them (in batch
+  // order, kManyTaps at a time, 8-bit and float frames apart), the outputs
+  // whose last input is in the batch are completed, and the batch's frames
+  // are released once their kernels have run.
+  void flush(ResampleStats& stats) {
+    struct Use {
+      const cl::Buffer* source;
+      float weight;
+      bool unorm8;
+    };
+    std::map<std::size_t, std::vector<Use>> per_plan;  // plan index -> its taps in this batch, in order
+    for (const Held& h : batch_)
+      for (const InputOrder::Use& u : inputs_.uses.at(inputs_.frames[h.n]))
+        per_plan[u.plan].push_back({&h.source, static_cast<float>(u.weight), h.img.unorm8});
+    for (const auto& [plan, uses] : per_plan) {
+      AccumBuffer& buf = open(plan);
+      for (std::size_t a = 0; a < uses.size();) {
+        // A run of taps of one kind, at most kManyTaps.
+        std::size_t b = a + 1;
+        while (b < uses.size() && b - a < AccumBuffer::kManyTaps && uses[b].unorm8 == uses[a].unorm8) ++b;
+        const cl::Buffer* src[AccumBuffer::kManyTaps];
+        float w[AccumBuffer::kManyTaps];
+        for (std::size_t k = a; k < b; ++k) {
+          src[k - a] = uses[k].source;
+          w[k - a] = uses[k].weight;
+        }
+        buf.accum_from_many(src, w, b - a, uses[a].unorm8);
+        stats.taps += static_cast<std::int64_t>(b - a);
+        ++stats.launches;
+        a = b;
+      }
+    }
+    complete(batch_.back().n, stats);
+    // The frames' memory goes back to the pool once their kernels have run.
+    const Clock::time_point t0 = Clock::now();
+    finish_queue(device_);
+    stats.kernel_wait_seconds += seconds_since(t0);
+    batch_.clear();
+  }
+
+  // The first frame fixes the size and channels (and the batch size); every
+  // other must match.
   void check_format(std::int64_t frame, const Decoded& img) {
     if (!have_config_) {
       if (img.channels < 1 || img.channels > 4)
@@ -334,6 +397,7 @@ class Mixer {
       config_.width = img.width;
       config_.height = img.height;
       config_.channels = img.channels;
+      batch_limit_ = resample_batch_frames(img.bytes);
       have_config_ = true;
     } else if (img.width != config_.width || img.height != config_.height ||
                img.channels != config_.channels) {
@@ -361,10 +425,11 @@ class Mixer {
     return *it->second;
   }
 
-  // RETURN 1 and download for the outputs whose last input was frames[n].
+  // RETURN 1 and download for the outputs whose last input is frames[n] or
+  // an earlier one.
   void complete(std::size_t n, ResampleStats& stats) {
     for (auto it = active_.begin(); it != active_.end();) {
-      if (inputs_.last_input[it->first] == n) {
+      if (inputs_.last_input[it->first] <= n) {
         const Clock::time_point t0 = Clock::now();
         it->second->ret(1.0f);
         finished_.emplace(it->first, it->second->download_color());
@@ -382,10 +447,13 @@ class Mixer {
   const std::string name_pattern_;
   AccumConfig config_;
   bool have_config_ = false;
+  std::size_t batch_limit_ = 1;
+  std::vector<bool> closes_;  // per input position: the last input of some output
   std::map<std::size_t, std::unique_ptr<AccumBuffer>> active_;  // plan index -> its buffer
   std::vector<std::unique_ptr<AccumBuffer>> spare_;
   std::map<std::size_t, Image> finished_;  // plan index -> its frame
   std::size_t next_ = 0;                   // the next plan index next_output() gives
+  std::vector<Held> batch_;                // last: released first (after the destructor's finish)
 };
 
 // --- step 4: handing on ------------------------------------------------------------
@@ -415,7 +483,7 @@ ResampleStats resample_sequence(const Device& device, const std::vector<OutputPl
   QueueDrain drain{device};  // destroyed before the decoder: no kernel reads a block it frees
   Mixer mixer(device, run.accum, inputs, run.pattern.empty() ? run.files : run.pattern);
   for (std::size_t n = 0; n < inputs.frames.size(); ++n) {
-    Decoded img = decoder.next(stats);
+    Decoded img = decoder.next(stats, mixer.held());
     const Clock::time_point t0 = Clock::now();
     mixer.mix(n, std::move(img), stats);
     stats.mix_seconds += seconds_since(t0);

@@ -152,6 +152,14 @@ class AccumBuffer final : public AccumTarget {
   // unorm8_to_float(k) = k/255 whatever the colour format: bit for bit
   // upload_color(an image of k/255) + accum(w) for an Fp32 colour buffer.
   void accum_from_unorm8(const cl::Buffer& bytes, float weight);
+  // The most taps accum_from_many takes in one call.
+  static constexpr std::size_t kManyTaps = 8;
+  // ACCUM weights[k] from sources[k] for k = 0 .. n-1 in that order, n <=
+  // kManyTaps, in one kernel launch: the storage is bit for bit what n calls
+  // accum_from(*sources[k], weights[k]) give (accum_from_unorm8 with
+  // `unorm8`), ACCUM 0 skipped as there; each element of the storage is read
+  // and written once instead of n times.
+  void accum_from_many(const cl::Buffer* const* sources, const float* weights, std::size_t n, bool unorm8);
 
  private:
   // The rectangle ops cover (scissor clipped to the buffer), as
@@ -170,6 +178,7 @@ class AccumBuffer final : public AccumTarget {
   cl::Program program_;
   cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
   cl::Kernel k_accum_from_unorm8_;
+  cl::Kernel k_accum_from_many_, k_accum_from_many_unorm8_;
 };
 
 // The plain C++ model of the same arithmetic, on host memory.

@@ -20,6 +20,17 @@ namespace accumcl {
 // `--threads`). Each thread keeps two decoded frames in flight.
 inline constexpr int kMaxResampleThreads = 64;
 
+// The most decoded frames the mixer gathers before it accumulates them, one
+// kernel launch per output for the whole batch (AccumBuffer::accum_from_many),
+// and the most bytes of frames such a batch holds.
+inline constexpr std::size_t kResampleBatchFrames = 8;
+inline constexpr std::size_t kResampleBatchBytes = std::size_t{128} << 20;
+// The batch for frames of `frame_bytes` bytes: kResampleBatchBytes /
+// frame_bytes, at least 1 and at most kResampleBatchFrames: 8 frames of
+// 1024^2 RGB floats (12.6 MB), 4 of 1920 x 1080 RGBA floats (33 MB), 1 of
+// 4096 x 2160 RGBA floats (142 MB).
+std::size_t resample_batch_frames(std::size_t frame_bytes);
+
 // The decoding threads of a run: `requested` when it is 1 to
 // kMaxResampleThreads; 0 chooses from the hardware (its thread count, clamped
 // to 2..8). Throws InputError for anything else.
@@ -29,7 +40,8 @@ struct ResampleStats {
   std::int64_t outputs = 0;
   std::int64_t inputs_decoded = 0;
   std::int64_t taps = 0;            // accumulate operations
-  std::size_t peak_ring_frames = 0; // most decoded frames held at once (<= 2 * decoding threads)
+  std::int64_t launches = 0;        // their kernel launches (up to AccumBuffer::kManyTaps taps each)
+  std::size_t peak_ring_frames = 0; // most decoded frames held at once (<= 2 * decoding threads + batch - 1)
   double seconds = 0;               // wall time of the whole run
   double mix_seconds = 0;           // main thread in clear/accum/return/download (and their kernels)
   double wait_seconds = 0;          // main thread waiting for decoded frames
@@ -63,11 +75,13 @@ struct ResampleRun {
 
 // Runs the plans in order on the device: each output frame is CLEAR 0, then
 // per tap ACCUM w (AccumBuffer::accum_from / accum_from_unorm8, reading the
-// decoded input frame where it lies: the same arithmetic as upload + ACCUM),
-// then RETURN 1. Each input frame is decoded once, put on the device once,
-// and held only while an output that is being mixed, or the next one, uses
-// it: at most 2 * resample_decode_threads(run.decode_threads) decoded frames
-// exist at once, the one being mixed included.
+// decoded input frame where it lies: the same arithmetic as upload + ACCUM;
+// up to 8 taps of one output in one launch, accum_from_many, the same
+// operations in the same order), then RETURN 1. Each input frame is decoded
+// once and put on the device once. At most 2 * T + B - 1 decoded frames exist
+// at once (T = resample_decode_threads(run.decode_threads), B =
+// resample_batch_frames of the frame size): 2 * T in flight in the decoder,
+// the one being taken included, and up to B - 1 gathered by the mixer.
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
                                 const ResampleRun& run);
 
