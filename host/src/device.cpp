@@ -2,12 +2,19 @@
 
 #include "accumcl/error.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <climits>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <system_error>
 
 namespace accumcl {
 namespace detail {
@@ -296,6 +303,112 @@ cl::Program Device::build_source(const std::string& source, const std::string& o
   return program;
 }
 
+// ---- the on-disk cache of built programs ---------------------------------------
+// Building a program from source runs the OpenCL C compiler every time
+// (PoCL caches only the kernels it compiles from the built program, not the
+// front end). A built program's binary (CL_PROGRAM_BINARIES) is kept on disk
+// under a key of everything that decides it, and later builds start from it.
+// Anything wrong with the cache (no directory, unwritable, a corrupt or stale
+// file, a binary the driver refuses) falls back to building from source,
+// silently: the cache can only save time.
+
+namespace {
+
+std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 14695981039346656037ull) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+constexpr std::string_view kCacheMagic = "accumcl program binary 1\n";
+
+// The file of a program's binary: "<16 hex digits of the key>.clbin"; the
+// file starts with kCacheMagic, the key, and the FNV-1a of the binary after it.
+std::filesystem::path cache_file(const std::string& dir, std::uint64_t key) {
+  return std::filesystem::path(dir) / (hex64(key) + ".clbin");
+}
+
+std::string read_cached_binary(const std::filesystem::path& file, std::uint64_t key) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return {};
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t head = kCacheMagic.size() + 2 * 17;  // magic, key + '\n', checksum + '\n'
+  if (data.size() <= head || data.compare(0, kCacheMagic.size(), kCacheMagic) != 0) return {};
+  const std::string_view rest(data.data() + kCacheMagic.size(), data.size() - kCacheMagic.size());
+  if (rest.substr(0, 17) != hex64(key) + "\n") return {};
+  std::string binary = data.substr(head);
+  if (rest.substr(17, 17) != hex64(fnv1a(binary)) + "\n") return {};
+  return binary;
+}
+
+void write_cached_binary(const std::filesystem::path& file, std::uint64_t key, const std::string& binary) {
+  std::error_code ec;
+  std::filesystem::create_directories(file.parent_path(), ec);
+  // A temporary name of this process beside the file, renamed into place: a
+  // reader sees the whole file or none.
+  const std::filesystem::path tmp =
+      file.parent_path() / ("." + file.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return;
+    out << kCacheMagic << hex64(key) << '\n' << hex64(fnv1a(binary)) << '\n' << binary;
+    out.close();
+    if (!out) {
+      std::filesystem::remove(tmp, ec);
+      return;
+    }
+  }
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) std::filesystem::remove(tmp, ec);
+}
+
+}  // namespace
+
+std::string program_cache_dir() {
+  if (const char* dir = std::getenv("ACCUMCL_CACHE_DIR")) return dir;  // empty: no cache
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/accumcl";
+  if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/accumcl";
+  return {};
+}
+
+cl::Program Device::build_cached(const std::string& source, const std::string& options) const {
+  const std::string dir = program_cache_dir();
+  if (dir.empty()) return build_source(source, options);
+  const DeviceInfo& d = impl_->info;
+  std::uint64_t key = fnv1a(source);
+  for (const std::string* part : {&options, &d.platform, &d.platform_version, &d.name, &d.version,
+                                  &d.driver_version})
+    key = fnv1a(*part, fnv1a(std::string_view("\0", 1), key));
+  const std::filesystem::path file = cache_file(dir, key);
+  if (const std::string binary = read_cached_binary(file, key); !binary.empty()) {
+    try {
+      const cl::Program::Binaries bins{std::vector<unsigned char>(binary.begin(), binary.end())};
+      cl::Program p(impl_->context, std::vector<cl::Device>{impl_->device}, bins);
+      const std::string opts = "-cl-std=CL1.2 " + options;
+      p.build(std::vector<cl::Device>{impl_->device}, opts.c_str());
+      return p;
+    } catch (...) {
+      // A binary the driver does not take: build from source and replace it.
+    }
+  }
+  cl::Program p = build_source(source, options);
+  try {
+    const auto bins = p.getInfo<CL_PROGRAM_BINARIES>();
+    if (bins.size() == 1 && !bins.front().empty())
+      write_cached_binary(file, key, std::string(bins.front().begin(), bins.front().end()));
+  } catch (...) {
+  }
+  return p;
+}
+
 cl::Program Device::program(const std::vector<std::string>& kernel_files,
                             const std::string& options) const {
   std::string key;
@@ -307,7 +420,7 @@ cl::Program Device::program(const std::vector<std::string>& kernel_files,
   }
   std::string source;
   for (const std::string& f : kernel_files) source += kernel_source(f) + "\n";
-  cl::Program p = build_source(source, options);
+  cl::Program p = build_cached(source, options);
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->programs.emplace(key, p);
   return p;

@@ -59,6 +59,11 @@ std::string kernel_source(const std::string& name);
 // The embedded kernel files in a folder of kernels/ ("objects"), sorted by name.
 std::vector<std::string> kernel_files_under(const std::string& folder);
 
+// Where Device::program keeps built program binaries: $ACCUMCL_CACHE_DIR
+// (set but empty: no cache), else $XDG_CACHE_HOME/accumcl, else
+// $HOME/.cache/accumcl; empty when none is set.
+std::string program_cache_dir();
+
 class Device {
  public:
   // index >= 0: that device; index < 0: $ACCUMCL_DEVICE if set, else the first
@@ -82,7 +87,10 @@ class Device {
   }
 
   // Builds the concatenation of the named kernel files with `options`
-  // (and -cl-std=CL1.2). Cached per (names, options).
+  // (and -cl-std=CL1.2). Cached per (names, options) in memory, and on disk
+  // (program_cache_dir(): the binary, keyed by the FNV-1a of the source, the
+  // options, the platform, the device and its driver version); a cache that
+  // cannot be read or written, or holds a bad binary, is passed over.
   cl::Program program(const std::vector<std::string>& kernel_files,
                       const std::string& options = "") const;
 
@@ -91,6 +99,8 @@ class Device {
   cl::Program build_source(const std::string& source, const std::string& options = "") const;
 
  private:
+  // build_source through the on-disk cache.
+  cl::Program build_cached(const std::string& source, const std::string& options) const;
   struct Impl {
     DeviceInfo info;
     cl::Device device;
