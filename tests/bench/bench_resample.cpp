@@ -1,37 +1,54 @@
-// accumcl resample against ffmpeg's tmix, end to end, and the mix alone
-// against a two-thread C++ multiply-add loop, all measured in this run.
+// accumcl resample against ffmpeg's tmix, end to end, the start-up of a
+// two-frame job against a bare OpenImageIO program, decoding alone, and the
+// mix alone against a two-thread C++ multiply-add loop, all in this run.
 //
 //   bench_resample [--dir DIR] [--outputs N] [--size S] [--reps R] [--keep]
 //                  [--baseline CLI]   (also time another accumcl binary, e.g. an
 //                                      older build, with the default options)
+//                  [--sets noise,rendered] [--formats png,exr]
+//                  [--no-decode] [--no-mix]   (leave those tables out)
 //
-// The work (docs/performance.md, "Resample"): an S x S RGB sequence (1024 by
-// default) at 480 fps resampled to 24 fps (20 input frames per output frame)
-// with the triangle filter (radius 1 output frame: 39 non-zero taps per
-// output), from PNG and from EXR files on disk to files of the same format.
-//   accumcl: accumcl resample --filter triangle --edges clamp (PNG: the default
-//            zlib level 2, and --png-compression 0, OpenImageIO's level 6; EXR:
-//            the default zip, and --exr-compression none, which is what
-//            ffmpeg's EXR encoder writes)
+// The work (docs/performance.md, "Resample"): RGB sequences at 480 fps
+// resampled to 24 fps (20 input frames per output frame) with the triangle
+// filter (radius 1 output frame: 39 non-zero taps per output), from PNG and
+// from EXR files on disk to files of the same format:
+//  - "noise": S x S generated frames (1024 by default; a gradient, a moving
+//    fence, a disc and per-pixel noise, so they compress badly), 20 M + 20
+//    frames for N = M + 1 outputs (N = 4 by default: 80 input frames);
+//  - "rendered": examples/resample_480fps.json rendered by `accumcl render
+//    --filter comb` (80 frames of 1024^2: fence, star, wheel and a polygon),
+//    4 outputs.
+//   accumcl: accumcl resample --filter triangle --edges clamp (EXR also with
+//            --exr-compression none, which is what ffmpeg's EXR encoder writes)
 //   ffmpeg:  tmix=frames=39:weights='1 2 .. 20 .. 2 1':enable='eq(mod(n,20),19)',
 //            select='eq(mod(n,20),19)' -fps_mode passthrough
 // tmix's window trails (test_resample_ffmpeg.cpp explains the alignment), so
-// output n = 20k + 19 is accumcl's output k; the sequence has 20 M + 20 frames
-// and both write the same M + 1 outputs (N = M + 1 = 4 by default: 80 input
-// frames). Each command runs R times (2 by default) after one warm-up run;
-// min and median wall times are printed. The inputs are generated once (about
-// a minute) and kept in DIR; the whole run takes about two minutes.
+// output n = 20k + 19 is accumcl's output k; both write the same outputs.
+// Every command runs once to warm up, then R rounds (2 by default) of all of
+// them in turn, so that a change of the machine's load falls on all alike;
+// min and median wall times and CPU seconds per run are printed, and each
+// accumcl row's throughput over ffmpeg's of the same set and format (ffmpeg's
+// median wall time over accumcl's). The load average is printed at the start
+// and the end.
+//
+// Start-up: a two-frame job (frames 0 and 1 at 2 fps into one output at
+// 1 fps with a box: their mean) against bench_resample_oiio_floor, a program
+// linked against OpenImageIO only that reads the same two frames and writes
+// their mean; `accumcl --help` and `accumcl devices` beside them.
+//
+// The inputs are generated once (the noise frames in about a minute, the
+// render in a few) and kept in DIR.
 //
 // The mix alone: one output frame of 39 taps from decoded frames held in
-// memory, through AccumBuffer as resample does it: CLEAR, 39 x ACCUM from the
-// frame where it lies (accum_from on a CL_MEM_USE_HOST_PTR buffer of floats,
-// or accum_from_unorm8 on the PNG's bytes), RETURN, download; as resample did
-// it before (39 x (upload_color + ACCUM)); the ACCUM kernels alone (OpenCL
-// event time); and the two-thread C++ loops acc[i] += w * src_j[i] over the
-// same 39 frames (floats, and bytes read as k * (1/255.f)), and over one
-// 4096^2 x 4 buffer as bench_accum measures it. Bytes are counted as the
-// loop's three streams: read src, read acc, write acc (12 bytes per element
-// and tap from floats, 9 from bytes).
+// memory, through AccumBuffer as resample did it before batching: CLEAR,
+// 39 x ACCUM from the frame where it lies (accum_from on a
+// CL_MEM_USE_HOST_PTR buffer of floats, or accum_from_unorm8 on the PNG's
+// bytes), RETURN, download; as resample did it earlier (39 x (upload_color +
+// ACCUM)); the ACCUM kernels alone (OpenCL event time); and the two-thread
+// C++ loops acc[i] += w * src_j[i] over the same 39 frames (floats, and bytes
+// read as k * (1/255.f)), and over one 4096^2 x 4 buffer as bench_accum
+// measures it. Bytes are counted as the loop's three streams: read src, read
+// acc, write acc (12 bytes per element and tap from floats, 9 from bytes).
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
@@ -466,6 +483,21 @@ int main(int argc, char** argv) {
     acc.ret(1.0f);
     result = acc.download_color();
   });
+  // As resample mixes now: up to 8 taps per launch (accum_from_many).
+  const auto mix_many = [&](const std::vector<cl::Buffer>& frames_dev, bool unorm8) {
+    return time_runs(reps + 2, [&] {
+      acc.clear(0.0f);
+      for (int j = 0; j < taps; j += 8) {
+        const int n = std::min(8, taps - j);
+        const cl::Buffer* p[8];
+        for (int k = 0; k < n; ++k) p[k] = &frames_dev[j + k];
+        acc.accum_from_many(p, w.data() + j, n, unorm8);
+      }
+      acc.ret(1.0f);
+      result = acc.download_color();
+    });
+  };
+  const Stat many_f = mix_many(dev_f, false), many_u8 = mix_many(dev_u8, true);
   const Stat mix_old = time_runs(reps + 2, [&] {
     acc.clear(0.0f);
     for (int j = 0; j < taps; ++j) {
@@ -529,8 +561,12 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.1f | %.1f | %.1f | %.0f%% | %.0f%% |\n", what, 1e3 * s.min, 1e3 * s.median,
                 gbs(bytes, s.min), 100.0 * gbs(bytes, s.min) / ref_gbs, 100.0 * gbs(bytes, s.min) / big_gbs);
   };
-  row("resample's mix, float frames: CLEAR, 39 x accum_from, RETURN, download", mix_f, bytes_f, loop_gbs);
-  row("resample's mix, 8-bit frames: CLEAR, 39 x accum_from_unorm8, RETURN, download", mix_u8, bytes_u8, loop_u8_gbs);
+  row("resample's mix now, float frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", many_f,
+      bytes_f, loop_gbs);
+  row("resample's mix now, 8-bit frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", many_u8,
+      bytes_u8, loop_u8_gbs);
+  row("one launch per tap, float frames: CLEAR, 39 x accum_from, RETURN, download", mix_f, bytes_f, loop_gbs);
+  row("one launch per tap, 8-bit frames: CLEAR, 39 x accum_from_unorm8, RETURN, download", mix_u8, bytes_u8, loop_u8_gbs);
   row("before: CLEAR, 39 x (upload_color + ACCUM), RETURN, download", mix_old, bytes_f, loop_gbs);
   row("ACCUM kernels alone (event time; one colour buffer, cache-resident)", kernel, bytes_f, loop_gbs);
   row("uploads alone (upload_color: clEnqueueWriteBuffer)", upload, bytes_f, loop_gbs);
