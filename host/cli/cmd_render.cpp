@@ -34,7 +34,9 @@ struct RenderArgs {
   std::string rolling = "0";
   std::string exr_compression = "zip";
   std::string split = "frames";
+  std::string max_samples = std::to_string(kDefaultMaxSamples);
   bool fused = false;
+  bool verbose = false;
   bool full = false;
   bool quiet = false;
   bool skip_existing = false;
@@ -88,6 +90,20 @@ int run(const RenderArgs& a) {
   o.hardware = buf.hardware;
   o.fused = a.fused;
   o.cull = !a.full;
+  if (sched.auto_samples) {
+    // A speed mode with its own defaults: nested Sobol' points, equal
+    // weights, fp64 sums of an fp32 colour buffer (docs/render.md).
+    if (exact) throw InputError("--integrate exact has no passes for --samples auto to choose: leave out one of them");
+    o.auto_samples = sched.auto_samples;
+    o.auto_samples->max_samples = parse_integer_option("--max-samples", a.max_samples, 2, kMaxAutoSamples);
+    if (!a.app->count("--points")) o.schedule.points = PointSet::Sobol;
+    if (!a.app->count("--weighting")) o.schedule.weighting = Weighting::Importance;
+    if (!a.app->count("--accum")) o.accum.accum = AccumFormat::Fp64;
+  } else if (a.app->count("--max-samples")) {
+    throw InputError("--max-samples bounds --samples auto: give --samples auto[:TOL] or leave it out");
+  }
+  if (a.verbose && !sched.auto_samples)
+    note("--verbose: only --samples auto has more to write (the passes per tile)");
   o.rolling_shutter = parse_finite_option("--rolling-shutter", a.rolling);
   if (!(std::abs(o.rolling_shutter) <= kMaxRollingShutter))
     throw InputError("--rolling-shutter: '" + echo(a.rolling) + "' is beyond the bound of +-" +
@@ -130,7 +146,14 @@ int run(const RenderArgs& a) {
   wo.transfer = transfer;
   wo.exr_compression = a.exr_compression;
   FrameSink sink;
-  sink.store = [&](std::int64_t k, Image&& img) { write_image(out_path(k), img, wo); };
+  const AdaptiveIntegrator* adaptive = renderer.adaptive();
+  sink.store = [&](std::int64_t k, Image&& img) {
+    write_image(out_path(k), img, wo);
+    // Beside the frame: its passes per tile, one float channel.
+    if (a.verbose && adaptive)
+      write_image(std::filesystem::path(out_path(k)).replace_extension(".passes.exr").string(),
+                  adaptive->tile_pass_image(), wo);
+  };
   if (a.skip_existing) {
     const AccumConfig& c = renderer.config();
     sink.skip = [&](std::int64_t k) {
@@ -157,13 +180,42 @@ int run(const RenderArgs& a) {
   const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink, split);
   const std::int64_t total = stats.frames, passes = stats.passes;
   const double sec = stats.seconds;
+  if (o.auto_samples && stats.capped_tiles > 0) {
+    const double tiles = double(stats.tiles) * double(std::max<std::int64_t>(total, 1));
+    const double pixels = double(renderer.scene().width) * renderer.scene().height * double(std::max<std::int64_t>(total, 1));
+    char cap[320];
+    std::snprintf(cap, sizeof cap,
+                  "--max-samples %lld binds in %lld of %lld frame%s: %lld tile%s (%.3g%% of the tiles, "
+                  "%lld pixels, %.3g%% of the pixels) stopped with an estimated error above %.3g; "
+                  "--verbose writes where (the passes per tile beside each frame)",
+                  static_cast<long long>(o.auto_samples->max_samples),
+                  static_cast<long long>(stats.capped_frames), static_cast<long long>(total),
+                  total == 1 ? "" : "s", static_cast<long long>(stats.capped_tiles),
+                  stats.capped_tiles == 1 ? "" : "s", 100.0 * double(stats.capped_tiles) / tiles,
+                  static_cast<long long>(stats.capped_pixels), 100.0 * double(stats.capped_pixels) / pixels,
+                  o.auto_samples->tolerance);
+    note(cap);
+  }
   if (!a.quiet && g_prints_once) {
     const Scene& s = renderer.scene();
     const std::string ranks = mpi::ranks_text();
     const double pixel_passes = double(s.width) * s.height * double(passes);
     const auto spp = renderer.spatial_pattern().size();
-    char line[256];
-    if (exact)
+    char line[512];
+    if (o.auto_samples)
+      std::snprintf(line, sizeof line,
+                    "rendered %lld frame%s (%dx%d, --samples auto:%.3g, passes per tile %lld min, %.1f "
+                    "mean, %lld max over %lld tiles, %zu spatial sample%s per pixel) in %.2f s%s: "
+                    "rasterized %.3g samples per frame (%.3g%% of --samples %lld)\n",
+                    static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
+                    o.auto_samples->tolerance, static_cast<long long>(stats.tile_passes_min),
+                    stats.tile_passes_mean, static_cast<long long>(stats.tile_passes_max),
+                    static_cast<long long>(stats.tiles), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
+                    double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
+                    100.0 * double(stats.pixel_passes) /
+                        std::max(double(s.width) * s.height * double(o.auto_samples->max_samples) * double(total), 1.0),
+                    static_cast<long long>(o.auto_samples->max_samples));
+    else if (exact)
       std::snprintf(line, sizeof line,
                     "rendered %lld frame%s (%dx%d, exact, %.1f events per sample on average, %lld "
                     "at most, %zu spatial sample%s per pixel) in %.2f s%s: %.3g samples/s\n",
@@ -202,7 +254,13 @@ Subcommand setup(CLI::App& root) {
       ->type_name("PATTERN");
   app->add_option("--frames", a->frames, "Frames to render, FIRST-LAST or FRAME (default: the scene's)")
       ->type_name("A-B");
-  a->schedule = std::make_unique<ScheduleArgs>(*app, ScheduleArgs::Defaults{"box", 16});
+  a->schedule = std::make_unique<ScheduleArgs>(*app, ScheduleArgs::Defaults{"box", 16, true});
+  app->add_option("--max-samples", a->max_samples,
+                  "With --samples auto: the most passes a tile takes (2 to 2^20); where it binds, stderr says so")
+      ->type_name("N")
+      ->capture_default_str();
+  app->add_flag("--verbose", a->verbose,
+                "With --samples auto: write each frame's passes per tile beside it (NAME.passes.exr)");
   if (CLI::Option* s = app->get_option_no_throw("--spatial-samples"))
     s->default_str(std::to_string(kDefaultSpatialSamples) + " (1 with --joint)");
   a->buffer = std::make_unique<BufferArgs>(*app);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <string>
 
 namespace accumcl::cli::distributed {
@@ -28,6 +29,16 @@ RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double mea
   const double means = s.sum(mean_sum);
   all.mean_events = all.frames > 0 ? means / double(all.frames) : 0.0;
   all.max_events = s.max(mine.max_events);
+  // --samples auto: a rank without frames offers no minimum.
+  const bool has_tiles = mine.tiles > 0;
+  all.tile_passes_min = -s.max(has_tiles ? -mine.tile_passes_min : std::numeric_limits<std::int64_t>::min());
+  all.tile_passes_max = s.max(mine.tile_passes_max);
+  all.tile_passes_mean = all.frames > 0 ? s.sum(mine.tile_passes_mean) / double(all.frames) : 0.0;
+  all.capped_tiles = s.sum(mine.capped_tiles);
+  all.capped_pixels = s.sum(mine.capped_pixels);
+  all.capped_frames = s.sum(mine.capped_frames);
+  all.tiles = s.max(mine.tiles);
+  if (all.tiles == 0) all.tile_passes_min = 0;
   all.seconds = seconds;
   return all;
 }
@@ -58,6 +69,15 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
       mine.pixel_passes += f.pixel_passes;
       mean_sum += f.mean_events;
       mine.max_events = std::max(mine.max_events, f.max_events);
+      if (f.tiles > 0) {
+        mine.tile_passes_min = mine.tiles > 0 ? std::min(mine.tile_passes_min, f.tile_passes_min) : f.tile_passes_min;
+        mine.tile_passes_max = std::max(mine.tile_passes_max, f.tile_passes_max);
+        mine.tile_passes_mean += f.tile_passes_mean * double(f.frames);  // summed; job_stats divides
+        mine.capped_tiles += f.capped_tiles;
+        mine.capped_pixels += f.capped_pixels;
+        mine.capped_frames += f.capped_frames;
+        mine.tiles = f.tiles;
+      }
     });
   }
   if (s.root() && sink.progress) sink.progress(total, total);

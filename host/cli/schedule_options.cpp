@@ -70,7 +70,14 @@ ScheduleArgs::ScheduleArgs(CLI::App& app, Defaults defaults) {
                      ->type_name("SPEC");
   if (defaults.filter.empty()) filter->required();
   else filter->capture_default_str();
-  auto* samples = app.add_option("--samples", samples_, "Passes per frame, N >= 1")->type_name("N");
+  samples_auto_ = defaults.samples_auto;
+  auto* samples =
+      app.add_option("--samples", samples_,
+                     defaults.samples_auto
+                         ? "Passes per frame, N >= 1; or auto[:TOL] (TOL default 1/512): passes per tile until "
+                           "the estimated error is below TOL, a speed mode, not a hardware emulation"
+                         : "Passes per frame, N >= 1")
+          ->type_name(defaults.samples_auto ? "N|auto[:TOL]" : "N");
   if (defaults.samples <= 0) samples->required();
   else samples->capture_default_str();
   samples_option_ = samples;
@@ -96,7 +103,12 @@ ScheduleSetup ScheduleArgs::resolve() const {
   std::string note;
   s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
   if (!note.empty()) s.notes.push_back(note);
-  s.options.samples = parse_integer_option("--samples", samples_, 1, kMaxSamples);
+  if (samples_auto_ && is_auto_samples(samples_)) {
+    s.auto_samples = parse_auto_samples(samples_);
+    s.options.samples = 1;
+  } else {
+    s.options.samples = parse_integer_option("--samples", samples_, 1, kMaxSamples);
+  }
   // The comb draws one pass whatever N is: a default N the user never typed
   // is not worth the schedule's "--samples N ignored" note.
   if (s.filter->is_comb() && samples_option_->count() == 0) s.options.samples = 1;

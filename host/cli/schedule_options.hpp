@@ -10,6 +10,7 @@
 // into it while parsing), hence the shared_ptr.
 #pragma once
 
+#include "accumcl/adaptive.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/schedule.hpp"
 
@@ -17,6 +18,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ struct ScheduleSetup {
   ScheduleOptions options;               // options.spatial is the --spatial filter, always set
   int spatial_samples = 1;               // --spatial-samples: the rasterizer's samples per pixel
   std::vector<std::string> notes;        // e.g. "filter ... is degenerate: using the comb"
+  // --samples auto[:TOL] (where Defaults::samples_auto allows it); its
+  // max_samples is the default, options.samples is then 1.
+  std::optional<AutoSamples> auto_samples;
 };
 
 class ScheduleArgs {
@@ -35,6 +40,7 @@ class ScheduleArgs {
   struct Defaults {
     std::string filter;        // empty: --filter is required
     std::int64_t samples = 0;  // 0: --samples is required
+    bool samples_auto = false;  // --samples also takes auto[:TOL] (render)
   };
 
   // Adds the options to `app`.
@@ -51,6 +57,7 @@ class ScheduleArgs {
       normalize_ = "sum", scramble_ = "owen", spatial_ = "gaussian:sigma=1", spatial_samples_ = "1",
       shutter_offset_ = "0";
   bool joint_ = false;
+  bool samples_auto_ = false;
   const CLI::Option* samples_option_ = nullptr;
 };
 

@@ -83,6 +83,7 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   raster_tiles_ = cl::Kernel(program_, "raster_tiles");
   fused_tiles_ = cl::Kernel(program_, "raster_fused_tiles");
   fused_tbuffer_tiles_ = cl::Kernel(program_, "raster_fused_tbuffer_tiles");
+  accum_tiles_ = cl::Kernel(program_, "raster_accum_tiles");
   const RecordData data = pack_object_data(scene_);
   points_ = device.upload(data.points);
   texels_ = device.upload(data.texels);
@@ -93,6 +94,7 @@ std::vector<std::string> Rasterizer::kernel_files() {
   std::vector<std::string> files{"accum_ops.cl", "object_records.h", "object_common.cl"};
   for (const std::string& f : kernel_files_under("objects")) files.push_back(f);
   files.push_back("raster.cl");
+  files.push_back("raster_refine.cl");
   return files;
 }
 
@@ -246,6 +248,20 @@ void Rasterizer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffe
   raster_tiles_.setArg(next, static_cast<cl_int>(tiles.cols));
   const auto t = static_cast<std::size_t>(tiles.tile_size);
   device_.queue().enqueueNDRangeKernel(raster_tiles_, cl::NullRange,
+                                       cl::NDRange(t, t * static_cast<std::size_t>(tiles.count)),
+                                       cl::NDRange(t, t));
+}
+
+void Rasterizer::accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) {
+  if (tiles.count == 0) return;
+  int next = set_scene_args(accum_tiles_, num_passes_);
+  accum_tiles_.setArg(next++, accum);
+  accum_tiles_.setArg(next++, *tiles.tiles);
+  accum_tiles_.setArg(next++, entries_);
+  accum_tiles_.setArg(next++, first_);
+  accum_tiles_.setArg(next, static_cast<cl_int>(tiles.cols));
+  const auto t = static_cast<std::size_t>(tiles.tile_size);
+  device_.queue().enqueueNDRangeKernel(accum_tiles_, cl::NullRange,
                                        cl::NDRange(t, t * static_cast<std::size_t>(tiles.count)),
                                        cl::NDRange(t, t));
 }

@@ -155,6 +155,10 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   if (options_.rolling_shutter != 0 && options_.integrate != Integrate::Exact)
     throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
                      "T-buffer paths would need each row's own time in the raster kernels)");
+  if (options_.auto_samples && options_.integrate == Integrate::Exact)
+    throw InputError("--integrate exact has no passes for --samples auto to choose: leave out one of them");
+  if (options_.auto_samples)
+    options_.schedule.samples = options_.filter->is_comb() ? 1 : options_.auto_samples->max_samples;
   if (options_.integrate == Integrate::Exact) {
     if (options_.hardware.kind == Hardware::Kind::TBuffer)
       throw InputError("--integrate exact integrates exactly and emulates no hardware: leave out "
@@ -171,6 +175,7 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     tile(rows);
     return;
   }
+  if (options_.auto_samples) check_auto_samples();
   // Its buffers: the colour buffer, and the accumulation buffer or the
   // T-buffer's M 8-bit sub-buffers.
   const std::uint64_t row = static_cast<std::uint64_t>(config_.width) * config_.channels;
@@ -180,6 +185,10 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
       tbuffer ? row * static_cast<std::uint64_t>(options_.hardware.buffers)
               : row * accum_bytes_per_element(config_.accum)};
   const int rows = plan_rows(device, config_, rows_of, max_alloc);
+  if (options_.auto_samples && rows < config_.height)
+    throw InputError("--samples auto keeps the whole frame on the device, and scene " +
+                     std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+                     " would need bands of " + std::to_string(rows) + " rows here: use --samples N");
   AccumConfig band = config_;
   band.height = rows;
   rasterizer_ = std::make_unique<Rasterizer>(device, scene_, band);
@@ -188,6 +197,15 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     target_ = std::make_unique<TBuffer>(device, band, options_.hardware.buffers);
   else
     target_ = std::make_unique<AccumBuffer>(device, band);
+  if (options_.auto_samples) {
+    auto adaptive = std::make_unique<AdaptiveIntegrator>(
+        *rasterizer_, static_cast<AccumBuffer&>(*target_), [this](std::int64_t frame) { return schedule(frame); },
+        *options_.auto_samples);
+    adaptive_ = adaptive.get();
+    inner_ = std::move(adaptive);
+    tile(rows);  // one band: the whole frame
+    return;
+  }
   inner_ = std::make_unique<PassIntegrator>(
       *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused,
       options_.cull);
@@ -202,6 +220,29 @@ void Renderer::tile(int rows) {
                                                config_.channels, bands_);
     integrator_ = tiled_.get();
   }
+}
+
+// --samples auto is a speed mode over tiles of one nested schedule: the
+// options that emulate hardware, fix one schedule for every pixel or give no
+// nested points have no meaning in it.
+void Renderer::check_auto_samples() const {
+  check_max_samples(options_.auto_samples->max_samples);
+  if (options_.hardware.kind == Hardware::Kind::TBuffer)
+    throw InputError("--samples auto is a speed mode, not a hardware emulation: leave out --hardware " +
+                     to_string(options_.hardware) + " (the T-buffer takes exactly M equal passes)");
+  if (options_.fused)
+    throw InputError("--samples auto draws tiles in rounds of passes and has no fused kernel: leave out --fused");
+  if (!options_.cull)
+    throw InputError("--samples auto works per tile: leave out --full");
+  if (config_.accum != AccumFormat::Fp64 || config_.color != ColorFormat::Fp32)
+    throw InputError("--samples auto accumulates in fp64 from an fp32 colour buffer (a speed mode, not an "
+                     "emulated format): leave out --accum and --color");
+  if (options_.schedule.points != PointSet::Sobol)
+    throw InputError("--samples auto refines a nested point set: --points sobol (its default), not --points " +
+                     to_string(options_.schedule.points));
+  if (options_.schedule.normalize != Normalize::Sum)
+    throw InputError("--samples auto normalises each tile by its own passes' weights: leave out --normalize " +
+                     to_string(options_.schedule.normalize));
 }
 
 Renderer::~Renderer() = default;
@@ -244,16 +285,29 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
     stats.pixel_passes += f.pixel_passes;
     stats.mean_events += f.mean_events;  // divided by the frames rendered below
     stats.max_events = std::max(stats.max_events, f.max_events);
+    if (f.tiles.tiles > 0) {
+      stats.tile_passes_min = stats.frames == 0 ? f.tiles.min : std::min(stats.tile_passes_min, f.tiles.min);
+      stats.tile_passes_max = std::max(stats.tile_passes_max, f.tiles.max);
+      stats.tile_passes_mean += f.tiles.mean;  // divided by the frames rendered below
+      stats.capped_tiles += f.tiles.capped_tiles;
+      stats.capped_pixels += f.tiles.capped_pixels;
+      stats.capped_frames += f.tiles.capped_tiles > 0;
+      stats.tiles = f.tiles.tiles;
+    }
     sink.store(k, std::move(img));
     ++stats.frames;
   }
   if (stats.frames > 0) stats.mean_events /= double(stats.frames);
+  if (stats.frames > 0) stats.tile_passes_mean /= double(stats.frames);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sink.progress) sink.progress(total, total);
   return stats;
 }
 
 void Renderer::check_split() const {
+  if (options_.auto_samples)
+    throw InputError("--samples auto refines each tile in rounds on one device, it keeps no schedule to "
+                     "split: use --split frames");
   if (options_.integrate == Integrate::Exact)
     throw InputError("--integrate exact has no passes to split: use --split frames");
   if (options_.hardware.kind == Hardware::Kind::TBuffer)

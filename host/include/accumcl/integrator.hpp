@@ -21,6 +21,15 @@
 
 namespace accumcl {
 
+// --samples auto (accumcl/adaptive.hpp): what the tiles of a frame took.
+struct TilePassStats {
+  int tiles = 0;                  // 0: not an adaptive frame
+  std::int64_t min = 0, max = 0;  // passes of the cheapest and the dearest tile
+  double mean = 0;                // passes, over tiles
+  int capped_tiles = 0;           // stopped by --max-samples above the tolerance
+  std::int64_t capped_pixels = 0;
+};
+
 // What the last frame cost.
 struct FrameStats {
   std::int64_t passes = 0;  // passes drawn (pass integrators)
@@ -30,6 +39,7 @@ struct FrameStats {
   // Exact integration: segments summed per spatial sample.
   double mean_events = 0;
   std::int64_t max_events = 0;
+  TilePassStats tiles;
 };
 
 // Called within a frame with (passes done, passes of the frame), so that a

@@ -97,6 +97,11 @@ class Rasterizer {
   // fused() with the bounds: each tile's listed objects only, a still tile
   // rasterized once.
   void fused_tiles(const FusedBinding& target);
+  // --samples auto (accumcl/adaptive.hpp): over `tiles` (a list of the
+  // bounds set last), every pass set ACCUMulated with its weight onto what
+  // `accum` (an accumulation buffer of config()'s format) holds: no CLEAR,
+  // no RETURN (kernels/raster_refine.cl).
+  void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum);
 
   // Sets arguments 0..12 of a kernel with raster()'s leading signature (any
   // kernel of kernel_files(), e.g. the benchmark's raster_only)
@@ -118,7 +123,7 @@ class Rasterizer {
   cl::Kernel raster_;
   cl::Kernel fused_;
   cl::Kernel fused_tbuffer_;
-  cl::Kernel raster_tiles_, fused_tiles_, fused_tbuffer_tiles_;
+  cl::Kernel raster_tiles_, fused_tiles_, fused_tbuffer_tiles_, accum_tiles_;
   TileSet tile_set(const cl::Buffer& list, int count) const;
   cl::Buffer records_;
   cl::Buffer pass_offsets_;

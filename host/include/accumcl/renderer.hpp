@@ -6,6 +6,7 @@
 #pragma once
 
 #include "accumcl/accum_buffer.hpp"
+#include "accumcl/adaptive.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
@@ -67,6 +68,12 @@ struct RenderOptions {
   // Finite, |D| <= kMaxRollingShutter; so far with Integrate::Exact only
   // (the constructor refuses it on the pass paths). 0: a global shutter.
   double rolling_shutter = 0;
+  // --samples auto[:TOL] (accumcl/adaptive.hpp): passes per tile until the
+  // tolerance; a speed mode, not the hardware. Needs accum {fp32 colour,
+  // fp64 accumulation}, Sobol' points, the pass path, culling, no fused
+  // kernel and no T-buffer (the constructor refuses the others);
+  // schedule.samples is then set to max_samples.
+  std::optional<AutoSamples> auto_samples;
 };
 
 // The largest readout time --rolling-shutter takes, in frames.
@@ -119,6 +126,8 @@ class Renderer {
   const Rasterizer* rasterizer() const { return rasterizer_.get(); }
   // The integrator (a PassIntegrator, or an ExactIntegrator with --integrate exact).
   const Integrator& integrator() const { return *integrator_; }
+  // The adaptive integrator with --samples auto, else null.
+  const AdaptiveIntegrator* adaptive() const { return adaptive_; }
   void set_pass_progress(PassProgress progress) { integrator_->set_pass_progress(std::move(progress)); }
 
  private:
@@ -134,6 +143,8 @@ class Renderer {
   std::unique_ptr<TiledIntegrator> tiled_;  // over inner_, when there are several bands
   Integrator* integrator_ = nullptr;     // tiled_ or inner_
   void tile(int rows);  // sets bands_, tiled_ and integrator_
+  const AdaptiveIntegrator* adaptive_ = nullptr;  // inner_ with --samples auto
+  void check_auto_samples() const;
 };
 
 // What render_frames did.
@@ -146,6 +157,14 @@ struct RenderStats {
   // Exact integration: segments per spatial sample, mean and max over frames.
   double mean_events = 0;
   std::int64_t max_events = 0;
+  // --samples auto: passes per tile, the fewest and the most over every
+  // tile of every frame and the mean of the frames' means; the tiles and
+  // pixels the cap stopped above the tolerance (summed over frames), the
+  // frames where it did, and the tiles of a frame.
+  std::int64_t tile_passes_min = 0, tile_passes_max = 0;
+  double tile_passes_mean = 0;
+  std::int64_t capped_tiles = 0, capped_pixels = 0, capped_frames = 0;
+  std::int64_t tiles = 0;
 };
 
 // Where render_frames sends its frames.

@@ -1,0 +1,97 @@
+// --samples auto[:TOL]: progressive, nested refinement per tile. A speed
+// mode, not a hardware emulation (hardware applies one schedule to every
+// pixel): each 16 x 16 tile takes as many passes of one nested point set as
+// it needs to meet a tolerance. docs/render.md, "--samples auto".
+//
+// The point set is scrambled Sobol' in natural order (accumcl/sobol.hpp), so
+// the first N passes of the frame's schedule are the schedule of --samples N
+// --points sobol for every N: refining a tile from N to 2N passes adds
+// passes [N, 2N) to its sum. Weights are the schedule's (importance: equal
+// weights of the filter's sign; weighted: h(t_i)), accumulated in fp64 from
+// an fp32 colour buffer, and a tile's estimate after N passes is
+// sum_{i<N} w_i c_i / sum_{i<N} w_i (the normalisation of --normalize sum).
+//
+// Rounds: every active tile (tile_bounds: a moving object can touch it)
+// draws passes [0, N0), then [N0, 2 N0), ...; after each doubling a tile's
+// error estimate is the largest |E(2N) - E(N)| over its pixels and
+// channels, and the tile stops at 2N when that is at most TOL, or when 2N
+// reaches --max-samples (the cap; the last step is clipped to it). A still
+// tile (no moving object touches it) takes one pass.
+#pragma once
+
+#include "accumcl/accum_buffer.hpp"
+#include "accumcl/filter.hpp"
+#include "accumcl/image_io.hpp"
+#include "accumcl/integrator.hpp"
+#include "accumcl/rasterizer.hpp"
+#include "accumcl/schedule.hpp"
+#include "accumcl/tile_bounds.hpp"
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace accumcl {
+
+// About half an 8-bit step.
+inline constexpr double kDefaultTolerance = 1.0 / 512;
+inline constexpr std::int64_t kDefaultMaxSamples = 4096;
+// --max-samples takes 2 .. 2^20 (at least one doubling to estimate from).
+inline constexpr std::int64_t kMaxAutoSamples = std::int64_t{1} << 20;
+// Passes of the first round (fewer when --max-samples is below 32).
+inline constexpr std::int64_t kFirstPasses = 16;
+
+struct AutoSamples {
+  double tolerance = kDefaultTolerance;   // in colour units, 0 < TOL <= 1
+  std::int64_t max_samples = kDefaultMaxSamples;
+};
+
+// True for the words --samples auto takes ("auto" or "auto:..."), which
+// parse_auto_samples then checks.
+bool is_auto_samples(std::string_view word);
+// "auto" or "auto:TOL", TOL a number or a fraction A/B (1/512) with
+// 0 < TOL <= 1; InputError naming the word otherwise. max_samples is left
+// at its default.
+AutoSamples parse_auto_samples(std::string_view word);
+// Throws InputError unless 2 <= n <= kMaxAutoSamples.
+void check_max_samples(std::int64_t n);
+
+// The pass counts a tile moves through: N0 = min(kFirstPasses, max/2), then
+// doubling, the last clipped to `max` (max >= 2). {1} when max is 1 (the comb).
+std::vector<std::int64_t> refinement_levels(std::int64_t max);
+
+class AdaptiveIntegrator final : public Integrator {
+ public:
+  using ScheduleOf = PassIntegrator::ScheduleOf;
+  // `schedule` gives each frame's schedule of max_samples passes (Sobol'
+  // points, any weighting); `buffer` must be fp64 accumulation of an fp32
+  // colour buffer (std::invalid_argument otherwise). Both must outlive it.
+  AdaptiveIntegrator(Rasterizer& rasterizer, AccumBuffer& buffer, ScheduleOf schedule, AutoSamples samples);
+
+  void enqueue(std::int64_t frame) override;
+  Image download() const override { return image_; }
+  FrameStats last_stats() const override { return stats_; }
+
+  const AutoSamples& samples() const { return samples_; }
+  // The last frame's passes per tile (tile k = row * cols + col, tiles of
+  // kTileSize px), and as a frame-sized one-channel image holding at each
+  // pixel the passes of its tile (what render --verbose writes beside the
+  // frame). last_stats().tiles sums them up.
+  const std::vector<std::int64_t>& tile_passes() const { return tile_passes_; }
+  Image tile_pass_image() const;
+
+ private:
+  Rasterizer& rasterizer_;
+  AccumBuffer& buffer_;
+  ScheduleOf schedule_;
+  AutoSamples samples_;
+  int cols_ = 0, rows_ = 0;
+  std::vector<std::int64_t> tile_passes_;
+  FrameStats stats_;
+  Image image_;
+  cl::Buffer tile_list_;
+  std::size_t tile_list_capacity_ = 0;
+  TileSet upload_tiles(const std::vector<std::int32_t>& tiles);
+};
+
+}  // namespace accumcl

@@ -1,0 +1,211 @@
+#include "accumcl/adaptive.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace accumcl {
+namespace {
+
+// A whole-string number: strtod's syntax, nothing after it.
+bool read_number(const std::string& text, double& x) {
+  if (text.empty() || text.front() == ' ') return false;
+  char* end = nullptr;
+  x = std::strtod(text.c_str(), &end);
+  return *end == '\0';
+}
+
+}  // namespace
+
+bool is_auto_samples(std::string_view word) { return word.substr(0, 4) == "auto"; }
+
+AutoSamples parse_auto_samples(std::string_view word) {
+  const std::string w(word);
+  const std::string bad = "--samples: '" + echo(w) + "' ";
+  AutoSamples a;
+  if (w == "auto") return a;
+  if (w.rfind("auto:", 0) != 0) throw InputError(bad + "is not N or auto[:TOL]");
+  const std::string t = w.substr(5);
+  double x = 0;
+  const auto slash = t.find('/');
+  bool ok;
+  if (slash == std::string::npos) {
+    ok = read_number(t, x);
+  } else {
+    double num = 0, den = 0;
+    ok = read_number(t.substr(0, slash), num) && read_number(t.substr(slash + 1), den) && den != 0;
+    x = ok ? num / den : 0;
+  }
+  if (!ok) throw InputError(bad + "has no tolerance after 'auto:' (want a number or A/B, 0 < TOL <= 1)");
+  if (!(x > 0 && x <= 1))  // also NaN
+    throw InputError(bad + "is out of range: the tolerance is in colour units, 0 < TOL <= 1 (default 1/512)");
+  a.tolerance = x;
+  return a;
+}
+
+void check_max_samples(std::int64_t n) {
+  if (n < 2 || n > kMaxAutoSamples)
+    throw InputError("--max-samples " + std::to_string(n) + " is out of range (want 2 to " +
+                     std::to_string(kMaxAutoSamples) + ": at least one doubling to estimate the error from)");
+}
+
+std::vector<std::int64_t> refinement_levels(std::int64_t max) {
+  if (max <= 1) return {1};
+  std::vector<std::int64_t> levels;
+  for (std::int64_t n = std::min(kFirstPasses, max / 2); n < max; n *= 2) levels.push_back(n);
+  levels.push_back(max);
+  return levels;
+}
+
+AdaptiveIntegrator::AdaptiveIntegrator(Rasterizer& rasterizer, AccumBuffer& buffer, ScheduleOf schedule,
+                                       AutoSamples samples)
+    : rasterizer_(rasterizer), buffer_(buffer), schedule_(std::move(schedule)), samples_(samples) {
+  const AccumConfig& c = buffer.config();
+  if (c.accum != AccumFormat::Fp64 || c.color != ColorFormat::Fp32)
+    throw std::invalid_argument("AdaptiveIntegrator: needs fp64 accumulation of an fp32 colour buffer");
+}
+
+TileSet AdaptiveIntegrator::upload_tiles(const std::vector<std::int32_t>& tiles) {
+  const std::size_t bytes = std::max<std::size_t>(tiles.size() * sizeof(std::int32_t), 16);
+  const Device& d = buffer_.device();
+  if (bytes > tile_list_capacity_) {
+    tile_list_ = cl::Buffer(d.context(), CL_MEM_READ_ONLY, bytes);
+    tile_list_capacity_ = bytes;
+  }
+  if (!tiles.empty())
+    d.queue().enqueueWriteBuffer(tile_list_, CL_TRUE, 0, tiles.size() * sizeof(std::int32_t), tiles.data());
+  return {&tile_list_, static_cast<int>(tiles.size()), kTileSize, cols_};
+}
+
+void AdaptiveIntegrator::enqueue(std::int64_t frame) {
+  const Scene& scene = rasterizer_.scene();
+  const int width = scene.width, height = scene.height, channels = rasterizer_.channels();
+  const Schedule s = schedule_(frame);
+  const std::span<const Pass> passes(s.passes);
+  const auto n = static_cast<std::int64_t>(passes.size());
+  // Prefix sums of the weights as the kernel reads them (fp32), in the
+  // kernel's order: W[N] normalises the first N passes' sum.
+  std::vector<double> W(static_cast<std::size_t>(n) + 1, 0.0);
+  for (std::int64_t i = 0; i < n; ++i)
+    W[i + 1] = W[i] + static_cast<double>(static_cast<float>(passes[i].weight));
+
+  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach());
+  rasterizer_.set_tiles(b);
+  cols_ = b.cols;
+  rows_ = b.rows;
+  const auto ntiles = static_cast<std::size_t>(b.tiles());
+  tile_passes_.assign(ntiles, 0);
+  std::vector<double> weight(ntiles, 0.0);  // W of each tile's last pass count
+  std::vector<std::int32_t> still = b.still_tiles, active = b.active_tiles;
+  // The comb's one pass is the whole integral.
+  if (n == 1) {
+    still.insert(still.end(), active.begin(), active.end());
+    active.clear();
+  }
+  // The elements of tile k: rows y0..y1, columns x0..x1 (cut at the frame).
+  auto for_elements = [&](std::int32_t k, auto&& f) {
+    const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
+    for (int y = y0; y < y1; ++y)
+      for (std::size_t e = (std::size_t(y) * width + x0) * channels, end = (std::size_t(y) * width + x1) * channels;
+           e < end; ++e)
+        f(e);
+  };
+
+  buffer_.clear(0.0f);
+  if (!still.empty()) {
+    // Only still objects reach a still tile: one pass (any time) is every pass.
+    Pass one = passes[0];
+    one.weight = 1.0;
+    rasterizer_.set_passes(frame, std::span<const Pass>(&one, 1));
+    rasterizer_.accumulate_tiles(upload_tiles(still), buffer_.accum_buffer());
+    for (std::int32_t k : still) {
+      tile_passes_[static_cast<std::size_t>(k)] = 1;
+      weight[static_cast<std::size_t>(k)] = 1.0;
+    }
+  }
+
+  TilePassStats& ts = stats_.tiles;
+  ts = TilePassStats{};
+  ts.tiles = static_cast<int>(ntiles);
+  const double tol = samples_.tolerance;
+  std::vector<double> acc;
+  bool current = false;  // acc holds the buffer as it is now
+  // The estimate E(N) of the elements of the tiles still refining.
+  std::vector<double> prev(static_cast<std::size_t>(width) * height * channels, 0.0);
+  const std::vector<std::int64_t> levels = refinement_levels(n);
+  std::int64_t begin = 0;
+  for (std::size_t j = 0; j < levels.size() && !active.empty(); ++j) {
+    const std::int64_t end = levels[j];
+    rasterizer_.set_passes(frame, passes.subspan(static_cast<std::size_t>(begin),
+                                                 static_cast<std::size_t>(end - begin)));
+    rasterizer_.accumulate_tiles(upload_tiles(active), buffer_.accum_buffer());
+    acc = buffer_.download_accum();
+    current = true;
+    const bool last = j + 1 == levels.size();
+    const double wn = W[static_cast<std::size_t>(end)], wp = W[static_cast<std::size_t>(begin)];
+    // A prefix whose signed weights do not sum to a positive number (a
+    // filter with negative lobes, few passes) gives no estimate: refine on.
+    const bool estimable = wn > 0 && (j == 0 || wp > 0);
+    if (last && !(wn > 0))
+      throw InputError("the weights of the first " + std::to_string(end) +
+                       " passes do not sum to a positive number; use more --max-samples");
+    std::vector<std::int32_t> next;
+    for (std::int32_t k : active) {
+      double err = std::numeric_limits<double>::infinity();
+      if (j > 0 && estimable) {
+        err = 0;
+        for_elements(k, [&](std::size_t e) { err = std::max(err, std::fabs(acc[e] / wn - prev[e])); });
+      }
+      if (err <= tol || last) {
+        tile_passes_[static_cast<std::size_t>(k)] = end;
+        weight[static_cast<std::size_t>(k)] = wn;
+        if (!(err <= tol)) {
+          ++ts.capped_tiles;
+          ts.capped_pixels += b.pixels(k, width, height);
+        }
+      } else {
+        next.push_back(k);
+        if (wn > 0) for_elements(k, [&](std::size_t e) { prev[e] = acc[e] / wn; });
+      }
+    }
+    active = std::move(next);
+    begin = end;
+  }
+  if (!current) acc = buffer_.download_accum();
+
+  image_ = Image(width, height, channels);
+  std::int64_t pixel_passes = 0, total = 0;
+  ts.min = std::numeric_limits<std::int64_t>::max();
+  for (std::size_t k = 0; k < ntiles; ++k) {
+    const double w = weight[k];
+    for_elements(static_cast<std::int32_t>(k), [&](std::size_t e) { image_.pixels[e] = static_cast<float>(acc[e] / w); });
+    const std::int64_t p = tile_passes_[k];
+    pixel_passes += b.pixels(static_cast<int>(k), width, height) * p;
+    total += p;
+    ts.min = std::min(ts.min, p);
+    ts.max = std::max(ts.max, p);
+  }
+  if (ntiles == 0) ts.min = 0;
+  ts.mean = ntiles ? double(total) / double(ntiles) : 0.0;
+  stats_.passes = ts.max;
+  stats_.pixel_passes = pixel_passes;
+}
+
+Image AdaptiveIntegrator::tile_pass_image() const {
+  const Scene& scene = rasterizer_.scene();
+  Image img(scene.width, scene.height, 1);
+  for (int y = 0; y < scene.height; ++y)
+    for (int x = 0; x < scene.width; ++x) {
+      const std::size_t k = static_cast<std::size_t>((y / kTileSize) * cols_ + x / kTileSize);
+      img.at(x, y, 0) = k < tile_passes_.size() ? static_cast<float>(tile_passes_[k]) : 0.0f;
+    }
+  return img;
+}
+
+}  // namespace accumcl
