@@ -290,6 +290,8 @@ TEST_F(SamplesAuto, CommandSaysWhereTheCapBindsAndWritesThePassImage) {
   r = run_cli("render '" + scene + "' --out '" + dir + "/f.####.exr' --samples auto --max-samples 16 --verbose");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("--max-samples 16 binds in 2 of 2 frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("within x 0-"), std::string::npos) << r.err;  // where: the star's tiles
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.out.find("16 max over 8 tiles"), std::string::npos) << r.out;
   const Image passes = read_image(dir + "/f.0001.passes.exr");
   ASSERT_EQ(passes.width, 64);

@@ -183,17 +183,19 @@ int run(const RenderArgs& a) {
   if (o.auto_samples && stats.capped_tiles > 0) {
     const double tiles = double(stats.tiles) * double(std::max<std::int64_t>(total, 1));
     const double pixels = double(renderer.scene().width) * renderer.scene().height * double(std::max<std::int64_t>(total, 1));
-    char cap[320];
+    char cap[512];
     std::snprintf(cap, sizeof cap,
                   "--max-samples %lld binds in %lld of %lld frame%s: %lld tile%s (%.3g%% of the tiles, "
-                  "%lld pixels, %.3g%% of the pixels) stopped with an estimated error above %.3g; "
-                  "--verbose writes where (the passes per tile beside each frame)",
+                  "%lld pixels, %.3g%% of the pixels) stopped with an estimated error above %.3g, "
+                  "within x %lld-%lld, y %lld-%lld (--verbose: the passes per tile beside each frame)",
                   static_cast<long long>(o.auto_samples->max_samples),
                   static_cast<long long>(stats.capped_frames), static_cast<long long>(total),
                   total == 1 ? "" : "s", static_cast<long long>(stats.capped_tiles),
                   stats.capped_tiles == 1 ? "" : "s", 100.0 * double(stats.capped_tiles) / tiles,
                   static_cast<long long>(stats.capped_pixels), 100.0 * double(stats.capped_pixels) / pixels,
-                  o.auto_samples->tolerance);
+                  o.auto_samples->tolerance, static_cast<long long>(stats.capped_x0),
+                  static_cast<long long>(stats.capped_x1 - 1), static_cast<long long>(stats.capped_y0),
+                  static_cast<long long>(stats.capped_y1 - 1));
     note(cap);
   }
   if (!a.quiet && g_prints_once) {

@@ -31,14 +31,22 @@ RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double mea
   all.max_events = s.max(mine.max_events);
   // --samples auto: a rank without frames offers no minimum.
   const bool has_tiles = mine.tiles > 0;
-  all.tile_passes_min = -s.max(has_tiles ? -mine.tile_passes_min : std::numeric_limits<std::int64_t>::min());
+  // (-max(-x) is the minimum; a rank with none offers -INT64_MAX, whose negation does not overflow.)
+  constexpr std::int64_t kNone = -std::numeric_limits<std::int64_t>::max();
+  all.tile_passes_min = -s.max(has_tiles ? -mine.tile_passes_min : kNone);
   all.tile_passes_max = s.max(mine.tile_passes_max);
   all.tile_passes_mean = all.frames > 0 ? s.sum(mine.tile_passes_mean) / double(all.frames) : 0.0;
+  const bool capped = mine.capped_tiles > 0;
+  all.capped_x0 = -s.max(capped ? -mine.capped_x0 : kNone);
+  all.capped_y0 = -s.max(capped ? -mine.capped_y0 : kNone);
+  all.capped_x1 = s.max(mine.capped_x1);
+  all.capped_y1 = s.max(mine.capped_y1);
   all.capped_tiles = s.sum(mine.capped_tiles);
   all.capped_pixels = s.sum(mine.capped_pixels);
   all.capped_frames = s.sum(mine.capped_frames);
   all.tiles = s.max(mine.tiles);
   if (all.tiles == 0) all.tile_passes_min = 0;
+  if (all.capped_tiles == 0) all.capped_x0 = all.capped_y0 = 0;
   all.seconds = seconds;
   return all;
 }
@@ -73,6 +81,13 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
         mine.tile_passes_min = mine.tiles > 0 ? std::min(mine.tile_passes_min, f.tile_passes_min) : f.tile_passes_min;
         mine.tile_passes_max = std::max(mine.tile_passes_max, f.tile_passes_max);
         mine.tile_passes_mean += f.tile_passes_mean * double(f.frames);  // summed; job_stats divides
+        if (f.capped_tiles > 0) {
+          const bool first = mine.capped_tiles == 0;
+          mine.capped_x0 = first ? f.capped_x0 : std::min(mine.capped_x0, f.capped_x0);
+          mine.capped_y0 = first ? f.capped_y0 : std::min(mine.capped_y0, f.capped_y0);
+          mine.capped_x1 = std::max(mine.capped_x1, f.capped_x1);
+          mine.capped_y1 = std::max(mine.capped_y1, f.capped_y1);
+        }
         mine.capped_tiles += f.capped_tiles;
         mine.capped_pixels += f.capped_pixels;
         mine.capped_frames += f.capped_frames;

@@ -138,6 +138,8 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   bool current = false;  // acc holds the buffer as it is now
   // The estimate E(N) of the elements of the tiles still refining.
   std::vector<double> prev(static_cast<std::size_t>(width) * height * channels, 0.0);
+  // Per tile, the largest |E(N) - E(N/2)| of the round before (inf: none yet).
+  std::vector<double> last_diff(ntiles, std::numeric_limits<double>::infinity());
   const std::vector<std::int64_t> levels = refinement_levels(n);
   std::int64_t begin = 0;
   for (std::size_t j = 0; j < levels.size() && !active.empty(); ++j) {
@@ -158,15 +160,29 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
     std::vector<std::int32_t> next;
     for (std::int32_t k : active) {
       double err = std::numeric_limits<double>::infinity();
+      double& before = last_diff[static_cast<std::size_t>(k)];
       if (j > 0 && estimable) {
-        err = 0;
-        for_elements(k, [&](std::size_t e) { err = std::max(err, std::fabs(acc[e] / wn - prev[e])); });
+        double diff = 0;
+        for_elements(k, [&](std::size_t e) { diff = std::max(diff, std::fabs(acc[e] / wn - prev[e])); });
+        // A difference that is small by chance (the new passes fell where
+        // the old ones did) is caught by the one before, halved as the
+        // error of a step's estimate falls like 1/N.
+        err = std::max(diff, before / 2);
+        before = diff;
+      } else {
+        before = std::numeric_limits<double>::infinity();
       }
       if (err <= tol || last) {
         tile_passes_[static_cast<std::size_t>(k)] = end;
         weight[static_cast<std::size_t>(k)] = wn;
         if (!(err <= tol)) {
-          ++ts.capped_tiles;
+          const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
+          const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
+          const bool first = ts.capped_tiles++ == 0;
+          ts.capped_x0 = first ? x0 : std::min(ts.capped_x0, x0);
+          ts.capped_y0 = first ? y0 : std::min(ts.capped_y0, y0);
+          ts.capped_x1 = first ? x1 : std::max(ts.capped_x1, x1);
+          ts.capped_y1 = first ? y1 : std::max(ts.capped_y1, y1);
           ts.capped_pixels += b.pixels(k, width, height);
         }
       } else {

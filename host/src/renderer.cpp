@@ -289,6 +289,13 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
       stats.tile_passes_min = stats.frames == 0 ? f.tiles.min : std::min(stats.tile_passes_min, f.tiles.min);
       stats.tile_passes_max = std::max(stats.tile_passes_max, f.tiles.max);
       stats.tile_passes_mean += f.tiles.mean;  // divided by the frames rendered below
+      if (f.tiles.capped_tiles > 0) {
+        const bool first = stats.capped_tiles == 0;
+        stats.capped_x0 = first ? f.tiles.capped_x0 : std::min<std::int64_t>(stats.capped_x0, f.tiles.capped_x0);
+        stats.capped_y0 = first ? f.tiles.capped_y0 : std::min<std::int64_t>(stats.capped_y0, f.tiles.capped_y0);
+        stats.capped_x1 = std::max<std::int64_t>(stats.capped_x1, f.tiles.capped_x1);
+        stats.capped_y1 = std::max<std::int64_t>(stats.capped_y1, f.tiles.capped_y1);
+      }
       stats.capped_tiles += f.tiles.capped_tiles;
       stats.capped_pixels += f.tiles.capped_pixels;
       stats.capped_frames += f.tiles.capped_tiles > 0;

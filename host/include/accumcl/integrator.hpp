@@ -28,6 +28,8 @@ struct TilePassStats {
   double mean = 0;                // passes, over tiles
   int capped_tiles = 0;           // stopped by --max-samples above the tolerance
   std::int64_t capped_pixels = 0;
+  // The pixels [x0, x1) x [y0, y1) that hold the capped tiles (empty if none).
+  int capped_x0 = 0, capped_y0 = 0, capped_x1 = 0, capped_y1 = 0;
 };
 
 // What the last frame cost.

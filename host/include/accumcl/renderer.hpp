@@ -165,6 +165,8 @@ struct RenderStats {
   double tile_passes_mean = 0;
   std::int64_t capped_tiles = 0, capped_pixels = 0, capped_frames = 0;
   std::int64_t tiles = 0;
+  // The pixels [x0, x1) x [y0, y1) holding every capped tile of every frame.
+  std::int64_t capped_x0 = 0, capped_y0 = 0, capped_x1 = 0, capped_y1 = 0;
 };
 
 // Where render_frames sends its frames.

@@ -1,0 +1,167 @@
+// --samples auto against a fixed N (docs/performance.md, "--samples auto"):
+// the fence, the star and the wheel of examples/ at half size (so that a run
+// stays within minutes on two cores), one frame each, box shutter, S spatial
+// samples per pixel. The reference is --integrate exact with the same
+// spatial pattern. Before timing, the auto frame's error is measured (the
+// largest and the 99th-percentile per-pixel error over channels), then
+// fixed N = 16, 32, ... (render's defaults: weighted grid, fp32, culled
+// multi-pass) until the N whose error is no larger, once by the largest
+// error (N_max) and once by the 99th percentile (N_p99). Each iteration then
+// times auto, fixed N_p99 and fixed N_max back to back (the order rotates),
+// so they see the same machine load; the counters are the best times, the
+// errors, the passes per tile and the two N.
+//
+//   ACCUMCL_BENCH_SPATIAL (default 4), ACCUMCL_BENCH_TOL (default 1/512)
+#include "scene_builder.hpp"
+#include "accumcl/renderer.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+namespace {
+
+using namespace accumcl;
+
+Device& device() {
+  static Device d = Device::open();
+  return d;
+}
+
+const int kSpatial = [] {
+  const char* v = std::getenv("ACCUMCL_BENCH_SPATIAL");
+  return v && *v ? std::atoi(v) : 4;
+}();
+const double kTol = [] {
+  const char* v = std::getenv("ACCUMCL_BENCH_TOL");
+  return v && *v ? std::atof(v) : kDefaultTolerance;
+}();
+
+struct Case {
+  Scene scene;
+  std::int64_t frame = 0;
+};
+
+// examples/picket_fence.json at frame 3 (48 px/frame), 256 x 32;
+// examples/star.json (36 spokes, 12 px/frame), radius 60 in 128 x 128;
+// examples/wagon_wheel.json (8 spokes, 0.1125 turns/frame), radius 56 in 128 x 128.
+Case make_case(const std::string& name) {
+  if (name == "fence") {
+    Motion m;
+    m.acceleration = {16, 0};
+    SceneObject f = testing::fence(16, 0.5, {0, 0}, m);
+    f.color = {0.9f, 0.9f, 0.9f};
+    return {testing::scene(256, 32, {f}, {0.1f, 0.1f, 0.1f}), 3};
+  }
+  if (name == "star") return {testing::scene(128, 128, {testing::star({64, 64}, 60, 36, testing::velocity(12, 0))}), 0};
+  Motion m;
+  m.angular_velocity = 0.1125;
+  SceneObject w = testing::wheel({64, 64}, 56, 8, 5, 6, 8, m);
+  w.color = {0.9f, 0.8f, 0.6f};
+  return {testing::scene(128, 128, {w}, {0.05f, 0.05f, 0.05f}), 5};
+}
+
+RenderOptions base() {
+  RenderOptions o;
+  o.filter = parse_filter("box");
+  o.spatial_samples = kSpatial;
+  return o;
+}
+
+struct Error {
+  double max = 0, p99 = 0;
+};
+
+Error error_of(const Image& a, const Image& b) {
+  std::vector<double> d(static_cast<std::size_t>(a.width) * a.height, 0.0);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    double& e = d[i / static_cast<std::size_t>(a.channels)];
+    e = std::max(e, double(std::fabs(a.pixels[i] - b.pixels[i])));
+  }
+  std::sort(d.begin(), d.end());
+  return {d.back(), d[static_cast<std::size_t>(0.99 * double(d.size() - 1))]};
+}
+
+double seconds_of(Renderer& r, std::int64_t frame) {
+  const auto t0 = std::chrono::steady_clock::now();
+  r.enqueue(frame);
+  r.finish();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void run(benchmark::State& state, const std::string& name) {
+  const Case c = make_case(name);
+  RenderOptions ex = base();
+  ex.integrate = Integrate::Exact;
+  const Image exact = Renderer(device(), c.scene, ex).render(c.frame);
+
+  RenderOptions ao = base();
+  ao.schedule.points = PointSet::Sobol;
+  ao.schedule.weighting = Weighting::Importance;
+  ao.accum.accum = AccumFormat::Fp64;
+  ao.auto_samples = AutoSamples{kTol, kDefaultMaxSamples};
+  Renderer adaptive(device(), c.scene, ao);
+  const Error ea = error_of(adaptive.render(c.frame), exact);
+  const TilePassStats tiles = adaptive.integrator().last_stats().tiles;
+
+  // The smallest fixed N (powers of two) at least as good, by each measure.
+  std::int64_t n_max = 0, n_p99 = 0;
+  Error e_max, e_p99;
+  for (std::int64_t n = 16; n <= 4096 && (n_max == 0 || n_p99 == 0); n *= 2) {
+    RenderOptions fo = base();
+    fo.schedule.samples = n;
+    const Error e = error_of(Renderer(device(), c.scene, fo).render(c.frame), exact);
+    if (n_p99 == 0 && e.p99 <= ea.p99) n_p99 = n, e_p99 = e;
+    if (n_max == 0 && e.max <= ea.max) n_max = n, e_max = e;
+  }
+  auto fixed = [&](std::int64_t n) {
+    RenderOptions fo = base();
+    fo.schedule.samples = n ? n : 4096;
+    return std::make_unique<Renderer>(device(), c.scene, fo);
+  };
+  auto by_p99 = fixed(n_p99), by_max = fixed(n_max);
+  by_p99->render(c.frame);
+  by_max->render(c.frame);
+  double t_auto = 1e30, t_p99 = 1e30, t_max = 1e30;
+  int turn = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 3; ++k) {
+      switch ((turn + k) % 3) {
+        case 0: t_auto = std::min(t_auto, seconds_of(adaptive, c.frame)); break;
+        case 1: t_p99 = std::min(t_p99, seconds_of(*by_p99, c.frame)); break;
+        default: t_max = std::min(t_max, seconds_of(*by_max, c.frame)); break;
+      }
+    }
+    ++turn;
+  }
+  state.counters["auto_ms"] = t_auto * 1e3;
+  state.counters["auto_err_max"] = ea.max;
+  state.counters["auto_err_p99"] = ea.p99;
+  state.counters["auto_passes_mean"] = tiles.mean;
+  state.counters["auto_passes_max"] = double(tiles.max);
+  state.counters["N_p99"] = double(n_p99);  // 0: not reached by 4096 (timed at 4096)
+  state.counters["N_p99_ms"] = t_p99 * 1e3;
+  state.counters["N_p99_err_p99"] = e_p99.p99;
+  state.counters["N_max"] = double(n_max);
+  state.counters["N_max_ms"] = t_max * 1e3;
+  state.counters["N_max_err_max"] = e_max.max;
+  state.counters["speedup_p99"] = t_p99 / t_auto;
+  state.counters["speedup_max"] = t_max / t_auto;
+}
+
+const bool registered = [] {
+  for (const char* scene : {"fence", "star", "wheel"}) {
+    auto* b = benchmark::RegisterBenchmark(scene, [=](benchmark::State& s) { run(s, scene); });
+    b->UseRealTime()->Unit(benchmark::kSecond)->Iterations(2);
+  }
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
