@@ -1,13 +1,15 @@
 // --samples auto against a fixed N (docs/performance.md, "--samples auto"):
 // the fence, the star and the wheel of examples/ at half size (so that a run
-// stays within minutes on two cores), one frame each, box shutter, S spatial
+// stays within minutes on two cores) and a scene of uneven motion ("mixed"),
+// one frame each, box shutter, S spatial
 // samples per pixel. The reference is --integrate exact with the same
 // spatial pattern. Before timing, the auto frame's error is measured (the
 // largest and the 99th-percentile per-pixel error over channels), then
 // fixed N = 16, 32, ... (render's defaults: weighted grid, fp32, culled
 // multi-pass) until the N whose error is no larger, once by the largest
 // error (N_max) and once by the 99th percentile (N_p99). Each iteration then
-// times auto, fixed N_p99 and fixed N_max back to back (the order rotates),
+// times auto, fixed N_p99 (multi-pass and --fused) and fixed N_max back to
+// back (the order rotates),
 // so they see the same machine load; the counters are the best times, the
 // errors, the passes per tile and the two N.
 //
@@ -49,8 +51,19 @@ struct Case {
 
 // examples/picket_fence.json at frame 3 (48 px/frame), 256 x 32;
 // examples/star.json (36 spokes, 12 px/frame), radius 60 in 128 x 128;
-// examples/wagon_wheel.json (8 spokes, 0.1125 turns/frame), radius 56 in 128 x 128.
+// examples/wagon_wheel.json (8 spokes, 0.1125 turns/frame), radius 56 in 128 x 128;
+// "mixed": uneven motion, where a tile's own N pays: in 256 x 128, a star
+// moving 24 px/frame, one moving 2 px/frame and a still polygon (off the
+// pixel grid: an edge through sample points is decided differently by the
+// fp32 raster test and the exact integrator's double one).
 Case make_case(const std::string& name) {
+  if (name == "mixed")
+    return {testing::scene(256, 128,
+                           {testing::star({64, 64}, 40, 24, testing::velocity(2, 0)),
+                            testing::star({190, 64}, 24, 24, testing::velocity(24, 0)),
+                            testing::polygon({128.3, 20.2}, {{-20, -10}, {20, -8}, {0, 12}})},
+                           {0.1f, 0.1f, 0.1f}),
+            0};
   if (name == "fence") {
     Motion m;
     m.acceleration = {16, 0};
@@ -119,21 +132,24 @@ void run(benchmark::State& state, const std::string& name) {
     if (n_p99 == 0 && e.p99 <= ea.p99) n_p99 = n, e_p99 = e;
     if (n_max == 0 && e.max <= ea.max) n_max = n, e_max = e;
   }
-  auto fixed = [&](std::int64_t n) {
+  auto fixed = [&](std::int64_t n, bool fused) {
     RenderOptions fo = base();
     fo.schedule.samples = n ? n : 4096;
+    fo.fused = fused;
     return std::make_unique<Renderer>(device(), c.scene, fo);
   };
-  auto by_p99 = fixed(n_p99), by_max = fixed(n_max);
+  auto by_p99 = fixed(n_p99, false), by_max = fixed(n_max, false), by_p99_fused = fixed(n_p99, true);
   by_p99->render(c.frame);
   by_max->render(c.frame);
-  double t_auto = 1e30, t_p99 = 1e30, t_max = 1e30;
+  by_p99_fused->render(c.frame);
+  double t_auto = 1e30, t_p99 = 1e30, t_max = 1e30, t_p99_fused = 1e30;
   int turn = 0;
   for (auto _ : state) {
-    for (int k = 0; k < 3; ++k) {
-      switch ((turn + k) % 3) {
+    for (int k = 0; k < 4; ++k) {
+      switch ((turn + k) % 4) {
         case 0: t_auto = std::min(t_auto, seconds_of(adaptive, c.frame)); break;
         case 1: t_p99 = std::min(t_p99, seconds_of(*by_p99, c.frame)); break;
+        case 2: t_p99_fused = std::min(t_p99_fused, seconds_of(*by_p99_fused, c.frame)); break;
         default: t_max = std::min(t_max, seconds_of(*by_max, c.frame)); break;
       }
     }
@@ -147,6 +163,7 @@ void run(benchmark::State& state, const std::string& name) {
   state.counters["N_p99"] = double(n_p99);  // 0: not reached by 4096 (timed at 4096)
   state.counters["N_p99_ms"] = t_p99 * 1e3;
   state.counters["N_p99_err_p99"] = e_p99.p99;
+  state.counters["N_p99_fused_ms"] = t_p99_fused * 1e3;
   state.counters["N_max"] = double(n_max);
   state.counters["N_max_ms"] = t_max * 1e3;
   state.counters["N_max_err_max"] = e_max.max;
@@ -155,7 +172,7 @@ void run(benchmark::State& state, const std::string& name) {
 }
 
 const bool registered = [] {
-  for (const char* scene : {"fence", "star", "wheel"}) {
+  for (const char* scene : {"fence", "star", "wheel", "mixed"}) {
     auto* b = benchmark::RegisterBenchmark(scene, [=](benchmark::State& s) { run(s, scene); });
     b->UseRealTime()->Unit(benchmark::kSecond)->Iterations(2);
   }

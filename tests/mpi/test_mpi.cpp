@@ -71,6 +71,37 @@ TEST(MpiRender, FramesOnTwoAndThreeRanksEqualTheSingleProcess) {
   }
 }
 
+// --samples auto: frames on 2 ranks equal the single process, and the summary
+// (passes per tile over every frame) and the cap's note are the job's, once.
+TEST(MpiRender, SamplesAutoOnTwoRanksEqualsTheSingleProcess) {
+  const std::string args = " --frames 0-2 --samples auto:1/64 --max-samples 64 --spatial-samples 4";
+  const std::string one = temp_dir("mpi_auto_1"), two = temp_dir("mpi_auto_2");
+  const auto r1 = run_cli("render '" + kScene + "' --out '" + one + "/f.####.exr'" + args);
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  const auto r2 = run_cli("render '" + kScene + "' --out '" + two + "/f.####.exr'" + args, mpirun(2));
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  EXPECT_EQ(names_in(two), names_in(one));
+  for (const std::string& f : names_in(one)) EXPECT_TRUE(same_pixels(one + "/" + f, two + "/" + f));
+  // "passes per tile A min, B mean, C max over T tiles": the same words.
+  auto passes = [](const std::string& out) {
+    const auto at = out.find("passes per tile");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find(" tiles", at) - at);
+  };
+  EXPECT_FALSE(passes(r1.out).empty()) << r1.out;
+  EXPECT_EQ(passes(r2.out), passes(r1.out)) << r2.out;
+  auto cap = [](const std::string& err) {
+    const auto at = err.find("--max-samples 64 binds");
+    return at == std::string::npos ? std::string() : err.substr(at, err.find('\n', at) - at);
+  };
+  EXPECT_FALSE(cap(r1.err).empty()) << r1.err;
+  EXPECT_EQ(cap(r2.err), cap(r1.err)) << r2.err;
+  EXPECT_EQ(count(r2.err, "binds"), 1) << r2.err;
+  const auto split = run_cli("render '" + kScene + "' --out '" + two + "/x.exr' --frames 0 --samples auto --split passes",
+                             mpirun(2));
+  EXPECT_EQ(split.status, 2) << split.err;
+  EXPECT_EQ(count(split.err, "accumcl:"), 1) << split.err;
+}
+
 TEST(MpiRender, BadSceneExitsTwoOnEveryRankWithTheMessageOnce) {
   const std::string dir = temp_dir("mpi_bad_scene");
   std::ofstream(dir + "/bad.json") << R"({"width": 8, "frames": [0, 3], "objects": []})";
