@@ -5,8 +5,8 @@
 // samples per pixel. The reference is --integrate exact with the same
 // spatial pattern. Before timing, the auto frame's error is measured (the
 // largest and the 99th-percentile per-pixel error over channels), then
-// fixed N = 16, 32, ... (render's defaults: weighted grid, fp32, culled
-// multi-pass) until the N whose error is no larger, once by the largest
+// fixed N = 16, 24, 32, 48, ... (render's defaults: weighted grid, fp32,
+// culled multi-pass) until the N whose error is no larger, once by the largest
 // error (N_max) and once by the 99th percentile (N_p99). Each iteration then
 // times auto, fixed N_p99 (multi-pass and --fused) and fixed N_max back to
 // back (the order rotates),
@@ -122,10 +122,12 @@ void run(benchmark::State& state, const std::string& name) {
   const Error ea = error_of(adaptive.render(c.frame), exact);
   const TilePassStats tiles = adaptive.integrator().last_stats().tiles;
 
-  // The smallest fixed N (powers of two) at least as good, by each measure.
+  // The smallest fixed N at least as good, by each measure, in steps of
+  // about sqrt(2): 16, 24, 32, 48, ..., 3072, 4096.
   std::int64_t n_max = 0, n_p99 = 0;
   Error e_max, e_p99;
-  for (std::int64_t n = 16; n <= 4096 && (n_max == 0 || n_p99 == 0); n *= 2) {
+  for (std::int64_t step = 0, n = 16; n <= 4096 && (n_max == 0 || n_p99 == 0);
+       ++step, n = (step % 2 ? 24 : 16) << (step / 2)) {
     RenderOptions fo = base();
     fo.schedule.samples = n;
     const Error e = error_of(Renderer(device(), c.scene, fo).render(c.frame), exact);
