@@ -94,7 +94,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   for (std::int64_t i = 0; i < n; ++i)
     W[i + 1] = W[i] + static_cast<double>(static_cast<float>(passes[i].weight));
 
-  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach());
+  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach(), rasterizer_.region());
   rasterizer_.set_tiles(b);
   cols_ = b.cols;
   rows_ = b.rows;
@@ -183,7 +183,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
           ts.capped_y0 = first ? y0 : std::min(ts.capped_y0, y0);
           ts.capped_x1 = first ? x1 : std::max(ts.capped_x1, x1);
           ts.capped_y1 = first ? y1 : std::max(ts.capped_y1, y1);
-          ts.capped_pixels += b.pixels(k, width, height);
+          ts.capped_pixels += b.pixels(k);
         }
       } else {
         next.push_back(k);
@@ -202,7 +202,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
     const double w = weight[k];
     for_elements(static_cast<std::int32_t>(k), [&](std::size_t e) { image_.pixels[e] = static_cast<float>(acc[e] / w); });
     const std::int64_t p = tile_passes_[k];
-    pixel_passes += b.pixels(static_cast<int>(k), width, height) * p;
+    pixel_passes += b.pixels(static_cast<int>(k)) * p;
     total += p;
     ts.min = std::min(ts.min, p);
     ts.max = std::max(ts.max, p);
@@ -211,6 +211,13 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   ts.mean = ntiles ? double(total) / double(ntiles) : 0.0;
   stats_.passes = ts.max;
   stats_.pixel_passes = pixel_passes;
+}
+
+void AdaptiveIntegrator::set_region(const Rect& region) {
+  const Scene& scene = rasterizer_.scene();
+  if (region.x != 0 || region.y != 0 || region.width != scene.width || region.height != scene.height)
+    throw std::invalid_argument("AdaptiveIntegrator: renders whole frames only");
+  rasterizer_.set_region(region);
 }
 
 Image AdaptiveIntegrator::tile_pass_image() const {

@@ -71,6 +71,9 @@ class AdaptiveIntegrator final : public Integrator {
   void enqueue(std::int64_t frame) override;
   Image download() const override { return image_; }
   FrameStats last_stats() const override { return stats_; }
+  // The whole frame only (the Renderer refuses --samples auto where a frame
+  // needs bands): std::invalid_argument for any other rectangle.
+  void set_region(const Rect& region) override;
 
   const AutoSamples& samples() const { return samples_; }
   // The last frame's passes per tile (tile k = row * cols + col, tiles of
