@@ -179,21 +179,42 @@ TEST(AccumCommand, ValueMessagesSayWhatIsWrong) {
 // Issue 12 #14: OpenImageIO's multi-line error for a truncated PNG once cut
 // our line at its first newline, leaving "(..." unclosed. (libpng itself
 // still prints its own "libpng error:" line before it.)
-TEST(AccumCommand, TruncatedImageMessageIsOneClosedLine) {
+// A truncated input is refused with exactly one line, ours, naming the op
+// and the file and closing its parenthesis: PNG (libpng once printed a line
+// of its own before ours), EXR and TIFF (whose missing strips once read as
+// black without a word), cut at 90% and 30%.
+TEST(AccumCommand, TruncatedImageIsRefusedWithOneLine) {
   const Frames f = write_frames("accum_truncated", 1, 64, 64, 3);
-  const std::string whole = testing::slurp(f.dir + "/f0.png");
-  ASSERT_GT(whole.size(), 1000u);
-  std::ofstream(f.dir + "/cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  const Image img = read_image(f.dir + "/f0.png");
+  write_image(f.dir + "/f0.exr", img);
+  write_image(f.dir + "/f0.tif", img);
+  for (const char* ext : {".png", ".exr", ".tif"}) {
+    const std::string whole = testing::slurp(f.dir + "/f0" + ext);
+    ASSERT_GT(whole.size(), 600u) << ext;
+    for (double part : {0.9, 0.3}) {
+      const std::string cut = f.dir + "/cut" + ext;
+      std::ofstream(cut, std::ios::binary | std::ios::trunc)
+          << whole.substr(0, static_cast<std::size_t>(double(whole.size()) * part));
+      const std::string what = std::string(ext) + " cut to " + std::to_string(part);
+      // Both ops read through read_image: one of each.
+      for (const std::string op : {std::string(ext) == ".png" ? "load:1:" : "accum:0.5:"}) {
+        const auto r = run_cli("accum clear:0 " + op + cut + " return:1:" + f.dir + "/o.exr");
+        EXPECT_EQ(r.status, 2) << what << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << what << ": " << r.err;
+        EXPECT_EQ(r.err.rfind("accumcl: op 2 ", 0), 0u) << what << ": " << r.err;
+        EXPECT_NE(r.err.find("cut" + std::string(ext)), std::string::npos) << r.err;
+        const std::string line = r.err.substr(0, r.err.size() - 1);
+        EXPECT_EQ(std::count(line.begin(), line.end(), '('), std::count(line.begin(), line.end(), ')')) << r.err;
+        EXPECT_FALSE(std::ifstream(f.dir + "/o.exr").good()) << what;
+      }
+    }
+  }
+  // The PNG's says where it ends.
+  const std::string png = testing::slurp(f.dir + "/f0.png");
+  std::ofstream(f.dir + "/cut.png", std::ios::binary | std::ios::trunc) << png.substr(0, png.size() - 5);
   const auto r = run_cli("accum load:1:" + f.dir + "/cut.png return:1:" + f.dir + "/o.exr");
-  EXPECT_EQ(r.status, 2) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  const std::string body = r.err.substr(0, r.err.size() - 1);  // without the final newline
-  const std::string last = body.substr(body.find_last_of('\n') == std::string::npos ? 0 : body.find_last_of('\n') + 1);
-  EXPECT_EQ(last.rfind("accumcl: op 1 ", 0), 0u) << r.err;
-  EXPECT_NE(last.find("cut.png"), std::string::npos) << r.err;
-  EXPECT_EQ(std::count(last.begin(), last.end(), '('), std::count(last.begin(), last.end(), ')')) << r.err;
-  EXPECT_EQ(last.back(), ')') << r.err;
-  EXPECT_FALSE(std::ifstream(f.dir + "/o.exr").good());
+  EXPECT_NE(r.err.find("truncated PNG"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <string_view>
 
 namespace accumcl {
 namespace fs = std::filesystem;
@@ -46,6 +48,49 @@ std::string one_line(const std::string& text) {
 bool is_8bit_ext(const std::string& ext) {
   return ext == ".png" || ext == ".ppm" || ext == ".pgm" || ext == ".pnm" || ext == ".jpg" ||
          ext == ".jpeg" || ext == ".bmp" || ext == ".tga";
+}
+
+// libpng reports a damaged file twice: to OpenImageIO's error handler,
+// which returns (OpenImageIO 2.4, png_pvt.h rderr_handler), and then from
+// its own default handler, which prints "libpng error: ..." on stderr
+// itself, a second line beside ours that no OpenImageIO setting silences.
+// A truncated PNG, the common damage (an interrupted copy or download), is
+// found here first from its chunk structure alone (8-byte signature, then
+// chunks of a 4-byte big-endian length, a 4-byte type, the data and a
+// 4-byte CRC, the last one IEND), without decoding: what is wrong, or
+// empty when the chunks reach IEND within the file. Damage inside whole
+// chunks (a bad CRC, bad compressed data) is still libpng's to find.
+std::string png_truncation(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!in || ec) return "";  // OpenImageIO says what is wrong
+  std::uintmax_t at = 8;
+  std::string last = "the signature";
+  while (at + 8 <= size) {
+    unsigned char head[8];
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(reinterpret_cast<char*>(head), 8)) return "";
+    const std::uintmax_t length = (std::uintmax_t(head[0]) << 24) | (std::uintmax_t(head[1]) << 16) |
+                                  (std::uintmax_t(head[2]) << 8) | std::uintmax_t(head[3]);
+    std::string type;
+    for (int k = 4; k < 8; ++k) type += std::isalpha(head[k]) ? char(head[k]) : '?';
+    if (at + 12 + length > size)
+      return "truncated PNG: chunk " + type + " at byte " + std::to_string(at) + " needs " +
+             std::to_string(12 + length) + " bytes, the file ends at byte " + std::to_string(size);
+    if (type == "IEND") return "";
+    last = "chunk " + type;
+    at += 12 + length;
+  }
+  return "truncated PNG: the file ends after " + last + " at byte " + std::to_string(size) +
+         ", before its IEND chunk";
+}
+
+// For the readers below: refuses a truncated PNG before its pixels are decoded.
+void check_not_truncated(const std::string& path, const OIIO::ImageInput& in) {
+  if (std::string_view(in.format_name()) != "png") return;
+  if (const std::string why = png_truncation(path); !why.empty())
+    throw InputError(path + ": cannot read pixels (" + why + ")");
 }
 
 }  // namespace
@@ -89,16 +134,18 @@ Image read_image(const std::string& path) {
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
     throw InputError(path + ": unsupported image layout");
+  check_not_truncated(path, *in);
   Image img(s.width, s.height, s.nchannels);
   if (s.format == OIIO::TypeDesc::UINT8) {
     // Read the bytes and convert here: about 20% faster for a 1024^2 PNG than
     // OIIO's converting read, and the same values (OIIO also computes k * (1/255.f)).
     std::vector<std::uint8_t> raw(img.pixels.size());
-    if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::UINT8, raw.data()))
+    if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::UINT8, raw.data()) || in->has_error())
       throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
     constexpr float kScale = 1.0f / 255.0f;
     for (std::size_t i = 0; i < raw.size(); ++i) img.pixels[i] = static_cast<float>(raw[i]) * kScale;
-  } else if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
+  } else if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()) ||
+             in->has_error()) {
     throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
   }
   in->close();
@@ -141,9 +188,11 @@ ImageSpec read_image_into(const std::string& path,
   out.bits = bytes ? 8 : 32;
   out.is_float = !bytes;
   const std::size_t n = static_cast<std::size_t>(s.width) * s.height * s.nchannels;
+  check_not_truncated(path, *in);
   void* data = dest(out, n * (bytes ? 1 : sizeof(float)));
   if (!in->read_image(0, 0, 0, s.nchannels, bytes ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT,
-                      data))
+                      data) ||
+      in->has_error())
     throw InputError(path + ": cannot read pixels (" + one_line(in->geterror()) + ")");
   in->close();
   return out;
