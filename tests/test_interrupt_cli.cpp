@@ -171,5 +171,33 @@ TEST(InterruptCli, ResampleLeavesNoPartialFileAndEveryFrameComplete) {
   }
 }
 
+// `filters --plot` writes the curves for its plot script into a scratch CSV
+// in the temporary folder; an interrupt while the script runs removes it
+// (ScratchFile, accumcl/output_file.hpp).
+TEST(InterruptCli, FiltersPlotLeavesNoScratchFile) {
+  const std::string dir = temp_dir("interrupt_filters");
+  auto scratch_present = [&] {
+    for (const fs::directory_entry& e : fs::directory_iterator(dir))
+      if (e.path().filename().string().rfind("accumcl-filters-", 0) == 0) return true;
+    return false;
+  };
+  ::setenv("TMPDIR", dir.c_str(), 1);
+  const pid_t pid = spawn_cli({"filters", "--filter", "gaussian", "--plot", dir + "/p.png"}, dir + "/err");
+  ::unsetenv("TMPDIR");
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int status = 0;
+  while (!scratch_present()) {
+    ASSERT_NE(::waitpid(pid, &status, WNOHANG), pid) << "ended before its CSV was seen: " << slurp(dir + "/err");
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "no scratch CSV appeared";
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir + "/err");
+  EXPECT_FALSE(scratch_present());
+}
+
 }  // namespace
 }  // namespace accumcl

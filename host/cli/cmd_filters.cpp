@@ -231,20 +231,16 @@ Subcommand setup(CLI::App& root) {
               std::cout << "wrote " << opt->csv << "\n";
             }
             if (!opt->plot.empty()) {
-              const fs::path tmp =
-                  fs::temp_directory_path() / ("accumcl-filters-" + std::to_string(::getpid()) + ".csv");
+              // Registered before it exists, so that Ctrl-C removes it too.
+              const ScratchFile tmp(
+                  (fs::temp_directory_path() / ("accumcl-filters-" + std::to_string(::getpid()) + ".csv"))
+                      .string());
               {
-                std::ofstream out(tmp);
-                if (!out) throw IoError("cannot write " + tmp.string());
+                std::ofstream out(tmp.path());
+                if (!out) throw IoError("cannot write " + tmp.path());
                 write_csv(out, filters, *opt);
               }
-              try {
-                run_plot(tmp, opt->plot);
-              } catch (...) {
-                fs::remove(tmp);
-                throw;
-              }
-              fs::remove(tmp);
+              run_plot(tmp.path(), opt->plot);
               if (!csv_stdout) std::cout << "wrote " << opt->plot << "\n";
             }
             return 0;

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <mutex>
 #include <set>
+#include <utility>
 #include <thread>
 
 namespace accumcl {
@@ -28,6 +29,7 @@ struct Registry {
   std::mutex m;
   std::condition_variable cv;
   std::set<std::string> temps;  // made or about to be made, not yet renamed or removed
+  std::set<std::string> scratch;  // ScratchFile paths alive
   int writing = 0;              // writes inside their write() call
   bool exiting = false;         // an interrupt arrived: no new write starts
 };
@@ -65,6 +67,7 @@ const char* signal_name(int sig) {
   int removed = 0;
   for (const std::string& t : r.temps)
     if (::unlink(t.c_str()) == 0) ++removed;
+  for (const std::string& t : r.scratch) ::unlink(t.c_str());
   // Lines the command printed for finished work, unless a thread is inside
   // a print now (waiting for it could wait for ever).
   if (::ftrylockfile(stdout) == 0) {
@@ -134,6 +137,19 @@ void write_file_atomically(const std::string& path, const std::function<void(con
     fs::remove(tmp, ec);
     throw IoError(path + ": cannot rename temporary file into place (" + why + ")");
   }
+}
+
+ScratchFile::ScratchFile(std::string path) : path_(std::move(path)) {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  r.scratch.insert(path_);
+}
+
+ScratchFile::~ScratchFile() {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  ::unlink(path_.c_str());
+  r.scratch.erase(path_);
 }
 
 void write_text_atomically(const std::string& path, std::string_view text) {

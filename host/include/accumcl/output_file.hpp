@@ -22,6 +22,21 @@ void write_file_atomically(const std::string& path, const std::function<void(con
 // write_file_atomically with `text` as the file's bytes.
 void write_text_atomically(const std::string& path, std::string_view text);
 
+// A scratch file of the command's own, not an output (the CSV a plot script
+// reads): registered while it lives, so that an interrupt removes it too
+// (silently: it is no partial output), and removed when it goes out of scope.
+class ScratchFile {
+ public:
+  explicit ScratchFile(std::string path);
+  ~ScratchFile();
+  ScratchFile(const ScratchFile&) = delete;
+  ScratchFile& operator=(const ScratchFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 // From here on SIGINT, SIGTERM and SIGHUP stop the process with exit status
 // 130 and one line on stderr ("<program>: interrupted by SIGINT ..."), after
 // the outputs being written are finished or removed: a write under way gets
