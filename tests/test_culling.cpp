@@ -4,6 +4,7 @@
 // (--full) bit for bit on scenes mixing still, moving, overlapping,
 // accelerating and rotating objects, for both paths, every accumulation
 // format, weighting and point set, the T-buffer and --joint.
+#include "render_options.hpp"
 #include "scene_builder.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/renderer.hpp"
@@ -209,15 +210,9 @@ Scene still_scene() {
   return s;
 }
 
-RenderOptions options(const char* filter, int n, Weighting w, PointSet p) {
-  RenderOptions o;
-  o.filter = parse_filter(filter);
-  o.schedule.samples = n;
-  o.schedule.weighting = w;
-  o.schedule.points = p;
-  o.schedule.seed = 9;
-  o.spatial_samples = 4;
-  return o;
+RenderOptions options(const char* filter, int n, Weighting w = Weighting::Importance,
+                      PointSet p = PointSet::Jitter) {
+  return testing::pass_options(filter, n, w, p);
 }
 
 // Renders `frame` culled and full; they must be equal bit for bit (the culled

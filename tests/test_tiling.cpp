@@ -8,6 +8,7 @@
 // definition, the culling bounds of a band in frame coordinates, the
 // references over a region, and the command's refusals (a malformed
 // variable, a limit below one row, a frame larger than the host's memory).
+#include "render_options.hpp"
 #include "scene_builder.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
@@ -256,14 +257,7 @@ TEST(Reference, ARegionIsThatPartOfTheFrame) {
 
 RenderOptions options(const char* filter, int n, Weighting w = Weighting::Importance,
                       PointSet p = PointSet::Jitter) {
-  RenderOptions o;
-  o.filter = parse_filter(filter);
-  o.schedule.samples = n;
-  o.schedule.weighting = w;
-  o.schedule.points = p;
-  o.schedule.seed = 9;
-  o.spatial_samples = 4;
-  return o;
+  return testing::pass_options(filter, n, w, p);
 }
 
 // The bytes one row of the largest buffer takes, so that a limit of k rows of
