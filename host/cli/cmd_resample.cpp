@@ -1,6 +1,7 @@
 // accumcl resample: turns an oversampled frame sequence into the final frame
 // rate with a temporal filter (docs/resample.md).
 #include "command.hpp"
+#include "mpi_session.hpp"
 #include "progress.hpp"
 #include "schedule_options.hpp"
 
@@ -59,12 +60,14 @@ struct Settings {
   std::optional<FrameRange> in_frames, out_frames;
 };
 
-// The frames: what exists, which outputs are made and from what.
+// The frames: what exists, which outputs are made and from what. Under MPI,
+// `plans` are this rank's block of the outputs and the counts the job's.
 struct Work {
   InputSequence inputs;
   FrameRange outputs;
   std::int64_t strict_dropped = 0;  // outputs --edges strict left out
-  std::int64_t skipped = 0;         // outputs --skip-existing found on disk
+  std::int64_t skipped = 0;         // outputs --skip-existing found on disk (every rank's)
+  std::int64_t to_make = 0;         // outputs left to make (every rank's)
   std::vector<OutputPlan> plans;
 };
 
@@ -171,8 +174,12 @@ Settings resolve(const Options& o) {
   return s;
 }
 
-// Finds the input frames and plans every output frame (no decoding yet).
-Work plan(const Options& o, const Settings& s) {
+// Finds the input frames and plans every output frame (no decoding yet);
+// keeps this rank's block of them: block r of R is the outputs
+// [floor(r·n/R), floor((r+1)·n/R)) in frame order, so that each rank reads
+// only the input frames its outputs use (the blocks' supports overlap by one
+// filter width). One process is one block.
+Work plan(const Options& o, const Settings& s, const mpi::Session& session) {
   Work w;
   const ResampleParams& p = s.params;
   w.inputs = with_option("--in", [&] { return discover_sequence(o.in, s.in_frames); });
@@ -183,21 +190,27 @@ Work plan(const Options& o, const Settings& s) {
     throw InputError("no output frame: the input frames " + to_string(w.inputs.range) + " at " +
                      to_string(p.in_rate) + " fps hold no output frame at " + to_string(p.out_rate) +
                      " fps" + (p.edges == EdgeMode::Strict ? " with a complete filter support" : ""));
-  w.plans = plan_outputs(*s.filter, p, w.inputs, w.outputs);
-  // Every input frame's header, before anything is written: a frame of
-  // another size or channel count anywhere in the sequence fails here.
-  const ImageSpec in = check_input_headers(o.in, frames_used(w.plans));
-  if (o.skip_existing) {
-    // An output is done when it reads back whole at the inputs' size.
-    std::vector<OutputPlan> left;
-    for (OutputPlan& plan : w.plans) {
-      if (in.width > 0 && image_complete(frame_path(o.out, plan.frame), in.width, in.height, in.channels))
-        ++w.skipped;
-      else
-        left.push_back(std::move(plan));
-    }
-    w.plans = std::move(left);
+  std::vector<OutputPlan> all = plan_outputs(*s.filter, p, w.inputs, w.outputs);
+  const std::int64_t n = static_cast<std::int64_t>(all.size()), r = session.rank(), ranks = session.size();
+  const auto first = all.begin() + n * r / ranks, last = all.begin() + n * (r + 1) / ranks;
+  // Every input frame's header this block uses, before anything is written:
+  // a frame of another size or channel count fails here. Each block is
+  // checked against the first frame of the whole run, so that the blocks
+  // agree with each other too.
+  std::vector<std::int64_t> used = frames_used({first, last});
+  const std::vector<std::int64_t> run_first = frames_used({all.begin(), all.begin() + (n > 0 ? 1 : 0)});
+  if (!run_first.empty() && (used.empty() || used.front() != run_first.front()))
+    used.insert(used.begin(), run_first.front());
+  const ImageSpec in = check_input_headers(o.in, used);
+  for (auto plan = first; plan != last; ++plan) {
+    // --skip-existing: an output is done when it reads back whole at the inputs' size.
+    if (o.skip_existing && in.width > 0 &&
+        image_complete(frame_path(o.out, plan->frame), in.width, in.height, in.channels))
+      ++w.skipped;
+    else
+      w.plans.push_back(std::move(*plan));
   }
+  w.to_make = static_cast<std::int64_t>(w.plans.size());
   return w;
 }
 
@@ -208,7 +221,7 @@ void print_notes(const Settings& s, const Work& w) {
          " output frame(s) whose filter support reaches past the input frames");
   if (w.skipped > 0)
     note("--skip-existing: " + std::to_string(w.skipped) + " output frame(s) already present, " +
-         std::to_string(w.plans.size()) + " to make");
+         std::to_string(w.to_make) + " to make");
   if (!w.inputs.missing.empty())
     note("skipping " + std::to_string(w.inputs.missing.size()) + " missing input frame(s), first " +
          std::to_string(w.inputs.missing.front()) + " (--allow-missing)");
@@ -233,7 +246,7 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
                 static_cast<long long>(stats.launches), stats.mix_seconds,
                 stats.kernel_wait_seconds, stats.download_seconds, stats.wait_seconds,
                 stats.store_seconds, stats.peak_ring_frames);
-  std::cout << buf << "\noutput: " << o.out << "\n";
+  std::cout << buf << mpi::ranks_text() << "\noutput: " << o.out << "\n";
 }
 
 // Opens the device on a thread of its own, so that loading the OpenCL
@@ -254,45 +267,86 @@ class DeviceOpener {
   std::future<Device> future_;  // its destructor waits for the thread
 };
 
+// The job's statistics on every rank (one process: its own): the counts
+// summed (an input frame that two ranks' blocks use is decoded by both), the
+// ring's peak the largest, the times rank 0's.
+ResampleStats job_stats(const mpi::Session& session, ResampleStats mine) {
+  if (!session.active()) return mine;
+  mine.outputs = session.sum(mine.outputs);
+  mine.inputs_decoded = session.sum(mine.inputs_decoded);
+  mine.taps = session.sum(mine.taps);
+  mine.launches = session.sum(mine.launches);
+  mine.peak_ring_frames = static_cast<std::size_t>(session.max(static_cast<std::int64_t>(mine.peak_ring_frames)));
+  return mine;
+}
+
+// Under MPI every rank runs these steps (mpi_session.hpp): a failure on any
+// rank while planning, or while its block is resampled, ends every rank
+// within one output frame: each rank agrees after each output it stores and,
+// once its block is done, as often as the largest block has outputs.
 int run(const Options& o) {
   tune_allocator();
-  const Settings s = resolve(o);
-  DeviceOpener opener(o.device);
-  const Work w = plan(o, s);
-  const bool show = !o.quiet;
+  mpi::Session& session = mpi::Session::get();
+  Settings s;
+  Work w;
+  std::optional<DeviceOpener> opener;
+  session.step([&] {
+    s = resolve(o);
+    opener.emplace(o.device);
+    w = plan(o, s, session);
+  });
+  w.skipped = session.sum(w.skipped);
+  w.to_make = session.sum(w.to_make);
+  const bool show = !o.quiet && g_prints_once;
   if (show) print_notes(s, w);
 
-  if (w.plans.empty()) {
+  if (w.to_make == 0) {
     if (show) std::cout << "every output frame is already present (--skip-existing): nothing to do\n";
     return 0;
   }
-  const Device device = opener.get();
+  std::optional<Device> device;
+  session.step([&] { device.emplace(opener->get()); });
   const bool tty = show && ::isatty(STDERR_FILENO);
   FrameWriter writer(o.out, s.write);
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  const std::int64_t largest_block = session.max(static_cast<std::int64_t>(w.plans.size()));
+  std::int64_t agreed = 0;
   ResampleRun run;
   run.accum = s.accum;
   run.decode_threads = s.threads;
   run.files = o.in;
   run.pattern = o.in;
-  run.store = [&](std::int64_t frame, Image&& image) { writer.push(frame, std::move(image)); };
+  run.store = [&](std::int64_t frame, Image&& image) {
+    writer.push(frame, std::move(image));
+    if (session.active()) {
+      session.agree(nullptr);
+      ++agreed;
+    }
+  };
+  // Under MPI the bar follows rank 0's block.
   if (tty) run.progress = [&](std::int64_t done, std::int64_t total) { show_progress(done, total, elapsed()); };
   ResampleStats stats;
-  try {
-    stats = resample_sequence(device, w.plans, run);
-  } catch (...) {
-    // The frames finished before the failure are still written; the failure
-    // is what the command reports.
+  session.step([&] {
+    if (w.plans.empty()) return;
     try {
-      writer.finish();
+      stats = resample_sequence(*device, w.plans, run);
     } catch (...) {
+      // The frames finished before the failure are still written; the
+      // failure is what the command reports.
+      try {
+        writer.finish();
+      } catch (...) {
+      }
+      throw;
     }
-    throw;
-  }
-  writer.finish();
+  });
+  if (session.active())
+    for (; agreed < largest_block; ++agreed) session.agree(nullptr);
+  session.step([&] { writer.finish(); });
+  stats = job_stats(session, stats);
   const double seconds = elapsed();
   if (tty) std::fprintf(stderr, "\n");
   if (show) print_summary(o, s, w, stats, seconds);
@@ -331,7 +385,8 @@ Subcommand setup(CLI::App& root) {
                   "Compression of EXR outputs: none rle zips zip piz (default zip)");
   add_device_option(*app, o->device);
   app->add_flag("--quiet,-q", o->quiet, "No progress, notes or summary");
-  return {app, [o] { return run(*o); }};
+  mpi::add_mpi_flag(*app);
+  return {app, [o] { return mpi::run([&] { return run(*o); }); }};
 }
 
 }  // namespace

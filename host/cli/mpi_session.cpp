@@ -1,5 +1,7 @@
 #include "mpi_session.hpp"
 
+#include "accumcl/output_file.hpp"
+
 #include "accumcl/error.hpp"
 
 #include <climits>
@@ -90,10 +92,12 @@ void Session::agree(const std::exception_ptr& failure) {
   // Once one rank exits non-zero, the launcher ends the others with SIGTERM;
   // they are leaving anyway, with the agreed status: the interrupt's line
   // ("interrupted by SIGTERM") would only be a second message. Every rank
-  // ignores it before any rank leaves (the barrier), else a slow rank could
-  // still take the launcher's SIGTERM. A rank that hangs on its way out still
-  // gets the launcher's SIGKILL.
+  // drops the interrupts (accumcl::ignore_interrupts: SIG_IGN alone does not
+  // do it while the interrupt thread waits for them) before any rank leaves
+  // (the barrier), else a slow rank could still take the launcher's SIGTERM.
+  // A rank that hangs on its way out still gets the launcher's SIGKILL.
   std::signal(SIGTERM, SIG_IGN);
+  accumcl::ignore_interrupts();
   MPI_Barrier(MPI_COMM_WORLD);
   throw Exit{status};
 }

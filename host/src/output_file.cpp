@@ -39,6 +39,7 @@ Registry& registry() {
 }
 
 std::atomic<bool> g_interrupted{false};
+std::atomic<bool> g_leaving{false};  // ignore_interrupts()
 const char* g_program = "accumcl";
 
 // A writer stopped by an interrupt waits here for the interrupt's thread to
@@ -177,13 +178,16 @@ void install_interrupt_cleanup(const char* program) {
     if (::pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) return;
     registry();
     std::thread([set] {
-      int sig = 0;
-      while (::sigwait(&set, &sig) != 0) {
+      for (;;) {
+        int sig = 0;
+        if (::sigwait(&set, &sig) != 0 || g_leaving) continue;
+        on_interrupt(sig);
       }
-      on_interrupt(sig);
     }).detach();
   });
 }
+
+void ignore_interrupts() { g_leaving = true; }
 
 bool interrupted() { return g_interrupted; }
 

@@ -348,4 +348,99 @@ TEST(MpiStudy, UnwritableOutputExitsTwoWithTheMessageOnce) {
   EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
 }
 
+// resample: 40 input frames at 8 fps into 2 fps with a triangle of radius one
+// output frame, so output k's taps are input frames 4k-3 .. 4k+3.
+constexpr int kResampleInputs = 40;
+const std::string kResampleArgs = " --in-rate 8 --out-rate 2 --filter triangle --quiet";
+
+std::string write_resample_inputs(const std::string& dir, int odd_one_out = -1) {
+  for (int j = 0; j < kResampleInputs; ++j) {
+    const int w = j == odd_one_out ? 11 : 12;
+    accumcl::Image img(w, 6, 3);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i)
+      img.pixels[i] = 0.01f * static_cast<float>((i * 7 + static_cast<std::size_t>(j) * 13) % 97);
+    accumcl::write_image(accumcl::frame_path(dir + "/in.####.exr", j), img);
+  }
+  return dir + "/in.####.exr";
+}
+
+// The N of "resampled N input frames": the frames decoded, summed over ranks.
+long long decoded(const std::string& out) {
+  const auto at = out.find("resampled ");
+  return at == std::string::npos ? -1 : std::stoll(out.substr(at + 10));
+}
+
+// Outputs spread over 2 and 3 ranks are the single process's files, bit for
+// bit; each rank decodes only its block's inputs: adjacent blocks share at
+// most the 2·4 − 1 input frames two neighbouring outputs' supports have in
+// common, so the job decodes at most that many more per boundary.
+TEST(MpiResample, TwoAndThreeRanksWriteTheSingleProcessFrames) {
+  const std::string dir = temp_dir("mpi_resample");
+  const std::string in = write_resample_inputs(dir);
+  const std::string one = dir + "/one";
+  fs::create_directories(one);
+  const std::string summary = " --in-rate 8 --out-rate 2 --filter triangle";
+  const auto r1 = run_cli("resample --in '" + in + "' --out '" + one + "/o.####.exr'" + summary);
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  const long long decoded1 = decoded(r1.out);
+  ASSERT_GE(decoded1, kResampleInputs - 2) << r1.out;
+  ASSERT_GE(names_in(one).size(), 9u);
+  for (int ranks : {2, 3}) {
+    const std::string out = dir + "/ranks" + std::to_string(ranks);
+    fs::create_directories(out);
+    const auto r = run_cli("resample --in '" + in + "' --out '" + out + "/o.####.exr'" + summary, mpirun(ranks));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(count(r.out, "resampled "), 1) << r.out;
+    EXPECT_EQ(count(r.out, "on " + std::to_string(ranks) + " ranks"), 1) << r.out;
+    EXPECT_EQ(names_in(out), names_in(one));
+    for (const std::string& f : names_in(one)) EXPECT_TRUE(same_pixels(one + "/" + f, out + "/" + f)) << f;
+    EXPECT_GE(decoded(r.out), decoded1) << r.out;
+    EXPECT_LE(decoded(r.out), decoded1 + (ranks - 1) * 7) << r.out;
+  }
+}
+
+// A frame of another size in the last rank's block: every rank exits 2
+// before any output is written, the single process's message once.
+TEST(MpiResample, BadFrameInOneBlockExitsTwoBeforeAnyOutput) {
+  const std::string dir = temp_dir("mpi_resample_bad");
+  const std::string in = write_resample_inputs(dir, 37);
+  fs::create_directories(dir + "/one");
+  fs::create_directories(dir + "/three");
+  const auto single = run_cli("resample --in '" + in + "' --out '" + dir + "/one/o.####.exr'" + kResampleArgs);
+  ASSERT_EQ(single.status, 2) << single.err;
+  const std::string line = single.err.substr(0, single.err.find('\n'));
+  ASSERT_NE(line.find("in.0037.exr"), std::string::npos) << line;
+  const auto r = run_cli("resample --in '" + in + "' --out '" + dir + "/three/o.####.exr'" + kResampleArgs, mpirun(3));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, line), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+  EXPECT_TRUE(names_in(dir + "/three").empty());
+}
+
+// --skip-existing under 3 ranks: the outputs removed (one in the first and one
+// in the last block) are made again, equal to the first run's; the note counts
+// the job's outputs once.
+TEST(MpiResample, SkipExistingRemakesOnlyTheMissingOutputs) {
+  const std::string dir = temp_dir("mpi_resample_resume");
+  const std::string in = write_resample_inputs(dir);
+  const std::string out = dir + "/out", ref = dir + "/ref";
+  fs::create_directories(out);
+  fs::create_directories(ref);
+  ASSERT_EQ(run_cli("resample --in '" + in + "' --out '" + ref + "/o.####.exr'" + kResampleArgs).status, 0);
+  const auto full = run_cli("resample --in '" + in + "' --out '" + out + "/o.####.exr'" + kResampleArgs, mpirun(3));
+  ASSERT_EQ(full.status, 0) << full.err;
+  const std::vector<std::string> names = names_in(out);
+  ASSERT_GE(names.size(), 9u);
+  fs::remove(out + "/" + names[1]);
+  fs::remove(out + "/" + names[names.size() - 2]);
+  const auto r = run_cli("resample --in '" + in + "' --out '" + out + "/o.####.exr' --skip-existing --in-rate 8 "
+                         "--out-rate 2 --filter triangle",
+                         mpirun(3));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(count(r.err, std::to_string(names.size() - 2) + " output frame(s) already present, 2 to make"), 1)
+      << r.err;
+  EXPECT_EQ(names_in(out), names);
+  for (const std::string& f : names) EXPECT_TRUE(same_pixels(ref + "/" + f, out + "/" + f)) << f;
+}
+
 }  // namespace

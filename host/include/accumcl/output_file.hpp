@@ -50,6 +50,12 @@ class ScratchFile {
 // parent left ignored (nohup, a shell script's `cmd &`) stays ignored.
 void install_interrupt_cleanup(const char* program);
 inline constexpr int kInterruptGraceSeconds = 2;
+// From here on SIGINT, SIGTERM and SIGHUP are taken and dropped: the process
+// is leaving with a status of its own (the ranks of an MPI job that agreed on
+// a failure, which the launcher then sends SIGTERM). The signals stay blocked
+// (a disposition of SIG_IGN does not discard a blocked signal that sigwait
+// takes, on Linux), so this is the only way to quieten them.
+void ignore_interrupts();
 // Whether an interrupt has arrived. A command's error path calls
 // wait_if_interrupted() before it reports a failure the interrupt caused (a
 // child process killed by the same Ctrl-C): it does not return then, the
