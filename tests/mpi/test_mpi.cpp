@@ -443,4 +443,38 @@ TEST(MpiResample, SkipExistingRemakesOnlyTheMissingOutputs) {
   for (const std::string& f : names) EXPECT_TRUE(same_pixels(ref + "/" + f, out + "/" + f)) << f;
 }
 
+// A failure on one rank part-way through its block (an output whose name a
+// directory holds, in the last block) ends every rank with the single
+// process's status and the message once.
+TEST(MpiResample, OneFailingRankStopsEveryRank) {
+  const std::string dir = temp_dir("mpi_resample_fails");
+  const std::string in = write_resample_inputs(dir);
+  fs::create_directories(dir + "/one/o.0008.exr");
+  fs::create_directories(dir + "/three/o.0008.exr");
+  const auto single = run_cli("resample --in '" + in + "' --out '" + dir + "/one/o.####.exr'" + kResampleArgs);
+  ASSERT_EQ(single.status, 1) << single.err;
+  ASSERT_NE(single.err.find("is a directory"), std::string::npos) << single.err;
+  const auto r = run_cli("resample --in '" + in + "' --out '" + dir + "/three/o.####.exr'" + kResampleArgs, mpirun(3));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(count(r.err, "is a directory"), 1) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+}
+
+// More ranks than outputs: the ranks without a block still take part, and
+// the two outputs are the single process's.
+TEST(MpiResample, MoreRanksThanOutputs) {
+  const std::string dir = temp_dir("mpi_resample_few");
+  const std::string in = write_resample_inputs(dir);
+  fs::create_directories(dir + "/one");
+  fs::create_directories(dir + "/three");
+  const std::string args = kResampleArgs + " --out-frames 4-5";
+  ASSERT_EQ(run_cli("resample --in '" + in + "' --out '" + dir + "/one/o.####.exr'" + args).status, 0);
+  const auto r = run_cli("resample --in '" + in + "' --out '" + dir + "/three/o.####.exr'" + args, mpirun(3));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(names_in(dir + "/three"), names_in(dir + "/one"));
+  EXPECT_EQ(names_in(dir + "/one").size(), 2u);
+  for (const std::string& f : names_in(dir + "/one"))
+    EXPECT_TRUE(same_pixels(dir + "/one/" + f, dir + "/three/" + f)) << f;
+}
+
 }  // namespace
