@@ -25,6 +25,8 @@ find_package(OpenCL REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# zlib: the CRC-32 that checks a PNG's chunks before libpng decodes them (image_io.cpp).
+find_package(ZLIB REQUIRED)
 # OpenImageIO through pkg-config, not find_package(OpenImageIO CONFIG): on
 # Debian 12 the CMake config is found, but its imported target lists
 # /usr/include/opencv4 as an include directory, which exists only with
@@ -102,7 +104,7 @@ target_compile_definitions(accumcl PUBLIC
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(accumcl
   PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
-  PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
+  PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
 # --- the command ------------------------------------------------------------
 file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/*.cpp)

@@ -8,7 +8,7 @@ DEPS = cmake g++ make pkg-config \
        pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo \
        libopenimageio-dev openimageio-tools \
        libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
-       libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib \
+       zlib1g-dev libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib \
        clang-14 libfuzzer-14-dev libopenmpi-dev openmpi-bin
 
 # `make fuzz`: every libFuzzer target of tests/fuzz/ for FUZZ_SECONDS each,

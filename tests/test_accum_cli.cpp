@@ -7,11 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace accumcl {
 namespace {
@@ -215,6 +217,61 @@ TEST(AccumCommand, TruncatedImageIsRefusedWithOneLine) {
   const auto r = run_cli("accum load:1:" + f.dir + "/cut.png return:1:" + f.dir + "/o.exr");
   EXPECT_NE(r.err.find("truncated PNG"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// A PNG whose bytes changed after it was written (one bit flipped in a
+// critical chunk: its type, its data at the start, middle and end, or its
+// CRC) is refused with one line, ours, naming the chunk; libpng would print
+// a line of its own beside it. A flipped bit in an ancillary chunk is what
+// libpng drops with a warning: the pixels read as before.
+TEST(AccumCommand, CorruptPngIsRefusedWithOneLine) {
+  const Frames f = write_frames("accum_corrupt", 1, 64, 64, 3);
+  const std::string whole = testing::slurp(f.dir + "/f0.png");
+  // The chunks (offset, data length, type), by the PNG specification's layout.
+  struct Chunk { std::size_t at, length; std::string type; };
+  std::vector<Chunk> chunks;
+  for (std::size_t at = 8; at + 8 <= whole.size();) {
+    const auto b = [&](std::size_t i) { return static_cast<std::size_t>(static_cast<unsigned char>(whole[at + i])); };
+    const std::size_t length = (b(0) << 24) | (b(1) << 16) | (b(2) << 8) | b(3);
+    chunks.push_back({at, length, whole.substr(at + 4, 4)});
+    at += 12 + length;
+  }
+  ASSERT_FALSE(chunks.empty());
+  ASSERT_EQ(chunks.back().type, "IEND");
+  const auto flipped = [&](std::size_t byte) {
+    std::string bad = whole;
+    bad[byte] = static_cast<char>(bad[byte] ^ 0x10);
+    const std::string path = f.dir + "/bad.png";
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bad;
+    return run_cli("accum load:1:" + path + " return:1:" + f.dir + "/o.exr");
+  };
+  int critical = 0, ancillary = 0;
+  for (const Chunk& c : chunks) {
+    if (c.type == "IEND") continue;
+    std::vector<std::size_t> bytes = {c.at + 8 + c.length};  // the CRC's first byte
+    if (c.length > 0) bytes.insert(bytes.end(), {c.at + 8, c.at + 8 + c.length / 2, c.at + 8 + c.length - 1});
+    const bool is_critical = std::isupper(static_cast<unsigned char>(c.type[0]));
+    if (is_critical) bytes.push_back(c.at + 5);  // the type
+    for (std::size_t byte : bytes) {
+      const std::string what = c.type + " byte " + std::to_string(byte);
+      const auto r = flipped(byte);
+      if (is_critical) {
+        ++critical;
+        EXPECT_EQ(r.status, 2) << what << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << what << ": " << r.err;
+        EXPECT_NE(r.err.find("bad.png"), std::string::npos) << what << ": " << r.err;
+        EXPECT_NE(r.err.find("fails its CRC check"), std::string::npos) << what << ": " << r.err;
+        EXPECT_FALSE(std::ifstream(f.dir + "/o.exr").good()) << what;
+      } else {
+        ++ancillary;
+        EXPECT_EQ(r.status, 0) << what << ": " << r.err;
+        EXPECT_TRUE(r.err.empty()) << what << ": " << r.err;
+        EXPECT_EQ(read_image(f.dir + "/o.exr").pixels, read_image(f.dir + "/f0.png").pixels) << what;
+      }
+      std::remove((f.dir + "/o.exr").c_str());
+    }
+  }
+  EXPECT_GE(critical, 8);  // IHDR and IDAT at least
 }
 
 }  // namespace

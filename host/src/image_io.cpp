@@ -3,6 +3,8 @@
 #include "accumcl/error.hpp"
 #include "accumcl/output_file.hpp"
 
+#include <zlib.h>
+
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -54,19 +56,31 @@ bool is_8bit_ext(const std::string& ext) {
 // which returns (OpenImageIO 2.4, png_pvt.h rderr_handler), and then from
 // its own default handler, which prints "libpng error: ..." on stderr
 // itself, a second line beside ours that no OpenImageIO setting silences.
-// A truncated PNG, the common damage (an interrupted copy or download), is
-// found here first from its chunk structure alone (8-byte signature, then
-// chunks of a 4-byte big-endian length, a 4-byte type, the data and a
-// 4-byte CRC, the last one IEND), without decoding: what is wrong, or
-// empty when the chunks reach IEND within the file. Damage inside whole
-// chunks (a bad CRC, bad compressed data) is still libpng's to find.
-std::string png_truncation(const std::string& path) {
+// So the damage a file can take after it was written is found here first,
+// without decoding: the chunk structure (8-byte signature, then chunks of a
+// 4-byte big-endian length, a 4-byte type, the data and a 4-byte CRC-32 of
+// type and data, the last one IEND) against the file's length, which finds
+// a truncated file (an interrupted copy or download), and the CRC of every
+// critical chunk (IHDR, PLTE, IDAT, IEND: an upper-case first letter), which
+// finds changed bytes (bit rot, a bad copy). libpng itself only warns about
+// an ancillary chunk's bad CRC and drops the chunk, so those are left to it.
+// Opening a file reads its chunks up to the first IDAT, so a header read
+// checks those (`pixels` false); a pixel read checks the whole file. What is
+// wrong, or empty; empty too for a file that is not a PNG (by its
+// signature), whatever its name. A file written wrong with valid CRCs (bad
+// compressed data from a broken encoder) is still libpng's to find.
+std::string png_damage(const std::string& path, bool pixels) {
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   const std::uintmax_t size = fs::file_size(path, ec);
   if (!in || ec) return "";  // OpenImageIO says what is wrong
+  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  unsigned char signature[8];
+  if (!in.read(reinterpret_cast<char*>(signature), 8) || !std::equal(signature, signature + 8, kSignature))
+    return "";
   std::uintmax_t at = 8;
   std::string last = "the signature";
+  std::vector<unsigned char> data;
   while (at + 8 <= size) {
     unsigned char head[8];
     in.seekg(static_cast<std::streamoff>(at));
@@ -78,6 +92,18 @@ std::string png_truncation(const std::string& path) {
     if (at + 12 + length > size)
       return "truncated PNG: chunk " + type + " at byte " + std::to_string(at) + " needs " +
              std::to_string(12 + length) + " bytes, the file ends at byte " + std::to_string(size);
+    if (!pixels && type == "IDAT") return "";
+    if (std::isupper(head[4])) {
+      data.resize(static_cast<std::size_t>(length) + 4);
+      if (!in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(data.size()))) return "";
+      uLong crc = crc32(0L, head + 4, 4);
+      crc = crc32_z(crc, data.data(), static_cast<z_size_t>(length));
+      const unsigned char* c = data.data() + length;
+      const uLong stored = (uLong(c[0]) << 24) | (uLong(c[1]) << 16) | (uLong(c[2]) << 8) | uLong(c[3]);
+      if (crc != stored)
+        return "corrupt PNG: chunk " + type + " at byte " + std::to_string(at) +
+               " fails its CRC check: the file changed after it was written";
+    }
     if (type == "IEND") return "";
     last = "chunk " + type;
     at += 12 + length;
@@ -86,11 +112,11 @@ std::string png_truncation(const std::string& path) {
          ", before its IEND chunk";
 }
 
-// For the readers below: refuses a truncated PNG before its pixels are decoded.
-void check_not_truncated(const std::string& path, const OIIO::ImageInput& in) {
-  if (std::string_view(in.format_name()) != "png") return;
-  if (const std::string why = png_truncation(path); !why.empty())
-    throw InputError(path + ": cannot read pixels (" + why + ")");
+// For the readers below, before OpenImageIO opens the file: refuses a
+// truncated or corrupt PNG (its header chunks only, unless `pixels`).
+void check_not_damaged(const std::string& path, bool pixels) {
+  if (const std::string why = png_damage(path, pixels); !why.empty())
+    throw InputError(path + ": cannot read " + (pixels ? "pixels" : "image") + " (" + why + ")");
 }
 
 }  // namespace
@@ -110,6 +136,7 @@ float srgb_encode(float x) {
 
 ImageSpec read_image_spec(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": no such file");
+  check_not_damaged(path, false);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
@@ -129,12 +156,12 @@ Image read_image(const std::string& path) {
   // this, OIIO premultiplies the colour of PNGs with alpha on read.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
+  check_not_damaged(path, true);
   auto in = OIIO::ImageInput::open(path, &config);
   if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.depth > 1)
     throw InputError(path + ": unsupported image layout");
-  check_not_truncated(path, *in);
   Image img(s.width, s.height, s.nchannels);
   if (s.format == OIIO::TypeDesc::UINT8) {
     // Read the bytes and convert here: about 20% faster for a 1024^2 PNG than
@@ -175,6 +202,7 @@ ImageSpec read_image_into(const std::string& path,
   if (!fs::exists(path)) throw InputError(path + ": no such file");
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // as read_image
+  check_not_damaged(path, true);
   auto in = OIIO::ImageInput::open(path, &config);
   if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
@@ -188,7 +216,6 @@ ImageSpec read_image_into(const std::string& path,
   out.bits = bytes ? 8 : 32;
   out.is_float = !bytes;
   const std::size_t n = static_cast<std::size_t>(s.width) * s.height * s.nchannels;
-  check_not_truncated(path, *in);
   void* data = dest(out, n * (bytes ? 1 : sizeof(float)));
   if (!in->read_image(0, 0, 0, s.nchannels, bytes ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT,
                       data) ||
