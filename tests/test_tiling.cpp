@@ -516,6 +516,10 @@ TEST_F(Tiling, RenderCommandRefusesBadLimitsWithOneLine) {
 // kept for the process. Under 1 GiB the same frame fits, but its device
 // buffers on a CPU device do not beside it: it is rendered in tiles.
 TEST_F(Tiling, AFrameBeyondTheHostsMemoryIsRefused) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "an AddressSanitizer build cannot start under ulimit -d: ASan's shadow memory, a reservation of "
+                  "terabytes of address space, counts against the data limit (ReserveShadowMemoryRange fails)";
+#endif
   const std::string dir = testing::temp_dir("tiling_host");
   const std::string scene = dir + "/big.json";
   std::ofstream(scene) << R"({"width": 16384, "height": 8192, "objects": []})";
