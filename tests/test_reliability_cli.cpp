@@ -64,7 +64,7 @@ TEST(FencePrecision, PeriodsFinerThanTheBoundAreRefusedAndTheBoundRendersTheDuty
     const double step = std::ldexp(1.0, int(std::floor(std::log2(double(sz.width + sz.height)))) - 23);
     const double bound = 256 * step;
     SCOPED_TRACE(std::to_string(sz.width) + "x" + std::to_string(sz.height));
-    for (const std::string period : {std::string("1e-6"), std::string("1e-46"), std::string("4.9e-324"),
+    for (const std::string& period : {std::string("1e-6"), std::string("1e-46"), std::string("4.9e-324"),
                                      g17(bound * 0.99)}) {
       const std::string scene = write_file(dir + "/fine.json", fence_scene(sz.width, sz.height, period));
       const auto r = run_cli("render '" + scene + "' --out '" + dir + "/fine.exr'");
@@ -226,7 +226,7 @@ TEST(Friction, RenderTakesExrCompression) {
   // Uncompressed holds every float: 64 x 16 x 1 channel x 4 bytes at least.
   EXPECT_GE(fs::file_size(dir + "/none.exr"), 64u * 16 * 4);
   EXPECT_LT(fs::file_size(dir + "/zip.exr"), fs::file_size(dir + "/none.exr"));
-  for (const std::string bad : {std::string("dwaa"), std::string("b44"), std::string(), std::string(300, 'z')}) {
+  for (const std::string& bad : {std::string("dwaa"), std::string("b44"), std::string(), std::string(300, 'z')}) {
     const auto r = run_cli("render '" + scene + "' --out '" + dir + "/bad.exr' --exr-compression '" + bad + "'");
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_NE(r.err.find("--exr-compression"), std::string::npos) << r.err;
@@ -253,7 +253,7 @@ TEST(Friction, FiltersCsvSaysWhereItWrote) {
 TEST(Friction, PatternsWithSeveralRunsOfHashAreRefused) {
   const std::string dir = temp_dir("friction_hash");
   const std::string scene = write_file(dir + "/s.json", fence_scene(8, 2, "4", 0));
-  for (const std::string pattern : {std::string("f.##.####.exr"), std::string("#/f.####.exr"), std::string("a#b#c.exr"), std::string("x.#.#.#.png")}) {
+  for (const std::string& pattern : {std::string("f.##.####.exr"), std::string("#/f.####.exr"), std::string("a#b#c.exr"), std::string("x.#.#.#.png")}) {
     const auto r = run_cli("render '" + scene + "' --frames 0-1 --out '" + dir + "/" + pattern + "'");
     EXPECT_EQ(r.status, 2) << pattern << ": " << r.err;
     EXPECT_NE(r.err.find("runs of '#'"), std::string::npos) << r.err;

@@ -239,29 +239,24 @@ TileSet Rasterizer::tile_set(const cl::Buffer& list, int count) const {
 
 void Rasterizer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) {
   if (pass < 0 || pass >= num_passes_) throw std::out_of_range("Rasterizer::rasterize_tiles: pass");
-  if (tiles.count == 0) return;
-  int next = set_scene_args(raster_tiles_, pass);
-  raster_tiles_.setArg(next++, color);
-  raster_tiles_.setArg(next++, *tiles.tiles);
-  raster_tiles_.setArg(next++, entries_);
-  raster_tiles_.setArg(next++, first_);
-  raster_tiles_.setArg(next, static_cast<cl_int>(tiles.cols));
-  const auto t = static_cast<std::size_t>(tiles.tile_size);
-  device_.queue().enqueueNDRangeKernel(raster_tiles_, cl::NullRange,
-                                       cl::NDRange(t, t * static_cast<std::size_t>(tiles.count)),
-                                       cl::NDRange(t, t));
+  launch_tiles(raster_tiles_, pass, tiles, color);
 }
 
 void Rasterizer::accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) {
+  launch_tiles(accum_tiles_, num_passes_, tiles, accum);
+}
+
+void Rasterizer::launch_tiles(cl::Kernel& kernel, int pass_or_count, const TileSet& tiles,
+                              const cl::Buffer& target) {
   if (tiles.count == 0) return;
-  int next = set_scene_args(accum_tiles_, num_passes_);
-  accum_tiles_.setArg(next++, accum);
-  accum_tiles_.setArg(next++, *tiles.tiles);
-  accum_tiles_.setArg(next++, entries_);
-  accum_tiles_.setArg(next++, first_);
-  accum_tiles_.setArg(next, static_cast<cl_int>(tiles.cols));
+  int next = set_scene_args(kernel, pass_or_count);
+  kernel.setArg(next++, target);
+  kernel.setArg(next++, *tiles.tiles);
+  kernel.setArg(next++, entries_);
+  kernel.setArg(next++, first_);
+  kernel.setArg(next, static_cast<cl_int>(tiles.cols));
   const auto t = static_cast<std::size_t>(tiles.tile_size);
-  device_.queue().enqueueNDRangeKernel(accum_tiles_, cl::NullRange,
+  device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange,
                                        cl::NDRange(t, t * static_cast<std::size_t>(tiles.count)),
                                        cl::NDRange(t, t));
 }

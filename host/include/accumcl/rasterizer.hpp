@@ -115,6 +115,9 @@ class Rasterizer {
   std::string build_options() const;
 
  private:
+  // raster_tiles or accum_tiles over a list of tiles: the scene's arguments,
+  // then the target buffer, the list and the tiles' object lists.
+  void launch_tiles(cl::Kernel& kernel, int pass_or_count, const TileSet& tiles, const cl::Buffer& target);
   const Device& device_;
   const Scene& scene_;
   AccumConfig config_;
