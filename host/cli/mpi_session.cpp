@@ -63,6 +63,7 @@ Session::Session() {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
   active_ = true;
   g_prints_once = rank_ == 0;
+  accumcl::interrupts_as_rank(rank_ == 0);
 }
 
 Session::~Session() {

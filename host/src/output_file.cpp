@@ -40,6 +40,8 @@ Registry& registry() {
 
 std::atomic<bool> g_interrupted{false};
 std::atomic<bool> g_leaving{false};  // ignore_interrupts()
+std::atomic<bool> g_rank{false};     // interrupts_as_rank()
+std::atomic<bool> g_rank_prints{true};
 const char* g_program = "accumcl";
 
 // A writer stopped by an interrupt waits here for the interrupt's thread to
@@ -64,7 +66,9 @@ const char* signal_name(int sig) {
   r.exiting = true;
   // A write under way finishes (and is renamed into place) or is removed
   // below; the lock, held from here to _exit, keeps any other from starting.
-  r.cv.wait_for(lock, std::chrono::seconds(kInterruptGraceSeconds), [&] { return r.writing == 0; });
+  // (A rank of an MPI job does not wait: its launcher kills it soon after.)
+  if (!g_rank)
+    r.cv.wait_for(lock, std::chrono::seconds(kInterruptGraceSeconds), [&] { return r.writing == 0; });
   int removed = 0;
   for (const std::string& t : r.temps)
     if (::unlink(t.c_str()) == 0) ++removed;
@@ -80,7 +84,9 @@ const char* signal_name(int sig) {
           ": the outputs already written are complete";
   if (removed > 0) line += ", " + std::to_string(removed) + " partial file" + (removed == 1 ? "" : "s") + " removed";
   line += "\n";
-  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, line.data(), line.size());
+  if (!g_rank || g_rank_prints) {
+    [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, line.data(), line.size());
+  }
   ::_exit(130);
 }
 
@@ -188,6 +194,11 @@ void install_interrupt_cleanup(const char* program) {
 }
 
 void ignore_interrupts() { g_leaving = true; }
+
+void interrupts_as_rank(bool prints) {
+  g_rank_prints = prints;
+  g_rank = true;
+}
 
 bool interrupted() { return g_interrupted; }
 

@@ -7,14 +7,23 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
+
+extern char** environ;
 
 namespace {
 
@@ -475,6 +484,95 @@ TEST(MpiResample, MoreRanksThanOutputs) {
   EXPECT_EQ(names_in(dir + "/one").size(), 2u);
   for (const std::string& f : names_in(dir + "/one"))
     EXPECT_TRUE(same_pixels(dir + "/one/" + f, dir + "/three/" + f)) << f;
+}
+
+// Ctrl-C on mpirun: it passes SIGTERM to every rank and kills the ranks
+// still running soon after the first exits. No rank may leave a partial file
+// (a rank that waited for its write under way was killed before removing
+// it), every output present reads back whole, and the line appears once.
+void interrupt_mpirun(const std::vector<std::string>& args, const std::string& out_dir, int width, int height) {
+  std::vector<std::string> all{ACCUMCL_MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-n", "2", ACCUMCL_CLI_PATH};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string err = out_dir + ".err";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  // The moment: a temporary file there (a write under way) after 2 outputs.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  int status = 0;
+  for (;;) {
+    int finished = 0;
+    bool temp = false;
+    std::error_code ec;
+    for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().filename().string().find(".tmp") != std::string::npos)
+        temp = true;
+      else
+        ++finished;
+    if (temp && finished >= 2) break;
+    ASSERT_NE(::waitpid(pid, &status, WNOHANG), pid) << "the job ended before the signal: " << accumcl::testing::slurp(err);
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the moment never came";
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const std::string message = accumcl::testing::slurp(err);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << message;
+  EXPECT_EQ(count(message, "interrupted by SIG"), 1) << message;
+  EXPECT_EQ(count(message, "accumcl:"), 1) << message;
+  int present = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(out_dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left behind: " << name;
+    const accumcl::Image img = accumcl::read_image(e.path().string());
+    EXPECT_EQ(img.width, width) << name;
+    EXPECT_EQ(img.height, height) << name;
+    ++present;
+  }
+  EXPECT_GE(present, 2);
+}
+
+TEST(MpiInterrupt, RenderLeavesNoPartialFileAndTheLineOnce) {
+  const std::string dir = temp_dir("mpi_interrupt_render");
+  std::ofstream(dir + "/fence.json") << R"({"width": 512, "height": 512, "frames": [0, 399],
+    "objects": [{"type": "fence", "period": 24, "motion": {"velocity": [7, 0]}}]})";
+  const std::string out = dir + "/out";
+  fs::create_directories(out);
+  interrupt_mpirun({"render", dir + "/fence.json", "--out", out + "/f.####.exr", "--samples", "2",
+                    "--spatial-samples", "1"},
+                   out, 512, 512);
+}
+
+TEST(MpiInterrupt, ResampleLeavesNoPartialFileAndTheLineOnce) {
+  const std::string dir = temp_dir("mpi_interrupt_resample");
+  for (int j = 0; j < 80; ++j) {
+    accumcl::Image img(512, 512, 3);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i)
+      img.pixels[i] = static_cast<float>(((i * 2654435761u) ^ static_cast<std::size_t>(j) * 40503u) % 251) / 250.0f;
+    accumcl::write_image(accumcl::frame_path(dir + "/in.####.exr", j), img);
+  }
+  const std::string out = dir + "/out";
+  fs::create_directories(out);
+  interrupt_mpirun({"resample", "--in", dir + "/in.####.exr", "--in-rate", "4", "--out-rate", "2", "--filter",
+                    "box", "--out", out + "/o.####.png", "--png-compression", "9"},
+                   out, 512, 512);
 }
 
 }  // namespace

@@ -56,6 +56,13 @@ inline constexpr int kInterruptGraceSeconds = 2;
 // (a disposition of SIG_IGN does not discard a blocked signal that sigwait
 // takes, on Linux), so this is the only way to quieten them.
 void ignore_interrupts();
+// This process is one rank of an MPI job. Its launcher passes a Ctrl-C on
+// to every rank as SIGTERM and kills the ranks still running soon after the
+// first one exits, so an interrupt here removes a write under way at once
+// (its file was not complete, and is not renamed into place) instead of
+// giving it kInterruptGraceSeconds; only a rank with `prints` (rank 0)
+// prints the line, so that it appears once.
+void interrupts_as_rank(bool prints);
 // Whether an interrupt has arrived. A command's error path calls
 // wait_if_interrupted() before it reports a failure the interrupt caused (a
 // child process killed by the same Ctrl-C): it does not return then, the
