@@ -109,7 +109,9 @@ TEST(ProgramCache, DirectoryFromTheEnvironment) {
   ::setenv("XDG_CACHE_HOME", "/x/cache", 1);
   EXPECT_EQ(program_cache_dir(), "/x/cache/accumcl");
   ::unsetenv("XDG_CACHE_HOME");
-  if (const char* home = std::getenv("HOME")) EXPECT_EQ(program_cache_dir(), std::string(home) + "/.cache/accumcl");
+  if (const char* home = std::getenv("HOME")) {
+    EXPECT_EQ(program_cache_dir(), std::string(home) + "/.cache/accumcl");
+  }
   if (old_xdg) ::setenv("XDG_CACHE_HOME", saved_xdg.c_str(), 1);
   if (old_cache) ::setenv("ACCUMCL_CACHE_DIR", saved_cache.c_str(), 1);
 }
@@ -234,7 +236,9 @@ TEST(ProgramCache, CommandRunsTheSameFromTheCache) {
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;
     outs.push_back(read_image(frame_path(out, 0)).pixels);
-    if (run == 0) EXPECT_FALSE(cache_files(cache).empty());
+    if (run == 0) {
+      EXPECT_FALSE(cache_files(cache).empty());
+    }
   }
   EXPECT_EQ(outs[0], outs[1]);
   EXPECT_FALSE(outs[0].empty());
