@@ -196,11 +196,12 @@ Work plan(const Options& o, const Settings& s, const mpi::Session& session) {
   // Every input frame's header this block uses, before anything is written:
   // a frame of another size or channel count fails here. Each block is
   // checked against the first frame of the whole run, so that the blocks
-  // agree with each other too.
+  // agree with each other too: the first tap of the first output that has
+  // one (taps increase within an output, and outputs in frame order).
   std::vector<std::int64_t> used = frames_used({first, last});
-  const std::vector<std::int64_t> run_first = frames_used({all.begin(), all.begin() + (n > 0 ? 1 : 0)});
-  if (!run_first.empty() && (used.empty() || used.front() != run_first.front()))
-    used.insert(used.begin(), run_first.front());
+  const auto tapped = std::find_if(all.begin(), all.end(), [](const OutputPlan& q) { return !q.taps.empty(); });
+  if (tapped != all.end() && (used.empty() || used.front() != tapped->taps.front().frame))
+    used.insert(used.begin(), tapped->taps.front().frame);
   const ImageSpec in = check_input_headers(o.in, used);
   for (auto plan = first; plan != last; ++plan) {
     // --skip-existing: an output is done when it reads back whole at the inputs' size.
@@ -271,7 +272,6 @@ class DeviceOpener {
 // summed (an input frame that two ranks' blocks use is decoded by both), the
 // ring's peak the largest, the times rank 0's.
 ResampleStats job_stats(const mpi::Session& session, ResampleStats mine) {
-  if (!session.active()) return mine;
   mine.outputs = session.sum(mine.outputs);
   mine.inputs_decoded = session.sum(mine.inputs_decoded);
   mine.taps = session.sum(mine.taps);
@@ -321,10 +321,8 @@ int run(const Options& o) {
   run.pattern = o.in;
   run.store = [&](std::int64_t frame, Image&& image) {
     writer.push(frame, std::move(image));
-    if (session.active()) {
-      session.agree(nullptr);
-      ++agreed;
-    }
+    session.agree(nullptr);  // one process: nothing to agree on
+    ++agreed;
   };
   // Under MPI the bar follows rank 0's block.
   if (tty) run.progress = [&](std::int64_t done, std::int64_t total) { show_progress(done, total, elapsed()); };
@@ -343,8 +341,7 @@ int run(const Options& o) {
       throw;
     }
   });
-  if (session.active())
-    for (; agreed < largest_block; ++agreed) session.agree(nullptr);
+  for (; agreed < largest_block; ++agreed) session.agree(nullptr);
   session.step([&] { writer.finish(); });
   stats = job_stats(session, stats);
   const double seconds = elapsed();

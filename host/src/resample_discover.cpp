@@ -73,7 +73,7 @@ InputSequence discover_sequence(const std::string& pattern, const std::optional<
   return seq;
 }
 
-std::vector<std::int64_t> frames_used(const std::vector<OutputPlan>& plans) {
+std::vector<std::int64_t> frames_used(std::span<const OutputPlan> plans) {
   std::set<std::int64_t> used;
   for (const OutputPlan& plan : plans)
     for (const Tap& t : plan.taps) used.insert(t.frame);

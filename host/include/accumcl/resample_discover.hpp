@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,7 @@ InputSequence discover_sequence(const std::string& pattern,
                                 const std::optional<FrameRange>& range = std::nullopt);
 
 // The input frames a run uses: every tap's frame, each once, increasing.
-std::vector<std::int64_t> frames_used(const std::vector<OutputPlan>& plans);
+std::vector<std::int64_t> frames_used(std::span<const OutputPlan> plans);
 
 // Reads the header (no pixels) of every frame frame_path(pattern, j) for j
 // in `frames`, in order, and returns the first one's spec. Throws InputError
