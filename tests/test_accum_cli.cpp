@@ -271,7 +271,8 @@ TEST(AccumCommand, CorruptPngIsRefusedWithOneLine) {
       std::remove((f.dir + "/o.exr").c_str());
     }
   }
-  EXPECT_GE(critical, 8);  // IHDR and IDAT at least
+  EXPECT_GE(critical, 8);   // IHDR and IDAT at least
+  EXPECT_GE(ancillary, 4);  // OpenImageIO writes an oFFs chunk: its data's 3 bytes and its CRC
 }
 
 }  // namespace
