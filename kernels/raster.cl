@@ -10,6 +10,13 @@
 // reduced in double precision), so the kernel only point-samples. The spatial pattern (dx, dy,
 // weight) comes as a buffer too; see make_spatial_pattern in rasterizer.hpp.
 //
+// Rolling shutter (built with -DROLLING_SHUTTER): frame row y is exposed
+// row_shift[y] frames after each pass's time (D((y + 1/2)/H - 1/2), computed
+// on the host in double and rounded once). Each object's record is copied and
+// moved to that time with its MotionRecord of the pass (`motion`, laid out as
+// the records) by its type's NAME_advance. Without the option neither buffer
+// is read, and the kernels compute what they computed before it existed.
+//
 // Tiles of a frame: every kernel below draws a width x height rectangle of
 // the frame whose top-left pixel is (origin_x, origin_y) (0, 0 for a whole
 // frame). Its buffers hold only that rectangle, indexed from its corner; a
@@ -29,25 +36,49 @@
 #endif
 // Paints object record `r` over c at (x, y): its type's NAME_shade() in
 // kernels/objects/NAME.cl.
-inline float4 raster_shade_object(__global const ObjectRecord* r, __global const float2* points,
+// With a rolling shutter, record `g` is first moved dt frames on with its
+// motion `m`, in a private copy.
+inline float4 raster_shade_object(__global const ObjectRecord* g, __global const MotionRecord* m,
+                                  float dt, __global const float2* points,
                                   __global const float* texels, float x, float y, float4 c) {
+#ifdef ROLLING_SHUTTER
+  ObjectRecord copy = *g;
+  __private ObjectRecord* r = &copy;
+#define RASTER_ADVANCE(name) name##_advance(r, m, dt);
+#else
+  __global const ObjectRecord* r = g;
+#define RASTER_ADVANCE(name)
+#endif
   switch (r->type) {
 #define RASTER_SHADE_CASE(id, name, ...) \
   case id:                          \
+    RASTER_ADVANCE(name)            \
     return name##_shade(r, points, texels, x, y, c);
     ACCUMCL_OBJECT_TYPES(RASTER_SHADE_CASE)
 #undef RASTER_SHADE_CASE
+#undef RASTER_ADVANCE
   }
   return c;
 }
 
+// Frame row py's time after its pass's: 0 without a rolling shutter.
+inline float raster_row_shift(__global const float* row_shift, int py) {
+#ifdef ROLLING_SHUTTER
+  return row_shift[py];
+#else
+  return 0.0f;
+#endif
+}
+
 // The scene's colour at (x, y) for one pass: objects painted in order over the
-// background. `rec` points at the pass's first object record.
-inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
-                           __global const float2* points, __global const float* texels,
-                           float4 background, float x, float y) {
+// background. `rec` and `mot` point at the pass's first object record and
+// motion; dt: the row's time after the pass's.
+inline float4 raster_shade(__global const ObjectRecord* rec, __global const MotionRecord* mot,
+                           float dt, int num_objects, __global const float2* points,
+                           __global const float* texels, float4 background, float x, float y) {
   float4 c = background;
-  for (int o = 0; o < num_objects; ++o) c = raster_shade_object(rec + o, points, texels, x, y, c);
+  for (int o = 0; o < num_objects; ++o)
+    c = raster_shade_object(rec + o, mot + o, dt, points, texels, x, y, c);
   return c;
 }
 
@@ -56,15 +87,20 @@ inline float4 raster_shade(__global const ObjectRecord* rec, int num_objects,
 inline float4 raster_pixel(__global const ObjectRecord* records, int num_objects, int pass,
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
-                           __global const float* texels, float4 background, int px, int py) {
+                           __global const float* texels, float4 background,
+                           __global const MotionRecord* motion, __global const float* row_shift,
+                           int px, int py) {
   __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
+  __global const MotionRecord* mot = motion + (size_t)pass * num_objects;
+  const float dt = raster_row_shift(row_shift, py);
   const float4 po = pass_offsets[pass];
   const float cx = ((float)px + 0.5f) + po.x;
   const float cy = ((float)py + 0.5f) + po.y;
   float4 sum = (float4)(0.0f);
   for (int j = 0; j < pattern_size; ++j) {
     const float4 s = pattern[j];
-    sum += s.z * raster_shade(rec, num_objects, points, texels, background, cx + s.x, cy + s.y);
+    sum += s.z * raster_shade(rec, mot, dt, num_objects, points, texels, background, cx + s.x,
+                              cy + s.y);
   }
   return sum;
 }
@@ -80,11 +116,13 @@ __kernel void raster(__global const ObjectRecord* records, int num_objects, int 
                      __global const float4* pass_offsets, __global const float4* pattern,
                      int pattern_size, __global const float2* points,
                      __global const float* texels, float4 background, int width, int height,
-                     int origin_x, int origin_y, __global color_t* color) {
+                     int origin_x, int origin_y, __global const MotionRecord* motion,
+                     __global const float* row_shift, __global color_t* color) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   const float4 v = raster_pixel(records, num_objects, pass, pass_offsets, pattern, pattern_size,
-                                points, texels, background, origin_x + px, origin_y + py);
+                                points, texels, background, motion, row_shift, origin_x + px,
+                                origin_y + py);
   raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
 }
 
@@ -94,13 +132,16 @@ __kernel void raster_only(__global const ObjectRecord* records, int num_objects,
                           __global const float4* pass_offsets, __global const float4* pattern,
                           int pattern_size, __global const float2* points,
                           __global const float* texels, float4 background, int width,
-                          int height, int origin_x, int origin_y, __global float* out) {
+                          int height, int origin_x, int origin_y,
+                          __global const MotionRecord* motion, __global const float* row_shift,
+                          __global float* out) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   for (int p = 0; p < num_passes; ++p) {
     const float4 v = raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, origin_x + px, origin_y + py);
+                                  points, texels, background, motion, row_shift, origin_x + px,
+                                  origin_y + py);
     const float c[4] = {v.x, v.y, v.z, v.w};
     for (int k = 0; k < CHANNELS; ++k) sum[k] += c[k];
   }
@@ -132,7 +173,9 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int width,
-                           int height, int origin_x, int origin_y, __global acc_t* acc,
+                           int height, int origin_x, int origin_y,
+                           __global const MotionRecord* motion, __global const float* row_shift,
+                           __global acc_t* acc,
                            __global color_t* color, float return_scale) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
@@ -143,7 +186,7 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
     if (w == 0.0f) continue;
     fused_accum(acc, base,
                 raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size, points,
-                             texels, background, origin_x + px, origin_y + py),
+                             texels, background, motion, row_shift, origin_x + px, origin_y + py),
                 w);
   }
   for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
@@ -176,14 +219,17 @@ __kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num
                                    __global const float4* pattern, int pattern_size,
                                    __global const float2* points, __global const float* texels,
                                    float4 background, int width, int height, int origin_x,
-                                   int origin_y, __global color_t* color) {
+                                   int origin_y, __global const MotionRecord* motion,
+                                   __global const float* row_shift, __global color_t* color) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   uint sum[4] = {0u, 0u, 0u, 0u};
   for (int p = 0; p < num_passes; ++p) {
-    tbuffer_add(sum, raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, origin_x + px, origin_y + py), 1u);
+    tbuffer_add(sum,
+                raster_pixel(records, num_objects, p, pass_offsets, pattern, pattern_size, points,
+                             texels, background, motion, row_shift, origin_x + px, origin_y + py),
+                1u);
   }
   tbuffer_store(color, base, sum, (uint)num_passes);
 }
@@ -197,14 +243,15 @@ __kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num
 // function returns c unchanged where its object covers nothing, so every
 // pixel gets the colour of raster_pixel bit for bit.
 
-inline float4 raster_shade_tile(__global const ObjectRecord* rec, __global const TileRecord* list,
-                                int n, float t, __global const float2* points,
-                                __global const float* texels, float4 background, float x, float y) {
+inline float4 raster_shade_tile(__global const ObjectRecord* rec, __global const MotionRecord* mot,
+                                float dt, __global const TileRecord* list, int n, float t,
+                                __global const float2* points, __global const float* texels,
+                                float4 background, float x, float y) {
   float4 c = background;
   for (int e = 0; e < n; ++e) {
     const TileRecord tr = list[e];
     if (t >= tr.t_lo && t <= tr.t_hi)
-      c = raster_shade_object(rec + tr.object, points, texels, x, y, c);
+      c = raster_shade_object(rec + tr.object, mot + tr.object, dt, points, texels, x, y, c);
   }
   return c;
 }
@@ -214,16 +261,20 @@ inline float4 raster_pixel_tile(__global const ObjectRecord* records, int num_ob
                                 __global const float4* pass_offsets, __global const float4* pattern,
                                 int pattern_size, __global const float2* points,
                                 __global const float* texels, float4 background,
+                                __global const MotionRecord* motion,
+                                __global const float* row_shift,
                                 __global const TileRecord* list, int n, int px, int py) {
   __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
+  __global const MotionRecord* mot = motion + (size_t)pass * num_objects;
+  const float dt = raster_row_shift(row_shift, py);
   const float4 po = pass_offsets[pass];
   const float cx = ((float)px + 0.5f) + po.x;
   const float cy = ((float)py + 0.5f) + po.y;
   float4 sum = (float4)(0.0f);
   for (int j = 0; j < pattern_size; ++j) {
     const float4 s = pattern[j];
-    sum += s.z * raster_shade_tile(rec, list, n, po.w, points, texels, background, cx + s.x,
-                                   cy + s.y);
+    sum += s.z * raster_shade_tile(rec, mot, dt, list, n, po.w, points, texels, background,
+                                   cx + s.x, cy + s.y);
   }
   return sum;
 }
@@ -235,7 +286,8 @@ __kernel void raster_tiles(__global const ObjectRecord* records, int num_objects
                            __global const float4* pass_offsets, __global const float4* pattern,
                            int pattern_size, __global const float2* points,
                            __global const float* texels, float4 background, int width, int height,
-                           int origin_x, int origin_y, __global color_t* color,
+                           int origin_x, int origin_y, __global const MotionRecord* motion,
+                           __global const float* row_shift, __global color_t* color,
                            __global const int* tiles, __global const TileRecord* entries,
                            __global const int* first, int cols) {
   const int tile = tiles[get_group_id(1)];
@@ -244,8 +296,9 @@ __kernel void raster_tiles(__global const ObjectRecord* records, int num_objects
   if (px >= width || py >= height) return;
   const int e0 = first[tile];
   const float4 v = raster_pixel_tile(records, num_objects, pass, pass_offsets, pattern,
-                                     pattern_size, points, texels, background, entries + e0,
-                                     first[tile + 1] - e0, origin_x + px, origin_y + py);
+                                     pattern_size, points, texels, background, motion, row_shift,
+                                     entries + e0, first[tile + 1] - e0, origin_x + px,
+                                     origin_y + py);
   raster_store(color, ((size_t)py * width + px) * CHANNELS, v);
 }
 
@@ -258,8 +311,9 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
                                  __global const float4* pattern, int pattern_size,
                                  __global const float2* points, __global const float* texels,
                                  float4 background, int width, int height, int origin_x,
-                                 int origin_y, __global acc_t* acc, __global color_t* color,
-                                 float return_scale,
+                                 int origin_y, __global const MotionRecord* motion,
+                                 __global const float* row_shift, __global acc_t* acc,
+                                 __global color_t* color, float return_scale,
                                  __global const TileRecord* entries, __global const int* first,
                                  __global const uchar* still) {
   const int tile = (int)(get_group_id(1) * get_num_groups(0) + get_group_id(0));
@@ -271,8 +325,8 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
   for (int k = 0; k < CHANNELS; ++k) acc_clear(acc, base + k, 0.0f);
   if (still[tile]) {
     const float4 v = raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern,
-                                       pattern_size, points, texels, background, list, n,
-                                       origin_x + px, origin_y + py);
+                                       pattern_size, points, texels, background, motion,
+                                       row_shift, list, n, origin_x + px, origin_y + py);
     for (int p = 0; p < num_passes; ++p) {
       const float w = pass_offsets[p].z;
       if (w != 0.0f) fused_accum(acc, base, v, w);
@@ -283,8 +337,8 @@ __kernel void raster_fused_tiles(__global const ObjectRecord* records, int num_o
       if (w == 0.0f) continue;
       fused_accum(acc, base,
                   raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                    points, texels, background, list, n, origin_x + px,
-                                    origin_y + py),
+                                    points, texels, background, motion, row_shift, list, n,
+                                    origin_x + px, origin_y + py),
                   w);
     }
   }
@@ -298,6 +352,8 @@ __kernel void raster_fused_tbuffer_tiles(__global const ObjectRecord* records, i
                                          __global const float2* points,
                                          __global const float* texels, float4 background,
                                          int width, int height, int origin_x, int origin_y,
+                                         __global const MotionRecord* motion,
+                                         __global const float* row_shift,
                                          __global color_t* color,
                                          __global const TileRecord* entries,
                                          __global const int* first,
@@ -312,15 +368,15 @@ __kernel void raster_fused_tbuffer_tiles(__global const ObjectRecord* records, i
   if (still[tile]) {
     tbuffer_add(sum,
                 raster_pixel_tile(records, num_objects, 0, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, list, n, origin_x + px,
-                                  origin_y + py),
+                                  points, texels, background, motion, row_shift, list, n,
+                                  origin_x + px, origin_y + py),
                 (uint)num_passes);
   } else {
     for (int p = 0; p < num_passes; ++p)
       tbuffer_add(sum,
                   raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                    points, texels, background, list, n, origin_x + px,
-                                    origin_y + py),
+                                    points, texels, background, motion, row_shift, list, n,
+                                    origin_x + px, origin_y + py),
                   1u);
   }
   tbuffer_store(color, base, sum, (uint)num_passes);

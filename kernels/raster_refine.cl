@@ -15,7 +15,8 @@ __kernel void raster_accum_tiles(__global const ObjectRecord* records, int num_o
                                  __global const float4* pattern, int pattern_size,
                                  __global const float2* points, __global const float* texels,
                                  float4 background, int width, int height, int origin_x,
-                                 int origin_y, __global acc_t* acc,
+                                 int origin_y, __global const MotionRecord* motion,
+                                 __global const float* row_shift, __global acc_t* acc,
                                  __global const int* tiles, __global const TileRecord* entries,
                                  __global const int* first, int cols) {
   const int tile = tiles[get_group_id(1)];
@@ -30,7 +31,8 @@ __kernel void raster_accum_tiles(__global const ObjectRecord* records, int num_o
     if (w == 0.0f) continue;
     fused_accum(acc, base,
                 raster_pixel_tile(records, num_objects, p, pass_offsets, pattern, pattern_size,
-                                  points, texels, background, list, n, origin_x + px, origin_y + py),
+                                  points, texels, background, motion, row_shift, list, n,
+                                  origin_x + px, origin_y + py),
                 w);
   }
 }

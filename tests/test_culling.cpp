@@ -96,9 +96,12 @@ TEST(TileBounds, SweptBoxHoldsTheObjectAtEveryTime) {
 
 // The property of the issue: over random objects, motions and schedules, no
 // pass at which an object covers a sample of a tile outside the tile's
-// interval for it (or where the tile does not list it at all).
-TEST(TileBounds, NoPassCoversATileOutsideItsInterval) {
-  std::mt19937_64 rng(5);
+// interval for it (or where the tile does not list it at all). With a
+// rolling shutter of readout time D, row y's samples are taken at the pass's
+// time plus D((y + 1/2)/H - 1/2), and the interval is still one of pass times.
+void expect_no_pass_outside_its_interval(double D, std::uint64_t seed) {
+  SCOPED_TRACE("rolling shutter D = " + std::to_string(D));
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   const int w = 72, h = 40;
   const auto pattern = make_spatial_pattern(parse_filter("gaussian:sigma=0.7").get(), 4);
@@ -115,7 +118,8 @@ TEST(TileBounds, NoPassCoversATileOutsideItsInterval) {
       passes.push_back({(u(rng) - 0.5) * 1.6, 1.0 / 6, joint ? (u(rng) - 0.5) * 3 : 0,
                         joint ? (u(rng) - 0.5) * 3 : 0});
     const std::int64_t frame = trial % 3;
-    const TileBounds b = plan_tile_bounds(scene, frame, passes, reach);
+    const TileBounds b = D == 0 ? plan_tile_bounds(scene, frame, passes, reach)
+                                : plan_tile_bounds(scene, frame, passes, reach, {0, 0, w, h}, D);
     ASSERT_EQ(b.cols, 5);
     ASSERT_EQ(b.rows, 3);
     for (int k = 0; k < b.tiles(); ++k) {
@@ -130,8 +134,9 @@ TEST(TileBounds, NoPassCoversATileOutsideItsInterval) {
           for (int y = y0; y < std::min(y0 + b.tile_size, h); ++y)
             for (int x = x0; x < std::min(x0 + b.tile_size, w); ++x)
               for (const SpatialSample& s : pattern) {
-                const bool c = cover_at(objects[i], x + 0.5 + p.dx + s.dx, y + 0.5 + p.dy + s.dy,
-                                        double(frame) + p.t).covers;
+                const double t = double(frame) + p.t + D * ((y + 0.5) / h - 0.5);
+                const bool c =
+                    cover_at(objects[i], x + 0.5 + p.dx + s.dx, y + 0.5 + p.dy + s.dy, t).covers;
                 ++checked;
                 inside += c;
                 ASSERT_FALSE(c && !listed) << "trial " << trial << " tile " << k << " object " << i
@@ -142,6 +147,13 @@ TEST(TileBounds, NoPassCoversATileOutsideItsInterval) {
     }
   }
   EXPECT_GT(inside, 10000) << "of " << checked;  // objects did cover samples
+}
+
+TEST(TileBounds, NoPassCoversATileOutsideItsInterval) { expect_no_pass_outside_its_interval(0, 5); }
+
+TEST(TileBounds, NoPassCoversATileOutsideItsIntervalWithARollingShutter) {
+  expect_no_pass_outside_its_interval(1.3, 6);
+  expect_no_pass_outside_its_interval(-0.6, 7);
 }
 
 // Entries are in painter's order, still tiles have no moving object, and the
@@ -287,6 +299,28 @@ TEST_F(Culling, EqualsFullOnTheTBufferAndWithJoint) {
     j.fused = fused;
     expect_culled_equals_full(device(), scene, j, 1, fused ? "joint fused" : "joint");
   }
+}
+
+// A rolling shutter: each row drawn at its own time on every path, the
+// bounds swept over the rows' times; still tiles stay still.
+TEST_F(Culling, EqualsFullWithARollingShutter) {
+  const Scene scene = mixed_still_scene();
+  const std::int64_t all = std::int64_t(scene.width) * scene.height * 8;
+  for (double D : {0.9, -2.0})
+    for (bool fused : {false, true}) {
+      const std::string what = "D = " + std::to_string(D) + (fused ? " fused" : "");
+      RenderOptions o = options("box:width=0.5", 8, Weighting::Weighted, PointSet::Jitter);
+      o.rolling_shutter = D;
+      o.fused = fused;
+      o.accum.color = ColorFormat::Unorm8;
+      o.accum.accum = AccumFormat::Snorm16;
+      EXPECT_LT(expect_culled_equals_full(device(), scene, o, 1, what), all * 4 / 5) << what;
+      RenderOptions t = options("gaussian", 4, Weighting::Importance, PointSet::Sobol);
+      t.hardware = parse_hardware("tbuffer:4");
+      t.rolling_shutter = D;
+      t.fused = fused;
+      expect_culled_equals_full(device(), scene, t, 1, "tbuffer:4 " + what);
+    }
 }
 
 TEST_F(Culling, AStillSceneCostsOneRasterization) {

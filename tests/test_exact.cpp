@@ -3,6 +3,7 @@
 // against the C++ reference, and the crossing search against dense sampling.
 #include "cli_runner.hpp"
 #include "device_fixture.hpp"
+#include "rolling_lean.hpp"
 #include "scene_builder.hpp"
 
 #include "accumcl/error.hpp"
@@ -409,21 +410,11 @@ TEST(ExactRollingShutter, AFenceLeansByVTimesD) {
   for (double D : {0.0, 1.5, -0.75}) {
     SCOPED_TRACE("D = " + std::to_string(D));
     const std::vector<double> img = reference_exact(s, *h, pattern, {frame, 0.0, D}, 1);
-    double sy = 0, sc = 0, syy = 0, syc = 0, worst = 0;
-    for (int y = 0; y < s.height; ++y) {
-      double m0 = 0, m1 = 0;
-      for (int x = 0; x < s.width; ++x) {
-        const double c = img[static_cast<std::size_t>(y) * s.width + x];
-        m0 += c, m1 += c * (x + 0.5);
-      }
-      const double centroid = m1 / m0;
-      const double want = x0 + 0.5 * duty * P + v * (frame + D * ((y + 0.5) / s.height - 0.5));
-      worst = std::max(worst, std::fabs(centroid - want));
-      sy += y, sc += centroid, syy += double(y) * y, syc += y * centroid;
-    }
-    const double n = s.height, slope = (n * syc - sy * sc) / (n * syy - sy * sy);
-    EXPECT_LT(worst, 0.02);                              // px, each row where geometry puts it
-    EXPECT_NEAR(slope * s.height, v * D, 0.01 * v + 1e-9);  // the lean over the image: v D
+    const testing::Lean l = testing::measure_lean(
+        s.width, s.height, [&](int x, int y) { return img[static_cast<std::size_t>(y) * s.width + x]; },
+        x0 + 0.5 * duty * P, v, double(frame), D);
+    EXPECT_LT(l.worst, 0.02);                      // px, each row where geometry puts it
+    EXPECT_NEAR(l.lean, v * D, 0.01 * v + 1e-9);  // the lean over the image: v D
   }
   // D = 0 is the global shutter bit for bit.
   EXPECT_EQ(reference_exact(s, *h, pattern, {frame, 0.0, 0.0}, 1), reference_exact(s, *h, pattern, {frame, 0.0}, 1));
@@ -471,15 +462,55 @@ TEST_F(DeviceTest, ExactRollingShutterKernelEqualsTheReference) {
   const Image plain = Renderer(device(), s, o).render(3);
   o.rolling_shutter = 0.0;
   EXPECT_EQ(Renderer(device(), s, o).render(3).pixels, plain.pixels);
-  // The pass paths refuse it, naming the option; so do NaN and infinity.
-  o.rolling_shutter = 0.5;
-  o.integrate = Integrate::Passes;
-  EXPECT_THROW(Renderer(device(), s, o), InputError);
-  o.integrate = Integrate::Exact;
+  // NaN, infinity and readouts beyond the bound are refused, on every path.
   for (double bad : {std::nan(""), HUGE_VAL, 1e4}) {
     o.rolling_shutter = bad;
     EXPECT_THROW(Renderer(device(), s, o), InputError) << bad;
+    o.integrate = Integrate::Passes;
+    EXPECT_THROW(Renderer(device(), s, o), InputError) << bad;
+    o.integrate = Integrate::Exact;
   }
+}
+
+// Two independent computations of a rolling shutter: the pass kernels (each
+// record moved to its row's time in fp32) converge to exact integration (each
+// row's window shifted, in double) as N grows, on the example scene.
+TEST_F(DeviceTest, RollingShutterPassRendersConvergeToExact) {
+  const Scene s = windowed("examples/rolling_shutter.json", 96, 20, 40, 48);
+  RenderOptions o;
+  o.filter = parse_filter("box:width=0.5");
+  o.spatial = parse_filter("gaussian:sigma=1");
+  o.spatial_samples = 4;
+  o.integrate = Integrate::Exact;
+  o.rolling_shutter = 1.0;
+  const Image e = Renderer(device(), s, o).render(1);
+  auto rms = [&](const Image& a) {
+    double sq = 0, worst = 0;
+    for (std::size_t i = 0; i < e.pixels.size(); ++i) {
+      const double d = double(a.pixels[i]) - double(e.pixels[i]);
+      sq += d * d;
+      worst = std::max(worst, std::fabs(d));
+    }
+    return std::pair{std::sqrt(sq / double(e.pixels.size())), worst};
+  };
+  RenderOptions g = o;
+  g.rolling_shutter = 0.0;
+  EXPECT_GT(rms(Renderer(device(), s, g).render(1)).first, 0.02);  // the readout matters here
+  std::vector<double> errors;
+  double worst = 0;
+  for (std::int64_t n : {256, 4096}) {
+    RenderOptions p = o;
+    p.integrate = Integrate::Passes;
+    p.fused = true;
+    p.accum.accum = AccumFormat::Fp64;
+    p.schedule.samples = n;
+    const auto [r, w] = rms(Renderer(device(), s, p).render(1));
+    errors.push_back(r);
+    worst = w;
+  }
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LT(errors.back(), 2e-4);
+  EXPECT_LT(errors.back(), errors.front() / 4) << errors.front() << " -> " << errors.back();
 }
 
 // The command: exact mode renders, reports events, notes what it ignores,
@@ -510,12 +541,16 @@ TEST(ExactCli, RendersNotesAndRefuses) {
     EXPECT_NE(r.err.find("--integrate"), std::string::npos) << bad << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir + "/bad.exr")) << bad;
   }
-  // --rolling-shutter: finite, bounded, and (so far) with --integrate exact only.
+  // --rolling-shutter: finite and bounded, on the exact and the pass paths.
   const auto rolled = testing::run_cli(base + "--rolling-shutter 1 --out '" + dir + "/rolled.exr'");
   ASSERT_EQ(rolled.status, 0) << rolled.err;
+  const auto passes = testing::run_cli("render '" + scene + "' --samples 4 --fused --rolling-shutter 1 --out '" +
+                                       dir + "/passes.exr'");
+  ASSERT_EQ(passes.status, 0) << passes.err;
+  EXPECT_EQ(read_image(dir + "/passes.exr").width, 256);
   for (const std::string& bad : {std::string("--rolling-shutter nan"), std::string("--rolling-shutter inf"),
                                  std::string("--rolling-shutter 1e9"), std::string("--rolling-shutter x"),
-                                 std::string("--rolling-shutter 0.5 --integrate passes")}) {
+                                 std::string("--rolling-shutter nan --integrate passes")}) {
     const auto r = testing::run_cli("render '" + scene + "' " + bad + " --out '" + dir + "/bad.exr'");
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;

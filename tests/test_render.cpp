@@ -1,6 +1,7 @@
 // The renderer: the spatial pattern, star/wheel/polygon/image against the
 // plain C++ reference renderer, still scenes reproduce the comb image, and
 // the fused kernel equals the multi-pass path.
+#include "rolling_lean.hpp"
 #include "scene_builder.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/reference_renderer.hpp"
@@ -135,8 +136,8 @@ void expect_matches_reference(const Device& device, const Scene& scene, const Re
                               std::int64_t frame, const std::string& what) {
   Renderer r(device, scene, o);
   const Image got = r.render(frame);
-  const Image want =
-      reference_render(scene, r.schedule(frame), r.spatial_pattern(), frame, r.config());
+  const Image want = reference_render(scene, r.schedule(frame), r.spatial_pattern(), frame,
+                                      r.config(), std::nullopt, o.rolling_shutter);
   const Diff d = diff(got, want);
   // The kernels work in fp32 and the reference in double: a sample that lands
   // within fp32 resolution of an edge may fall on the other side (one sample
@@ -163,6 +164,116 @@ TEST_F(Render, FenceStarPolygonImageMatchReference) {
   RenderOptions joint = opts("gaussian", 16, 1, PointSet::Sobol, Weighting::Importance);
   joint.schedule.joint = true;
   expect_matches_reference(device(), mixed_scene(), joint, 2, "mixed, joint");
+}
+
+// A rolling shutter (--rolling-shutter D): frame row y drawn at each pass's
+// time plus D((y + 1/2)/H - 1/2). The kernels move each record from its pass
+// time to the row's in fp32 (kernels/objects/NAME.cl, NAME_advance); the
+// reference evaluates the motion at the row's time in double. Every object
+// type with every kind of motion: the mixed scene (a turning polygon, a
+// sliding fence at an angle, a star, an image sprite), a spinning wheel, an
+// accelerating star and a fence that turns as it slides.
+Scene turning_fence_scene() {
+  Motion m = testing::velocity(3.0, -1.0);
+  m.angular_velocity = 0.02;
+  m.angular_acceleration = -0.01;
+  SceneObject fence = testing::fence(9, 0.4, {30, 10}, m);
+  fence.angle = 0.15;
+  Motion sm = testing::velocity(5.0, 2.0);
+  sm.acceleration = {-4.0, 3.0};
+  SceneObject star = testing::star({24.5, 20.25}, 11, 5, sm);
+  star.color = {0.3f, 0.2f, 0.1f};
+  return testing::scene(48, 40, {fence, star});
+}
+
+TEST_F(Render, RollingShutterMatchesReference) {
+  for (double D : {0.8, -1.5}) {
+    const std::string d = " D = " + std::to_string(D);
+    for (bool fused : {false, true}) {
+      const std::string path = fused ? " fused" : " multi-pass";
+      RenderOptions o = opts("triangle", 8, 4);
+      o.rolling_shutter = D;
+      o.fused = fused;
+      expect_matches_reference(device(), mixed_scene(), o, 1, "mixed" + path + d);
+      expect_matches_reference(device(), turning_fence_scene(), o, 2, "turning fence" + path + d);
+      RenderOptions w = opts("gaussian", 10, 4, PointSet::Jitter);
+      w.rolling_shutter = D;
+      w.fused = fused;
+      expect_matches_reference(device(), wheel_scene(0.07), w, 1, "wheel" + path + d);
+      o.cull = false;
+      expect_matches_reference(device(), mixed_scene(), o, 1, "mixed, --full" + path + d);
+    }
+    // The readout changed the picture (so the comparisons above see it).
+    RenderOptions o = opts("triangle", 8, 4);
+    const Image global = Renderer(device(), mixed_scene(), o).render(1);
+    o.rolling_shutter = D;
+    EXPECT_GT(diff(Renderer(device(), mixed_scene(), o).render(1), global).mean, 0.01) << d;
+  }
+}
+
+// A vertical slat sliding at v px/frame leans under a rolling shutter: each
+// row's centroid sits where the slat is at the row's time, x0 + w/2 +
+// v (frame + D((y + 1/2)/H - 1/2)) under a symmetric box shutter, and the
+// lean over the image is v D. On the multi-pass, fused and T-buffer paths.
+TEST_F(Render, RollingShutterFenceLeansByVTimesD) {
+  constexpr double P = 256, duty = 1.0 / 16, x0 = 20, v = 10;  // one slat, 16 px wide
+  const Scene s = testing::scene(96, 32, {testing::fence(P, duty, {x0, 0}, testing::velocity(v, 0))});
+  const std::int64_t frame = 1;
+  for (double D : {1.5, -0.75})
+    for (int path = 0; path < 3; ++path) {
+      RenderOptions o = path < 2 ? opts("box:width=0.5", 16, 16)
+                                 : opts("box:width=0.5", 8, 16, PointSet::Grid, Weighting::Importance);
+      o.spatial = parse_filter("box:width=1");
+      if (path == 2) o.hardware = parse_hardware("tbuffer:8");
+      o.fused = path == 1;
+      o.rolling_shutter = D;
+      SCOPED_TRACE("D = " + std::to_string(D) + (path == 0 ? " multi-pass" : path == 1 ? " fused" : " tbuffer:8"));
+      const Image img = Renderer(device(), s, o).render(frame);
+      const testing::Lean l = testing::measure_lean(
+          s.width, s.height, [&](int x, int y) { return img.at(x, y, 0); }, x0 + 0.5 * duty * P, v,
+          double(frame), D);
+      // px: each row where geometry puts it. The samples of a row lie on a grid
+      // of 1/16 px (16 box samples a pixel), so each edge is placed to within
+      // half a step; the T-buffer also rounds each pass to 8 bits.
+      EXPECT_LT(l.worst, path == 2 ? 0.1 : 1.0 / 32 + 1e-3);
+      EXPECT_NEAR(l.lean, v * D, 0.01 * v * std::fabs(D));  // the lean: v D
+    }
+}
+
+// Nothing moves: the readout changes nothing, bit for bit, on every path.
+TEST_F(Render, RollingShutterLeavesAStillSceneAsItIs) {
+  Scene still = mixed_scene();
+  for (SceneObject& o : still.objects) o.motion = Motion{};
+  for (int path = 0; path < 3; ++path) {
+    RenderOptions o = path < 2 ? opts("catmull-rom", 8, 4)
+                               : opts("gaussian", 4, 4, PointSet::Sobol, Weighting::Importance);
+    if (path == 2) o.hardware = parse_hardware("tbuffer:4");
+    o.fused = path == 1;
+    const Image global = Renderer(device(), still, o).render(2);
+    o.rolling_shutter = 2.5;
+    EXPECT_EQ(Renderer(device(), still, o).render(2).pixels, global.pixels) << "path " << path;
+  }
+}
+
+// The T-buffer with a rolling shutter against the C++ model, each pass's
+// rows at their own times.
+TEST_F(Render, RollingShutterTBufferMatchesReference) {
+  const Scene scene = mixed_scene();
+  RenderOptions o = opts("gaussian", 4, 4, PointSet::Sobol, Weighting::Importance);
+  o.hardware = parse_hardware("tbuffer:4");
+  o.rolling_shutter = 1.2;
+  Renderer r(device(), scene, o);
+  const Image got = r.render(1);
+  std::vector<std::uint8_t> sub;
+  for (const Pass& p : r.schedule(1).passes)
+    for (double v : reference_pass(scene, r.spatial_pattern(), 1.0 + p.t, p.dx, p.dy, scene.channels,
+                                   std::nullopt, o.rolling_shutter))
+      sub.push_back(unorm8_from_float(static_cast<float>(v)));
+  const std::size_t n = got.pixels.size();
+  const std::vector<std::uint8_t> want = reference_tbuffer_scanout(sub, 4, n);
+  int off = 0;
+  for (std::size_t i = 0; i < n; ++i) off += std::fabs(got.pixels[i] - unorm8_to_float(want[i])) > 1e-6;
+  EXPECT_LE(double(off) / double(n), 0.01);
 }
 
 // A still scene: every temporal filter and strategy returns the comb image

@@ -108,9 +108,6 @@ int run(const RenderArgs& a) {
   if (!(std::abs(o.rolling_shutter) <= kMaxRollingShutter))
     throw InputError("--rolling-shutter: '" + echo(a.rolling) + "' is beyond the bound of +-" +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " frames");
-  if (o.rolling_shutter != 0 && !exact)
-    throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
-                     "T-buffer paths would need each row's own time in the raster kernels)");
   const distributed::Split split = distributed::parse_split(a.split);
   if (exact) {
     // Exact integration has no schedule and no buffer: say which options it ignores.
@@ -273,7 +270,7 @@ Subcommand setup(CLI::App& root) {
       ->capture_default_str();
   app->add_option("--rolling-shutter", a->rolling,
                   "Readout time D of a rolling shutter, frames: row y is exposed D((y+1/2)/H - 1/2) "
-                  "frames later, top rows first (with --integrate exact)")
+                  "frames later, top rows first (docs/render.md)")
       ->type_name("FRAMES")
       ->capture_default_str();
   app->add_flag("--fused", a->fused, "One kernel per frame, same arithmetic as the multi-pass path");

@@ -94,7 +94,8 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   for (std::int64_t i = 0; i < n; ++i)
     W[i + 1] = W[i] + static_cast<double>(static_cast<float>(passes[i].weight));
 
-  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach(), rasterizer_.region());
+  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach(),
+                                        rasterizer_.region(), rasterizer_.rolling_shutter());
   rasterizer_.set_tiles(b);
   cols_ = b.cols;
   rows_ = b.rows;

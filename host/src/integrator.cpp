@@ -41,7 +41,8 @@ void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
   if (fused_) rasterizer_.set_passes(frame, passes);
   if (cull_) {
     const TileBounds bounds =
-        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(), rasterizer_.region());
+        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(),
+                         rasterizer_.region(), rasterizer_.rolling_shutter());
     // Nothing to leave out: the full render's kernels, which cost no lists.
     if (!bounds.culls_nothing) return enqueue_culled(frame, passes, bounds, w, end);
   }

@@ -16,6 +16,19 @@ namespace {
 
 double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
+// Writes `data` into `buffer`, growing it (to at least 16 bytes) when needed.
+template <class T>
+void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
+                 const std::vector<T>& data) {
+  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
+  if (bytes > capacity) {
+    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
+    capacity = bytes;
+  }
+  if (!data.empty())
+    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
+}
+
 
 }  // namespace
 
@@ -62,6 +75,22 @@ std::vector<ObjectRecord> pack_objects(const Scene& scene, double time) {
   return rec;
 }
 
+std::vector<MotionRecord> pack_motion(const Scene& scene, double time) {
+  std::vector<MotionRecord> rec(scene.objects.size());
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const SceneObject& o = scene.objects[i];
+    const Motion& m = o.motion;
+    const Vec2 p = o.position_at(time);
+    rec[i] = {{static_cast<float>(m.velocity.x + m.acceleration.x * time),
+               static_cast<float>(m.velocity.y + m.acceleration.y * time)},
+              {static_cast<float>(m.acceleration.x), static_cast<float>(m.acceleration.y)},
+              static_cast<float>(m.angular_velocity + m.angular_acceleration * time),
+              static_cast<float>(m.angular_acceleration),
+              {static_cast<float>(p.x), static_cast<float>(p.y)}};
+  }
+  return rec;
+}
+
 RecordData pack_object_data(const Scene& scene) {
   RecordData data;
   for (const SceneObject& o : scene.objects)
@@ -69,8 +98,9 @@ RecordData pack_object_data(const Scene& scene) {
   return data;
 }
 
-Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config)
-    : device_(device), scene_(scene), config_(config) {
+Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config,
+                       double rolling_shutter)
+    : device_(device), scene_(scene), config_(config), rolling_shutter_(rolling_shutter) {
   if (config.channels < 1 || config.channels > 4) throw InputError("channels must be 1 to 4");
   if (config.width < 1 || config.height < 1 || config.width > scene.width ||
       config.height > scene.height)
@@ -87,6 +117,14 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   const RecordData data = pack_object_data(scene_);
   points_ = device.upload(data.points);
   texels_ = device.upload(data.texels);
+  std::vector<float> shift(rolling_shutter_ != 0 ? static_cast<std::size_t>(scene.height) : 4, 0.0f);
+  if (rolling_shutter_ != 0)
+    for (int y = 0; y < scene.height; ++y)
+      shift[static_cast<std::size_t>(y)] = static_cast<float>(
+          rolling_shutter_ * ((static_cast<double>(y) + 0.5) / static_cast<double>(scene.height) - 0.5));
+  row_shift_ = device.upload(shift);
+  motion_ = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 16);
+  motion_capacity_ = 16;
   set_pattern({{0.0, 0.0, 1.0}});
 }
 
@@ -99,7 +137,8 @@ std::vector<std::string> Rasterizer::kernel_files() {
 }
 
 std::string Rasterizer::build_options() const {
-  return accum_build_options(config_) + " -DCHANNELS=" + std::to_string(config_.channels);
+  return accum_build_options(config_) + " -DCHANNELS=" + std::to_string(config_.channels) +
+         (rolling_shutter_ != 0 ? " -DROLLING_SHUTTER" : "");
 }
 
 void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
@@ -117,31 +156,24 @@ void Rasterizer::set_pattern(const std::vector<SpatialSample>& pattern) {
 void Rasterizer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
   std::vector<ObjectRecord> records;
   records.reserve(passes.size() * scene_.objects.size());
+  std::vector<MotionRecord> motion;
+  if (rolling_shutter_ != 0) motion.reserve(records.capacity());
   std::vector<cl_float4> offsets;
   for (const Pass& p : passes) {
-    const std::vector<ObjectRecord> r = pack_objects(scene_, static_cast<double>(frame) + p.t);
+    const double time = static_cast<double>(frame) + p.t;
+    const std::vector<ObjectRecord> r = pack_objects(scene_, time);
     records.insert(records.end(), r.begin(), r.end());
+    if (rolling_shutter_ != 0) {
+      const std::vector<MotionRecord> m = pack_motion(scene_, time);
+      motion.insert(motion.end(), m.begin(), m.end());
+    }
     // .w: the pass time, which culled kernels compare with the tile bounds.
     offsets.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
                                  static_cast<float>(p.weight), static_cast<float>(p.t)}});
   }
-  const std::size_t rbytes = std::max<std::size_t>(records.size() * sizeof(ObjectRecord), 16);
-  if (rbytes > records_capacity_) {
-    records_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, rbytes);
-    records_capacity_ = rbytes;
-  }
-  const std::size_t obytes = std::max<std::size_t>(offsets.size() * sizeof(cl_float4), 16);
-  if (obytes > offsets_capacity_) {
-    pass_offsets_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, obytes);
-    offsets_capacity_ = obytes;
-  }
-  const cl::CommandQueue& q = device_.queue();
-  if (!records.empty())
-    q.enqueueWriteBuffer(records_, CL_TRUE, 0, records.size() * sizeof(ObjectRecord),
-                         records.data());
-  if (!offsets.empty())
-    q.enqueueWriteBuffer(pass_offsets_, CL_TRUE, 0, offsets.size() * sizeof(cl_float4),
-                         offsets.data());
+  upload_into(device_, records_, records_capacity_, records);
+  if (rolling_shutter_ != 0) upload_into(device_, motion_, motion_capacity_, motion);
+  upload_into(device_, pass_offsets_, offsets_capacity_, offsets);
   num_passes_ = static_cast<int>(passes.size());
 }
 
@@ -160,7 +192,9 @@ int Rasterizer::set_scene_args(cl::Kernel& kernel, int pass_or_count) const {
   kernel.setArg(10, static_cast<cl_int>(region_.height));
   kernel.setArg(11, static_cast<cl_int>(region_.x));
   kernel.setArg(12, static_cast<cl_int>(region_.y));
-  return 13;
+  kernel.setArg(13, motion_);
+  kernel.setArg(14, row_shift_);
+  return 15;
 }
 
 void Rasterizer::set_region(const Rect& r) {
@@ -188,19 +222,6 @@ void Rasterizer::rasterize(int pass, const cl::Buffer& color) {
 }
 
 namespace {
-
-// Writes `data` into `buffer`, growing it (to at least 16 bytes) when needed.
-template <class T>
-void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
-                 const std::vector<T>& data) {
-  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
-  if (bytes > capacity) {
-    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
-    capacity = bytes;
-  }
-  if (!data.empty())
-    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
-}
 
 // Rounded outward: every double in [lo, hi] rounds to a float in the result.
 float float_below(double v) {

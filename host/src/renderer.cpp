@@ -152,9 +152,6 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   if (!(std::abs(options_.rolling_shutter) <= kMaxRollingShutter))  // also NaN and inf
     throw InputError("--rolling-shutter must be a finite number of frames, at most " +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " either way");
-  if (options_.rolling_shutter != 0 && options_.integrate != Integrate::Exact)
-    throw InputError("--rolling-shutter works with --integrate exact only so far (the pass, fused and "
-                     "T-buffer paths would need each row's own time in the raster kernels)");
   if (options_.auto_samples && options_.integrate == Integrate::Exact)
     throw InputError("--integrate exact has no passes for --samples auto to choose: leave out one of them");
   if (options_.auto_samples)
@@ -191,7 +188,7 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
                      " would need bands of " + std::to_string(rows) + " rows here: use --samples N");
   AccumConfig band = config_;
   band.height = rows;
-  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, band);
+  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, band, options_.rolling_shutter);
   rasterizer_->set_pattern(pattern_);
   if (tbuffer)
     target_ = std::make_unique<TBuffer>(device, band, options_.hardware.buffers);

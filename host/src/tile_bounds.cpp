@@ -86,12 +86,12 @@ std::int64_t TileBounds::pixels(int k) const {
 
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
                             std::span<const Pass> passes, double reach) {
-  return plan_tile_bounds(scene, frame, passes, reach, Rect{0, 0, scene.width, scene.height});
+  return plan_tile_bounds(scene, frame, passes, reach, Rect{0, 0, scene.width, scene.height}, 0.0);
 }
 
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
                             std::span<const Pass> passes, double reach, const Rect& region,
-                            int tile_size) {
+                            double rolling_shutter, int tile_size) {
   TileBounds tb;
   tb.tile_size = tile_size;
   tb.region = region;
@@ -121,6 +121,27 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
   const double r = reach + offset_reach;
   const double fr = static_cast<double>(frame);
 
+  // A rolling shutter evaluates frame row y at each pass's time plus
+  // shift(y); tile row tr's rows see shifts in [shift_lo[tr], shift_hi[tr]],
+  // and the objects are evaluated at times in [tmin + lo_all, tmax + hi_all].
+  auto shift = [&](int y) {
+    return rolling_shutter * ((static_cast<double>(y) + 0.5) / static_cast<double>(scene.height) - 0.5);
+  };
+  std::vector<double> shift_lo(static_cast<std::size_t>(tb.rows), 0.0), shift_hi(shift_lo);
+  double lo_all = 0, hi_all = 0;
+  if (rolling_shutter != 0) {
+    lo_all = kInf, hi_all = -kInf;
+    for (int tr = 0; tr < tb.rows; ++tr) {
+      const int y0 = region.y + tr * tile_size, y1 = std::min(y0 + tile_size, region.y + region.height) - 1;
+      const auto ts = static_cast<std::size_t>(tr);
+      shift_lo[ts] = std::min(shift(y0), shift(y1));
+      shift_hi[ts] = std::max(shift(y0), shift(y1));
+      lo_all = std::min(lo_all, shift_lo[ts]);
+      hi_all = std::max(hi_all, shift_hi[ts]);
+    }
+  }
+  const double emin = tmin + lo_all, emax = tmax + hi_all;
+
   // Calls f(tile) for every tile whose samples a world box can reach (the
   // box in frame coordinates, the tiles from the region's corner).
   const double ox = region.x, oy = region.y;
@@ -140,12 +161,14 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
   std::vector<std::vector<TileEntry>> hits(scene.objects.size());
   std::vector<double> lo(ntiles, kInf), hi(ntiles, -kInf);
   std::vector<std::int32_t> touched;
-  const int steps = tmax > tmin ? static_cast<int>(std::min<std::size_t>(times.size(), 64)) : 1;
+  const int steps = emax > emin ? static_cast<int>(std::min<std::size_t>(
+                                       rolling_shutter != 0 ? 64 : times.size(), 64))
+                                 : 1;
   for (std::int32_t i = 0; i < nobj; ++i) {
     const SceneObject& o = scene.objects[static_cast<std::size_t>(i)];
     std::vector<TileEntry>& h = hits[static_cast<std::size_t>(i)];
     const bool still = is_still(o);
-    const Box whole = swept_bounds(o, fr + tmin, fr + tmax);
+    const Box whole = swept_bounds(o, fr + emin, fr + emax);
     if (whole.unbounded) {
       h.reserve(ntiles);
       for (std::int32_t k = 0; k < tiles; ++k)
@@ -156,17 +179,19 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
       for_tiles(whole, [&](int k) { h.push_back({k, -kInf, kInf}); });
       continue;
     }
-    // Steps [a, b] of the passes' time range; a tile's interval is the hull
-    // of the steps whose swept box reaches it.
+    // Steps [a, b] of the evaluation times; a tile's interval is the hull of
+    // the pass times whose rows of the tile fall in a step whose swept box
+    // reaches it (the steps themselves without a rolling shutter).
     touched.clear();
     for (int s = 0; s < steps; ++s) {
-      const double a = s == 0 ? tmin : tmin + (tmax - tmin) * s / steps;
-      const double b = s + 1 == steps ? tmax : tmin + (tmax - tmin) * (s + 1) / steps;
+      const double a = s == 0 ? emin : emin + (emax - emin) * s / steps;
+      const double b = s + 1 == steps ? emax : emin + (emax - emin) * (s + 1) / steps;
       for_tiles(swept_bounds(o, fr + a, fr + b), [&](int k) {
         const auto ks = static_cast<std::size_t>(k);
+        const auto tr = static_cast<std::size_t>(k / tb.cols);
         if (lo[ks] == kInf) touched.push_back(k);
-        lo[ks] = std::min(lo[ks], a);
-        hi[ks] = std::max(hi[ks], b);
+        lo[ks] = std::min(lo[ks], a - shift_hi[tr]);
+        hi[ks] = std::max(hi[ks], b - shift_lo[tr]);
       });
     }
     std::sort(touched.begin(), touched.end());

@@ -1,8 +1,8 @@
 // image (host/include/accumcl/objects/sprite.hpp): the nearest texel of the
 // sprite in its local frame, blended over c by its alpha.
-inline float4 image_shade(__global const ObjectRecord* rec, __global const float2* points,
+inline float4 image_shade(RECORD_SPACE const ObjectRecord* rec, __global const float2* points,
                           __global const float* texels, float x, float y, float4 c) {
-  __global const ImageRecord* r = &rec->u.image;
+  RECORD_SPACE const ImageRecord* r = &rec->u.image;
   const float dx = x - r->cx, dy = y - r->cy;
   const float w = r->width, h = r->height;
   const float lx = (dx * r->cos_a + dy * r->sin_a) + 0.5f * w;
@@ -24,4 +24,9 @@ inline float4 image_shade(__global const ObjectRecord* rec, __global const float
     c = c * (1.0f - alpha) + tc * alpha;
   }
   return c;
+}
+
+inline void image_advance(__private ObjectRecord* rec, __global const MotionRecord* m, float dt) {
+  __private ImageRecord* r = &rec->u.image;
+  advance_centre_and_turn(&r->cx, &r->cy, &r->cos_a, &r->sin_a, m, dt);
 }

@@ -14,9 +14,9 @@ inline int polygon_inside(__global const float2* pts, int n, float x, float y) {
   return inside;
 }
 
-inline float4 polygon_shade(__global const ObjectRecord* rec, __global const float2* points,
+inline float4 polygon_shade(RECORD_SPACE const ObjectRecord* rec, __global const float2* points,
                             __global const float* texels, float x, float y, float4 c) {
-  __global const PolygonRecord* r = &rec->u.polygon;
+  RECORD_SPACE const PolygonRecord* r = &rec->u.polygon;
   const float dx = x - r->cx, dy = y - r->cy;
   const float lx = dx * r->cos_a + dy * r->sin_a;
   const float ly = dy * r->cos_a - dx * r->sin_a;
@@ -24,4 +24,9 @@ inline float4 polygon_shade(__global const ObjectRecord* rec, __global const flo
       polygon_inside(points + r->first_point, (int)r->num_points, lx, ly))
     return record_color(rec);
   return c;
+}
+
+inline void polygon_advance(__private ObjectRecord* rec, __global const MotionRecord* m, float dt) {
+  __private PolygonRecord* r = &rec->u.polygon;
+  advance_centre_and_turn(&r->cx, &r->cy, &r->cos_a, &r->sin_a, m, dt);
 }

@@ -1,8 +1,8 @@
 // wheel (host/include/accumcl/objects/wheel.hpp): rim, hub, or within half a
 // spoke width of the nearest spoke on its outward side.
-inline float4 wheel_shade(__global const ObjectRecord* rec, __global const float2* points,
+inline float4 wheel_shade(RECORD_SPACE const ObjectRecord* rec, __global const float2* points,
                           __global const float* texels, float x, float y, float4 c) {
-  __global const WheelRecord* r = &rec->u.wheel;
+  RECORD_SPACE const WheelRecord* r = &rec->u.wheel;
   const float dx = x - r->cx, dy = y - r->cy;
   const float rad = sqrt(dx * dx + dy * dy);
   if (rad <= r->radius) {
@@ -15,4 +15,9 @@ inline float4 wheel_shade(__global const ObjectRecord* rec, __global const float
     if (in) return record_color(rec);
   }
   return c;
+}
+
+inline void wheel_advance(__private ObjectRecord* rec, __global const MotionRecord* m, float dt) {
+  __private WheelRecord* r = &rec->u.wheel;
+  advance_centre_and_angle(&r->cx, &r->cy, &r->angle, m, dt);
 }

@@ -97,6 +97,22 @@ typedef struct TileRecord {
   int unused;
 } TileRecord;
 
+/* Rolling shutter (kernels/raster.cl built with -DROLLING_SHUTTER): beside
+ * each object's record of a pass, its motion at the pass's time, in the same
+ * order, so that the kernel moves the record to a row's own time, dt frames
+ * after the pass's (NAME_advance in kernels/objects/NAME.cl):
+ * position + vel dt + acc dt^2 / 2, angle + omega dt + alpha dt^2 / 2. The
+ * record itself stays the host's double-precision state at the pass time;
+ * only the small per-row change is computed in fp32. */
+#define MOTION_RECORD_FLOATS 8
+typedef struct MotionRecord {
+  float vel[2]; /* px/frame at the pass's time */
+  float acc[2]; /* px/frame^2 */
+  float omega;  /* turns/frame at the pass's time */
+  float alpha;  /* turns/frame^2 */
+  float pos[2]; /* the reference point at the pass's time (a turning fence's phase needs it) */
+} MotionRecord;
+
 /* Exact integration (kernels/exact.cl, host/src/exact.cpp): one record per
  * object holding its motion itself, in double precision, rather than its
  * state at one time. Compiled only where doubles are (C++, or OpenCL C with

@@ -36,6 +36,10 @@ std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int sample
 // absolute time `time` (frames), as the kernels read it. Positions, angles and
 // fence phases are computed in double and rounded once.
 std::vector<ObjectRecord> pack_objects(const Scene& scene, double time);
+// One MotionRecord per object: its velocities at absolute time `time`, its
+// accelerations and its reference point, in double rounded once (a rolling
+// shutter's per-row correction, accumcl/object_records.h).
+std::vector<MotionRecord> pack_motion(const Scene& scene, double time);
 // The points and texels the records point into (once per scene).
 RecordData pack_object_data(const Scene& scene);
 
@@ -55,10 +59,15 @@ class Rasterizer {
   // kernel) the accumulation format; its width and height are the buffers'
   // (at most the scene's: less for a tiled frame, accumcl/tiling.hpp).
   // The scene must outlive the rasterizer (the Renderer owns both).
-  Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config);
+  // rolling_shutter: the readout time D (frames, --rolling-shutter): frame
+  // row y is drawn at each pass's time plus D((y + 1/2)/H - 1/2), H the
+  // scene's height; 0 builds the kernels without it.
+  Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config,
+             double rolling_shutter = 0);
 
   const Scene& scene() const { return scene_; }
   int channels() const { return config_.channels; }
+  double rolling_shutter() const { return rolling_shutter_; }
   const AccumConfig& config() const { return config_; }
 
   // The rectangle of the frame the kernels draw (frame pixels): at most
@@ -103,11 +112,11 @@ class Rasterizer {
   // no RETURN (kernels/raster_refine.cl).
   void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum);
 
-  // Sets arguments 0..12 of a kernel with raster()'s leading signature (any
+  // Sets arguments 0..14 of a kernel with raster()'s leading signature (any
   // kernel of kernel_files(), e.g. the benchmark's raster_only)
   // (records, num_objects, pass or pass count, pass offsets, pattern, pattern
-  // size, points, texels, background, the region's width, height, x, y);
-  // returns the next index.
+  // size, points, texels, background, the region's width, height, x, y, the
+  // passes' motion records, the rows' time shifts); returns the next index.
   int set_scene_args(cl::Kernel& kernel, int pass_or_count) const;
 
   // The program: kernel_files() built with build_options().
@@ -121,6 +130,7 @@ class Rasterizer {
   const Device& device_;
   const Scene& scene_;
   AccumConfig config_;
+  double rolling_shutter_ = 0;
   Rect region_;
   cl::Program program_;
   cl::Kernel raster_;
@@ -129,11 +139,14 @@ class Rasterizer {
   cl::Kernel raster_tiles_, fused_tiles_, fused_tbuffer_tiles_, accum_tiles_;
   TileSet tile_set(const cl::Buffer& list, int count) const;
   cl::Buffer records_;
+  cl::Buffer motion_;     // MotionRecords as records_ (16 bytes unread without a rolling shutter)
+  cl::Buffer row_shift_;  // per frame row, frames (likewise)
   cl::Buffer pass_offsets_;
   cl::Buffer pattern_;
   cl::Buffer points_;
   cl::Buffer texels_;
   std::size_t records_capacity_ = 0;
+  std::size_t motion_capacity_ = 0;
   std::size_t offsets_capacity_ = 0;
   int pattern_size_ = 0;
   int num_passes_ = 0;

@@ -65,8 +65,9 @@ struct RenderOptions {
   std::uint64_t max_alloc_bytes = 0;
   // A rolling shutter's readout time D in frames (--rolling-shutter): row y
   // is exposed D ((y + 1/2)/height - 1/2) frames after the frame's time.
-  // Finite, |D| <= kMaxRollingShutter; so far with Integrate::Exact only
-  // (the constructor refuses it on the pass paths). 0: a global shutter.
+  // Finite, |D| <= kMaxRollingShutter, on every path (the pass, fused and
+  // T-buffer kernels draw each row at its own time, exact integration shifts
+  // each row's window). 0: a global shutter, the same frames as without it.
   double rolling_shutter = 0;
   // --samples auto[:TOL] (accumcl/adaptive.hpp): passes per tile until the
   // tolerance; a speed mode, not the hardware. Needs accum {fp32 colour,

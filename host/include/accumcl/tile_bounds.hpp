@@ -71,9 +71,13 @@ struct TileBounds {
 // interval in a tile is the hull of the steps whose box meets the tile,
 // widened for the kernels' fp32 arithmetic. The tiles cover `region` of the
 // frame (frame coordinates; the whole frame in the overload without it).
+// With a rolling shutter of readout time `rolling_shutter` (frames), frame
+// row y is evaluated at each pass's time plus D((y + 1/2)/H - 1/2) (H the
+// scene's height): the objects are swept over those times and each interval
+// is still one of pass times, so the kernels compare it with the pass's.
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
                             std::span<const Pass> passes, double reach, const Rect& region,
-                            int tile_size = kTileSize);
+                            double rolling_shutter = 0, int tile_size = kTileSize);
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
                             std::span<const Pass> passes, double reach);
 

@@ -28,5 +28,6 @@ static_assert(sizeof(ObjectRecord) == RECORD_FLOATS * sizeof(float));
 static_assert(offsetof(PolygonRecord, first_point) == 4 * sizeof(float));
 static_assert(offsetof(ImageRecord, first_texel) == 6 * sizeof(float));
 static_assert(sizeof(TileRecord) == 4 * sizeof(float));
+static_assert(sizeof(MotionRecord) == MOTION_RECORD_FLOATS * sizeof(float));
 
 }  // namespace accumcl::objects
