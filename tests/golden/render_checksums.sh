@@ -10,10 +10,11 @@
 # Pixel sums come from `oiiotool --hash` (SHA-1 of the pixels, not of the
 # file), so metadata and compression do not matter.
 #
-# --write records the sums (do that only from a build whose output is known to
-# be right). The sums are of one OpenCL device's arithmetic: when the device
-# named in checksums.txt is not the one found, the script says so and skips
-# (exit 0) rather than fail on another CPU's rounding.
+# --write records the sums of the device found (do that only from a build
+# whose output is known to be right), beside those of other devices. The sums
+# are of one OpenCL device's arithmetic: when checksums.txt has none for the
+# device found, the script says so and skips (exit 0) rather than fail on
+# another CPU's rounding.
 set -euo pipefail
 accumcl="$1"
 mode="${2:-check}"
@@ -63,20 +64,25 @@ export -f render_one
 export accumcl work
 xargs -P "$(nproc)" -d '\n' -I{} bash -c 'render_one "$@"' _ {} < "$cases" | sort -k2 > "$work/got.txt"
 
+# checksums.txt holds one block per device: a "# device: NAME" line, then
+# that device's sums.
+block_of() { awk -v d="$1" '/^# device: /{on = (substr($0, 11) == d); next} on' "$sums"; }
 if [ "$mode" = --write ]; then
-  { echo "# device: $device"; cat "$work/got.txt"; } > "$sums"
-  echo "wrote $(wc -l < "$work/got.txt") checksums to $sums"
+  others="$(awk -v d="$device" '/^# device: /{on = (substr($0, 11) != d)} on' "$sums" 2>/dev/null || true)"
+  { [ -n "$others" ] && echo "$others"; echo "# device: $device"; cat "$work/got.txt"; } > "$sums.new"
+  mv "$sums.new" "$sums"
+  echo "wrote $(wc -l < "$work/got.txt") checksums for '$device' to $sums"
   exit 0
 fi
-want_device="$(sed -n 's/^# device: //p' "$sums")"
-if [ "$want_device" != "$device" ]; then
-  echo "SKIPPED: checksums were recorded on '$want_device', this device is '$device'"
+want="$(block_of "$device")"
+if [ -z "$want" ]; then
+  echo "SKIPPED: no checksums recorded for '$device' (recorded: $(sed -n 's/^# device: //p' "$sums" | paste -sd ';'))"
   exit 0
 fi
-if diff <(grep -v '^#' "$sums") "$work/got.txt" > "$work/diff.txt"; then
-  echo "$(wc -l < "$work/got.txt") renders bit-identical to the recorded checksums"
+if diff <(echo "$want") "$work/got.txt" > "$work/diff.txt"; then
+  echo "$(wc -l < "$work/got.txt") renders bit-identical to the checksums recorded for '$device'"
 else
-  echo "renders differ from the recorded checksums:"
+  echo "renders differ from the checksums recorded for '$device':"
   cat "$work/diff.txt"
   exit 1
 fi
