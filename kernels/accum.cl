@@ -96,40 +96,52 @@ __kernel void accum_accum_from_unorm8(__global acc_t* acc, __global const uchar*
 }
 
 // ---- ACCUM from several buffers in one launch --------------------------------
-// AccumBuffer::accum_from_many: n <= 8 taps (s0 with w0 first, then s1 with
-// w1, ...), each with exactly the arithmetic of accum_accum with that source
-// (accum_accum_from_many) or of accum_accum_from_unorm8
-// (accum_accum_from_many_unorm8): per element the same operations in the
-// same order as n launches of those kernels, so the storage is bit for bit
-// what they give; each element of the storage is read and written once per
-// launch instead of once per tap. Sources past n are not read.
-#define ACC_MANY_PARAMS(T)                                                                     \
-  __global const T *s0, __global const T *s1, __global const T *s2, __global const T *s3,     \
-      __global const T *s4, __global const T *s5, __global const T *s6, __global const T *s7, \
-      uint base, uint row, uint n, float w0, float w1, float w2, float w3, float w4, float w5, \
-      float w6, float w7
-#define ACC_MANY_BODY(TAP) \
-  TAP(s0, w0)              \
-  if (n > 1) TAP(s1, w1)   \
-  if (n > 2) TAP(s2, w2)   \
-  if (n > 3) TAP(s3, w3)   \
-  if (n > 4) TAP(s4, w4)   \
-  if (n > 5) TAP(s5, w5)   \
-  if (n > 6) TAP(s6, w6)   \
-  if (n > 7) TAP(s7, w7)
+// AccumBuffer::accum_from_many: N = 1 .. 8 taps (s0 with w0 first, then s1
+// with w1, ...), each with exactly the arithmetic of accum_accum with that
+// source (accum_accum_from_many_N) or of accum_accum_from_unorm8
+// (accum_accum_from_many_unorm8_N): per element the same operations in the
+// same order as N launches of those kernels, so the storage is bit for bit
+// what they give. One kernel per N, so that the body has no branch, and
+// `restrict` pointers (the sources are distinct frames, never the storage),
+// so that the compiler may keep an element in a register across the taps and
+// vectorise the work-items as it does accum_accum's. Sources past N are not
+// read.
+#define ACC_MANY_PARAMS(T)                                                                    \
+  __global const T *restrict s0, __global const T *restrict s1,                              \
+      __global const T *restrict s2, __global const T *restrict s3,                          \
+      __global const T *restrict s4, __global const T *restrict s5,                          \
+      __global const T *restrict s6, __global const T *restrict s7, uint base, uint row,     \
+      float w0, float w1, float w2, float w3, float w4, float w5, float w6, float w7
+#define ACC_MANY_BODY(TAP, N)  \
+  TAP(s0, w0)                  \
+  if ((N) > 1) TAP(s1, w1)     \
+  if ((N) > 2) TAP(s2, w2)     \
+  if ((N) > 3) TAP(s3, w3)     \
+  if ((N) > 4) TAP(s4, w4)     \
+  if ((N) > 5) TAP(s5, w5)     \
+  if ((N) > 6) TAP(s6, w6)     \
+  if ((N) > 7) TAP(s7, w7)
+#define ACC_MANY_KERNEL(NAME, T, TAP, N)                                              \
+  __kernel void NAME##_##N(__global acc_t* restrict acc, ACC_MANY_PARAMS(T)) {        \
+    const size_t i = acc_rect_index(base, row);                                       \
+    ACC_MANY_BODY(TAP, N)                                                             \
+  }
+#define ACC_MANY_KERNELS(NAME, T, TAP) \
+  ACC_MANY_KERNEL(NAME, T, TAP, 1)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 2)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 3)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 4)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 5)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 6)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 7)     \
+  ACC_MANY_KERNEL(NAME, T, TAP, 8)
 
 #ifdef ACC_COLOR_UNORM8
 #define ACC_MANY_TAP(s, w) { acc_accum_unit(acc, i, acc_color_read(s, i), w); }
 #else
 #define ACC_MANY_TAP(s, w) { acc_accum(acc, i, acc_color_read(s, i), w); }
 #endif
-__kernel void accum_accum_from_many(__global acc_t* acc, ACC_MANY_PARAMS(color_t)) {
-  const size_t i = acc_rect_index(base, row);
-  ACC_MANY_BODY(ACC_MANY_TAP)
-}
+ACC_MANY_KERNELS(accum_accum_from_many, color_t, ACC_MANY_TAP)
 
 #define ACC_MANY_TAP_UNORM8(s, w) { acc_accum_unit(acc, i, acc_from_unorm8(s[i]), w); }
-__kernel void accum_accum_from_many_unorm8(__global acc_t* acc, ACC_MANY_PARAMS(uchar)) {
-  const size_t i = acc_rect_index(base, row);
-  ACC_MANY_BODY(ACC_MANY_TAP_UNORM8)
-}
+ACC_MANY_KERNELS(accum_accum_from_many_unorm8, uchar, ACC_MANY_TAP_UNORM8)

@@ -169,8 +169,11 @@ AccumBuffer::AccumBuffer(const Device& device, const AccumConfig& config)
   k_mult_ = cl::Kernel(program_, "accum_mult");
   k_return_ = cl::Kernel(program_, "accum_return");
   k_accum_from_unorm8_ = cl::Kernel(program_, "accum_accum_from_unorm8");
-  k_accum_from_many_ = cl::Kernel(program_, "accum_accum_from_many");
-  k_accum_from_many_unorm8_ = cl::Kernel(program_, "accum_accum_from_many_unorm8");
+  for (std::size_t n = 1; n <= kManyTaps; ++n) {
+    k_accum_from_many_[n - 1] = cl::Kernel(program_, ("accum_accum_from_many_" + std::to_string(n)).c_str());
+    k_accum_from_many_unorm8_[n - 1] =
+        cl::Kernel(program_, ("accum_accum_from_many_unorm8_" + std::to_string(n)).c_str());
+  }
   const cl_uchar zero = 0;
   device_.queue().enqueueFillBuffer(color_, zero, 0, elements_ * color_bytes(config.color));
   device_.queue().enqueueFillBuffer(accum_, zero, 0,
@@ -400,13 +403,12 @@ void AccumBuffer::accum_from_many(const cl::Buffer* const* sources, const float*
   std::size_t base = 0, row = 0;
   cl::NDRange global;
   if (!op_range(base, row, global)) return;
-  cl::Kernel& kernel = unorm8 ? k_accum_from_many_unorm8_ : k_accum_from_many_;
+  cl::Kernel& kernel = (unorm8 ? k_accum_from_many_unorm8_ : k_accum_from_many_)[m - 1];
   cl_uint arg = 0;
   kernel.setArg(arg++, accum_);
   for (std::size_t k = 0; k < kManyTaps; ++k) kernel.setArg(arg++, *src[k < m ? k : 0]);  // past m: not read
   kernel.setArg(arg++, static_cast<cl_uint>(base));
   kernel.setArg(arg++, static_cast<cl_uint>(row));
-  kernel.setArg(arg++, static_cast<cl_uint>(m));
   for (std::size_t k = 0; k < kManyTaps; ++k) kernel.setArg(arg++, k < m ? w[k] : 0.0f);
   const bool rows = global.get()[1] == 1 && global.get()[0] % 1024 == 0;
   device_.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global,

@@ -178,7 +178,8 @@ class AccumBuffer final : public AccumTarget {
   cl::Program program_;
   cl::Kernel k_clear_, k_accum_, k_load_, k_add_, k_mult_, k_return_;
   cl::Kernel k_accum_from_unorm8_;
-  cl::Kernel k_accum_from_many_, k_accum_from_many_unorm8_;
+  // accum_accum_from_many_N and ..._unorm8_N of kernels/accum.cl, N = index + 1.
+  cl::Kernel k_accum_from_many_[kManyTaps], k_accum_from_many_unorm8_[kManyTaps];
 };
 
 // The plain C++ model of the same arithmetic, on host memory.
