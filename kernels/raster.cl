@@ -36,29 +36,54 @@
 #endif
 // Paints object record `r` over c at (x, y): its type's NAME_shade() in
 // kernels/objects/NAME.cl.
-// With a rolling shutter, record `g` is first moved dt frames on with its
-// motion `m`, in a private copy.
-inline float4 raster_shade_object(__global const ObjectRecord* g, __global const MotionRecord* m,
-                                  float dt, __global const float2* points,
-                                  __global const float* texels, float x, float y, float4 c) {
-#ifdef ROLLING_SHUTTER
-  ObjectRecord copy = *g;
-  __private ObjectRecord* r = &copy;
-#define RASTER_ADVANCE(name) name##_advance(r, m, dt);
-#else
-  __global const ObjectRecord* r = g;
-#define RASTER_ADVANCE(name)
-#endif
+inline float4 raster_paint(RECORD_SPACE const ObjectRecord* r, __global const float2* points,
+                           __global const float* texels, float x, float y, float4 c) {
   switch (r->type) {
 #define RASTER_SHADE_CASE(id, name, ...) \
   case id:                          \
-    RASTER_ADVANCE(name)            \
     return name##_shade(r, points, texels, x, y, c);
     ACCUMCL_OBJECT_TYPES(RASTER_SHADE_CASE)
 #undef RASTER_SHADE_CASE
-#undef RASTER_ADVANCE
   }
   return c;
+}
+
+#ifdef ROLLING_SHUTTER
+// Record `g` moved dt frames on with its motion `m`, in a private copy.
+inline ObjectRecord raster_advance(__global const ObjectRecord* g, __global const MotionRecord* m,
+                                   float dt) {
+  ObjectRecord r = *g;
+  switch (r.type) {
+#define RASTER_ADVANCE_CASE(id, name, ...) \
+  case id:                            \
+    name##_advance(&r, m, dt);        \
+    break;
+    ACCUMCL_OBJECT_TYPES(RASTER_ADVANCE_CASE)
+#undef RASTER_ADVANCE_CASE
+  }
+  return r;
+}
+// The records of a pixel's first RASTER_MOVED objects are moved to its row's
+// time once per pixel (its spatial samples share the row); any further ones
+// at each sample.
+#define RASTER_MOVED 8
+#else
+#define RASTER_MOVED 0
+#endif
+
+// Paints record `g` over c: as it is, or with a rolling shutter moved to the
+// row's time (`moved`, done once per pixel, or here when that is null).
+inline float4 raster_shade_object(__global const ObjectRecord* g, __global const MotionRecord* m,
+                                  float dt, __private const ObjectRecord* moved,
+                                  __global const float2* points, __global const float* texels,
+                                  float x, float y, float4 c) {
+#ifdef ROLLING_SHUTTER
+  if (moved) return raster_paint(moved, points, texels, x, y, c);
+  const ObjectRecord r = raster_advance(g, m, dt);
+  return raster_paint(&r, points, texels, x, y, c);
+#else
+  return raster_paint(g, points, texels, x, y, c);
+#endif
 }
 
 // Frame row py's time after its pass's: 0 without a rolling shutter.
@@ -74,11 +99,13 @@ inline float raster_row_shift(__global const float* row_shift, int py) {
 // background. `rec` and `mot` point at the pass's first object record and
 // motion; dt: the row's time after the pass's.
 inline float4 raster_shade(__global const ObjectRecord* rec, __global const MotionRecord* mot,
-                           float dt, int num_objects, __global const float2* points,
-                           __global const float* texels, float4 background, float x, float y) {
+                           float dt, __private const ObjectRecord* moved, int num_objects,
+                           __global const float2* points, __global const float* texels,
+                           float4 background, float x, float y) {
   float4 c = background;
   for (int o = 0; o < num_objects; ++o)
-    c = raster_shade_object(rec + o, mot + o, dt, points, texels, x, y, c);
+    c = raster_shade_object(rec + o, mot + o, dt, o < RASTER_MOVED ? moved + o : 0, points,
+                            texels, x, y, c);
   return c;
 }
 
@@ -93,14 +120,21 @@ inline float4 raster_pixel(__global const ObjectRecord* records, int num_objects
   __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
   __global const MotionRecord* mot = motion + (size_t)pass * num_objects;
   const float dt = raster_row_shift(row_shift, py);
+#ifdef ROLLING_SHUTTER
+  ObjectRecord moved[RASTER_MOVED];
+  for (int o = 0; o < min(num_objects, RASTER_MOVED); ++o)
+    moved[o] = raster_advance(rec + o, mot + o, dt);
+#else
+  __private const ObjectRecord* moved = 0;
+#endif
   const float4 po = pass_offsets[pass];
   const float cx = ((float)px + 0.5f) + po.x;
   const float cy = ((float)py + 0.5f) + po.y;
   float4 sum = (float4)(0.0f);
   for (int j = 0; j < pattern_size; ++j) {
     const float4 s = pattern[j];
-    sum += s.z * raster_shade(rec, mot, dt, num_objects, points, texels, background, cx + s.x,
-                              cy + s.y);
+    sum += s.z * raster_shade(rec, mot, dt, moved, num_objects, points, texels, background,
+                              cx + s.x, cy + s.y);
   }
   return sum;
 }
@@ -244,14 +278,16 @@ __kernel void raster_fused_tbuffer(__global const ObjectRecord* records, int num
 // pixel gets the colour of raster_pixel bit for bit.
 
 inline float4 raster_shade_tile(__global const ObjectRecord* rec, __global const MotionRecord* mot,
-                                float dt, __global const TileRecord* list, int n, float t,
+                                float dt, __private const ObjectRecord* moved,
+                                __global const TileRecord* list, int n, float t,
                                 __global const float2* points, __global const float* texels,
                                 float4 background, float x, float y) {
   float4 c = background;
   for (int e = 0; e < n; ++e) {
     const TileRecord tr = list[e];
     if (t >= tr.t_lo && t <= tr.t_hi)
-      c = raster_shade_object(rec + tr.object, mot + tr.object, dt, points, texels, x, y, c);
+      c = raster_shade_object(rec + tr.object, mot + tr.object, dt,
+                              e < RASTER_MOVED ? moved + e : 0, points, texels, x, y, c);
   }
   return c;
 }
@@ -267,14 +303,22 @@ inline float4 raster_pixel_tile(__global const ObjectRecord* records, int num_ob
   __global const ObjectRecord* rec = records + (size_t)pass * num_objects;
   __global const MotionRecord* mot = motion + (size_t)pass * num_objects;
   const float dt = raster_row_shift(row_shift, py);
+#ifdef ROLLING_SHUTTER
+  // By list entry: the tile's objects (moved whether or not this pass draws them).
+  ObjectRecord moved[RASTER_MOVED];
+  for (int e = 0; e < min(n, RASTER_MOVED); ++e)
+    moved[e] = raster_advance(rec + list[e].object, mot + list[e].object, dt);
+#else
+  __private const ObjectRecord* moved = 0;
+#endif
   const float4 po = pass_offsets[pass];
   const float cx = ((float)px + 0.5f) + po.x;
   const float cy = ((float)py + 0.5f) + po.y;
   float4 sum = (float4)(0.0f);
   for (int j = 0; j < pattern_size; ++j) {
     const float4 s = pattern[j];
-    sum += s.z * raster_shade_tile(rec, mot, dt, list, n, po.w, points, texels, background,
-                                   cx + s.x, cy + s.y);
+    sum += s.z * raster_shade_tile(rec, mot, dt, moved, list, n, po.w, points, texels,
+                                   background, cx + s.x, cy + s.y);
   }
   return sum;
 }

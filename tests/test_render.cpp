@@ -186,6 +186,23 @@ Scene turning_fence_scene() {
   return testing::scene(48, 40, {fence, star});
 }
 
+// More objects than the kernel moves once per pixel (8): the rest are moved
+// at each sample; every tile lists them all.
+Scene crowd_scene() {
+  std::vector<SceneObject> objects;
+  SceneObject fence = testing::fence(7, 0.3, {2, 0}, testing::velocity(-2.0, 0.5));
+  fence.color = {0.4f, 0.4f, 0.4f};
+  objects.push_back(fence);
+  for (int k = 0; k < 10; ++k) {
+    Motion m = testing::velocity(1.5 * (k % 3) - 1.0, 0.7 * (k % 4) - 1.0);
+    m.angular_velocity = 0.01 * k;
+    SceneObject star = testing::star({20.0 + 1.1 * k, 18.0 + 0.6 * k}, 14 - 0.5 * k, 3 + k, m);
+    star.color = {0.1f * float(k), 1.0f - 0.08f * float(k), 0.5f};
+    objects.push_back(star);
+  }
+  return testing::scene(48, 40, objects);
+}
+
 TEST_F(Render, RollingShutterMatchesReference) {
   for (double D : {0.8, -1.5}) {
     const std::string d = " D = " + std::to_string(D);
@@ -200,8 +217,10 @@ TEST_F(Render, RollingShutterMatchesReference) {
       w.rolling_shutter = D;
       w.fused = fused;
       expect_matches_reference(device(), wheel_scene(0.07), w, 1, "wheel" + path + d);
+      expect_matches_reference(device(), crowd_scene(), o, 1, "11 objects" + path + d);
       o.cull = false;
       expect_matches_reference(device(), mixed_scene(), o, 1, "mixed, --full" + path + d);
+      expect_matches_reference(device(), crowd_scene(), o, 1, "11 objects, --full" + path + d);
     }
     // The readout changed the picture (so the comparisons above see it).
     RenderOptions o = opts("triangle", 8, 4);
