@@ -14,8 +14,10 @@
 // row_shift[y] frames after each pass's time (D((y + 1/2)/H - 1/2), computed
 // on the host in double and rounded once). Each object's record is copied and
 // moved to that time with its MotionRecord of the pass (`motion`, laid out as
-// the records) by its type's NAME_advance. Without the option neither buffer
-// is read, and the kernels compute what they computed before it existed.
+// the records) by its type's NAME_advance: once per pixel and pass for the
+// first RASTER_MOVED objects (a pixel's samples share its row), at each
+// sample for any further ones. Without the option neither buffer is read,
+// and the kernels compute what they computed before it existed.
 //
 // Tiles of a frame: every kernel below draws a width x height rectangle of
 // the frame whose top-left pixel is (origin_x, origin_y) (0, 0 for a whole

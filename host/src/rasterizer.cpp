@@ -29,7 +29,6 @@ void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity
     device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
 }
 
-
 }  // namespace
 
 std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples) {
