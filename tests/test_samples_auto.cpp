@@ -81,10 +81,12 @@ double share_within(const std::vector<double>& d, double tol) {
 }
 
 // The exact integral of the same scene, filter and spatial pattern.
-Image exact_render(Device& device, const Scene& scene, const char* filter, std::int64_t frame) {
+Image exact_render(Device& device, const Scene& scene, const char* filter, std::int64_t frame,
+                   double rolling_shutter = 0) {
   RenderOptions o;
   o.filter = parse_filter(filter);
   o.integrate = Integrate::Exact;
+  o.rolling_shutter = rolling_shutter;
   Renderer r(device, scene, o);
   return r.render(frame);
 }
@@ -150,11 +152,14 @@ TEST_F(SamplesAuto, CappedTilesEqualTheFixedScheduleOfTheirPasses) {
 }
 
 // Against the exact integral: at least 99% of the pixels within TOL.
+// With a rolling shutter of readout time D, both renders read the rows out alike.
 void expect_within_tolerance(Device& device, const Scene& scene, const char* filter, std::int64_t frame,
-                             double tol, const char* what) {
-  Renderer r(device, scene, auto_options(filter, tol, 4096));
+                             double tol, const char* what, double rolling_shutter = 0) {
+  RenderOptions o = auto_options(filter, tol, 4096);
+  o.rolling_shutter = rolling_shutter;
+  Renderer r(device, scene, o);
   const Image got = r.render(frame);
-  const std::vector<double> d = pixel_errors(got, exact_render(device, scene, filter, frame));
+  const std::vector<double> d = pixel_errors(got, exact_render(device, scene, filter, frame, rolling_shutter));
   const TilePassStats t = r.integrator().last_stats().tiles;
   EXPECT_GE(share_within(d, tol), 0.99) << what << ": max error " << *std::max_element(d.begin(), d.end());
   EXPECT_EQ(t.capped_tiles, 0) << what;
@@ -175,6 +180,15 @@ TEST_F(SamplesAuto, StarWithinToleranceOfExact) {
   // examples/star.json's star (36 spokes, 12 px/frame), radius 40 in 96 x 96.
   const Scene scene = testing::scene(96, 96, {testing::star({48, 48}, 40, 36, testing::velocity(12, 0))});
   expect_within_tolerance(device(), scene, "box", 0, kDefaultTolerance, "star, box");
+}
+
+TEST_F(SamplesAuto, RollingShutterWithinToleranceOfExact) {
+  const Scene scene = testing::scene(96, 96, {testing::star({48, 48}, 40, 36, testing::velocity(12, 0))});
+  expect_within_tolerance(device(), scene, "box", 0, kDefaultTolerance, "star, box, D = 1", 1.0);
+  // The readout moved the picture well beyond the tolerance.
+  const std::vector<double> moved = pixel_errors(exact_render(device(), scene, "box", 0, 1.0),
+                                                 exact_render(device(), scene, "box", 0));
+  EXPECT_LT(share_within(moved, kDefaultTolerance), 0.9);
 }
 
 // Two stars, one at 2 px/frame and one at 24: the fast one's tiles take more
