@@ -20,7 +20,6 @@
 #include <thread>
 #include <vector>
 
-
 namespace accumcl {
 namespace {
 

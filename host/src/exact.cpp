@@ -96,7 +96,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
       ExactPixelCount count;
       Window row = w;  // the kernel's per-row shift, the same arithmetic
       if (spec.rolling_shutter != 0.0) {
-        const double shift = spec.rolling_shutter * ((static_cast<double>(py) + 0.5) / static_cast<double>(scene.height) - 0.5);
+        const double shift = rolling_shutter_shift(spec.rolling_shutter, py, scene.height);
         row.centre += shift, row.t0 += shift, row.t1 += shift;
       }
       const ExactRgb sum = exact_pixel(es.objects.data(), static_cast<int>(es.objects.size()), data,

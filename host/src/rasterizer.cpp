@@ -119,8 +119,8 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   std::vector<float> shift(rolling_shutter_ != 0 ? static_cast<std::size_t>(scene.height) : 4, 0.0f);
   if (rolling_shutter_ != 0)
     for (int y = 0; y < scene.height; ++y)
-      shift[static_cast<std::size_t>(y)] = static_cast<float>(
-          rolling_shutter_ * ((static_cast<double>(y) + 0.5) / static_cast<double>(scene.height) - 0.5));
+      shift[static_cast<std::size_t>(y)] =
+          static_cast<float>(rolling_shutter_shift(rolling_shutter_, y, scene.height));
   row_shift_ = device.upload(shift);
   motion_ = cl::Buffer(device.context(), CL_MEM_READ_ONLY, 16);
   motion_capacity_ = 16;

@@ -30,7 +30,7 @@ std::vector<double> reference_pass(const Scene& scene, const std::vector<Spatial
   const Rect r = region_or_frame(scene, region);
   std::vector<double> out(static_cast<std::size_t>(r.width) * r.height * channels, 0.0);
   for (int j = r.y; j < r.y + r.height; ++j) {
-    const double t = time + rolling_shutter * ((j + 0.5) / scene.height - 0.5);
+    const double t = time + rolling_shutter_shift(rolling_shutter, j, scene.height);
     for (int i = r.x; i < r.x + r.width; ++i) {
       double* px =
           out.data() + (static_cast<std::size_t>(j - r.y) * r.width + (i - r.x)) * channels;

@@ -124,9 +124,7 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
   // A rolling shutter evaluates frame row y at each pass's time plus
   // shift(y); tile row tr's rows see shifts in [shift_lo[tr], shift_hi[tr]],
   // and the objects are evaluated at times in [tmin + lo_all, tmax + hi_all].
-  auto shift = [&](int y) {
-    return rolling_shutter * ((static_cast<double>(y) + 0.5) / static_cast<double>(scene.height) - 0.5);
-  };
+  auto shift = [&](int y) { return rolling_shutter_shift(rolling_shutter, y, scene.height); };
   std::vector<double> shift_lo(static_cast<std::size_t>(tb.rows), 0.0), shift_hi(shift_lo);
   double lo_all = 0, hi_all = 0;
   if (rolling_shutter != 0) {
@@ -161,9 +159,11 @@ TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,
   std::vector<std::vector<TileEntry>> hits(scene.objects.size());
   std::vector<double> lo(ntiles, kInf), hi(ntiles, -kInf);
   std::vector<std::int32_t> touched;
-  const int steps = emax > emin ? static_cast<int>(std::min<std::size_t>(
-                                       rolling_shutter != 0 ? 64 : times.size(), 64))
-                                 : 1;
+  // 64 steps, or one per pass when there are fewer (a rolling shutter spreads
+  // the evaluation times even for one pass).
+  const int steps = emax <= emin            ? 1
+                    : rolling_shutter != 0 ? 64
+                                           : static_cast<int>(std::min<std::size_t>(times.size(), 64));
   for (std::int32_t i = 0; i < nobj; ++i) {
     const SceneObject& o = scene.objects[static_cast<std::size_t>(i)];
     std::vector<TileEntry>& h = hits[static_cast<std::size_t>(i)];

@@ -34,6 +34,15 @@ struct ScheduleOptions {
   double shutter_offset = 0;
 };
 
+// A rolling shutter of readout time `readout` (frames, --rolling-shutter D):
+// row y of a frame `height` rows high is exposed D ((y + 1/2)/height - 1/2)
+// frames after each pass's time (top rows first; 0 in the middle). Every
+// path computes a row's time with this, in double (kernels/exact.cl repeats
+// the same arithmetic).
+inline double rolling_shutter_shift(double readout, int y, int height) {
+  return readout * ((static_cast<double>(y) + 0.5) / static_cast<double>(height) - 0.5);
+}
+
 // The largest --samples accepted (N passes take 32 bytes each).
 inline constexpr std::int64_t kMaxSamples = 10'000'000;
 
