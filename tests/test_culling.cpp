@@ -118,8 +118,7 @@ void expect_no_pass_outside_its_interval(double D, std::uint64_t seed) {
       passes.push_back({(u(rng) - 0.5) * 1.6, 1.0 / 6, joint ? (u(rng) - 0.5) * 3 : 0,
                         joint ? (u(rng) - 0.5) * 3 : 0});
     const std::int64_t frame = trial % 3;
-    const TileBounds b = D == 0 ? plan_tile_bounds(scene, frame, passes, reach)
-                                : plan_tile_bounds(scene, frame, passes, reach, {0, 0, w, h}, D);
+    const TileBounds b = plan_tile_bounds(scene, frame, passes, reach, {0, 0, w, h}, D);
     ASSERT_EQ(b.cols, 5);
     ASSERT_EQ(b.rows, 3);
     for (int k = 0; k < b.tiles(); ++k) {

@@ -365,20 +365,20 @@ TEST_F(Tiling, EqualsUntiledWithARollingShutter) {
   const Scene scene = moving_scene();
   for (bool fused : {false, true})
     for (bool cull : {true, false}) {
+      const std::string how = std::string(fused ? " fused" : "") + (cull ? "" : " --full");
       RenderOptions o = options("catmull-rom", 8, Weighting::Weighted);
       o.accum.color = ColorFormat::Unorm8;
       o.accum.accum = AccumFormat::Snorm16;
       o.fused = fused;
       o.cull = cull;
       o.rolling_shutter = -1.1;
-      expect_tiled_equals_untiled(device(), scene, o, 1,
-                                  std::string("rolling shutter") + (fused ? " fused" : "") + (cull ? "" : " --full"));
+      expect_tiled_equals_untiled(device(), scene, o, 1, "rolling shutter" + how);
       RenderOptions t = options("gaussian", 4, Weighting::Importance, PointSet::Sobol);
       t.hardware = parse_hardware("tbuffer:4");
       t.fused = fused;
       t.cull = cull;
       t.rolling_shutter = 0.7;
-      expect_tiled_equals_untiled(device(), scene, t, 2, std::string("rolling shutter, tbuffer:4") + (fused ? " fused" : ""));
+      expect_tiled_equals_untiled(device(), scene, t, 2, "rolling shutter, tbuffer:4" + how);
     }
 }
 
