@@ -21,7 +21,7 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
                            __global const double* points, __global const float* texels,
                            double bg_r, double bg_g, double bg_b, __global const double* pattern,
                            int pattern_size, __global const double* knots,
-                           __global const double* coeffs, int pieces, int degree, double centre,
+                           __global const double* coeffs, int pieces, double centre,
                            double t0, double t1, double rolling, int width, int height, int origin_x,
                            int origin_y, int frame_height, long budget,
                            __global double* out, __global int* events_sum,
@@ -36,7 +36,6 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
   F.knots = knots;
   F.coeffs = coeffs;
   F.pieces = pieces;
-  F.degree = degree;
   ExactRgb bg;
   bg.r = bg_r, bg.g = bg_g, bg.b = bg_b;
   ExactPixelCount count;

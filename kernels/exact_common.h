@@ -131,36 +131,42 @@ typedef struct ExactBudget {
 } ExactBudget;
 
 /* The signed CDF of the temporal filter as a piecewise polynomial: piece k on
- * [knots[k], knots[k+1]], coefficients (lowest power first) in t - knots[k];
- * 0 below the first knot, the end value above the last. */
+ * [knots[k], knots[k+1]], EXACT_CDF_DEGREE + 1 coefficients (lowest power
+ * first) in t - knots[k]; 0 below the first knot, the end value above the
+ * last. A piece of lower degree is padded with zeros above its own terms:
+ * Horner then carries 0 exactly until the piece's leading coefficient, so
+ * the value is the one of the piece's own degree, bit for bit, and one
+ * unrolled evaluation serves every filter. */
+#define EXACT_CDF_DEGREE 7
 typedef struct ExactCdf {
   EXACT_GLOBAL const double* knots;
   EXACT_GLOBAL const double* coeffs;
   int pieces;
-  int degree;
 } ExactCdf;
+
+EXACT_FN double exact_cdf_piece(const ExactCdf* F, int k, double x) {
+  EXACT_GLOBAL const double* c = F->coeffs + k * (EXACT_CDF_DEGREE + 1);
+  double v = c[7];
+  v = v * x + c[6];
+  v = v * x + c[5];
+  v = v * x + c[4];
+  v = v * x + c[3];
+  v = v * x + c[2];
+  v = v * x + c[1];
+  return v * x + c[0];
+}
 
 EXACT_FN double exact_cdf(const ExactCdf* F, double t) {
   if (F->pieces < 1 || !(t >= F->knots[0])) return 0.0;
-  int k;
-  double x;
-  if (t >= F->knots[F->pieces]) {
-    k = F->pieces - 1;
-    x = F->knots[F->pieces] - F->knots[k];
-  } else {
-    int lo = 0, hi = F->pieces - 1;
-    while (lo < hi) {
-      const int mid = (lo + hi + 1) / 2;
-      if (F->knots[mid] <= t) lo = mid;
-      else hi = mid - 1;
-    }
-    k = lo;
-    x = t - F->knots[k];
+  if (t >= F->knots[F->pieces])
+    return exact_cdf_piece(F, F->pieces - 1, F->knots[F->pieces] - F->knots[F->pieces - 1]);
+  int lo = 0, hi = F->pieces - 1;
+  while (lo < hi) {
+    const int mid = (lo + hi + 1) / 2;
+    if (F->knots[mid] <= t) lo = mid;
+    else hi = mid - 1;
   }
-  EXACT_GLOBAL const double* c = F->coeffs + k * (F->degree + 1);
-  double v = c[F->degree];
-  for (int j = F->degree - 1; j >= 0; --j) v = v * x + c[j];
-  return v;
+  return exact_cdf_piece(F, lo, t - F->knots[lo]);
 }
 
 /* The same for times that only increase: *piece starts at 0 and moves
@@ -171,11 +177,7 @@ EXACT_FN double exact_cdf_forward(const ExactCdf* F, double t, int* piece) {
   int k = *piece;
   while (k + 1 < F->pieces && F->knots[k + 1] <= t) ++k;
   *piece = k;
-  const double x = t - F->knots[k];
-  EXACT_GLOBAL const double* c = F->coeffs + k * (F->degree + 1);
-  double v = c[F->degree];
-  for (int j = F->degree - 1; j >= 0; --j) v = v * x + c[j];
-  return v;
+  return exact_cdf_piece(F, k, t - F->knots[k]);
 }
 
 typedef struct ExactRgb {

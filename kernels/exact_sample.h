@@ -134,6 +134,32 @@ EXACT_FN int exact_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0;
 }
 
+/* Whether the type sweeps edge e itself (its direction, 1 or -1, or 0), and
+ * the time its sweep reaches a level. */
+EXACT_FN int exact_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                              double y) {
+  switch (o->type) {
+#define EXACT_CASE(id, name, ...) \
+  case id:                   \
+    return name##_edge_sweep(o, data, e, x, y);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return 0;
+}
+
+EXACT_FN double exact_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                double x, double y, double level) {
+  switch (o->type) {
+#define EXACT_CASE(id, name, ...) \
+  case id:                   \
+    return name##_edge_root(o, data, e, x, y, level);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return EXACT_NONE;
+}
+
 EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                           double t, ExactRgb* c) {
   switch (o->type) {
@@ -197,6 +223,158 @@ EXACT_FN double exact_next_crossing(EXACT_GLOBAL const ExactObject* o, ExactData
   return EXACT_NONE;
 }
 
+/* The sweep of an edge that is a quadratic in t (exact_edge_poly) or that
+ * its type sweeps itself (exact_edge_sweep: monotone over the window, the
+ * roots its own), used for every such edge while a sample's edges fit the
+ * cache. On each side of its vertex g is monotone, so it meets its levels
+ * there one after another, in order: after crossing level n the next
+ * crossing is level n + 1 going up (n - 1 going down), and past the vertex g
+ * runs back from the level it did not reach to the last one it crossed. The
+ * state keeps that index, so an event costs one root instead of a search
+ * for the nearest levels. Which of two levels comes first is decided by
+ * where their roots lie, never by g at a crossing time (which rounding may
+ * put on either side of the level just crossed). */
+typedef struct ExactStep {
+  double c[3];     /* g(t) = c[0] + c[1] t + c[2] t^2 */
+  double inv_b;    /* 1 / c[1], for the root of a linear g */
+  double end;      /* where the current monotone piece ends: the vertex or t1 */
+  double t1;       /* the window's end */
+  double period;   /* levels lv[j] + q period for every integer q, or (0) just lv[] */
+  double lv[4];    /* the distinct levels in one period, ascending, within [lv[0], lv[0] + period) */
+  double q;        /* the next level: lv[j] + q period (q = 0 without a period) */
+  int j;           /* its index in lv; -1 or count: beyond the last level of a non-periodic set */
+  int count;
+  int up;          /* g increases on the current piece */
+  int right;       /* the current piece lies right of the vertex (or g is linear) */
+  int turns;       /* another piece follows this one, from the vertex to t1 */
+  int own;         /* the type gives the roots (exact_edge_root), not the quadratic c */
+} ExactStep;
+
+/* The next level in the direction of S->up (dir 1) or back against it (-1). */
+EXACT_FN void exact_step_move(ExactStep* S, int dir) {
+  S->j += S->up ? dir : -dir;
+  if (S->period > 0.0) {
+    if (S->j >= S->count) S->j = 0, S->q += 1.0;
+    else if (S->j < 0) S->j = S->count - 1, S->q -= 1.0;
+  }
+}
+
+/* Sets S's next level to the first one at or beyond g in the direction of
+ * S->up, with a margin of rounding behind g (a level that g has passed
+ * already is then skipped by its root). */
+EXACT_FN void exact_step_first(ExactStep* S, double g) {
+  const double m = 1e-12 * (1.0 + fabs(g));
+  S->q = 0.0;
+  if (S->period > 0.0) {
+    const double x = S->up ? g - m : g + m;
+    double best = 0.0;
+    for (int j = 0; j < S->count; ++j) {
+      const double k = S->up ? ceil((x - S->lv[j]) / S->period) : floor((x - S->lv[j]) / S->period);
+      const double v = S->lv[j] + S->period * k;
+      if (j == 0 || (S->up ? v < best : v > best)) best = v, S->j = j, S->q = k;
+    }
+  } else if (S->up) {
+    S->j = 0;
+    while (S->j < S->count && S->lv[S->j] < g - m) ++S->j;
+  } else {
+    S->j = S->count - 1;
+    while (S->j >= 0 && S->lv[S->j] > g + m) --S->j;
+  }
+}
+
+/* The root of g(t) = level on the current piece's side of the vertex, or
+ * EXACT_NONE when g does not reach the level there. */
+EXACT_FN double exact_step_root(const ExactStep* S, double level) {
+  const double a = S->c[2], b = S->c[1], k = S->c[0] - level;
+  if (a == 0.0) return -k * S->inv_b;
+  const double disc = b * b - 4.0 * a * k;
+  if (disc < 0.0) return EXACT_NONE;
+  const double q = -0.5 * (b + (b >= 0.0 ? sqrt(disc) : -sqrt(disc)));
+  const double r0 = q / a, r1 = q != 0.0 ? k / q : r0;
+  return S->right ? fmax(r0, r1) : fmin(r0, r1);
+}
+
+/* Sets up the sweep of edge e over [t0, t1] where it is a quadratic in t
+ * (returns 1), or returns 0. */
+EXACT_FN int exact_step_init(ExactStep* S, EXACT_GLOBAL const ExactObject* o, ExactData data,
+                             int e, double x, double y, double t0, double t1) {
+  S->own = 0;
+  if (!exact_edge_poly(o, data, e, x, y, S->c)) {
+    const int dir = exact_edge_sweep(o, data, e, x, y);
+    if (!dir) return 0;
+    /* g is monotone over the window: one piece, in the type's direction
+     * (c[1], standing for g's slope), from g(t0) (c[0]) */
+    S->own = 1;
+    S->c[0] = exact_edge(o, data, e, x, y, t0);
+    S->c[1] = dir;
+    S->c[2] = 0.0;
+  }
+  const ExactLevels L = exact_edge_levels(o, e, x, y);
+  S->period = L.period;
+  S->t1 = t1;
+  /* The levels of one period, reduced into [0, period), in ascending order,
+   * those that coincide (to rounding) once. */
+  S->count = 0;
+  for (int j = 0; j < L.count; ++j) {
+    double v = L.offsets[j];
+    if (L.period > 0.0) v -= L.period * floor(v / L.period);
+    int at = S->count;
+    while (at > 0 && S->lv[at - 1] > v) --at;
+    const double same = 1e-12 * (1.0 + fabs(v));
+    if ((at > 0 && v - S->lv[at - 1] <= same) || (at < S->count && S->lv[at] - v <= same))
+      continue;
+    for (int q = S->count; q > at; --q) S->lv[q] = S->lv[q - 1];
+    S->lv[at] = v;
+    ++S->count;
+  }
+  if (L.period > 0.0 && S->count > 1 &&
+      S->lv[0] + L.period - S->lv[S->count - 1] <= 1e-12 * (1.0 + fabs(S->lv[0] + L.period)))
+    --S->count; /* the last level is the next period's first */
+  const double a = S->c[2], b = S->c[1];
+  const double tv = a != 0.0 ? -b / (2.0 * a) : EXACT_NONE;
+  S->inv_b = b != 0.0 ? 1.0 / b : 0.0;
+  S->turns = tv > t0 && tv < t1;
+  S->right = a == 0.0 || tv <= t0;
+  S->end = S->turns ? tv : t1;
+  /* Increasing on the right of a vertex where a > 0 and on its left where a < 0. */
+  S->up = a == 0.0 ? b > 0.0 : (S->right ? a > 0.0 : a < 0.0);
+  if (a == 0.0 && b == 0.0) S->count = 0; /* constant: it crosses nothing */
+  exact_step_first(S, S->own ? S->c[0] : S->c[0] + t0 * (S->c[1] + t0 * S->c[2]));
+  return 1;
+}
+
+/* The next crossing of S after `from` (the time of the sweep), or
+ * EXACT_NONE; the state moves past it. Each level tried costs a visit of the
+ * budget. */
+EXACT_FN double exact_step_next(ExactStep* S, EXACT_GLOBAL const ExactObject* o, ExactData data,
+                                int e, double x, double y, double from, ExactBudget* budget) {
+  while (S->count > 0) {
+    if (--budget->visits < 0) return EXACT_NONE;
+    double r = EXACT_NONE;
+    if (S->j >= 0 && S->j < S->count) {
+      const double level = S->lv[S->j] + S->period * S->q;
+      r = S->own ? exact_edge_root(o, data, e, x, y, level) : exact_step_root(S, level);
+    }
+    if (r <= from) { /* passed already (or now, with another edge): the next one */
+      exact_step_move(S, 1);
+      continue;
+    }
+    if (r <= S->end) {
+      exact_step_move(S, 1);
+      return r;
+    }
+    if (!S->turns) return EXACT_NONE;
+    /* g turns before reaching this level: from the vertex it runs back
+     * through the levels it crossed, starting with the last one. */
+    S->turns = 0;
+    S->right = 1;
+    S->end = S->t1;
+    exact_step_move(S, -1);
+    S->up = !S->up;
+  }
+  return EXACT_NONE;
+}
+
 /* The scene's colour at (x, y) and time t. */
 EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_objects,
                               ExactData data, ExactRgb background, double x, double y, double t) {
@@ -238,19 +416,28 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
   double Fa = exact_cdf_forward(F, t0 - centre, &piece);
   /* Each edge's next crossing, kept until the sweep reaches it (an edge
    * crosses nothing before it): at an event only the edges that fired are
-   * searched again. Scenes with more edges than the cache search every edge
-   * at every event. */
+   * searched again, a quadratic edge by stepping to its next level. Scenes
+   * with more edges than the cache search every edge at every event. */
   double cache[EXACT_CACHE];
+  ExactStep steps[EXACT_CACHE]; /* the sweep of each quadratic edge */
+  int stepped[EXACT_CACHE];
+  int owner[EXACT_CACHE], which[EXACT_CACHE]; /* each cached edge's object and its number there */
   int edges_total = 0;
   for (int i = 0; i < num_objects; ++i) edges_total += exact_edge_count(objects + i);
   const int cached = edges_total <= EXACT_CACHE;
   if (cached) {
     int k = 0;
-    for (int i = 0; i < num_objects && !count->overflow; ++i)
-      for (int e = 0; e < exact_edge_count(objects + i); ++e, ++k) {
-        cache[k] = exact_next_crossing(objects + i, data, e, x, y, t0, t1, &budget);
-        if (budget.visits < 0) count->overflow = 1 + i;
-      }
+    for (int i = 0; i < num_objects; ++i) {
+      const int edges = exact_edge_count(objects + i);
+      for (int e = 0; e < edges; ++e, ++k) owner[k] = i, which[k] = e;
+    }
+    for (k = 0; k < edges_total && !count->overflow; ++k) {
+      EXACT_GLOBAL const ExactObject* o = objects + owner[k];
+      stepped[k] = exact_step_init(&steps[k], o, data, which[k], x, y, t0, t1);
+      cache[k] = stepped[k] ? exact_step_next(&steps[k], o, data, which[k], x, y, t0, &budget)
+                            : exact_next_crossing(o, data, which[k], x, y, t0, t1, &budget);
+      if (budget.visits < 0) count->overflow = 1 + owner[k];
+    }
   }
   while (t < t1 && !count->overflow) {
     double next = t1;
@@ -282,13 +469,13 @@ EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_
     Fa = Fb;
     t = next;
     if (cached && t < t1) {
-      int k = 0;
-      for (int i = 0; i < num_objects && !count->overflow; ++i)
-        for (int e = 0; e < exact_edge_count(objects + i); ++e, ++k)
-          if (cache[k] <= t) {
-            cache[k] = exact_next_crossing(objects + i, data, e, x, y, t, t1, &budget);
-            if (budget.visits < 0) count->overflow = 1 + i;
-          }
+      for (int k = 0; k < edges_total && !count->overflow; ++k)
+        if (cache[k] <= t) {
+          EXACT_GLOBAL const ExactObject* o = objects + owner[k];
+          cache[k] = stepped[k] ? exact_step_next(&steps[k], o, data, which[k], x, y, t, &budget)
+                                : exact_next_crossing(o, data, which[k], x, y, t, t1, &budget);
+          if (budget.visits < 0) count->overflow = 1 + owner[k];
+        }
     }
   }
   return sum;

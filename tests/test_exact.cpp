@@ -327,6 +327,60 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
   }
 }
 
+// A star at constant velocity sweeps its rays itself (star_edge_sweep): the
+// same check on random stars, points on either side of the centre's line of
+// motion (the angle turns either way) and close to it (where it turns fast).
+TEST(ExactEvents, NoColourChangeIsMissedByAStarsOwnSweep) {
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int segments = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Motion m;
+    m.velocity = {8 * u(rng), 8 * u(rng)};
+    SceneObject o = testing::star({8 + 2 * u(rng), 8 + 2 * u(rng)}, 7, 1 + trial % 40, m);
+    o.angle = u(rng);
+    const Scene s = testing::scene(16, 16, {o});
+    for (int q = 0; q < 25; ++q) {
+      double x = 8 + 7 * u(rng), y = 8 + 7 * u(rng);
+      if (q % 5 == 0) {  // within 0.05 px of the line the centre moves along
+        const double len = std::hypot(m.velocity.x, m.velocity.y), off = 0.05 * u(rng);
+        x = o.position.x + 4 * u(rng) * m.velocity.x / len - off * m.velocity.y / len;
+        y = o.position.y + 4 * u(rng) * m.velocity.y / len + off * m.velocity.x / len;
+      }
+      const std::vector<double> ev = reference_exact_events(s, x, y, -1.5, 1.5);
+      double a = -1.5;
+      for (double b : ev) {
+        ++segments;
+        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
+        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
+          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
+          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
+              << "trial " << trial << " spokes " << 1 + trial % 40 << " point (" << x << ", " << y
+              << ") segment [" << a << ", " << b << "] t " << t;
+        }
+        a = b;
+      }
+    }
+  }
+  RecordProperty("segments", segments);
+}
+
+// A slat edge lies on the sample exactly as the window opens: the sweep
+// passes that level (its root is the window's start) and follows the next
+// ones, rather than taking the edge for one that crosses nothing more.
+TEST(ExactEvents, AnEdgeOnTheSampleAsTheWindowOpensIsPassedNotFollowedToTheEnd) {
+  // local x = 0.5 - (2 + 3t): 0 at t = -1/2, then the slats' edges -2 at
+  // t = 1/6 and -4 at t = 5/6
+  const Scene s = testing::scene(1, 1, {testing::fence(4, 0.5, {2, 0}, testing::velocity(3, 0))});
+  std::vector<double> ev;
+  for (double t : reference_exact_events(s, 0.5, 0.5, -0.5, 1.0))
+    if (t > -0.5 + 1e-9) ev.push_back(t);  // a crossing a rounding after the start weighs nothing
+  ASSERT_EQ(ev.size(), 3u);
+  EXPECT_NEAR(ev[0], 1.0 / 6, 1e-12);
+  EXPECT_NEAR(ev[1], 5.0 / 6, 1e-12);
+  EXPECT_EQ(ev[2], 1.0);
+}
+
 // Inside the bound the events are enumerated (a fence at 500 slats per frame
 // under the Gaussian crosses a sample about 3000 times); past it the render
 // stops with InputError naming the object, never a wrong image.

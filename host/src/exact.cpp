@@ -29,6 +29,22 @@ Window window_of(const Filter& f, const ExactFrameSpec& s) {
 }
 
 
+// tabulate_cdf's table with every piece padded to EXACT_CDF_DEGREE (zeros
+// above its own terms), the layout exact_cdf_piece evaluates.
+PiecewisePolynomial exact_cdf_table(const Filter& f) {
+  PiecewisePolynomial p = tabulate_cdf(f);
+  if (p.degree > EXACT_CDF_DEGREE)
+    throw std::logic_error("exact_cdf_table: a CDF piece above degree " +
+                           std::to_string(EXACT_CDF_DEGREE));
+  std::vector<double> padded(p.pieces() * (EXACT_CDF_DEGREE + 1), 0.0);
+  for (std::size_t k = 0; k < p.pieces(); ++k)
+    std::copy_n(p.coeffs.begin() + static_cast<std::ptrdiff_t>(k * (p.degree + 1)), p.degree + 1,
+                padded.begin() + static_cast<std::ptrdiff_t>(k * (EXACT_CDF_DEGREE + 1)));
+  p.coeffs = std::move(padded);
+  p.degree = EXACT_CDF_DEGREE;
+  return p;
+}
+
 std::vector<double> flat_pattern(const std::vector<SpatialSample>& pattern) {
   std::vector<double> p;
   for (const SpatialSample& s : pattern) p.insert(p.end(), {s.dx, s.dy, s.weight});
@@ -77,12 +93,11 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     std::optional<Rect> region) {
   const Rect r = region.value_or(Rect{0, 0, scene.width, scene.height});
   const ExactScene es = pack_exact_scene(scene);
-  const PiecewisePolynomial cdf = tabulate_cdf(filter);
+  const PiecewisePolynomial cdf = exact_cdf_table(filter);
   ExactCdf F;
   F.knots = cdf.knots.data();
   F.coeffs = cdf.coeffs.data();
   F.pieces = static_cast<int>(cdf.pieces());
-  F.degree = cdf.degree;
   const ExactData data{es.points.data(), es.texels.data()};
   const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
   const Window w = window_of(filter, spec);
@@ -125,7 +140,7 @@ std::vector<double> reference_exact_events(const Scene& scene, double x, double 
                                            double t1) {
   const ExactScene es = pack_exact_scene(scene);
   const ExactData data{es.points.data(), es.texels.data()};
-  const ExactCdf none{nullptr, nullptr, 0, 0};  // the weights do not matter here
+  const ExactCdf none{nullptr, nullptr, 0};  // the weights do not matter here
   std::vector<double> trace(1 << 16);
   ExactCount count;
   exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, ExactRgb{0, 0, 0},
@@ -174,9 +189,8 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
   const ExactScene es = pack_exact_scene(scene);
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
   num_objects_ = static_cast<int>(es.objects.size());
-  const PiecewisePolynomial cdf = tabulate_cdf(*filter_);
+  const PiecewisePolynomial cdf = exact_cdf_table(*filter_);
   cdf_pieces_ = static_cast<int>(cdf.pieces());
-  cdf_degree_ = cdf.degree;
   program_ = device.program(kernel_files(), "-DCHANNELS=" + std::to_string(channels));
   kernel_ = cl::Kernel(program_, "exact_render");
   objects_ = device.upload(es.objects);
@@ -208,7 +222,6 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   kernel_.setArg(a++, knots_);
   kernel_.setArg(a++, coeffs_);
   kernel_.setArg(a++, static_cast<cl_int>(cdf_pieces_));
-  kernel_.setArg(a++, static_cast<cl_int>(cdf_degree_));
   kernel_.setArg(a++, w.centre);
   kernel_.setArg(a++, w.t0);
   kernel_.setArg(a++, w.t1);

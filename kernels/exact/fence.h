@@ -32,8 +32,18 @@ EXACT_FN int fence_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0; /* no closed form beyond fence_edge_poly */
 }
 
+EXACT_FN int fence_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                             double y) {
+  return 0; /* no sweep of its own beyond fence_edge_poly */
+}
+
+EXACT_FN double fence_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                               double y, double level) {
+  return EXACT_NONE;
+}
+
 EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                           double t, ExactRgb* c) {
-  const double s = exact_local_x(exact_frame(o, x, y, t)) / o->param[0];
+  const double s = exact_local_x(exact_frame(o, x, y, t)) * o->param[2]; /* 1 / period */
   if (s - floor(s) < o->param[1]) *c = exact_object_color(o);
 }

@@ -30,6 +30,16 @@ EXACT_FN int image_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0; /* no closed form beyond image_edge_poly */
 }
 
+EXACT_FN int image_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                             double y) {
+  return 0; /* no sweep of its own beyond image_edge_poly */
+}
+
+EXACT_FN double image_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                               double y, double level) {
+  return EXACT_NONE;
+}
+
 EXACT_FN void image_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                           double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);

@@ -72,6 +72,40 @@ EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, i
   return 1;
 }
 
+/* A star that moves at constant velocity without turning sweeps edge 1
+ * itself: seen from the point, its centre moves along a line, so the polar
+ * angle of p - c(t) turns one way only (the sign of cross(p - c, v), the
+ * same at every t) and u meets its levels in order. Level m / 2 is the ray
+ * at polar angle 2 pi angle + m pi / spokes, whose direction the host
+ * tabulated (data.points from o->first, m mod 2 spokes): the point crosses
+ * that ray's line once, at a root of a linear function, and reaches the ray
+ * only if the centre is then behind it. Returns the direction of u (1 up,
+ * -1 down) or 0 (the closed form, star_edge_next, serves the others, and a
+ * point on the centre's line of motion, whose angle jumps as it passes). */
+EXACT_FN int star_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                             double y) {
+  if (e != 1 || o->omega != 0.0 || o->alpha != 0.0 || exact_at_rest(o) || o->acc[0] != 0.0 ||
+      o->acc[1] != 0.0)
+    return 0;
+  /* d theta / dt has the sign of cross(w, -v), w = p - c(t); the v t terms cancel. */
+  const double turn = (y - o->pos[1]) * o->vel[0] - (x - o->pos[0]) * o->vel[1];
+  return turn > 0.0 ? 1 : (turn < 0.0 ? -1 : 0);
+}
+
+EXACT_FN double star_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                               double y, double level) {
+  const double rays = 2.0 * o->spokes;
+  const double m = 2.0 * level; /* a whole number: the levels are the multiples of 1/2 */
+  const int k = (int)(m - rays * floor(m / rays));
+  EXACT_GLOBAL const double* d = data.points + 2 * (o->first + k);
+  const double dx = x - o->pos[0], dy = y - o->pos[1];
+  /* the point's side of the ray's line, d.y dx(t) - d.x dy(t), linear in t */
+  const double c0 = d[1] * dx - d[0] * dy, c1 = d[0] * o->vel[1] - d[1] * o->vel[0];
+  if (c1 == 0.0) return EXACT_NONE;
+  const double r = -c0 / c1;
+  return d[0] * (dx - o->vel[0] * r) + d[1] * (dy - o->vel[1] * r) > 0.0 ? r : EXACT_NONE;
+}
+
 EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                          double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);

@@ -97,7 +97,7 @@ class ExactIntegrator final : public Integrator {
   Rect region_;
   double background_[3] = {0, 0, 0};
   int num_objects_ = 0;
-  int cdf_pieces_ = 0, cdf_degree_ = 0;
+  int cdf_pieces_ = 0;
   cl::Program program_;
   cl::Kernel kernel_;
   cl::Buffer objects_, points_, texels_, pattern_, knots_, coeffs_, out_, events_sum_,

@@ -45,6 +45,7 @@ Coverage Fence::cover(double dx, double dy, double angle) const {
 void Fence::pack_exact(ExactObject& r, ExactScene&) const {
   r.param[0] = period;
   r.param[1] = duty;
+  r.param[2] = 1.0 / period;
 }
 
 // Slats repeat across the whole plane.

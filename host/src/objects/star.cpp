@@ -36,9 +36,17 @@ Coverage Star::cover(double dx, double dy, double angle) const {
   return {r <= radius && frac((std::atan2(dy, dx) / kTwoPi - angle) * spokes) < 0.5};
 }
 
-void Star::pack_exact(ExactObject& r, ExactScene&) const {
+// The directions of the 2 spokes rays between sectors, at polar angles
+// 2 pi angle + k pi / spokes, for star_edge_root (kernels/exact/star.h).
+void Star::pack_exact(ExactObject& r, ExactScene& scene) const {
   r.param[0] = radius;
   r.spokes = spokes;
+  r.first = static_cast<int>(scene.points.size() / 2);
+  for (int k = 0; k < 2 * spokes; ++k) {
+    const double phi = 2.0 * M_PI * r.angle + M_PI * k / spokes;
+    scene.points.push_back(std::cos(phi));
+    scene.points.push_back(std::sin(phi));
+  }
 }
 
 Box Star::bounds() const { return {-radius, -radius, radius, radius}; }
