@@ -15,15 +15,31 @@
 #ifndef ACCUMCL_EXACT_COMMON_H
 #define ACCUMCL_EXACT_COMMON_H
 
+/* In OpenCL every helper is inlined into the sweep of one sample (PoCL
+ * otherwise calls each one, measured 20% slower for a fence), and that
+ * sweep, exact_sample, is called: inlined into the kernel, its private
+ * arrays were kept for every work-item of PoCL's work-group at once, which
+ * overran the thread's stack. */
 #ifdef __OPENCL_C_VERSION__
-#define EXACT_FN inline
+#define EXACT_FN inline __attribute__((always_inline))
+#define EXACT_SWEEP_FN __attribute__((noinline))
 #define EXACT_GLOBAL __global
 #else
 #define EXACT_FN static inline
+#define EXACT_SWEEP_FN static
 #define EXACT_GLOBAL
 #endif
 
 EXACT_FN int exact_mini(int a, int b) { return a < b ? a : b; }
+
+/* s - floor(s), in [0, 1), through a conversion to a whole number: the same
+ * value as floor's (s - trunc(s) is exact, and adding 1 to a negative one
+ * rounds s - floor(s) once), in fewer steps. Beyond 2^52 every s is whole. */
+EXACT_FN double exact_frac(double s) {
+  if (!(fabs(s) < 4503599627370496.0)) return s - s;
+  const double f = s - (double)(long)s;
+  return f < 0.0 ? f + 1.0 : f;
+}
 
 #define EXACT_TWO_PI 6.283185307179586476925286766559
 /* Width below which a bracket is not split again (frames). */

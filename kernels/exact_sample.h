@@ -240,7 +240,7 @@ typedef struct ExactStep {
   double end;      /* where the current monotone piece ends: the vertex or t1 */
   double t1;       /* the window's end */
   double period;   /* levels lv[j] + q period for every integer q, or (0) just lv[] */
-  double lv[4];    /* the distinct levels in one period, ascending, within [lv[0], lv[0] + period) */
+  double lv[4];    /* the distinct levels, ascending (of one period: reduced into [0, period)) */
   double q;        /* the next level: lv[j] + q period (q = 0 without a period) */
   int j;           /* its index in lv; -1 or count: beyond the last level of a non-periodic set */
   int count;
@@ -395,7 +395,7 @@ typedef struct ExactCount {
 /* The filtered colour at (x, y): the filter F centred at `centre` (absolute
  * frames), support [centre - R, centre + R] = [t0, t1]. With `trace`, the
  * end of each segment is written there too (at most trace_capacity). */
-EXACT_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_objects,
+EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, int num_objects,
                                ExactData data, ExactRgb background, const ExactCdf* F,
                                double centre, double t0, double t1, double x, double y,
                                long budget_visits, ExactCount* count, double* trace,

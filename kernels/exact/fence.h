@@ -45,5 +45,5 @@ EXACT_FN double fence_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData dat
 EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                           double t, ExactRgb* c) {
   const double s = exact_local_x(exact_frame(o, x, y, t)) * o->param[2]; /* 1 / period */
-  if (s - floor(s) < o->param[1]) *c = exact_object_color(o);
+  if (exact_frac(s) < o->param[1]) *c = exact_object_color(o);
 }

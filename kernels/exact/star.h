@@ -111,5 +111,5 @@ EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, doub
   const ExactFrame f = exact_frame(o, x, y, t);
   if (sqrt(f.dx * f.dx + f.dy * f.dy) > o->param[0]) return;
   const double u = (atan2(f.dy, f.dx) / EXACT_TWO_PI - f.angle) * o->spokes;
-  if (u - floor(u) < 0.5) *c = exact_object_color(o);
+  if (exact_frac(u) < 0.5) *c = exact_object_color(o);
 }

@@ -6,6 +6,17 @@
  * from the spokes in spoke periods, rho = (polar angle / 2 pi - angle) *
  * spokes, with the levels m +- asin(w / 2r) spokes / 2 pi where the point
  * enters and leaves a spoke at its fixed distance r. */
+
+/* The direction of spoke k when the wheel's angle has cosine ca and sine
+ * sa: the host's table of (cos, sin) of 2 pi k / spokes (data.points from
+ * o->first), turned by that angle. */
+EXACT_FN void wheel_spoke(EXACT_GLOBAL const ExactObject* o, ExactData data, int k, double ca,
+                          double sa, double* c, double* s) {
+  EXACT_GLOBAL const double* d = data.points + 2 * (o->first + k);
+  *c = ca * d[0] - sa * d[1];
+  *s = sa * d[0] + ca * d[1];
+}
+
 EXACT_FN int wheel_edge_count(EXACT_GLOBAL const ExactObject* o) {
   return exact_at_rest(o) ? 2 : 1 + 2 * o->spokes;
 }
@@ -47,9 +58,8 @@ EXACT_FN double wheel_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, in
   const ExactFrame f = exact_frame(o, x, y, t);
   if (e == 0) return f.dx * f.dx + f.dy * f.dy;
   if (exact_at_rest(o)) return (atan2(f.dy, f.dx) / EXACT_TWO_PI - f.angle) * o->spokes;
-  const int k = (e - 1) / 2;
-  const double phi = EXACT_TWO_PI * (f.angle + (double)k / o->spokes);
-  const double cp = cos(phi), sp = sin(phi);
+  double cp, sp;
+  wheel_spoke(o, data, (e - 1) / 2, f.ca, f.sa, &cp, &sp);
   return (e - 1) % 2 == 0 ? -f.dx * sp + f.dy * cp : f.dx * cp + f.dy * sp;
 }
 
@@ -71,9 +81,8 @@ EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   }
   if (o->omega != 0.0 || o->alpha != 0.0) return 0;
   /* spoke k's frame is the wheel's turned by k / spokes: rotate the local axes */
-  const int k = (e - 1) / 2;
-  const double phi = EXACT_TWO_PI * (o->angle + (double)k / o->spokes);
-  const double cp = cos(phi), sp = sin(phi);
+  double cp, sp;
+  wheel_spoke(o, data, (e - 1) / 2, o->cos0, o->sin0, &cp, &sp);
   if ((e - 1) % 2 == 0)
     exact_projection_poly(o, x, y, -sp, cp, 0.0, c);  /* across */
   else
@@ -102,10 +111,12 @@ EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, dou
   const double r = sqrt(f.dx * f.dx + f.dy * f.dy);
   if (r > o->param[0]) return;
   int in = r >= o->param[2] || r <= o->param[3];
+  /* the point in the wheel's frame, then against each spoke's direction there */
+  const double lx = exact_local_x(f), ly = exact_local_y(f);
+  EXACT_GLOBAL const double* d = data.points + 2 * o->first;
   for (int k = 0; k < o->spokes && !in; ++k) {
-    const double phi = EXACT_TWO_PI * (f.angle + (double)k / o->spokes);
-    const double along = f.dx * cos(phi) + f.dy * sin(phi);
-    const double across = -f.dx * sin(phi) + f.dy * cos(phi);
+    const double along = lx * d[2 * k] + ly * d[2 * k + 1];
+    const double across = ly * d[2 * k] - lx * d[2 * k + 1];
     in = along >= 0.0 && fabs(across) <= o->param[1];
   }
   if (in) *c = exact_object_color(o);

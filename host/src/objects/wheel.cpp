@@ -46,12 +46,19 @@ Coverage Wheel::cover(double dx, double dy, double angle) const {
   return {in};
 }
 
-void Wheel::pack_exact(ExactObject& r, ExactScene&) const {
+// The spokes' directions in the wheel's own frame, (cos, sin) of 2 pi k /
+// spokes, for kernels/exact/wheel.h.
+void Wheel::pack_exact(ExactObject& r, ExactScene& scene) const {
   r.param[0] = radius;
   r.param[1] = 0.5 * spoke_width;
   r.param[2] = radius - rim_width;
   r.param[3] = hub_radius;
   r.spokes = spokes;
+  r.first = static_cast<int>(scene.points.size() / 2);
+  for (int k = 0; k < spokes; ++k) {
+    scene.points.push_back(std::cos(2.0 * M_PI * k / spokes));
+    scene.points.push_back(std::sin(2.0 * M_PI * k / spokes));
+  }
 }
 
 Box Wheel::bounds() const { return {-radius, -radius, radius, radius}; }
