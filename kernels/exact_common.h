@@ -206,6 +206,12 @@ typedef struct ExactData {
   EXACT_GLOBAL const float* texels;
 } ExactData;
 
+/* What an object's cover may work out once per sample and reuse at every
+ * time of its window (NAME_hint; types that need nothing leave it unset). */
+typedef struct ExactHint {
+  double v[3];
+} ExactHint;
+
 EXACT_FN ExactRgb exact_object_color(EXACT_GLOBAL const ExactObject* o) {
   ExactRgb c;
   c.r = o->color[0];

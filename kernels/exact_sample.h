@@ -134,14 +134,15 @@ EXACT_FN int exact_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 0;
 }
 
-/* Whether the type sweeps edge e itself (its direction, 1 or -1, or 0), and
- * the time its sweep reaches a level. */
+/* Whether the type sweeps edge e itself (its direction, 1 or -1, or 0, and
+ * in *start g(t0) or any value between the same two levels), and the time
+ * its sweep reaches a level. */
 EXACT_FN int exact_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                              double y) {
+                              double y, double t0, double* start) {
   switch (o->type) {
 #define EXACT_CASE(id, name, ...) \
   case id:                   \
-    return name##_edge_sweep(o, data, e, x, y);
+    return name##_edge_sweep(o, data, e, x, y, t0, start);
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
 #undef EXACT_CASE
   }
@@ -160,12 +161,24 @@ EXACT_FN double exact_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData dat
   return EXACT_NONE;
 }
 
-EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                          double t, ExactRgb* c) {
+EXACT_FN void exact_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
+                         ExactHint* h) {
+  switch (o->type) {
+#define EXACT_CASE(id, name, ...)        \
+  case id:                               \
+    name##_hint(o, data, x, y, h);       \
+    break;
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+}
+
+EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* h,
+                          double x, double y, double t, ExactRgb* c) {
   switch (o->type) {
 #define EXACT_CASE(id, name, ...)             \
   case id:                               \
-    name##_cover(o, data, x, y, t, c);   \
+    name##_cover(o, data, h, x, y, t, c);   \
     break;
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
 #undef EXACT_CASE
@@ -300,12 +313,12 @@ EXACT_FN int exact_step_init(ExactStep* S, EXACT_GLOBAL const ExactObject* o, Ex
                              int e, double x, double y, double t0, double t1) {
   S->own = 0;
   if (!exact_edge_poly(o, data, e, x, y, S->c)) {
-    const int dir = exact_edge_sweep(o, data, e, x, y);
+    const int dir = exact_edge_sweep(o, data, e, x, y, t0, &S->c[0]);
     if (!dir) return 0;
     /* g is monotone over the window: one piece, in the type's direction
-     * (c[1], standing for g's slope), from g(t0) (c[0]) */
+     * (c[1], standing for g's slope), from g(t0)'s place among the levels
+     * (c[0]) */
     S->own = 1;
-    S->c[0] = exact_edge(o, data, e, x, y, t0);
     S->c[1] = dir;
     S->c[2] = 0.0;
   }
@@ -375,11 +388,21 @@ EXACT_FN double exact_step_next(ExactStep* S, EXACT_GLOBAL const ExactObject* o,
   return EXACT_NONE;
 }
 
-/* The scene's colour at (x, y) and time t. */
+/* The scene's colour at (x, y) and time t, with each object's hint for
+ * (x, y) from `hints` (or, with none, worked out here). */
 EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_objects,
-                              ExactData data, ExactRgb background, double x, double y, double t) {
+                              ExactData data, const ExactHint* hints, ExactRgb background,
+                              double x, double y, double t) {
   ExactRgb c = background;
-  for (int i = 0; i < num_objects; ++i) exact_cover(objects + i, data, x, y, t, &c);
+  for (int i = 0; i < num_objects; ++i) {
+    if (hints) {
+      exact_cover(objects + i, data, hints + i, x, y, t, &c);
+    } else {
+      ExactHint h;
+      exact_hint(objects + i, data, x, y, &h);
+      exact_cover(objects + i, data, &h, x, y, t, &c);
+    }
+  }
   return c;
 }
 
@@ -409,7 +432,7 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
   count->overflow = 0;
   if (!(t1 > t0)) {  /* the comb: the colour at the centre */
     count->events = 1;
-    return exact_shade(objects, num_objects, data, background, x, y, centre);
+    return exact_shade(objects, num_objects, data, 0, background, x, y, centre);
   }
   double t = t0;
   int piece = 0;
@@ -425,6 +448,9 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
   int edges_total = 0;
   for (int i = 0; i < num_objects; ++i) edges_total += exact_edge_count(objects + i);
   const int cached = edges_total <= EXACT_CACHE;
+  ExactHint hints[EXACT_CACHE]; /* each object's, while they fit */
+  const int hinted = num_objects <= EXACT_CACHE;
+  for (int i = 0; hinted && i < num_objects; ++i) exact_hint(objects + i, data, x, y, hints + i);
   if (cached) {
     int k = 0;
     for (int i = 0; i < num_objects; ++i) {
@@ -458,7 +484,8 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
       }
       if (count->overflow) break;
     }
-    const ExactRgb L = exact_shade(objects, num_objects, data, background, x, y, 0.5 * (t + next));
+    const ExactRgb L = exact_shade(objects, num_objects, data, hinted ? hints : 0, background, x,
+                                   y, 0.5 * (t + next));
     const double Fb = exact_cdf_forward(F, next - centre, &piece);
     const double w = Fb - Fa;
     sum.r += L.r * w;

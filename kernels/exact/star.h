@@ -5,6 +5,27 @@
  * number of periods, so it changes no coverage). */
 EXACT_FN int star_edge_count(EXACT_GLOBAL const ExactObject* o) { return 2; }
 
+/* The sector k in [0, 2 spokes) of a star that does not turn that holds the
+ * direction (dx, dy) from its centre: between its rays k and k + 1
+ * (counterclockwise, ray k at polar angle 2 pi angle + k pi / spokes, from
+ * the host's table at data.points + 2 o->first), found by the sign of the
+ * direction's cross product with the rays: first which half turn from ray 0,
+ * then by halving, every ray of a half within half a turn of the direction.
+ * Covered sectors are the even ones (frac(u) < 1/2). */
+EXACT_FN int star_sector(EXACT_GLOBAL const ExactObject* o, ExactData data, double dx, double dy) {
+  EXACT_GLOBAL const double* d = data.points + 2 * o->first;
+  int lo = 0, hi = o->spokes;
+  if (!(d[0] * dy - d[1] * dx >= 0.0)) lo = o->spokes, hi = 2 * o->spokes;
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    if (d[2 * mid] * dy - d[2 * mid + 1] * dx >= 0.0)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
 EXACT_FN ExactLevels star_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
                                          double y) {
   return e == 0 ? exact_levels1(0.0, o->param[0] * o->param[0]) : exact_levels1(0.5, 0.0);
@@ -83,13 +104,17 @@ EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, i
  * -1 down) or 0 (the closed form, star_edge_next, serves the others, and a
  * point on the centre's line of motion, whose angle jumps as it passes). */
 EXACT_FN int star_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y) {
+                             double y, double t0, double* start) {
   if (e != 1 || o->omega != 0.0 || o->alpha != 0.0 || exact_at_rest(o) || o->acc[0] != 0.0 ||
       o->acc[1] != 0.0)
     return 0;
   /* d theta / dt has the sign of cross(w, -v), w = p - c(t); the v t terms cancel. */
   const double turn = (y - o->pos[1]) * o->vel[0] - (x - o->pos[0]) * o->vel[1];
-  return turn > 0.0 ? 1 : (turn < 0.0 ? -1 : 0);
+  if (turn == 0.0) return 0;
+  /* u(t0) lies between the levels k / 2 and (k + 1) / 2 of its sector k */
+  const double dx = x - (o->pos[0] + o->vel[0] * t0), dy = y - (o->pos[1] + o->vel[1] * t0);
+  *start = 0.5 * (star_sector(o, data, dx, dy) + 0.5);
+  return turn > 0.0 ? 1 : -1;
 }
 
 EXACT_FN double star_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
@@ -106,10 +131,26 @@ EXACT_FN double star_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data
   return d[0] * (dx - o->vel[0] * r) + d[1] * (dy - o->vel[1] * r) > 0.0 ? r : EXACT_NONE;
 }
 
-EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                         double t, ExactRgb* c) {
+EXACT_FN void star_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
+                        ExactHint* hint) {} /* its cover needs none */
+
+EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
+                          const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);
-  if (sqrt(f.dx * f.dx + f.dy * f.dy) > o->param[0]) return;
+  if (f.dx * f.dx + f.dy * f.dy > o->param[0] * o->param[0]) return;
+  if (o->omega == 0.0 && o->alpha == 0.0) {
+    /* by the table, unless the point lies within rounding of a ray, where
+     * the polar angle decides as the reference renderer's test does */
+    const int k = star_sector(o, data, f.dx, f.dy);
+    EXACT_GLOBAL const double* d = data.points + 2 * o->first;
+    const int k1 = k + 1 < 2 * o->spokes ? k + 1 : 0;
+    const double near = 1e-9 * (fabs(f.dx) + fabs(f.dy));
+    if (fabs(d[2 * k] * f.dy - d[2 * k + 1] * f.dx) > near &&
+        fabs(d[2 * k1] * f.dy - d[2 * k1 + 1] * f.dx) > near) {
+      if (k % 2 == 0) *c = exact_object_color(o);
+      return;
+    }
+  }
   const double u = (atan2(f.dy, f.dx) / EXACT_TWO_PI - f.angle) * o->spokes;
   if (exact_frac(u) < 0.5) *c = exact_object_color(o);
 }

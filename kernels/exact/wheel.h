@@ -74,7 +74,8 @@ EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
                              double y, double* c) {
   if (e == 0) return exact_distance2_poly(o, x, y, c);
   if (exact_at_rest(o)) {
-    c[0] = wheel_edge(o, data, 1, x, y, 0.0);
+    /* wheel_edge at t = 0, where the angle is o->angle: no cos, sin to turn by */
+    c[0] = (atan2(y - o->pos[1], x - o->pos[0]) / EXACT_TWO_PI - o->angle) * o->spokes;
     c[1] = -o->omega * o->spokes;
     c[2] = -0.5 * o->alpha * o->spokes;
     return 1;
@@ -96,7 +97,7 @@ EXACT_FN int wheel_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
 }
 
 EXACT_FN int wheel_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y) {
+                             double y, double t0, double* start) {
   return 0; /* no sweep of its own beyond wheel_edge_poly */
 }
 
@@ -105,8 +106,31 @@ EXACT_FN double wheel_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData dat
   return EXACT_NONE;
 }
 
-EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                          double t, ExactRgb* c) {
+/* A wheel at rest (turning only) holds the point at one distance r and
+ * polar angle theta: its hint is theta in turns, the half angle a spoke
+ * covers at r (wheel_half_angle) and r, so that its cover at time t needs
+ * only the wheel's angle then. */
+EXACT_FN void wheel_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
+                         ExactHint* hint) {
+  if (!exact_at_rest(o)) return;
+  const double dx = x - o->pos[0], dy = y - o->pos[1];
+  hint->v[2] = sqrt(dx * dx + dy * dy);
+  hint->v[0] = atan2(dy, dx) / EXACT_TWO_PI;
+  hint->v[1] = wheel_half_angle(o, hint->v[2]);
+}
+
+EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
+                           const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+  if (exact_at_rest(o)) {
+    const double r = hint->v[2];
+    if (r > o->param[0]) return;
+    /* the point's angle from the nearest spoke, in spoke periods */
+    const double rho = exact_frac((hint->v[0] - (o->angle + o->omega * t + 0.5 * o->alpha * t * t)) *
+                                  o->spokes);
+    if (r >= o->param[2] || r <= o->param[3] || fmin(rho, 1.0 - rho) <= hint->v[1])
+      *c = exact_object_color(o);
+    return;
+  }
   const ExactFrame f = exact_frame(o, x, y, t);
   const double r = sqrt(f.dx * f.dx + f.dy * f.dy);
   if (r > o->param[0]) return;

@@ -24,7 +24,8 @@ cat > "$work/wheel.json" <<J
   "motion": { "angular_velocity": 0.1125 } } ] }
 J
 seconds() { sed -n 's/.* in \([0-9.]*\) s.*/\1/p'; }
-rms() { oiiotool "$1" "$2" --diff 2>&1 | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'; }
+# oiiotool --diff exits non-zero when the images differ: only its figure counts.
+rms() { { oiiotool "$1" "$2" --diff 2>&1 || true; } | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'; }
 below() { awk -v a="$1" 'BEGIN { exit !(a < 1e-4) }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 printf "%-6s %-14s %-12s %9s %12s %s\n" scene filter path seconds "rms vs exact" "events/sample"
