@@ -207,9 +207,13 @@ typedef struct ExactData {
 } ExactData;
 
 /* What an object's cover may work out once per sample and reuse at every
- * time of its window (NAME_hint; types that need nothing leave it unset). */
+ * time of its window (v: NAME_hint's; types that need nothing leave it
+ * unset), and whether the object stays beyond its reach of the sample over
+ * the whole window (absent: then it covers the sample at no time, and its
+ * edges and cover are not visited). */
 typedef struct ExactHint {
   double v[3];
+  int absent;
 } ExactHint;
 
 EXACT_FN ExactRgb exact_object_color(EXACT_GLOBAL const ExactObject* o) {

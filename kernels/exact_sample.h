@@ -396,7 +396,7 @@ EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_o
   ExactRgb c = background;
   for (int i = 0; i < num_objects; ++i) {
     if (hints) {
-      exact_cover(objects + i, data, hints + i, x, y, t, &c);
+      if (!hints[i].absent) exact_cover(objects + i, data, hints + i, x, y, t, &c);
     } else {
       ExactHint h;
       exact_hint(objects + i, data, x, y, &h);
@@ -450,7 +450,12 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
   const int cached = edges_total <= EXACT_CACHE;
   ExactHint hints[EXACT_CACHE]; /* each object's, while they fit */
   const int hinted = num_objects <= EXACT_CACHE;
-  for (int i = 0; hinted && i < num_objects; ++i) exact_hint(objects + i, data, x, y, hints + i);
+  for (int i = 0; hinted && i < num_objects; ++i) {
+    /* dmin bounds the distance from below (to within rounding: the margin) */
+    const double margin = 1e-9 * (1.0 + objects[i].reach);
+    hints[i].absent = exact_rates(objects + i, x, y, t0, t1).dmin > objects[i].reach + margin;
+    if (!hints[i].absent) exact_hint(objects + i, data, x, y, hints + i);
+  }
   if (cached) {
     int k = 0;
     for (int i = 0; i < num_objects; ++i) {
@@ -459,6 +464,10 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
     }
     for (k = 0; k < edges_total && !count->overflow; ++k) {
       EXACT_GLOBAL const ExactObject* o = objects + owner[k];
+      if (hinted && hints[owner[k]].absent) { /* crosses nothing that shows */
+        cache[k] = EXACT_NONE;
+        continue;
+      }
       stepped[k] = exact_step_init(&steps[k], o, data, which[k], x, y, t0, t1);
       cache[k] = stepped[k] ? exact_step_next(&steps[k], o, data, which[k], x, y, t0, &budget)
                             : exact_next_crossing(o, data, which[k], x, y, t0, t1, &budget);
@@ -472,6 +481,7 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
     } else {
       for (int i = 0; i < num_objects && !count->overflow; ++i) {
         EXACT_GLOBAL const ExactObject* o = objects + i;
+        if (hinted && hints[i].absent) continue;
         const int edges = exact_edge_count(o);
         for (int e = 0; e < edges; ++e) {
           const double c = exact_next_crossing(o, data, e, x, y, t, next, &budget);

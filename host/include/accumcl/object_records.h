@@ -133,6 +133,9 @@ typedef struct ExactObject {
   /* fence: period, duty; star: radius; wheel: radius, half spoke width, rim
    * inner radius, hub radius; image: width, height */
   double param[EXACT_PARAMS];
+  /* no point farther than this from the reference point (pos) is ever
+   * covered, at any angle; 1e300 for a type that covers the whole plane */
+  double reach;
 } ExactObject;
 #endif
 

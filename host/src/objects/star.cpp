@@ -40,6 +40,7 @@ Coverage Star::cover(double dx, double dy, double angle) const {
 // 2 pi angle + k pi / spokes, for star_edge_root (kernels/exact/star.h).
 void Star::pack_exact(ExactObject& r, ExactScene& scene) const {
   r.param[0] = radius;
+  r.reach = radius;  // a disc, not its bounding box
   r.spokes = spokes;
   r.first = static_cast<int>(scene.points.size() / 2);
   for (int k = 0; k < 2 * spokes; ++k) {

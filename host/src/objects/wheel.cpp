@@ -50,6 +50,7 @@ Coverage Wheel::cover(double dx, double dy, double angle) const {
 // spokes, for kernels/exact/wheel.h.
 void Wheel::pack_exact(ExactObject& r, ExactScene& scene) const {
   r.param[0] = radius;
+  r.reach = radius;  // a disc, not its bounding box
   r.param[1] = 0.5 * spoke_width;
   r.param[2] = radius - rim_width;
   r.param[3] = hub_radius;

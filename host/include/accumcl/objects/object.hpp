@@ -12,6 +12,7 @@
 //   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;
 //   Coverage cover(double dx, double dy, double angle) const;  the double-precision reference
 //   void pack_exact(ExactObject& r, ExactScene& scene) const;  exact integration's record
+//                                                       (reach: the bounds' farthest corner, unless it sets less)
 //   Box bounds() const;                                 where it can cover anything (tile culling)
 // implemented in host/src/objects/NAME.cpp, plus its kernel function in
 // kernels/objects/NAME.cl. docs/architecture.md has the whole list.
