@@ -240,6 +240,29 @@ TEST_F(DeviceTest, ExactOfAStillSceneIsTheCombRender) {
   }
 }
 
+// Dense samples inside each segment between successive events `ev` (the
+// first from t0), away from its ends by 1e-9 (segments narrower than 1e-8,
+// events a rounding apart, weigh nothing): the reference renderer's colour
+// there is the midpoint's, the colour exact integration paints.
+::testing::AssertionResult constant_between_events(const Scene& s, double x, double y, double t0,
+                                                   const std::vector<double>& ev, int* segments) {
+  double a = t0;
+  for (double b : ev) {
+    ++*segments;
+    const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
+    for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
+      const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
+      const double got = reference_shade(s, x, y, t)[0];
+      if (got != mid)
+        return ::testing::AssertionFailure() << "point (" << x << ", " << y << ") segment [" << a
+                                             << ", " << b << "] t " << t << ": " << got
+                                             << " where the midpoint has " << mid;
+    }
+    a = b;
+  }
+  return ::testing::AssertionSuccess();
+}
+
 // The crossing search on random polygons and motions: between successive
 // events the reference renderer's colour does not change (dense sampling),
 // and the midpoint's colour is what exact integration paints.
@@ -265,20 +288,7 @@ TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
       const std::vector<double> ev = reference_exact_events(s, x, y, t0, t1);
       ASSERT_FALSE(ev.empty());
       EXPECT_EQ(ev.back(), t1);
-      double a = t0;
-      for (double b : ev) {
-        ++segments;
-        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
-        // Dense samples inside the segment, away from its ends by 1e-9
-        // (segments narrower than 1e-8, events a rounding apart, weigh nothing).
-        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
-          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
-          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
-              << "trial " << trial << " point (" << x << ", " << y << ") segment [" << a << ", "
-              << b << "] t " << t;
-        }
-        a = b;
-      }
+      ASSERT_TRUE(constant_between_events(s, x, y, t0, ev, &segments)) << "trial " << trial;
     }
   }
   EXPECT_EQ(cases, 100000);
@@ -292,6 +302,7 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Image img(5, 4, 2);
   for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 7) / 7.0f;
+  int segments = 0;
   for (int trial = 0; trial < 1000; ++trial) {
     Motion m;
     const bool at_rest = trial % 2 == 0;
@@ -312,19 +323,11 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
     for (int q = 0; q < 20; ++q) {
       const double x = 8 + 7 * u(rng), y = 8 + 7 * u(rng);
       const std::vector<double> ev = reference_exact_events(s, x, y, -1.5, 1.5);
-      double a = -1.5;
-      for (double b : ev) {
-        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
-        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
-          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
-          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
-              << o.type_name() << " trial " << trial << " point (" << x << ", " << y
-              << ") segment [" << a << ", " << b << "] t " << t;
-        }
-        a = b;
-      }
+      ASSERT_TRUE(constant_between_events(s, x, y, -1.5, ev, &segments))
+          << o.type_name() << " trial " << trial;
     }
   }
+  RecordProperty("segments", segments);
 }
 
 // A star at constant velocity sweeps its rays itself (star_edge_sweep): the
@@ -348,18 +351,8 @@ TEST(ExactEvents, NoColourChangeIsMissedByAStarsOwnSweep) {
         y = o.position.y + 4 * u(rng) * m.velocity.y / len + off * m.velocity.x / len;
       }
       const std::vector<double> ev = reference_exact_events(s, x, y, -1.5, 1.5);
-      double a = -1.5;
-      for (double b : ev) {
-        ++segments;
-        const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
-        for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
-          const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
-          ASSERT_EQ(reference_shade(s, x, y, t)[0], mid)
-              << "trial " << trial << " spokes " << 1 + trial % 40 << " point (" << x << ", " << y
-              << ") segment [" << a << ", " << b << "] t " << t;
-        }
-        a = b;
-      }
+      ASSERT_TRUE(constant_between_events(s, x, y, -1.5, ev, &segments))
+          << "trial " << trial << " spokes " << 1 + trial % 40;
     }
   }
   RecordProperty("segments", segments);

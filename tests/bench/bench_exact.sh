@@ -9,25 +9,14 @@
 set -euo pipefail
 accumcl="$1"; W="${2:-256}"; H="${3:-128}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
-cx=$((W / 2)); cy=$((H / 2)); r=$((H / 2 - 8))
-cat > "$work/fence.json" <<J
-{ "width": $W, "height": $H, "objects": [ { "type": "fence", "period": 16, "duty": 0.5,
-  "motion": { "velocity": [48, 0] } } ] }
-J
-cat > "$work/star.json" <<J
-{ "width": $W, "height": $H, "objects": [ { "type": "star", "center": [$cx, $cy], "radius": $r,
-  "spokes": 36, "motion": { "velocity": [12, 0] } } ] }
-J
-cat > "$work/wheel.json" <<J
-{ "width": $W, "height": $H, "background": [0.05, 0.05, 0.05], "objects": [ { "type": "wheel",
-  "center": [$cx, $cy], "radius": $r, "spokes": 8, "spoke_width": 6, "rim_width": 6, "hub_radius": 8,
-  "motion": { "angular_velocity": 0.1125 } } ] }
-J
+. "$(dirname "$0")/exact_scenes.sh"
+write_exact_scenes "$work" "$W" "$H"
 seconds() { sed -n 's/.* in \([0-9.]*\) s.*/\1/p'; }
 # oiiotool --diff exits non-zero when the images differ: only its figure counts.
 rms() { { oiiotool "$1" "$2" --diff 2>&1 || true; } | sed -n 's/.*RMS error = \([0-9.e+-]*\).*/\1/p'; }
 below() { awk -v a="$1" 'BEGIN { exit !(a < 1e-4) }'; }
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+# below the summary's 0.01 s resolution a ratio means nothing
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else printf "n/a" }'; }
 printf "%-6s %-14s %-12s %9s %12s %s\n" scene filter path seconds "rms vs exact" "events/sample"
 summary=()
 for scene in fence star wheel; do
