@@ -48,6 +48,11 @@ EXACT_FN double exact_frac(double s) {
 #define EXACT_STACK 64
 #define EXACT_NONE 1e300
 
+/* The object's angle at time t, turns. */
+EXACT_FN double exact_angle(EXACT_GLOBAL const ExactObject* o, double t) {
+  return o->angle + o->omega * t + 0.5 * o->alpha * t * t;
+}
+
 /* Where a point is relative to a moving object at time t. */
 typedef struct ExactFrame {
   double dx, dy;  /* the point minus the object's position */
@@ -64,7 +69,7 @@ EXACT_FN ExactFrame exact_frame(EXACT_GLOBAL const ExactObject* o, double x, dou
     f.ca = o->cos0;
     f.sa = o->sin0;
   } else {
-    f.angle = o->angle + o->omega * t + 0.5 * o->alpha * t * t;
+    f.angle = exact_angle(o, t);
     f.ca = cos(EXACT_TWO_PI * f.angle);
     f.sa = sin(EXACT_TWO_PI * f.angle);
   }

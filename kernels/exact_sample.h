@@ -176,9 +176,9 @@ EXACT_FN void exact_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, doub
 EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* h,
                           double x, double y, double t, ExactRgb* c) {
   switch (o->type) {
-#define EXACT_CASE(id, name, ...)             \
-  case id:                               \
-    name##_cover(o, data, h, x, y, t, c);   \
+#define EXACT_CASE(id, name, ...)          \
+  case id:                                 \
+    name##_cover(o, data, h, x, y, t, c);  \
     break;
     ACCUMCL_OBJECT_TYPES(EXACT_CASE)
 #undef EXACT_CASE
@@ -388,6 +388,15 @@ EXACT_FN double exact_step_next(ExactStep* S, EXACT_GLOBAL const ExactObject* o,
   return EXACT_NONE;
 }
 
+/* The next crossing after `from` of a cached edge: stepped through its
+ * levels (S, set up by exact_step_init) or searched for up to t1. */
+EXACT_FN double exact_cached_next(int stepped, ExactStep* S, EXACT_GLOBAL const ExactObject* o,
+                                  ExactData data, int e, double x, double y, double from,
+                                  double t1, ExactBudget* budget) {
+  return stepped ? exact_step_next(S, o, data, e, x, y, from, budget)
+                 : exact_next_crossing(o, data, e, x, y, from, t1, budget);
+}
+
 /* The scene's colour at (x, y) and time t, with each object's hint for
  * (x, y) from `hints` (or, with none, worked out here). */
 EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_objects,
@@ -469,8 +478,7 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
         continue;
       }
       stepped[k] = exact_step_init(&steps[k], o, data, which[k], x, y, t0, t1);
-      cache[k] = stepped[k] ? exact_step_next(&steps[k], o, data, which[k], x, y, t0, &budget)
-                            : exact_next_crossing(o, data, which[k], x, y, t0, t1, &budget);
+      cache[k] = exact_cached_next(stepped[k], &steps[k], o, data, which[k], x, y, t0, t1, &budget);
       if (budget.visits < 0) count->overflow = 1 + owner[k];
     }
   }
@@ -508,9 +516,8 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
     if (cached && t < t1) {
       for (int k = 0; k < edges_total && !count->overflow; ++k)
         if (cache[k] <= t) {
-          EXACT_GLOBAL const ExactObject* o = objects + owner[k];
-          cache[k] = stepped[k] ? exact_step_next(&steps[k], o, data, which[k], x, y, t, &budget)
-                                : exact_next_crossing(o, data, which[k], x, y, t, t1, &budget);
+          cache[k] = exact_cached_next(stepped[k], &steps[k], objects + owner[k], data, which[k], x,
+                                       y, t, t1, &budget);
           if (budget.visits < 0) count->overflow = 1 + owner[k];
         }
     }

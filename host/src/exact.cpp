@@ -81,7 +81,7 @@ ExactScene pack_exact_scene(const Scene& scene) {
           r.type = std::decay_t<decltype(shape)>::kTypeId;
           /* the bounds' farthest corner, unless the type knows better */
           const Box b = shape.bounds();
-          r.reach = b.unbounded ? 1e300
+          r.reach = b.unbounded ? EXACT_NONE
                                 : std::sqrt(std::max(b.x0 * b.x0, b.x1 * b.x1) +
                                             std::max(b.y0 * b.y0, b.y1 * b.y1));
           shape.pack_exact(r, out);

@@ -33,20 +33,20 @@ EXACT_FN int fence_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
 }
 
 EXACT_FN int fence_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y, double t0, double* start) {
+                              double y, double t0, double* start) {
   return 0; /* no sweep of its own beyond fence_edge_poly */
 }
 
 EXACT_FN double fence_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                               double y, double level) {
+                                double y, double level) {
   return EXACT_NONE;
 }
 
 EXACT_FN void fence_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                        ExactHint* hint) {} /* its cover needs none */
+                         ExactHint* hint) {} /* its cover needs none */
 
-EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
-                           const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
+                          double x, double y, double t, ExactRgb* c) {
   const double s = exact_local_x(exact_frame(o, x, y, t)) * o->param[2]; /* 1 / period */
   if (exact_frac(s) < o->param[1]) *c = exact_object_color(o);
 }

@@ -31,20 +31,20 @@ EXACT_FN int image_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
 }
 
 EXACT_FN int image_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y, double t0, double* start) {
+                              double y, double t0, double* start) {
   return 0; /* no sweep of its own beyond image_edge_poly */
 }
 
 EXACT_FN double image_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                               double y, double level) {
+                                double y, double level) {
   return EXACT_NONE;
 }
 
 EXACT_FN void image_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                        ExactHint* hint) {} /* its cover needs none */
+                         ExactHint* hint) {} /* its cover needs none */
 
-EXACT_FN void image_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
-                           const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+EXACT_FN void image_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
+                          double x, double y, double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);
   const double w = o->param[0], h = o->param[1];
   const double lx = exact_local_x(f) + 0.5 * w, ly = exact_local_y(f) + 0.5 * h;

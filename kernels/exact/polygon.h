@@ -47,20 +47,20 @@ EXACT_FN int polygon_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data
 }
 
 EXACT_FN int polygon_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y, double t0, double* start) {
+                                double y, double t0, double* start) {
   return 0; /* no sweep of its own beyond polygon_edge_poly */
 }
 
-EXACT_FN double polygon_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                               double y, double level) {
+EXACT_FN double polygon_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                  double x, double y, double level) {
   return EXACT_NONE;
 }
 
 EXACT_FN void polygon_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                        ExactHint* hint) {} /* its cover needs none */
+                           ExactHint* hint) {} /* its cover needs none */
 
 EXACT_FN void polygon_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
-                             const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+                            const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);
   const double lx = exact_local_x(f), ly = exact_local_y(f);
   EXACT_GLOBAL const double* p = data.points + 2 * o->first;

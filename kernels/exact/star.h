@@ -5,6 +5,15 @@
  * number of periods, so it changes no coverage). */
 EXACT_FN int star_edge_count(EXACT_GLOBAL const ExactObject* o) { return 2; }
 
+/* cross(ray k, (dx, dy)) for the host's table of ray directions
+ * (data.points from o->first): positive where the direction lies
+ * counterclockwise of the ray, within half a turn. */
+EXACT_FN double star_ray_side(EXACT_GLOBAL const ExactObject* o, ExactData data, int k, double dx,
+                              double dy) {
+  EXACT_GLOBAL const double* d = data.points + 2 * (o->first + k);
+  return d[0] * dy - d[1] * dx;
+}
+
 /* The sector k in [0, 2 spokes) of a star that does not turn that holds the
  * direction (dx, dy) from its centre: between its rays k and k + 1
  * (counterclockwise, ray k at polar angle 2 pi angle + k pi / spokes, from
@@ -13,12 +22,11 @@ EXACT_FN int star_edge_count(EXACT_GLOBAL const ExactObject* o) { return 2; }
  * then by halving, every ray of a half within half a turn of the direction.
  * Covered sectors are the even ones (frac(u) < 1/2). */
 EXACT_FN int star_sector(EXACT_GLOBAL const ExactObject* o, ExactData data, double dx, double dy) {
-  EXACT_GLOBAL const double* d = data.points + 2 * o->first;
   int lo = 0, hi = o->spokes;
-  if (!(d[0] * dy - d[1] * dx >= 0.0)) lo = o->spokes, hi = 2 * o->spokes;
+  if (!(star_ray_side(o, data, 0, dx, dy) >= 0.0)) lo = o->spokes, hi = 2 * o->spokes;
   while (hi - lo > 1) {
     const int mid = (lo + hi) / 2;
-    if (d[2 * mid] * dy - d[2 * mid + 1] * dx >= 0.0)
+    if (star_ray_side(o, data, mid, dx, dy) >= 0.0)
       lo = mid;
     else
       hi = mid;
@@ -125,7 +133,7 @@ EXACT_FN double star_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data
   EXACT_GLOBAL const double* d = data.points + 2 * (o->first + k);
   const double dx = x - o->pos[0], dy = y - o->pos[1];
   /* the point's side of the ray's line, d.y dx(t) - d.x dy(t), linear in t */
-  const double c0 = d[1] * dx - d[0] * dy, c1 = d[0] * o->vel[1] - d[1] * o->vel[0];
+  const double c0 = -star_ray_side(o, data, k, dx, dy), c1 = d[0] * o->vel[1] - d[1] * o->vel[0];
   if (c1 == 0.0) return EXACT_NONE;
   const double r = -c0 / c1;
   return d[0] * (dx - o->vel[0] * r) + d[1] * (dy - o->vel[1] * r) > 0.0 ? r : EXACT_NONE;
@@ -134,19 +142,18 @@ EXACT_FN double star_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data
 EXACT_FN void star_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
                         ExactHint* hint) {} /* its cover needs none */
 
-EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
-                          const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+EXACT_FN void star_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
+                         double x, double y, double t, ExactRgb* c) {
   const ExactFrame f = exact_frame(o, x, y, t);
   if (f.dx * f.dx + f.dy * f.dy > o->param[0] * o->param[0]) return;
   if (o->omega == 0.0 && o->alpha == 0.0) {
     /* by the table, unless the point lies within rounding of a ray, where
      * the polar angle decides as the reference renderer's test does */
     const int k = star_sector(o, data, f.dx, f.dy);
-    EXACT_GLOBAL const double* d = data.points + 2 * o->first;
     const int k1 = k + 1 < 2 * o->spokes ? k + 1 : 0;
     const double near = 1e-9 * (fabs(f.dx) + fabs(f.dy));
-    if (fabs(d[2 * k] * f.dy - d[2 * k + 1] * f.dx) > near &&
-        fabs(d[2 * k1] * f.dy - d[2 * k1 + 1] * f.dx) > near) {
+    if (fabs(star_ray_side(o, data, k, f.dx, f.dy)) > near &&
+        fabs(star_ray_side(o, data, k1, f.dx, f.dy)) > near) {
       if (k % 2 == 0) *c = exact_object_color(o);
       return;
     }

@@ -97,12 +97,12 @@ EXACT_FN int wheel_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, 
 }
 
 EXACT_FN int wheel_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                             double y, double t0, double* start) {
+                              double y, double t0, double* start) {
   return 0; /* no sweep of its own beyond wheel_edge_poly */
 }
 
 EXACT_FN double wheel_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                               double y, double level) {
+                                double y, double level) {
   return EXACT_NONE;
 }
 
@@ -119,14 +119,13 @@ EXACT_FN void wheel_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, doub
   hint->v[1] = wheel_half_angle(o, hint->v[2]);
 }
 
-EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
-                           const ExactHint* hint, double x, double y, double t, ExactRgb* c) {
+EXACT_FN void wheel_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
+                          double x, double y, double t, ExactRgb* c) {
   if (exact_at_rest(o)) {
     const double r = hint->v[2];
     if (r > o->param[0]) return;
     /* the point's angle from the nearest spoke, in spoke periods */
-    const double rho = exact_frac((hint->v[0] - (o->angle + o->omega * t + 0.5 * o->alpha * t * t)) *
-                                  o->spokes);
+    const double rho = exact_frac((hint->v[0] - exact_angle(o, t)) * o->spokes);
     if (r >= o->param[2] || r <= o->param[3] || fmin(rho, 1.0 - rho) <= hint->v[1])
       *c = exact_object_color(o);
     return;

@@ -134,7 +134,8 @@ typedef struct ExactObject {
    * inner radius, hub radius; image: width, height */
   double param[EXACT_PARAMS];
   /* no point farther than this from the reference point (pos) is ever
-   * covered, at any angle; 1e300 for a type that covers the whole plane */
+   * covered, at any angle; EXACT_NONE (1e300) for a type that covers the
+   * whole plane */
   double reach;
 } ExactObject;
 #endif
