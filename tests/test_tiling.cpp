@@ -286,7 +286,7 @@ void expect_tiled_equals_untiled(Device& device, const Scene& scene, RenderOptio
   Renderer whole(device, scene, o);
   ASSERT_EQ(whole.tiles().size(), 1u) << what;
   const Image want = whole.render(frame);
-  const FrameStats ws = whole.integrator().last_stats();
+  const RenderStats ws = whole.integrator().last_stats();
   for (int k : rows) {
     o.max_alloc_bytes = largest_row(whole) * std::uint64_t(k);
     Renderer tiled(device, scene, o);
@@ -297,13 +297,13 @@ void expect_tiled_equals_untiled(Device& device, const Scene& scene, RenderOptio
     ASSERT_EQ(got.width, want.width) << w;
     ASSERT_EQ(got.height, want.height) << w;
     EXPECT_EQ(got.pixels, want.pixels) << w;
-    const FrameStats ts = tiled.integrator().last_stats();
+    const RenderStats ts = tiled.integrator().last_stats();
     EXPECT_EQ(ts.passes, ws.passes) << w;
     if (!o.cull || k % kTileSize == 0) {
       EXPECT_EQ(ts.pixel_passes, ws.pixel_passes) << w;
     }
     EXPECT_EQ(ts.max_events, ws.max_events) << w;
-    EXPECT_NEAR(ts.mean_events, ws.mean_events, 1e-9 * std::max(1.0, ws.mean_events)) << w;
+    EXPECT_NEAR(ts.mean_events(), ws.mean_events(), 1e-9 * std::max(1.0, ws.mean_events())) << w;
     // A second frame through the same renderer: nothing left from the first.
     EXPECT_EQ(tiled.render(frame + 1).pixels, whole.render(frame + 1).pixels) << w;
   }

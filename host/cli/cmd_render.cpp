@@ -177,8 +177,8 @@ int run(const RenderArgs& a) {
   const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink, split);
   const std::int64_t total = stats.frames, passes = stats.passes;
   const double sec = stats.seconds;
-  if (o.auto_samples && stats.capped_tiles > 0) {
-    const double tiles = double(stats.tiles) * double(std::max<std::int64_t>(total, 1));
+  if (o.auto_samples && stats.tiles.capped_tiles > 0) {
+    const double tiles = double(stats.tiles.tiles) * double(std::max<std::int64_t>(total, 1));
     const double pixels = double(renderer.scene().width) * renderer.scene().height * double(std::max<std::int64_t>(total, 1));
     char cap[512];
     std::snprintf(cap, sizeof cap,
@@ -186,13 +186,13 @@ int run(const RenderArgs& a) {
                   "%lld pixels, %.3g%% of the pixels) stopped with an estimated error above %.3g, "
                   "within x %lld-%lld, y %lld-%lld (--verbose: the passes per tile beside each frame)",
                   static_cast<long long>(o.auto_samples->max_samples),
-                  static_cast<long long>(stats.capped_frames), static_cast<long long>(total),
-                  total == 1 ? "" : "s", static_cast<long long>(stats.capped_tiles),
-                  stats.capped_tiles == 1 ? "" : "s", 100.0 * double(stats.capped_tiles) / tiles,
-                  static_cast<long long>(stats.capped_pixels), 100.0 * double(stats.capped_pixels) / pixels,
-                  o.auto_samples->tolerance, static_cast<long long>(stats.capped_x0),
-                  static_cast<long long>(stats.capped_x1 - 1), static_cast<long long>(stats.capped_y0),
-                  static_cast<long long>(stats.capped_y1 - 1));
+                  static_cast<long long>(stats.tiles.capped_frames), static_cast<long long>(total),
+                  total == 1 ? "" : "s", static_cast<long long>(stats.tiles.capped_tiles),
+                  stats.tiles.capped_tiles == 1 ? "" : "s", 100.0 * double(stats.tiles.capped_tiles) / tiles,
+                  static_cast<long long>(stats.tiles.capped_pixels), 100.0 * double(stats.tiles.capped_pixels) / pixels,
+                  o.auto_samples->tolerance, static_cast<long long>(stats.tiles.capped.x0),
+                  static_cast<long long>(stats.tiles.capped.x1 - 1), static_cast<long long>(stats.tiles.capped.y0),
+                  static_cast<long long>(stats.tiles.capped.y1 - 1));
     note(cap);
   }
   if (!a.quiet && g_prints_once) {
@@ -207,9 +207,9 @@ int run(const RenderArgs& a) {
                     "mean, %lld max over %lld tiles, %zu spatial sample%s per pixel) in %.2f s%s: "
                     "rasterized %.3g samples per frame (%.3g%% of --samples %lld)\n",
                     static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                    o.auto_samples->tolerance, static_cast<long long>(stats.tile_passes_min),
-                    stats.tile_passes_mean, static_cast<long long>(stats.tile_passes_max),
-                    static_cast<long long>(stats.tiles), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
+                    o.auto_samples->tolerance, static_cast<long long>(stats.tiles.min),
+                    stats.tiles.mean, static_cast<long long>(stats.tiles.max),
+                    static_cast<long long>(stats.tiles.tiles), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
                     double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
                     100.0 * double(stats.pixel_passes) /
                         std::max(double(s.width) * s.height * double(o.auto_samples->max_samples) * double(total), 1.0),
@@ -219,7 +219,7 @@ int run(const RenderArgs& a) {
                     "rendered %lld frame%s (%dx%d, exact, %.1f events per sample on average, %lld "
                     "at most, %zu spatial sample%s per pixel) in %.2f s%s: %.3g samples/s\n",
                     static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                    stats.mean_events, static_cast<long long>(stats.max_events), spp,
+                    stats.mean_events(), static_cast<long long>(stats.max_events), spp,
                     spp == 1 ? "" : "s", sec, ranks.c_str(),
                     double(s.width) * s.height * double(spp) * double(total) / std::max(sec, 1e-9));
     else

@@ -7,46 +7,34 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
+#include <cstring>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace accumcl::cli::distributed {
 namespace {
+
+static_assert(std::is_trivially_copyable_v<RenderStats>, "job_stats sends RenderStats as bytes");
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The job's totals from each rank's: frames and passes summed, the mean of
-// the per-frame event means over all frames, the largest maximum.
-RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double mean_sum,
-                      double seconds) {
+// The job's totals: every rank's stats merged on rank 0 in rank order, and
+// the result on every rank; the seconds are this rank's.
+RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double seconds) {
+  std::vector<std::uint8_t> bytes(sizeof(RenderStats));
+  std::memcpy(bytes.data(), &mine, sizeof mine);
   RenderStats all;
-  all.frames = s.sum(mine.frames);
-  all.skipped = s.sum(mine.skipped);
-  all.passes = s.sum(mine.passes);
-  all.pixel_passes = s.sum(mine.pixel_passes);
-  const double means = s.sum(mean_sum);
-  all.mean_events = all.frames > 0 ? means / double(all.frames) : 0.0;
-  all.max_events = s.max(mine.max_events);
-  // --samples auto: a rank without frames offers no minimum.
-  const bool has_tiles = mine.tiles > 0;
-  // (-max(-x) is the minimum; a rank with none offers -INT64_MAX, whose negation does not overflow.)
-  constexpr std::int64_t kNone = -std::numeric_limits<std::int64_t>::max();
-  all.tile_passes_min = -s.max(has_tiles ? -mine.tile_passes_min : kNone);
-  all.tile_passes_max = s.max(mine.tile_passes_max);
-  all.tile_passes_mean = all.frames > 0 ? s.sum(mine.tile_passes_mean) / double(all.frames) : 0.0;
-  const bool capped = mine.capped_tiles > 0;
-  all.capped_x0 = -s.max(capped ? -mine.capped_x0 : kNone);
-  all.capped_y0 = -s.max(capped ? -mine.capped_y0 : kNone);
-  all.capped_x1 = s.max(mine.capped_x1);
-  all.capped_y1 = s.max(mine.capped_y1);
-  all.capped_tiles = s.sum(mine.capped_tiles);
-  all.capped_pixels = s.sum(mine.capped_pixels);
-  all.capped_frames = s.sum(mine.capped_frames);
-  all.tiles = s.max(mine.tiles);
-  if (all.tiles == 0) all.tile_passes_min = 0;
-  if (all.capped_tiles == 0) all.capped_x0 = all.capped_y0 = 0;
+  for (const std::vector<std::uint8_t>& b : s.gather(bytes)) {
+    RenderStats r;
+    std::memcpy(&r, b.data(), sizeof r);
+    all.merge(r);
+  }
+  bytes = s.broadcast(std::vector<std::uint8_t>(reinterpret_cast<const std::uint8_t*>(&all),
+                                                reinterpret_cast<const std::uint8_t*>(&all) + sizeof all));
+  std::memcpy(&all, bytes.data(), sizeof all);
   all.seconds = seconds;
   return all;
 }
@@ -62,7 +50,6 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
   one.skip = sink.skip;
   // No per-pass progress: rank 0 reports whole frames, round by round.
   RenderStats mine;
-  double mean_sum = 0;
   const std::int64_t rounds = total / ranks + (total % ranks != 0);
   for (std::int64_t r = 0; r < rounds; ++r) {
     if (s.root() && sink.progress) sink.progress(std::min(r * ranks, total), total);
@@ -70,33 +57,11 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
       const std::int64_t i = r * ranks + s.rank();
       if (i >= total) return;
       const std::int64_t k = range.first + i;
-      const RenderStats f = accumcl::render_frames(renderer, {k, k}, one);
-      mine.frames += f.frames;
-      mine.skipped += f.skipped;
-      mine.passes += f.passes;
-      mine.pixel_passes += f.pixel_passes;
-      mean_sum += f.mean_events;
-      mine.max_events = std::max(mine.max_events, f.max_events);
-      if (f.tiles > 0) {
-        mine.tile_passes_min = mine.tiles > 0 ? std::min(mine.tile_passes_min, f.tile_passes_min) : f.tile_passes_min;
-        mine.tile_passes_max = std::max(mine.tile_passes_max, f.tile_passes_max);
-        mine.tile_passes_mean += f.tile_passes_mean * double(f.frames);  // summed; job_stats divides
-        if (f.capped_tiles > 0) {
-          const bool first = mine.capped_tiles == 0;
-          mine.capped_x0 = first ? f.capped_x0 : std::min(mine.capped_x0, f.capped_x0);
-          mine.capped_y0 = first ? f.capped_y0 : std::min(mine.capped_y0, f.capped_y0);
-          mine.capped_x1 = std::max(mine.capped_x1, f.capped_x1);
-          mine.capped_y1 = std::max(mine.capped_y1, f.capped_y1);
-        }
-        mine.capped_tiles += f.capped_tiles;
-        mine.capped_pixels += f.capped_pixels;
-        mine.capped_frames += f.capped_frames;
-        mine.tiles = f.tiles;
-      }
+      mine.merge(accumcl::render_frames(renderer, {k, k}, one));
     });
   }
   if (s.root() && sink.progress) sink.progress(total, total);
-  return job_stats(s, mine, mean_sum, since(t0));
+  return job_stats(s, mine, since(t0));
 }
 
 // --split passes: every rank draws its block of each frame; the blocks meet
@@ -113,8 +78,9 @@ RenderStats by_passes(Renderer& renderer, const FrameRange& range, const FrameSi
     std::vector<std::uint8_t> part;
     s.step([&] {
       part = renderer.accumulate_part(k, s.rank(), s.size());
-      mine.passes += renderer.last_passes();
-      mine.pixel_passes += renderer.integrator().last_stats().pixel_passes;
+      RenderStats block = renderer.integrator().last_stats();
+      block.frames = 0;  // rank 0 counts the frame when it stores it
+      mine.merge(block);
     });
     const std::vector<std::vector<std::uint8_t>> parts = s.gather(part);
     s.step([&] {
@@ -124,7 +90,7 @@ RenderStats by_passes(Renderer& renderer, const FrameRange& range, const FrameSi
     });
   }
   if (s.root() && sink.progress) sink.progress(total, total);
-  return job_stats(s, mine, 0.0, since(t0));
+  return job_stats(s, mine, since(t0));
 }
 
 }  // namespace

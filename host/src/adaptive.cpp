@@ -131,9 +131,11 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
     }
   }
 
+  stats_ = {};
+  stats_.frames = 1;
   TilePassStats& ts = stats_.tiles;
-  ts = TilePassStats{};
   ts.tiles = static_cast<int>(ntiles);
+  ts.frames = ntiles > 0;
   const double tol = samples_.tolerance;
   std::vector<double> acc;
   bool current = false;  // acc holds the buffer as it is now
@@ -178,13 +180,10 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
         weight[static_cast<std::size_t>(k)] = wn;
         if (!(err <= tol)) {
           const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
-          const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
-          const bool first = ts.capped_tiles++ == 0;
-          ts.capped_x0 = first ? x0 : std::min(ts.capped_x0, x0);
-          ts.capped_y0 = first ? y0 : std::min(ts.capped_y0, y0);
-          ts.capped_x1 = first ? x1 : std::max(ts.capped_x1, x1);
-          ts.capped_y1 = first ? y1 : std::max(ts.capped_y1, y1);
+          ts.capped.add({x0, y0, std::min(x0 + kTileSize, width), std::min(y0 + kTileSize, height)});
+          ++ts.capped_tiles;
           ts.capped_pixels += b.pixels(k);
+          ts.capped_frames = 1;
         }
       } else {
         next.push_back(k);

@@ -286,9 +286,11 @@ Image ExactIntegrator::download() const {
   return img;
 }
 
-FrameStats ExactIntegrator::last_stats() const {
-  FrameStats s;
-  s.mean_events = stats_.mean_events;
+RenderStats ExactIntegrator::last_stats() const {
+  RenderStats s;
+  s.frames = 1;
+  s.event_samples = double(region_.width) * double(region_.height) * double(pattern_size_);
+  s.events = stats_.mean_events * s.event_samples;
   s.max_events = stats_.max_events;
   return s;
 }

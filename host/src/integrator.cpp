@@ -35,6 +35,8 @@ void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
   target_.check_weights(weights);
   std::vector<float> w;
   for (const Pass& p : passes) w.push_back(static_cast<float>(p.weight));
+  stats_ = {};
+  stats_.frames = 1;
   stats_.passes = static_cast<std::int64_t>(passes.size());
   // The fused kernels read every pass's records in their one launch; the
   // multi-pass paths upload them a chunk at a time (for_each_chunk).
@@ -122,7 +124,6 @@ void TiledIntegrator::set_region(const Rect&) {
 void TiledIntegrator::enqueue(std::int64_t frame) {
   image_ = Image(width_, height_, channels_);
   stats_ = {};
-  double events = 0;  // mean events x pixels, summed over the bands
   const auto bands = static_cast<std::int64_t>(bands_.size());
   std::int64_t i = 0;
   struct Unset {  // the inner callback refers to this call's locals
@@ -141,14 +142,8 @@ void TiledIntegrator::enqueue(std::int64_t frame) {
     for (int y = 0; y < b.height; ++y)
       std::memcpy(&image_.at(b.x, b.y + y, 0), part.pixels.data() + static_cast<std::size_t>(y) * row,
                   row * sizeof(float));
-    const FrameStats f = inner_.last_stats();
-    const double pixels = double(b.width) * double(b.height);
-    stats_.passes = f.passes;
-    stats_.pixel_passes += f.pixel_passes;
-    events += f.mean_events * pixels;
-    stats_.max_events = std::max(stats_.max_events, f.max_events);
+    stats_.merge_band(inner_.last_stats());
   }
-  stats_.mean_events = events / std::max(1.0, double(width_) * double(height_));
 }
 
 }  // namespace accumcl

@@ -277,32 +277,9 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
       continue;
     }
     Image img = renderer.render(k);
-    const FrameStats f = renderer.integrator().last_stats();
-    stats.passes += f.passes;
-    stats.pixel_passes += f.pixel_passes;
-    stats.mean_events += f.mean_events;  // divided by the frames rendered below
-    stats.max_events = std::max(stats.max_events, f.max_events);
-    if (f.tiles.tiles > 0) {
-      stats.tile_passes_min = stats.frames == 0 ? f.tiles.min : std::min(stats.tile_passes_min, f.tiles.min);
-      stats.tile_passes_max = std::max(stats.tile_passes_max, f.tiles.max);
-      stats.tile_passes_mean += f.tiles.mean;  // divided by the frames rendered below
-      if (f.tiles.capped_tiles > 0) {
-        const bool first = stats.capped_tiles == 0;
-        stats.capped_x0 = first ? f.tiles.capped_x0 : std::min<std::int64_t>(stats.capped_x0, f.tiles.capped_x0);
-        stats.capped_y0 = first ? f.tiles.capped_y0 : std::min<std::int64_t>(stats.capped_y0, f.tiles.capped_y0);
-        stats.capped_x1 = std::max<std::int64_t>(stats.capped_x1, f.tiles.capped_x1);
-        stats.capped_y1 = std::max<std::int64_t>(stats.capped_y1, f.tiles.capped_y1);
-      }
-      stats.capped_tiles += f.tiles.capped_tiles;
-      stats.capped_pixels += f.tiles.capped_pixels;
-      stats.capped_frames += f.tiles.capped_tiles > 0;
-      stats.tiles = f.tiles.tiles;
-    }
+    stats.merge(renderer.integrator().last_stats());
     sink.store(k, std::move(img));
-    ++stats.frames;
   }
-  if (stats.frames > 0) stats.mean_events /= double(stats.frames);
-  if (stats.frames > 0) stats.tile_passes_mean /= double(stats.frames);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sink.progress) sink.progress(total, total);
   return stats;

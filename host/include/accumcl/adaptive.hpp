@@ -70,7 +70,7 @@ class AdaptiveIntegrator final : public Integrator {
 
   void enqueue(std::int64_t frame) override;
   Image download() const override { return image_; }
-  FrameStats last_stats() const override { return stats_; }
+  RenderStats last_stats() const override { return stats_; }
   // The whole frame only (the Renderer refuses --samples auto where a frame
   // needs bands): std::invalid_argument for any other rectangle.
   void set_region(const Rect& region) override;
@@ -90,7 +90,7 @@ class AdaptiveIntegrator final : public Integrator {
   AutoSamples samples_;
   int cols_ = 0, rows_ = 0;
   std::vector<std::int64_t> tile_passes_;
-  FrameStats stats_;
+  RenderStats stats_;
   Image image_;
   cl::Buffer tile_list_;
   std::size_t tile_list_capacity_ = 0;

@@ -77,7 +77,7 @@ class ExactIntegrator final : public Integrator {
 
   void enqueue(std::int64_t frame) override;
   Image download() const override;
-  FrameStats last_stats() const override;
+  RenderStats last_stats() const override;
   // The rectangle enqueue() computes (whole rows of at most `rows` rows;
   // the whole frame at first); std::invalid_argument when it does not fit.
   void set_region(const Rect& region) override;

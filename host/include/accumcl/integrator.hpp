@@ -12,6 +12,7 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/rasterizer.hpp"
 #include "accumcl/rect.hpp"
+#include "accumcl/render_stats.hpp"
 #include "accumcl/schedule.hpp"
 
 #include <cstdint>
@@ -20,29 +21,6 @@
 #include <vector>
 
 namespace accumcl {
-
-// --samples auto (accumcl/adaptive.hpp): what the tiles of a frame took.
-struct TilePassStats {
-  int tiles = 0;                  // 0: not an adaptive frame
-  std::int64_t min = 0, max = 0;  // passes of the cheapest and the dearest tile
-  double mean = 0;                // passes, over tiles
-  int capped_tiles = 0;           // stopped by --max-samples above the tolerance
-  std::int64_t capped_pixels = 0;
-  // The pixels [x0, x1) x [y0, y1) that hold the capped tiles (empty if none).
-  int capped_x0 = 0, capped_y0 = 0, capped_x1 = 0, capped_y1 = 0;
-};
-
-// What the last frame cost.
-struct FrameStats {
-  std::int64_t passes = 0;  // passes drawn (pass integrators)
-  // Pixels rasterized, summed over passes (each point-samples the spatial
-  // pattern): width * height * passes for a full render, less when culling.
-  std::int64_t pixel_passes = 0;
-  // Exact integration: segments summed per spatial sample.
-  double mean_events = 0;
-  std::int64_t max_events = 0;
-  TilePassStats tiles;
-};
 
 // Called within a frame with (passes done, passes of the frame), so that a
 // heavy frame shows progress; may be empty.
@@ -54,7 +32,8 @@ class Integrator {
   // Enqueues output frame `frame`; download() then waits for it.
   virtual void enqueue(std::int64_t frame) = 0;
   virtual Image download() const = 0;
-  virtual FrameStats last_stats() const = 0;
+  // What the last frame cost (frames = 1).
+  virtual RenderStats last_stats() const = 0;
   // Integrators with passes report them as they go (multi-pass, by chunk).
   virtual void set_pass_progress(PassProgress) {}
   // The rectangle of the frame the next enqueue() renders (a band of a
@@ -85,7 +64,7 @@ class PassIntegrator final : public Integrator {
   // the target (the fused kernels' RETURN writes only the colour buffer).
   void enqueue_part(std::int64_t frame, std::size_t begin, std::size_t end);
   Image download() const override { return target_.download_color(); }
-  FrameStats last_stats() const override { return stats_; }
+  RenderStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
   void set_region(const Rect& region) override { rasterizer_.set_region(region); }
 
@@ -95,7 +74,7 @@ class PassIntegrator final : public Integrator {
   ScheduleOf schedule_;
   bool fused_ = false;
   bool cull_ = true;
-  FrameStats stats_;
+  RenderStats stats_;
   PassProgress progress_;
   // Draws `passes` (all of `all`, or a part of it; the weights are checked
   // against the whole schedule), with end_frame() when `end`.
@@ -115,9 +94,8 @@ class PassIntegrator final : public Integrator {
 // through `inner` (its region set, then downloaded) and copies it into one
 // Image of the frame, which download() hands over (once per enqueue: the
 // frame is moved out, not copied, so that a large frame is held once). The
-// stats add up over the bands (pixel_passes summed, the exact path's mean
-// events weighted by the band's pixels, its maximum the largest); pass
-// progress counts the passes of every band.
+// stats add up over the bands (RenderStats::merge_band); pass progress
+// counts the passes of every band.
 class TiledIntegrator final : public Integrator {
  public:
   // `inner` must outlive this; `bands` must cover the width x height frame.
@@ -125,7 +103,7 @@ class TiledIntegrator final : public Integrator {
 
   void enqueue(std::int64_t frame) override;
   Image download() const override { return std::move(image_); }
-  FrameStats last_stats() const override { return stats_; }
+  RenderStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
   // A tiled frame is always drawn whole: std::logic_error.
   void set_region(const Rect& region) override;
@@ -136,7 +114,7 @@ class TiledIntegrator final : public Integrator {
   int width_, height_, channels_;
   std::vector<Rect> bands_;
   mutable Image image_;
-  FrameStats stats_;
+  RenderStats stats_;
   PassProgress progress_;
 };
 

@@ -148,28 +148,6 @@ class Renderer {
   void check_auto_samples() const;
 };
 
-// What render_frames did.
-struct RenderStats {
-  std::int64_t frames = 0;   // rendered
-  std::int64_t skipped = 0;  // left out by FrameSink::skip
-  std::int64_t passes = 0;  // summed over frames
-  std::int64_t pixel_passes = 0;  // pixels rasterized, summed over passes and frames
-  double seconds = 0;       // wall time of the loop
-  // Exact integration: segments per spatial sample, mean and max over frames.
-  double mean_events = 0;
-  std::int64_t max_events = 0;
-  // --samples auto: passes per tile, the fewest and the most over every
-  // tile of every frame and the mean of the frames' means; the tiles and
-  // pixels the cap stopped above the tolerance (summed over frames), the
-  // frames where it did, and the tiles of a frame.
-  std::int64_t tile_passes_min = 0, tile_passes_max = 0;
-  double tile_passes_mean = 0;
-  std::int64_t capped_tiles = 0, capped_pixels = 0, capped_frames = 0;
-  std::int64_t tiles = 0;
-  // The pixels [x0, x1) x [y0, y1) holding every capped tile of every frame.
-  std::int64_t capped_x0 = 0, capped_y0 = 0, capped_x1 = 0, capped_y1 = 0;
-};
-
 // Where render_frames sends its frames.
 struct FrameSink {
   // Receives frame k (in order, on the calling thread); may throw to stop.
