@@ -10,6 +10,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/image_io.hpp"
+#include "accumcl/integrator_kind.hpp"
 #include "accumcl/renderer.hpp"
 #include "accumcl/scene.hpp"
 
@@ -21,9 +22,29 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace accumcl::cli {
 namespace {
+
+struct RenderArgs;
+
+// A render as the command resolved it: the scene, the library's options, the
+// frames and where they go.
+struct RenderJob {
+  Scene scene;
+  RenderOptions options;
+  FrameRange frames;
+  std::string out;       // --out as given
+  bool numbered = false;  // --out has a frame-number placeholder
+  WriteOptions write;
+  distributed::Split split = distributed::Split::Frames;
+  std::vector<std::string> notes;  // about the options, printed before the device opens
+
+  std::string path(std::int64_t k) const { return numbered ? frame_path(out, k) : out; }
+};
 
 struct RenderArgs {
   std::string scene;
@@ -44,117 +65,110 @@ struct RenderArgs {
   CLI::App* app = nullptr;
   std::unique_ptr<ScheduleArgs> schedule;
   std::unique_ptr<BufferArgs> buffer;
+
+  bool given(const std::string& option) const { return app->count(option) > 0; }
+  // Parses and checks every option and the scene; InputError naming the
+  // option at fault.
+  RenderJob resolve() const;
+
+ private:
+  WriteOptions resolve_write() const;
+  void resolve_output(RenderJob& job) const;
+  RenderOptions resolve_options(const ScheduleSetup& sched, const BufferSetup& buf) const;
 };
 
-int run(const RenderArgs& a) {
-  ScheduleSetup sched = a.schedule->resolve();
-  const BufferSetup buf = a.buffer->resolve();
-  Transfer transfer;
-  if (a.transfer == "linear") transfer = Transfer::Linear;
-  else if (a.transfer == "srgb") transfer = Transfer::Srgb;
-  else throw InputError("--transfer " + a.transfer + ": expected linear or srgb");
-  check_exr_compression(a.exr_compression);
+WriteOptions RenderArgs::resolve_write() const {
+  WriteOptions w;
+  if (transfer == "linear") w.transfer = Transfer::Linear;
+  else if (transfer == "srgb") w.transfer = Transfer::Srgb;
+  else throw InputError("--transfer " + transfer + ": expected linear or srgb");
+  check_exr_compression(exr_compression);
+  w.exr_compression = exr_compression;
+  return w;
+}
 
-  Scene scene = load_scene(a.scene);
-  std::int64_t first = scene.first_frame, last = scene.last_frame;
-  if (!a.frames.empty()) {
-    const FrameRange r = with_option("--frames", [&] { return parse_frame_range(a.frames); });
-    first = r.first;
-    last = r.last;
-  }
+void RenderArgs::resolve_output(RenderJob& job) const {
+  job.frames = {job.scene.first_frame, job.scene.last_frame};
+  if (!frames.empty()) job.frames = with_option("--frames", [&] { return parse_frame_range(frames); });
   // The scene's range too: its loader bounds each number (2^53), not the count.
-  if (a.frames.empty()) check_frame_count({first, last}, a.scene + ": frames");
-  else with_option("--frames", [&] { check_frame_count({first, last}, "frames"); });
-  const bool numbered = with_option("--out", [&] { return has_frame_placeholder(a.out); });
-  if (first != last && !numbered)
-    throw InputError("--out " + a.out + ": several frames need a frame number in the pattern "
+  if (frames.empty()) check_frame_count(job.frames, scene + ": frames");
+  else with_option("--frames", [&] { check_frame_count(job.frames, "frames"); });
+  job.out = out;
+  job.numbered = with_option("--out", [&] { return has_frame_placeholder(out); });
+  if (job.frames.first != job.frames.last && !job.numbered)
+    throw InputError("--out " + out + ": several frames need a frame number in the pattern "
                      "(#### or %04d)");
-  auto out_path = [&](std::int64_t k) { return numbered ? frame_path(a.out, k) : a.out; };
-  with_option("--out", [&] { check_image_extension(a.out); });
+  with_option("--out", [&] { check_image_extension(out); });
   // An output that cannot be written fails now, not after the first frame.
-  make_writable_directory(std::filesystem::path(out_path(first)).parent_path().string(),
-                          "--out " + a.out);
+  make_writable_directory(std::filesystem::path(job.path(job.frames.first)).parent_path().string(),
+                          "--out " + out);
+}
 
+RenderOptions RenderArgs::resolve_options(const ScheduleSetup& sched, const BufferSetup& buf) const {
   RenderOptions o;
   o.filter = sched.filter;
   o.schedule = sched.options;
   o.spatial = sched.options.spatial;
-  o.integrate = with_option("--integrate", [&] { return parse_integrate(a.integrate); });
-  const bool exact = o.integrate == Integrate::Exact;
-  // The rasterizer's default is the paper's 16 samples per pixel (1 when
-  // --joint point-samples each pass; exact integration has no passes).
-  o.spatial_samples = a.app->count("--spatial-samples")
-                          ? sched.spatial_samples
-                          : (o.schedule.joint && !exact ? 1 : kDefaultSpatialSamples);
+  o.integrate = with_option("--integrate", [&] { return parse_integrate(integrate); });
+  // The paper's 16 samples per pixel (a kind with passes point-samples each
+  // of them under --joint whatever this says).
+  o.spatial_samples = given("--spatial-samples") ? sched.spatial_samples : kDefaultSpatialSamples;
   o.accum = buf.config;
   o.hardware = buf.hardware;
-  o.fused = a.fused;
-  o.cull = !a.full;
+  o.fused = fused;
+  o.cull = !full;
   if (sched.auto_samples) {
     // A speed mode with its own defaults: nested Sobol' points, equal
     // weights, fp64 sums of an fp32 colour buffer (docs/render.md).
-    if (exact) throw InputError("--integrate exact has no passes for --samples auto to choose: leave out one of them");
     o.auto_samples = sched.auto_samples;
-    o.auto_samples->max_samples = parse_integer_option("--max-samples", a.max_samples, 2, kMaxAutoSamples);
-    if (!a.app->count("--points")) o.schedule.points = PointSet::Sobol;
-    if (!a.app->count("--weighting")) o.schedule.weighting = Weighting::Importance;
-    if (!a.app->count("--accum")) o.accum.accum = AccumFormat::Fp64;
-  } else if (a.app->count("--max-samples")) {
+    o.auto_samples->max_samples = parse_integer_option("--max-samples", max_samples, 2, kMaxAutoSamples);
+    if (!given("--points")) o.schedule.points = PointSet::Sobol;
+    if (!given("--weighting")) o.schedule.weighting = Weighting::Importance;
+    if (!given("--accum")) o.accum.accum = AccumFormat::Fp64;
+  } else if (given("--max-samples")) {
     throw InputError("--max-samples bounds --samples auto: give --samples auto[:TOL] or leave it out");
   }
-  if (a.verbose && !sched.auto_samples)
-    note("--verbose: only --samples auto has more to write (the passes per tile)");
-  o.rolling_shutter = parse_finite_option("--rolling-shutter", a.rolling);
+  o.rolling_shutter = parse_finite_option("--rolling-shutter", rolling);
   if (!(std::abs(o.rolling_shutter) <= kMaxRollingShutter))
-    throw InputError("--rolling-shutter: '" + echo(a.rolling) + "' is beyond the bound of +-" +
+    throw InputError("--rolling-shutter: '" + echo(rolling) + "' is beyond the bound of +-" +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " frames");
-  const distributed::Split split = distributed::parse_split(a.split);
-  if (exact) {
-    // Exact integration has no schedule and no buffer: say which options it ignores.
-    std::string ignored;
-    for (const char* opt : {"--samples", "--weighting", "--points", "--seed", "--normalize",
-                            "--scramble", "--joint", "--accum", "--color", "--overflow"})
-      if (a.app->count(opt)) ignored += std::string(ignored.empty() ? "" : ", ") + opt;
-    if (!ignored.empty())
-      note("--integrate exact computes the N = infinity limit in double precision: it ignores " +
-           ignored);
-  } else {
-    for (const std::string& n : sched.notes) note(n);
-  }
-  const Device device = Device::open(a.device);
-  Renderer renderer(device, std::move(scene), o);
-  if (const auto& tiles = renderer.tiles(); tiles.size() > 1)
-    note("the frame's buffers do not fit in one piece: rendering each frame in " +
-         std::to_string(tiles.size()) + " tiles of " + std::to_string(tiles.front().height) +
-         " rows (the same frame bit for bit; docs/reliability.md)");
-  if (!exact) {
-    const Schedule s = renderer.schedule(first);
-    for (const std::string& n : s.notes) note(n);
-    if (!o.hardware.buffers) {
-      std::vector<double> w;
-      for (const Pass& p : s.passes) w.push_back(p.weight);
-      for (const std::string& m : weight_warnings(renderer.config().accum, w)) warn(m);
-    }
-  }
+  return o;
+}
 
-  const bool show = !a.quiet && g_prints_once && ::isatty(STDERR_FILENO);
-  const auto t0 = std::chrono::steady_clock::now();
-  WriteOptions wo;
-  wo.transfer = transfer;
-  wo.exr_compression = a.exr_compression;
+RenderJob RenderArgs::resolve() const {
+  const ScheduleSetup sched = schedule->resolve();
+  const BufferSetup buf = buffer->resolve();
+  RenderJob job;
+  job.write = resolve_write();
+  job.scene = load_scene(scene);
+  resolve_output(job);
+  job.options = resolve_options(sched, buf);
+  const IntegratorKind& kind = integrator_kind_of(job.options);
+  if (verbose && kind.side_images().empty())
+    job.notes.push_back("--verbose: only --samples auto has more to write (the passes per tile)");
+  job.split = distributed::parse_split(split);
+  for (const std::string& n : kind.option_notes([&](const std::string& opt) { return given(opt); }, sched.notes))
+    job.notes.push_back(n);
+  return job;
+}
+
+// Where the frames go: the files (and, with --verbose, what the kind writes
+// beside each), --skip-existing's test, and the progress bar.
+FrameSink frame_sink(const RenderArgs& a, const RenderJob& job, const Renderer& renderer,
+                     std::chrono::steady_clock::time_point t0) {
   FrameSink sink;
-  const AdaptiveIntegrator* adaptive = renderer.adaptive();
-  sink.store = [&](std::int64_t k, Image&& img) {
-    write_image(out_path(k), img, wo);
-    // Beside the frame: its passes per tile, one float channel.
-    if (a.verbose && adaptive)
-      write_image(std::filesystem::path(out_path(k)).replace_extension(".passes.exr").string(),
-                  adaptive->tile_pass_image(), wo);
+  const std::vector<std::string> sides = a.verbose ? renderer.kind().side_images() : std::vector<std::string>{};
+  sink.store = [&job, &renderer, sides](std::int64_t k, Image&& img) {
+    write_image(job.path(k), img, job.write);
+    const std::vector<Image> images = sides.empty() ? std::vector<Image>{} : renderer.integrator().side_images();
+    for (std::size_t i = 0; i < sides.size() && i < images.size(); ++i)
+      write_image(std::filesystem::path(job.path(k)).replace_extension("." + sides[i] + ".exr").string(),
+                  images[i], job.write);
   };
   if (a.skip_existing) {
     const AccumConfig& c = renderer.config();
-    sink.skip = [&](std::int64_t k) {
-      const std::string path = out_path(k);
+    sink.skip = [&job, &c](std::int64_t k) {
+      const std::string path = job.path(k);
       if (image_complete(path, c.width, c.height, c.channels)) return true;
       std::error_code ec;
       if (std::filesystem::exists(path, ec))
@@ -163,83 +177,59 @@ int run(const RenderArgs& a) {
       return false;
     };
   }
-  if (show)
-    sink.progress = [&](std::int64_t done, std::int64_t total) {
-      show_progress(done, total,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (!a.quiet && g_prints_once && ::isatty(STDERR_FILENO)) {
+    sink.progress = [t0](std::int64_t done, std::int64_t total) {
+      show_progress(done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       if (done == total) std::fprintf(stderr, "\n");
     };
-  if (show)
-    sink.passes = [&](std::int64_t done, std::int64_t total, std::int64_t pass, std::int64_t passes) {
+    sink.passes = [t0](std::int64_t done, std::int64_t total, std::int64_t pass, std::int64_t passes) {
       show_progress(done, total, pass, passes,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
-  const RenderStats stats = distributed::render_frames(renderer, {first, last}, sink, split);
-  const std::int64_t total = stats.frames, passes = stats.passes;
-  const double sec = stats.seconds;
-  if (o.auto_samples && stats.tiles.capped_tiles > 0) {
-    const double tiles = double(stats.tiles.tiles) * double(std::max<std::int64_t>(total, 1));
-    const double pixels = double(renderer.scene().width) * renderer.scene().height * double(std::max<std::int64_t>(total, 1));
-    char cap[512];
-    std::snprintf(cap, sizeof cap,
-                  "--max-samples %lld binds in %lld of %lld frame%s: %lld tile%s (%.3g%% of the tiles, "
-                  "%lld pixels, %.3g%% of the pixels) stopped with an estimated error above %.3g, "
-                  "within x %lld-%lld, y %lld-%lld (--verbose: the passes per tile beside each frame)",
-                  static_cast<long long>(o.auto_samples->max_samples),
-                  static_cast<long long>(stats.tiles.capped_frames), static_cast<long long>(total),
-                  total == 1 ? "" : "s", static_cast<long long>(stats.tiles.capped_tiles),
-                  stats.tiles.capped_tiles == 1 ? "" : "s", 100.0 * double(stats.tiles.capped_tiles) / tiles,
-                  static_cast<long long>(stats.tiles.capped_pixels), 100.0 * double(stats.tiles.capped_pixels) / pixels,
-                  o.auto_samples->tolerance, static_cast<long long>(stats.tiles.capped.x0),
-                  static_cast<long long>(stats.tiles.capped.x1 - 1), static_cast<long long>(stats.tiles.capped.y0),
-                  static_cast<long long>(stats.tiles.capped.y1 - 1));
-    note(cap);
   }
-  if (!a.quiet && g_prints_once) {
-    const Scene& s = renderer.scene();
-    const std::string ranks = mpi::ranks_text();
-    const double pixel_passes = double(s.width) * s.height * double(passes);
-    const auto spp = renderer.spatial_pattern().size();
-    char line[512];
-    if (o.auto_samples)
-      std::snprintf(line, sizeof line,
-                    "rendered %lld frame%s (%dx%d, --samples auto:%.3g, passes per tile %lld min, %.1f "
-                    "mean, %lld max over %lld tiles, %zu spatial sample%s per pixel) in %.2f s%s: "
-                    "rasterized %.3g samples per frame (%.3g%% of --samples %lld)\n",
-                    static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                    o.auto_samples->tolerance, static_cast<long long>(stats.tiles.min),
-                    stats.tiles.mean, static_cast<long long>(stats.tiles.max),
-                    static_cast<long long>(stats.tiles.tiles), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
-                    double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
-                    100.0 * double(stats.pixel_passes) /
-                        std::max(double(s.width) * s.height * double(o.auto_samples->max_samples) * double(total), 1.0),
-                    static_cast<long long>(o.auto_samples->max_samples));
-    else if (exact)
-      std::snprintf(line, sizeof line,
-                    "rendered %lld frame%s (%dx%d, exact, %.1f events per sample on average, %lld "
-                    "at most, %zu spatial sample%s per pixel) in %.2f s%s: %.3g samples/s\n",
-                    static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                    stats.mean_events(), static_cast<long long>(stats.max_events), spp,
-                    spp == 1 ? "" : "s", sec, ranks.c_str(),
-                    double(s.width) * s.height * double(spp) * double(total) / std::max(sec, 1e-9));
-    else
-    // Rates count every pixel of every pass (what the frames amount to);
-    // the share rasterized is what culling left to draw.
-    std::snprintf(line, sizeof line,
-                  "rendered %lld frame%s (%dx%d, %lld passes, %zu spatial sample%s per pixel) in "
-                  "%.2f s%s: %.3g pixel-passes/s, %.3g samples/s; rasterized %.3g samples per "
-                  "frame (%.3g%% of all)\n",
-                  static_cast<long long>(total), total == 1 ? "" : "s", s.width, s.height,
-                  static_cast<long long>(passes), spp, spp == 1 ? "" : "s", sec, ranks.c_str(),
-                  pixel_passes / std::max(sec, 1e-9),
-                  pixel_passes * double(spp) / std::max(sec, 1e-9),
-                  double(stats.pixel_passes) * double(spp) / double(std::max<std::int64_t>(total, 1)),
-                  100.0 * double(stats.pixel_passes) / std::max(pixel_passes, 1.0));
-    if (stats.skipped > 0)
-      std::cout << "skipped " << stats.skipped << " frame" << (stats.skipped == 1 ? "" : "s")
-                << " already present (--skip-existing)\n";
-    std::cout << line << "output: " << (first == last ? out_path(first) : a.out) << "\n";
+  return sink;
+}
+
+// The summary: the kind's notes, then one line with its parts.
+void print_summary(const RenderArgs& a, const RenderJob& job, const Renderer& renderer, const RenderStats& stats) {
+  const SummaryParts parts = renderer.kind().summary(stats, renderer.options(), renderer.config(),
+                                                     renderer.spatial_pattern().size());
+  for (const std::string& n : parts.notes) note(n);
+  if (a.quiet || !g_prints_once) return;
+  const Scene& s = renderer.scene();
+  const std::size_t spp = renderer.spatial_pattern().size();
+  if (stats.skipped > 0)
+    std::cout << "skipped " << stats.skipped << " frame" << plural(stats.skipped)
+              << " already present (--skip-existing)\n";
+  std::cout << printf_text("rendered %lld frame%s (%dx%d, ", static_cast<long long>(stats.frames),
+                           plural(stats.frames), s.width, s.height)
+            << parts.inside << printf_text(", %zu spatial sample%s per pixel) in %.2f s", spp,
+                                           plural(static_cast<std::int64_t>(spp)), stats.seconds)
+            << mpi::ranks_text() << ": " << parts.rates << "\n"
+            << "output: " << (job.frames.first == job.frames.last ? job.path(job.frames.first) : job.out) << "\n";
+}
+
+int run(const RenderArgs& a) {
+  RenderJob job = a.resolve();
+  for (const std::string& n : job.notes) note(n);
+  const Device device = Device::open(a.device);
+  Renderer renderer(device, std::move(job.scene), job.options);
+  if (const auto& bands = renderer.tiles(); bands.size() > 1)
+    note("the frame's buffers do not fit in one piece: rendering each frame in " +
+         std::to_string(bands.size()) + " tiles of " + std::to_string(bands.front().height) +
+         " rows (the same frame bit for bit; docs/reliability.md)");
+  if (const std::optional<Schedule> s = renderer.drawn_schedule(job.frames.first)) {
+    for (const std::string& n : s->notes) note(n);
+    if (!job.options.hardware.buffers) {
+      std::vector<double> w;
+      for (const Pass& p : s->passes) w.push_back(p.weight);
+      for (const std::string& m : weight_warnings(renderer.config().accum, w)) warn(m);
+    }
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  const FrameSink sink = frame_sink(a, job, renderer, t0);
+  const RenderStats stats = distributed::render_frames(renderer, job.frames, sink, job.split);
+  print_summary(a, job, renderer, stats);
   return 0;
 }
 
@@ -263,10 +253,13 @@ Subcommand setup(CLI::App& root) {
   if (CLI::Option* s = app->get_option_no_throw("--spatial-samples"))
     s->default_str(std::to_string(kDefaultSpatialSamples) + " (1 with --joint)");
   a->buffer = std::make_unique<BufferArgs>(*app);
+  std::string words;
+  for (const IntegratorKind* k : integrator_kinds())
+    if (k != &auto_kind()) words += (words.empty() ? "" : "|") + k->name();
   app->add_option("--integrate", a->integrate,
                   "passes: emulate the hardware pass by pass; exact: the N = infinity limit, "
                   "computed per sample in double precision (docs/render.md)")
-      ->type_name("passes|exact")
+      ->type_name(words)
       ->capture_default_str();
   app->add_option("--rolling-shutter", a->rolling,
                   "Readout time D of a rolling shutter, frames: row y is exposed D((y+1/2)/H - 1/2) "

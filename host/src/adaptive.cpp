@@ -62,10 +62,15 @@ std::vector<std::int64_t> refinement_levels(std::int64_t max) {
   return levels;
 }
 
-AdaptiveIntegrator::AdaptiveIntegrator(Rasterizer& rasterizer, AccumBuffer& buffer, ScheduleOf schedule,
-                                       AutoSamples samples)
-    : rasterizer_(rasterizer), buffer_(buffer), schedule_(std::move(schedule)), samples_(samples) {
-  const AccumConfig& c = buffer.config();
+AdaptiveIntegrator::AdaptiveIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+                                       ScheduleOf schedule, AutoSamples samples)
+    : own_rasterizer_(std::move(rasterizer)),
+      own_buffer_(std::move(buffer)),
+      rasterizer_(*own_rasterizer_),
+      buffer_(*own_buffer_),
+      schedule_(std::move(schedule)),
+      samples_(samples) {
+  const AccumConfig& c = buffer_.config();
   if (c.accum != AccumFormat::Fp64 || c.color != ColorFormat::Fp32)
     throw std::invalid_argument("AdaptiveIntegrator: needs fp64 accumulation of an fp32 colour buffer");
 }

@@ -8,13 +8,47 @@
 
 namespace accumcl {
 
-PassIntegrator::PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule,
-                               bool fused, bool cull)
-    : rasterizer_(rasterizer),
-      target_(target),
+std::vector<std::uint8_t> Integrator::accumulate_part(std::int64_t, std::size_t, std::size_t) {
+  throw std::logic_error("Integrator::accumulate_part: this integrator keeps no sum to split");
+}
+
+Image Integrator::return_sum(const std::vector<std::uint8_t>&) {
+  throw std::logic_error("Integrator::return_sum: this integrator keeps no sum to split");
+}
+
+PassIntegrator::PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+                               ScheduleOf schedule, bool fused, bool cull)
+    : own_rasterizer_(std::move(rasterizer)),
+      accum_(buffer.get()),
+      own_target_(std::move(buffer)),
+      rasterizer_(*own_rasterizer_),
+      target_(*own_target_),
       schedule_(std::move(schedule)),
       fused_(fused),
       cull_(cull) {}
+
+PassIntegrator::PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
+                               ScheduleOf schedule, bool fused, bool cull)
+    : own_rasterizer_(std::move(rasterizer)),
+      own_target_(std::move(tbuffer)),
+      rasterizer_(*own_rasterizer_),
+      target_(*own_target_),
+      schedule_(std::move(schedule)),
+      fused_(fused),
+      cull_(cull) {}
+
+std::vector<std::uint8_t> PassIntegrator::accumulate_part(std::int64_t frame, std::size_t begin, std::size_t end) {
+  if (!accum_) throw std::logic_error("PassIntegrator::accumulate_part: the T-buffer keeps no sum");
+  enqueue_part(frame, begin, end);
+  return accum_->download_accum_raw();
+}
+
+Image PassIntegrator::return_sum(const std::vector<std::uint8_t>& raw) {
+  if (!accum_) throw std::logic_error("PassIntegrator::return_sum: the T-buffer keeps no sum");
+  accum_->upload_accum_raw(raw);
+  accum_->ret(1.0f);
+  return accum_->download_color();
+}
 
 void PassIntegrator::enqueue(std::int64_t frame) {
   const Schedule s = schedule_(frame);

@@ -29,14 +29,6 @@ AccumConfig make_config(const Scene& scene, const RenderOptions& o) {
   return c;
 }
 
-bool joint_passes(const RenderOptions& o) {
-  return o.schedule.joint && o.integrate == Integrate::Passes;
-}
-
-std::shared_ptr<const Filter> spatial_of(const RenderOptions& o) {
-  return o.spatial ? o.spatial : parse_filter(kDefaultSpatialFilter);
-}
-
 // What the process may still allocate: MemAvailable of /proc/meminfo (what
 // can be allocated without swapping), and at most its data limit (ulimit -d,
 // which counts the heap and private mappings); 0 when neither is known.
@@ -121,91 +113,55 @@ Hardware parse_hardware(std::string_view s) {
                    ": expected accum, tbuffer:2, tbuffer:4 or tbuffer:8");
 }
 
-Integrate parse_integrate(std::string_view s) {
-  if (s == "passes") return Integrate::Passes;
-  if (s == "exact") return Integrate::Exact;
-  throw InputError("--integrate " + std::string(s) + ": expected passes or exact");
-}
+Integrate parse_integrate(std::string_view s) { return {integrator_kind(s).name()}; }
 
-std::string to_string(Integrate i) { return i == Integrate::Exact ? "exact" : "passes"; }
+std::string to_string(const Integrate& i) { return i.name; }
 
 std::string to_string(const Hardware& h) {
   return h.kind == Hardware::Kind::Accum ? "accum" : "tbuffer:" + std::to_string(h.buffers);
 }
 
+namespace {
+
+// The options as the renderer uses them: the comb when no filter is given,
+// the spatial filter in one place, and what the kind decides itself.
+RenderOptions resolved(RenderOptions o) {
+  if (!o.filter) o.filter = parse_filter("comb");
+  if (!o.spatial) o.spatial = parse_filter(kDefaultSpatialFilter);
+  o.schedule.spatial = o.spatial;
+  integrator_kind_of(o).resolve(o);
+  return o;
+}
+
+// --joint point-samples each pass: a kind without passes keeps the pattern.
+std::vector<SpatialSample> pattern_of(const IntegratorKind& kind, const RenderOptions& o) {
+  const bool joint = o.schedule.joint && kind.has_passes();
+  return make_spatial_pattern(joint ? nullptr : o.spatial.get(), joint ? 1 : o.spatial_samples);
+}
+
+}  // namespace
+
 Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     : device_(device),
-      options_(std::move(options)),
+      options_(resolved(std::move(options))),
+      kind_(&integrator_kind_of(options_)),
       config_(make_config(scene, options_)),
-      // --joint point-samples each pass; exact integration has no passes and
-      // keeps the per-pixel pattern.
-      pattern_(make_spatial_pattern(
-          joint_passes(options_) ? nullptr : spatial_of(options_).get(),
-          joint_passes(options_) ? 1 : options_.spatial_samples)),
+      pattern_(pattern_of(*kind_, options_)),
       scene_(std::move(scene)) {
-  if (!options_.filter) options_.filter = parse_filter("comb");
   // The per-buffer limit: the option's or $ACCUMCL_MAX_ALLOC_BYTES, the lower.
   std::uint64_t max_alloc = max_alloc_from_environment();
   if (options_.max_alloc_bytes && (!max_alloc || options_.max_alloc_bytes < max_alloc))
     max_alloc = options_.max_alloc_bytes;
-  options_.schedule.spatial = spatial_of(options_);
   if (!(std::abs(options_.rolling_shutter) <= kMaxRollingShutter))  // also NaN and inf
     throw InputError("--rolling-shutter must be a finite number of frames, at most " +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " either way");
-  if (options_.auto_samples && options_.integrate == Integrate::Exact)
-    throw InputError("--integrate exact has no passes for --samples auto to choose: leave out one of them");
-  if (options_.auto_samples)
-    options_.schedule.samples = options_.filter->is_comb() ? 1 : options_.auto_samples->max_samples;
-  if (options_.integrate == Integrate::Exact) {
-    if (options_.hardware.kind == Hardware::Kind::TBuffer)
-      throw InputError("--integrate exact integrates exactly and emulates no hardware: leave out "
-                       "--hardware " + to_string(options_.hardware) + " (or use --integrate passes)");
-    if (options_.fused)
-      throw InputError("--integrate exact has no passes to fuse: leave out --fused");
-    // Its buffers: the frame in double, two event counts per pixel.
-    const std::uint64_t w = static_cast<std::uint64_t>(config_.width);
-    const std::uint64_t rows_of[] = {w * config_.channels * sizeof(double), w * 4, w * 4};
-    const int rows = plan_rows(device, config_, rows_of, max_alloc);
-    inner_ = std::make_unique<ExactIntegrator>(device, scene_, options_.filter, pattern_,
-                                               options_.schedule.shutter_offset, config_.channels,
-                                               options_.rolling_shutter, rows);
-    tile(rows);
-    return;
-  }
-  if (options_.auto_samples) check_auto_samples();
-  // Its buffers: the colour buffer, and the accumulation buffer or the
-  // T-buffer's M 8-bit sub-buffers.
-  const std::uint64_t row = static_cast<std::uint64_t>(config_.width) * config_.channels;
-  const bool tbuffer = options_.hardware.kind == Hardware::Kind::TBuffer;
-  const std::uint64_t rows_of[] = {
-      row * (config_.color == ColorFormat::Unorm8 ? 1 : 4),
-      tbuffer ? row * static_cast<std::uint64_t>(options_.hardware.buffers)
-              : row * accum_bytes_per_element(config_.accum)};
-  const int rows = plan_rows(device, config_, rows_of, max_alloc);
-  if (options_.auto_samples && rows < config_.height)
-    throw InputError("--samples auto keeps the whole frame on the device, and scene " +
-                     std::to_string(config_.width) + "x" + std::to_string(config_.height) +
-                     " would need bands of " + std::to_string(rows) + " rows here: use --samples N");
+  kind_->check(options_, config_);
+  const int rows = plan_rows(device, config_, kind_->row_bytes(options_, config_), max_alloc);
+  kind_->check_bands(config_, rows);
   AccumConfig band = config_;
   band.height = rows;
-  rasterizer_ = std::make_unique<Rasterizer>(device, scene_, band, options_.rolling_shutter);
-  rasterizer_->set_pattern(pattern_);
-  if (tbuffer)
-    target_ = std::make_unique<TBuffer>(device, band, options_.hardware.buffers);
-  else
-    target_ = std::make_unique<AccumBuffer>(device, band);
-  if (options_.auto_samples) {
-    auto adaptive = std::make_unique<AdaptiveIntegrator>(
-        *rasterizer_, static_cast<AccumBuffer&>(*target_), [this](std::int64_t frame) { return schedule(frame); },
-        *options_.auto_samples);
-    adaptive_ = adaptive.get();
-    inner_ = std::move(adaptive);
-    tile(rows);  // one band: the whole frame
-    return;
-  }
-  inner_ = std::make_unique<PassIntegrator>(
-      *rasterizer_, *target_, [this](std::int64_t frame) { return schedule(frame); }, options_.fused,
-      options_.cull);
+  inner_ = kind_->create({device_, scene_, options_, band, pattern_,
+                          [this](std::int64_t frame) { return schedule(frame); }});
   tile(rows);
 }
 
@@ -219,33 +175,15 @@ void Renderer::tile(int rows) {
   }
 }
 
-// --samples auto is a speed mode over tiles of one nested schedule: the
-// options that emulate hardware, fix one schedule for every pixel or give no
-// nested points have no meaning in it.
-void Renderer::check_auto_samples() const {
-  check_max_samples(options_.auto_samples->max_samples);
-  if (options_.hardware.kind == Hardware::Kind::TBuffer)
-    throw InputError("--samples auto is a speed mode, not a hardware emulation: leave out --hardware " +
-                     to_string(options_.hardware) + " (the T-buffer takes exactly M equal passes)");
-  if (options_.fused)
-    throw InputError("--samples auto draws tiles in rounds of passes and has no fused kernel: leave out --fused");
-  if (!options_.cull)
-    throw InputError("--samples auto works per tile: leave out --full");
-  if (config_.accum != AccumFormat::Fp64 || config_.color != ColorFormat::Fp32)
-    throw InputError("--samples auto accumulates in fp64 from an fp32 colour buffer (a speed mode, not an "
-                     "emulated format): leave out --accum and --color");
-  if (options_.schedule.points != PointSet::Sobol)
-    throw InputError("--samples auto refines a nested point set: --points sobol (its default), not --points " +
-                     to_string(options_.schedule.points));
-  if (options_.schedule.normalize != Normalize::Sum)
-    throw InputError("--samples auto normalises each tile by its own passes' weights: leave out --normalize " +
-                     to_string(options_.schedule.normalize));
-}
-
 Renderer::~Renderer() = default;
 
 Schedule Renderer::schedule(std::int64_t frame) const {
   return make_schedule(*options_.filter, options_.schedule, frame);
+}
+
+std::optional<Schedule> Renderer::drawn_schedule(std::int64_t frame) const {
+  if (!kind_->has_passes()) return std::nullopt;
+  return schedule(frame);
 }
 
 void Renderer::finish() const {
@@ -285,18 +223,7 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
   return stats;
 }
 
-void Renderer::check_split() const {
-  if (options_.auto_samples)
-    throw InputError("--samples auto refines each tile in rounds on one device, it keeps no schedule to "
-                     "split: use --split frames");
-  if (options_.integrate == Integrate::Exact)
-    throw InputError("--integrate exact has no passes to split: use --split frames");
-  if (options_.hardware.kind == Hardware::Kind::TBuffer)
-    throw InputError("--hardware " + to_string(options_.hardware) +
-                     " averages its M sub-buffers at scan-out, it keeps no sum to split: use "
-                     "--hardware accum or --split frames");
-  check_accum_split(config_);
-}
+void Renderer::check_split() const { kind_->check_split(options_, config_); }
 
 std::vector<std::uint8_t> Renderer::accumulate_part(std::int64_t frame, int part, int parts) {
   check_split();
@@ -308,20 +235,14 @@ std::vector<std::uint8_t> Renderer::accumulate_part(std::int64_t frame, int part
                                               static_cast<std::uint64_t>(parts));
   const auto end = static_cast<std::size_t>(n * static_cast<std::uint64_t>(part + 1) /
                                             static_cast<std::uint64_t>(parts));
-  auto& pass = static_cast<PassIntegrator&>(*inner_);
-  const auto& buffer = static_cast<const AccumBuffer&>(*target_);
-  if (bands_.size() == 1) {
-    pass.enqueue_part(frame, begin, end);
-    return buffer.download_accum_raw();
-  }
+  if (bands_.size() == 1) return inner_->accumulate_part(frame, begin, end);
   // A tiled frame: each band's partial sum into its rows of the frame's.
   const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
                           accum_bytes_per_element(config_.accum);
   std::vector<std::uint8_t> raw(row * static_cast<std::size_t>(config_.height));
   for (const Rect& b : bands_) {
-    pass.set_region(b);
-    pass.enqueue_part(frame, begin, end);
-    const std::vector<std::uint8_t> part = buffer.download_accum_raw();
+    inner_->set_region(b);
+    const std::vector<std::uint8_t> part = inner_->accumulate_part(frame, begin, end);
     std::memcpy(raw.data() + row * static_cast<std::size_t>(b.y), part.data(),
                 row * static_cast<std::size_t>(b.height));
   }
@@ -333,24 +254,18 @@ Image Renderer::return_parts(const std::vector<std::vector<std::uint8_t>>& parts
   if (parts.empty()) throw std::invalid_argument("Renderer::return_parts: no parts");
   std::vector<std::uint8_t> sum = parts.front();
   for (std::size_t p = 1; p < parts.size(); ++p) add_accum_raw(config_, sum, parts[p]);
-  auto& buffer = static_cast<AccumBuffer&>(*target_);
-  if (bands_.size() == 1) {
-    buffer.upload_accum_raw(sum);
-    buffer.ret(1.0f);
-    return buffer.download_color();
-  }
+  if (bands_.size() == 1) return inner_->return_sum(sum);
   // A tiled frame: each band's rows of the sum RETURNed in the band's buffer.
   const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
                           accum_bytes_per_element(config_.accum);
   const std::size_t floats = static_cast<std::size_t>(config_.width) * config_.channels;
   Image out(config_.width, config_.height, config_.channels);
-  std::vector<std::uint8_t> slice(row * static_cast<std::size_t>(buffer.config().height));
+  // The buffers' rows: the first band's (the last may be shorter).
+  std::vector<std::uint8_t> slice(row * static_cast<std::size_t>(bands_.front().height));
   for (const Rect& b : bands_) {
     std::memcpy(slice.data(), sum.data() + row * static_cast<std::size_t>(b.y),
                 row * static_cast<std::size_t>(b.height));
-    buffer.upload_accum_raw(slice);
-    buffer.ret(1.0f);
-    const Image part = buffer.download_color();
+    const Image part = inner_->return_sum(slice);
     std::memcpy(out.pixels.data() + floats * static_cast<std::size_t>(b.y), part.pixels.data(),
                 floats * static_cast<std::size_t>(b.height) * sizeof(float));
   }

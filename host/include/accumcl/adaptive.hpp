@@ -28,6 +28,7 @@
 #include "accumcl/tile_bounds.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -66,7 +67,8 @@ class AdaptiveIntegrator final : public Integrator {
   // `schedule` gives each frame's schedule of max_samples passes (Sobol'
   // points, any weighting); `buffer` must be fp64 accumulation of an fp32
   // colour buffer (std::invalid_argument otherwise). Both must outlive it.
-  AdaptiveIntegrator(Rasterizer& rasterizer, AccumBuffer& buffer, ScheduleOf schedule, AutoSamples samples);
+  AdaptiveIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+                     ScheduleOf schedule, AutoSamples samples);
 
   void enqueue(std::int64_t frame) override;
   Image download() const override { return image_; }
@@ -82,8 +84,12 @@ class AdaptiveIntegrator final : public Integrator {
   // frame). last_stats().tiles sums them up.
   const std::vector<std::int64_t>& tile_passes() const { return tile_passes_; }
   Image tile_pass_image() const;
+  std::vector<Image> side_images() const override { return {tile_pass_image()}; }
+  const Rasterizer* rasterizer() const override { return &rasterizer_; }
 
  private:
+  std::unique_ptr<Rasterizer> own_rasterizer_;
+  std::unique_ptr<AccumBuffer> own_buffer_;
   Rasterizer& rasterizer_;
   AccumBuffer& buffer_;
   ScheduleOf schedule_;

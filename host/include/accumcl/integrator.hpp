@@ -8,15 +8,18 @@
 // full render's, bit for bit.
 #pragma once
 
+#include "accumcl/accum_buffer.hpp"
 #include "accumcl/accum_target.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/rasterizer.hpp"
 #include "accumcl/rect.hpp"
 #include "accumcl/render_stats.hpp"
 #include "accumcl/schedule.hpp"
+#include "accumcl/tbuffer.hpp"
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -40,6 +43,21 @@ class Integrator {
   // tiled frame, accumcl/tiling.hpp): at most the buffers' size; download()
   // then holds it from its first element, row-major with its width.
   virtual void set_region(const Rect& region) = 0;
+
+  // --split passes (Renderer::accumulate_part), for the integrators whose
+  // kind's check_split() lets it through (std::logic_error otherwise):
+  // passes [begin, end) of the frame's schedule, with the whole schedule's
+  // weights, accumulated from CLEAR 0 without RETURN, as the accumulation
+  // buffer's raw storage (AccumBuffer::download_accum_raw); and RETURN 1 of
+  // such a sum (the region's rows of it), the frame's colour.
+  virtual std::vector<std::uint8_t> accumulate_part(std::int64_t frame, std::size_t begin, std::size_t end);
+  virtual Image return_sum(const std::vector<std::uint8_t>& raw);
+  // What the last frame leaves beside it (IntegratorKind::side_images, in
+  // that order): --samples auto's passes per tile.
+  virtual std::vector<Image> side_images() const { return {}; }
+  // The rasterizer a pass path draws with (benchmarks run its kernels); null
+  // for the integrators that have none.
+  virtual const Rasterizer* rasterizer() const { return nullptr; }
 };
 
 // The multi-pass path enqueues a frame's passes kPassChunk at a time: the
@@ -53,10 +71,13 @@ inline constexpr int kPassChunk = 4096;
 class PassIntegrator final : public Integrator {
  public:
   using ScheduleOf = std::function<Schedule(std::int64_t frame)>;
-  // `rasterizer` and `target` must outlive the integrator.
-  // `cull` false: every pass rasterizes every pixel and object (--full).
-  PassIntegrator(Rasterizer& rasterizer, AccumTarget& target, ScheduleOf schedule, bool fused,
-                 bool cull = true);
+  // Draws with `rasterizer` into the accumulation buffer or the T-buffer,
+  // which it owns. `cull` false: every pass rasterizes every pixel and
+  // object (--full).
+  PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+                 ScheduleOf schedule, bool fused, bool cull = true);
+  PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
+                 ScheduleOf schedule, bool fused, bool cull = true);
 
   void enqueue(std::int64_t frame) override;
   // Passes [begin, end) of the frame's schedule (with the whole schedule's
@@ -67,8 +88,15 @@ class PassIntegrator final : public Integrator {
   RenderStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
   void set_region(const Rect& region) override { rasterizer_.set_region(region); }
+  // With an accumulation buffer (the T-buffer keeps no sum: std::logic_error).
+  std::vector<std::uint8_t> accumulate_part(std::int64_t frame, std::size_t begin, std::size_t end) override;
+  Image return_sum(const std::vector<std::uint8_t>& raw) override;
+  const Rasterizer* rasterizer() const override { return &rasterizer_; }
 
  private:
+  std::unique_ptr<Rasterizer> own_rasterizer_;
+  AccumBuffer* accum_ = nullptr;  // the target when it is an accumulation buffer
+  std::unique_ptr<AccumTarget> own_target_;
   Rasterizer& rasterizer_;
   AccumTarget& target_;
   ScheduleOf schedule_;

@@ -11,6 +11,7 @@
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator.hpp"
+#include "accumcl/integrator_kind.hpp"
 #include "accumcl/rasterizer.hpp"
 #include "accumcl/rect.hpp"
 #include "accumcl/scene.hpp"
@@ -34,9 +35,17 @@ struct Hardware {
 Hardware parse_hardware(std::string_view s);  // InputError naming the word
 std::string to_string(const Hardware& h);
 
-enum class Integrate { Passes, Exact };
-Integrate parse_integrate(std::string_view s);  // "passes" | "exact"; InputError otherwise
-std::string to_string(Integrate i);
+// --integrate NAME: the word of a kind in the registry
+// (accumcl/integrator_kind.hpp); Passes and Exact are the built-in ones.
+struct Integrate {
+  std::string name = "passes";
+  static const Integrate Passes, Exact;
+  bool operator==(const Integrate&) const = default;
+};
+inline const Integrate Integrate::Passes{"passes"};
+inline const Integrate Integrate::Exact{"exact"};
+Integrate parse_integrate(std::string_view s);  // a registered word; InputError listing them otherwise
+std::string to_string(const Integrate& i);
 
 // The paper's spatial filter: Gaussian, sigma = 1 px, radius 3 px.
 inline constexpr const char* kDefaultSpatialFilter = "gaussian:sigma=1";
@@ -56,7 +65,8 @@ struct RenderOptions {
   // less work; false is --full, every pixel and object in every pass.
   bool cull = true;
   // passes: the emulated hardware (the schedule, the formats); exact: the
-  // N = infinity limit (accumcl/exact.hpp), which ignores both.
+  // N = infinity limit (accumcl/exact.hpp), which ignores both; or any
+  // other registered kind.
   Integrate integrate = Integrate::Passes;
   // Each device buffer's size at most (0: the device's largest allocation);
   // $ACCUMCL_MAX_ALLOC_BYTES lowers it too, the lower of the two counts. A
@@ -72,8 +82,8 @@ struct RenderOptions {
   // --samples auto[:TOL] (accumcl/adaptive.hpp): passes per tile until the
   // tolerance; a speed mode, not the hardware. Needs accum {fp32 colour,
   // fp64 accumulation}, Sobol' points, the pass path, culling, no fused
-  // kernel and no T-buffer (the constructor refuses the others);
-  // schedule.samples is then set to max_samples.
+  // kernel and no T-buffer (its kind refuses the others); schedule.samples
+  // is then set to max_samples.
   std::optional<AutoSamples> auto_samples;
 };
 
@@ -100,6 +110,9 @@ class Renderer {
 
   // The schedule of output frame `frame` (the filter centred at t = frame).
   Schedule schedule(std::int64_t frame) const;
+  // The passes frame `frame` is drawn with: its schedule, or none for a
+  // kind that draws no passes (--integrate exact).
+  std::optional<Schedule> drawn_schedule(std::int64_t frame) const;
   // Renders one frame. The result has config().channels channels.
   Image render(std::int64_t frame);
   // Passes of the last frame rendered (each point-samples every pixel
@@ -122,30 +135,29 @@ class Renderer {
   // For benchmarks: enqueue one frame without reading it back; finish() waits.
   void enqueue(std::int64_t frame) { integrator_->enqueue(frame); }
   void finish() const;
-  // The rasterizer with the last frame's passes (benchmarks run its kernels).
-  // (null with --integrate exact).
-  const Rasterizer* rasterizer() const { return rasterizer_.get(); }
-  // The integrator (a PassIntegrator, or an ExactIntegrator with --integrate exact).
+  // The kind of integrator the options selected.
+  const IntegratorKind& kind() const { return *kind_; }
+  // The rasterizer with the last frame's passes (benchmarks run its kernels);
+  // null for a kind without one (--integrate exact).
+  const Rasterizer* rasterizer() const { return inner_->rasterizer(); }
+  // The integrator (over the bands, when there are several).
   const Integrator& integrator() const { return *integrator_; }
   // The adaptive integrator with --samples auto, else null.
-  const AdaptiveIntegrator* adaptive() const { return adaptive_; }
+  const AdaptiveIntegrator* adaptive() const { return dynamic_cast<const AdaptiveIntegrator*>(inner_.get()); }
   void set_pass_progress(PassProgress progress) { integrator_->set_pass_progress(std::move(progress)); }
 
  private:
   const Device& device_;
   RenderOptions options_;
+  const IntegratorKind* kind_;
   AccumConfig config_;
   std::vector<SpatialSample> pattern_;
   Scene scene_;
-  std::unique_ptr<Rasterizer> rasterizer_;
-  std::unique_ptr<AccumTarget> target_;  // AccumBuffer or TBuffer (--hardware)
-  std::unique_ptr<Integrator> inner_;    // PassIntegrator or ExactIntegrator, one band's size
+  std::unique_ptr<Integrator> inner_;  // the kind's integrator, one band's size
   std::vector<Rect> bands_;
   std::unique_ptr<TiledIntegrator> tiled_;  // over inner_, when there are several bands
-  Integrator* integrator_ = nullptr;     // tiled_ or inner_
-  void tile(int rows);  // sets bands_, tiled_ and integrator_
-  const AdaptiveIntegrator* adaptive_ = nullptr;  // inner_ with --samples auto
-  void check_auto_samples() const;
+  Integrator* integrator_ = nullptr;        // tiled_ or inner_
+  void tile(int rows);                      // sets bands_, tiled_ and integrator_
 };
 
 // Where render_frames sends its frames.
