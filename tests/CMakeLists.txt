@@ -59,3 +59,17 @@ elseif(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   add_dependencies(test_mpi accumcl_cli)
   gtest_discover_tests(test_mpi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
+
+# A copy of the command with a test-only integrator kind linked beside its
+# own sources (tests/integrators/host_kind.cpp): test_integrator_kinds runs
+# `render --integrate host` through it, to show that a registered kind needs
+# no edit anywhere else.
+add_executable(accumcl_host_kind ${ACCUMCL_CLI_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/integrators/host_kind.cpp)
+target_link_libraries(accumcl_host_kind PRIVATE accumcl::accumcl CLI11::CLI11)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(accumcl_host_kind PRIVATE ACCUMCL_HAVE_MPI=1)
+  target_link_libraries(accumcl_host_kind PRIVATE MPI::MPI_CXX)
+endif()
+add_dependencies(test_integrator_kinds accumcl_host_kind)
+target_compile_definitions(test_integrator_kinds PRIVATE
+  ACCUMCL_HOST_KIND_CLI_PATH="$<TARGET_FILE:accumcl_host_kind>")
