@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Plots and report of an `accumcl study` (docs/study.md).
 
-Usage: plot_study.py DIR
+Usage: plot_study.py DIR [--die-with PID]
 
 Reads DIR/summary.csv (one row per setting) and DIR/skipped.txt, writes
   DIR/error_vs_samples.png  RMSE against N, log-log, one panel per filter and
@@ -14,14 +14,38 @@ Reads DIR/summary.csv (one row per setting) and DIR/skipped.txt, writes
   DIR/report.md             slopes, weighted against importance, the Pareto
                             settings for error targets 1e-2, 1e-3 and 1e-4,
                             the T-buffer rows, the fence contrast, the formats.
+Each file is written under a temporary name beside it and renamed when
+complete. With --die-with PID (what `accumcl study` passes: its own pid) the
+script ends when that process ends, an interrupted command included, and
+leaves no file behind half-written.
 Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib).
 """
+import contextlib
 import csv
 import math
 import os
+import signal
 import sys
 
-import matplotlib
+
+def die_with(pid):
+    """End (SIGTERM, cleaned up as below) when process `pid`, our parent, ends."""
+    signal.signal(signal.SIGTERM, lambda sig, frame: sys.exit(128 + sig))
+    try:
+        import ctypes
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM))
+    except (OSError, AttributeError):
+        pass
+    # Gone before the prctl took effect: nothing to draw for.
+    if os.getppid() != pid:
+        sys.exit(128 + signal.SIGTERM)
+
+
+if __name__ == "__main__" and len(sys.argv) == 4 and sys.argv[2] == "--die-with":
+    die_with(int(sys.argv[3]))
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -47,6 +71,23 @@ def read_summary(path):
                 r[k] = int(r[k])
             rows.append(r)
     return rows
+
+
+@contextlib.contextmanager
+def written(path):
+    """Yields a temporary name beside `path` (same extension: savefig picks the
+    format by it), renamed to `path` when the block completes, removed when
+    it does not (an exception, SIGTERM, Ctrl-C)."""
+    d, base = os.path.split(path)
+    stem, ext = os.path.splitext(base)
+    tmp = os.path.join(d, ".%s.tmp%d%s" % (stem, os.getpid(), ext))
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        raise
 
 
 def slope(ns, errs, n_min=4):
@@ -116,7 +157,8 @@ def panels(filters, draw, xlabel, title, path):
         axes[j // cols][j % cols].axis("off")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with written(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -184,7 +226,8 @@ def plot_formats(rows, formats, path):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with written(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -323,8 +366,8 @@ def report(rows, skipped, formats, out):
 
 
 def main():
-    if len(sys.argv) != 2:
-        sys.stderr.write("usage: plot_study.py DIR\n")
+    if len(sys.argv) not in (2, 4) or (len(sys.argv) == 4 and sys.argv[2] != "--die-with"):
+        sys.stderr.write("usage: plot_study.py DIR [--die-with PID]\n")
         return 2
     d = sys.argv[1]
     summary = os.path.join(d, "summary.csv")
@@ -347,10 +390,9 @@ def main():
     plot_error_vs_seconds(rows, os.path.join(d, "error_vs_seconds.png"))
     if len(formats) > 1:
         plot_formats(rows, formats, os.path.join(d, "accum_formats.png"))
-    tmp = os.path.join(d, "report.md.tmp")
-    with open(tmp, "w") as out:
-        report(rows, skipped, formats, out)
-    os.replace(tmp, os.path.join(d, "report.md"))
+    with written(os.path.join(d, "report.md")) as tmp:
+        with open(tmp, "w") as out:
+            report(rows, skipped, formats, out)
     return 0
 
 

@@ -124,7 +124,10 @@ int run(const StudyArgs& a) {
               << "wrote " << (fs::path(a.out) / "results.csv").string() << " and "
               << (fs::path(a.out) / "summary.csv").string() << "\n";
   if (!a.no_plots) {
-    run_python(share_script("plot_study.py"), {a.out}, "drawing the study's plots");
+    // The script ends with this process (an interrupt ends it at once) and
+    // runs inside the outcome's lock on the folder.
+    run_python(share_script("plot_study.py"), {a.out, "--die-with", std::to_string(::getpid())},
+               "drawing the study's plots");
     if (!a.quiet)
       std::cout << "wrote " << (fs::path(a.out) / "report.md").string() << " and the plots\n";
   }

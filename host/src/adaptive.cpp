@@ -38,7 +38,9 @@ AutoSamples parse_auto_samples(std::string_view word) {
     ok = read_number(t, x);
   } else {
     double num = 0, den = 0;
-    ok = read_number(t.substr(0, slash), num) && read_number(t.substr(slash + 1), den) && den != 0;
+    ok = read_number(t.substr(0, slash), num) && read_number(t.substr(slash + 1), den);
+    if (ok && den == 0)
+      throw InputError(bad + "divides by zero: the tolerance must be positive, 0 < TOL <= 1 (default 1/512)");
     x = ok ? num / den : 0;
   }
   if (!ok) throw InputError(bad + "has no tolerance after 'auto:' (want a number or A/B, 0 < TOL <= 1)");

@@ -3,10 +3,16 @@
 #include "accumcl/error.hpp"
 #include "accumcl/output_file.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -180,11 +186,27 @@ const std::vector<std::string>& csv_columns() {
       "samples",        "hardware",    "accum",       "seed",        "rmse",
       "psnr",           "max_abs",     "seconds_median", "seconds_min", "seconds_max",
       "reference",      "bias",        "spread",      "contrast",    "contrast_reference",
-      "path",           "spatial_samples", "reference_key"};
+      "path",           "spatial_samples", "reference_key", "check"};
   return c;
 }
 
 namespace {
+
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h = 14695981039346656037ull) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex16(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string fnv1a_hex(std::string_view text) { return hex16(fnv1a(text)); }
 
 std::string quoted(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -264,7 +286,7 @@ namespace {
 // seconds to `seconds_digits`; 17 and 17 carry every double exactly (the rows
 // that ranks send to rank 0).
 std::string csv_line_digits(const Row& r, int digits, int seconds_digits) {
-  return join({r.scene, std::to_string(r.frame), r.filter, r.weighting, r.points,
+  const std::string body = join({r.scene, std::to_string(r.frame), r.filter, r.weighting, r.points,
                std::to_string(r.samples), r.hardware, r.accum,
                r.seed ? std::to_string(*r.seed) : std::string(), number(r.error.rmse, digits),
                number(r.error.psnr, std::min(digits, seconds_digits)), number(r.error.max_abs, digits),
@@ -273,6 +295,10 @@ std::string csv_line_digits(const Row& r, int digits, int seconds_digits) {
                number(r.spread, digits), number(r.contrast, digits),
                number(r.contrast_reference, digits), r.path, std::to_string(r.spatial_samples),
                r.reference_key});
+  // The check: the hash of everything before it, so that a line cut short
+  // anywhere (inside the check too: 16 digits, no fewer) or altered is told
+  // from a whole one.
+  return body + "," + fnv1a_hex(body);
 }
 
 }  // namespace
@@ -280,6 +306,10 @@ std::string csv_line_digits(const Row& r, int digits, int seconds_digits) {
 std::string csv_line(const Row& r) { return csv_line_digits(r, 9, 6); }
 
 std::optional<Row> parse_csv_line(const std::string& line) {
+  const std::size_t last = line.rfind(',');
+  if (last == std::string::npos || line.compare(last + 1, std::string::npos,
+                                                fnv1a_hex(std::string_view(line).substr(0, last))) != 0)
+    return std::nullopt;
   const auto f = split_csv(line);
   if (!f || f->size() != csv_columns().size()) return std::nullopt;
   const std::vector<std::string>& v = *f;
@@ -418,18 +448,35 @@ std::string read_text(const std::string& path) {
   if (!in) throw InputError(path + ": cannot read");
   std::ostringstream s;
   s << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": read error");
   return s.str();
 }
 
-std::string fnv1a_hex(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+// The files a filter reads: curve:file=F names its file in its spec.
+std::vector<std::string> files_of(const Filter& f) {
+  const std::string prefix = f.name() + ":file=", spec = f.spec();
+  if (spec.rfind(prefix, 0) == 0 && spec.size() > prefix.size()) return {spec.substr(prefix.size())};
+  return {};
+}
+
+// The checksum kept beside a cached image: its shape and its pixels' bytes
+// (the floats the EXR holds, which read back bit for bit).
+std::string image_stamp(const Image& img) {
+  const std::string shape =
+      std::to_string(img.width) + "x" + std::to_string(img.height) + "x" + std::to_string(img.channels);
+  const std::uint64_t h = fnv1a(
+      std::string_view(reinterpret_cast<const char*>(img.pixels.data()), img.pixels.size() * sizeof(float)),
+      fnv1a(shape));
+  return "image " + shape + " fnv1a64=" + hex16(h) + "\n";
+}
+
+// Whether exact mode's refusal belongs to the scene and the options (and so
+// holds for every later study of them): only its event budget, which a
+// sample's crossings exceed wherever it runs. A refusal of the environment
+// (a device without fp64, ACCUMCL_MAX_ALLOC_BYTES, the memory there is now)
+// may not hold next time, and is not remembered.
+bool refusal_belongs_to_scene(const std::string& why) {
+  return why.find("crosses a sample too often") != std::string::npos;
 }
 
 struct Reference {
@@ -438,12 +485,29 @@ struct Reference {
   std::string key;
 };
 
+// DIR/reference: KEY.exr, the image; KEY.txt, the key's text and then the
+// image's stamp; KEY.refused, exact mode's refusal of a scene (the reason).
+// KEY is the hash of the text, which holds everything the image depends on,
+// files by their contents (docs/study.md, "The reference").
 class ReferenceCache {
  public:
-  ReferenceCache(const Device& device, const Plan& plan, const Scene& scene, std::string scene_text,
+  ReferenceCache(const Device& device, const Plan& plan, const Scene& scene, const std::string& scene_text,
                  std::string dir, const Callbacks& cb)
-      : device_(device), plan_(plan), scene_(scene), scene_text_(std::move(scene_text)),
-        dir_(std::move(dir)), cb_(cb) {}
+      : device_(device), plan_(plan), scene_(scene), dir_(std::move(dir)), cb_(cb) {
+    std::ostringstream k;
+    k.precision(17);
+    k << "spatial=" << spatial()->spec() << "\nspatial_samples=" << plan_.spatial_samples
+      << "\nshutter_offset=" << plan_.shutter_offset << "\n"
+      << file_lines("spatial", *spatial());
+    const fs::path base = fs::path(plan.scene_path).parent_path();
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      if (const Sprite* s = scene.objects[i].as<Sprite>()) {
+        const fs::path p = fs::path(s->path).is_relative() ? base / s->path : fs::path(s->path);
+        k << file_line("objects[" + std::to_string(i) + "].path", p.string());
+      }
+    k << "scene=\n" << scene_text;
+    common_ = k.str();
+  }
 
   // The reference of frame k under `filter`: exact where the scene allows it,
   // else the fp64 Sobol' render at `fallback_samples` passes.
@@ -452,7 +516,7 @@ class ReferenceCache {
     const std::string exact_text = key_text(*filter, frame, "exact");
     const std::string exact_key = fnv1a_hex(exact_text);
     const std::string label = "reference for " + filter->spec() + ", frame " + std::to_string(frame);
-    if (auto img = load(exact_key)) return {std::move(*img), "exact", exact_key};
+    if (auto img = load(exact_key, exact_text, label)) return {std::move(*img), "exact", exact_key};
     const fs::path refused = fs::path(dir_) / (exact_key + ".refused");
     if (!fs::exists(refused)) {
       try {
@@ -461,53 +525,65 @@ class ReferenceCache {
         info(label + ": exact (computed)");
         return {std::move(img), "exact", exact_key};
       } catch (const InputError& e) {
-        write_text_atomically(refused.string(), std::string(e.what()) + "\n");
-        info(label + ": exact integration refused (" + e.what() + "): using Sobol' fp64");
+        const bool remembered = refusal_belongs_to_scene(e.what());
+        if (remembered) write_text_atomically(refused.string(), std::string(e.what()) + "\n");
+        info(label + ": exact integration refused (" + e.what() + "): using Sobol' fp64" +
+             (remembered ? "" : " this time"));
       }
     }
     const std::string method = "sobol:N=" + std::to_string(fallback_samples) + ",fp64";
     const std::string text = key_text(*filter, frame, method);
     const std::string key = fnv1a_hex(text);
-    if (auto img = load(key)) return {std::move(*img), method, key};
+    if (auto img = load(key, text, label)) return {std::move(*img), method, key};
     Image img = render(filter, frame, &fallback_samples);
     store(key, text, img);
     info(label + ": " + method + " (computed)");
     return {std::move(img), method, key};
   }
 
-  std::int64_t reused() const { return reused_; }
-
  private:
-  std::string key_text(const Filter& filter, std::int64_t frame, const std::string& method) const {
-    std::ostringstream k;
-    k.precision(17);
-    k << "accumcl study reference 1\nmethod=" << method << "\nframe=" << frame
-      << "\nfilter=" << filter.spec() << "\nspatial=" << spatial()->spec()
-      << "\nspatial_samples=" << plan_.spatial_samples << "\nshutter_offset=" << plan_.shutter_offset
-      << "\nscene=\n"
-      << scene_text_;
-    return k.str();
+  std::string key_text(const Filter& filter, std::int64_t frame, const std::string& method) {
+    return "accumcl study reference 2\nmethod=" + method + "\nframe=" + std::to_string(frame) +
+           "\nfilter=" + filter.spec() + "\n" + file_lines("filter", filter) + common_;
+  }
+
+  // "file ROLE PATH fnv1a64=HASH" for each file the filter reads.
+  std::string file_lines(const std::string& role, const Filter& f) {
+    std::string lines;
+    for (const std::string& path : files_of(f)) lines += file_line(role, path);
+    return lines;
+  }
+  std::string file_line(const std::string& role, const std::string& path) {
+    auto [it, fresh] = file_hashes_.emplace(path, std::string());
+    if (fresh) it->second = fnv1a_hex(read_text(path));
+    return "file " + role + " " + path + " fnv1a64=" + it->second + "\n";
   }
 
   std::shared_ptr<const Filter> spatial() const {
     return plan_.spatial ? plan_.spatial : parse_filter(kDefaultSpatialFilter);
   }
 
-  std::optional<Image> load(const std::string& key) {
-    const fs::path p = fs::path(dir_) / (key + ".exr");
+  // The cached image of `key` when it is there whole: its KEY.txt holds the
+  // key's text and the stamp of the image read back. Anything else (no
+  // file, a truncated or replaced image, another text) is computed again.
+  std::optional<Image> load(const std::string& key, const std::string& text, const std::string& label) {
+    const fs::path p = fs::path(dir_) / (key + ".exr"), t = fs::path(dir_) / (key + ".txt");
     if (!fs::exists(p)) return std::nullopt;
     try {
       Image img = read_image(p.string());
-      ++reused_;
-      return img;
+      if (fs::exists(t) && read_text(t.string()) == text + "\n" + image_stamp(img)) return img;
     } catch (const InputError&) {
-      return std::nullopt;  // unreadable (truncated): compute it again
+      // unreadable (truncated): computed again below
     }
+    info(label + ": the cached " + p.filename().string() + " does not match its checksum: computing it again");
+    return std::nullopt;
   }
 
+  // The image first, then the text with its stamp: a KEY.txt is never newer
+  // than its image.
   void store(const std::string& key, const std::string& text, const Image& img) {
     write_image((fs::path(dir_) / (key + ".exr")).string(), img);
-    write_text_atomically((fs::path(dir_) / (key + ".txt")).string(), text);
+    write_text_atomically((fs::path(dir_) / (key + ".txt")).string(), text + "\n" + image_stamp(img));
   }
 
   Image render(const std::shared_ptr<const Filter>& filter, std::int64_t frame,
@@ -537,10 +613,49 @@ class ReferenceCache {
   const Device& device_;
   const Plan& plan_;
   const Scene& scene_;
-  std::string scene_text_;
   std::string dir_;
   const Callbacks& cb_;
-  std::int64_t reused_ = 0;
+  std::string common_;  // the key's text after the filter's lines
+  std::map<std::string, std::string> file_hashes_;  // path -> its contents' hash
+};
+
+// DIR/study.lock: one study at a time in a directory. The lock is flock()'s
+// on the file, which the kernel drops when its holder ends however it ends,
+// so a lock left by a study that died (its pid no longer running) is simply
+// taken; the file holds the holder's pid for the message. The file itself
+// stays (removing it would let two studies lock two different files).
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir) {
+    const std::string path = (fs::path(dir) / "study.lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError("--out " + dir + ": cannot open " + path + " (" + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int why = errno;
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      ::close(fd_);
+      if (why == EWOULDBLOCK) {
+        std::string pid = n > 0 ? std::string(buf, std::size_t(n)) : "?";
+        pid = pid.substr(0, pid.find('\n'));
+        throw InputError("--out " + dir + ": another study (pid " + pid + ") is writing there (" + path +
+                         "): wait for it, or give another --out");
+      }
+      throw InputError("--out " + dir + ": cannot lock " + path + " (" + std::strerror(why) + ")");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != ssize_t(pid.size())) {
+      const int why = errno;
+      ::close(fd_);
+      throw IoError("cannot write " + path + " (" + std::strerror(why) + ")");
+    }
+  }
+  ~DirectoryLock() { ::close(fd_); }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
 };
 
 // The first fence of the scene whose slats are vertical at every time (angle
@@ -587,15 +702,26 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
     else f();
   };
 
+  // The scene the key holds is the scene rendered: one read of the file.
   const std::string scene_text = read_text(plan.scene_path);
-  const Scene scene = load_scene(plan.scene_path);
+  std::string scene_dir = fs::path(plan.scene_path).parent_path().string();
+  const Scene scene = parse_scene(scene_text, scene_dir.empty() ? "." : scene_dir, plan.scene_path);
 
-  // Rank 0 makes the folders; the others wait for it (the step's agreement).
+  // Rank 0 makes the folders and takes DIR's lock (held while the outcome
+  // lives); the others wait for it (the step's agreement).
+  std::shared_ptr<DirectoryLock> lock;
   step([&] {
     if (!root) return;
     make_writable_directory(dir, "--out " + dir);
-    make_writable_directory((fs::path(dir) / "reference").string(), "--out " + dir);
+    lock = std::make_shared<DirectoryLock>(dir);
+    const fs::path ref_dir = fs::path(dir) / "reference";
+    std::error_code ec;
+    if (fs::exists(ref_dir, ec) && !fs::is_directory(ref_dir, ec))
+      throw InputError("--out " + dir + ": " + ref_dir.string() +
+                       " is not a directory (the study keeps its references there): move it away");
+    make_writable_directory(ref_dir.string(), "--out " + dir);
   });
+  outcome.lock = lock;
 
   ReferenceCache refs(device, plan, scene, scene_text, (fs::path(dir) / "reference").string(), cb);
   const std::int64_t max_n = *std::max_element(plan.samples.begin(), plan.samples.end());
@@ -703,7 +829,7 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
     planned.push_back(std::move(rows));
     present.push_back(all);
   }
-  std::ofstream out;
+  int out = -1;  // results.csv, appended (rank 0)
   step([&] {
     if (!root) return;
     // Rewritten without truncated lines and without the rows of settings to redo.
@@ -711,9 +837,15 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
     for (const auto& [key, row_line] : existing)
       if (!redo.count(key)) text += row_line.second + "\n";
     write_text_atomically(results.string(), text);
-    out.open(results, std::ios::app);
-    if (!out) throw IoError("cannot append to " + results.string());
+    out = ::open(results.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (out < 0) throw IoError("cannot append to " + results.string() + ": " + std::strerror(errno));
   });
+  struct Closer {
+    int& fd;
+    ~Closer() {
+      if (fd >= 0) ::close(fd);
+    }
+  } closer{out};
 
   const double frames = double(plan.frames.size());
   auto work_of = [&](const Setting& s) {
@@ -813,8 +945,15 @@ Outcome run_study(const Device& device, const Plan& plan, const std::string& dir
   auto append = [&](std::size_t si) {
     std::string text;
     for (const Row& r : planned[si]) text += csv_line(r) + "\n";
-    out << text << std::flush;
-    if (!out) throw IoError("cannot append to " + results.string());
+    // One write per setting, retried where the kernel takes part of it.
+    for (std::size_t done = 0; done < text.size();) {
+      const ssize_t n = ::write(out, text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0)
+        throw IoError("cannot append to " + results.string() + ": " +
+                      (n < 0 ? std::strerror(errno) : "nothing written"));
+      done += std::size_t(n);
+    }
     outcome.computed += std::int64_t(planned[si].size());
     computed[si] = true;
   };

@@ -288,7 +288,8 @@ TEST(MpiStudy, TwoAndThreeRanksWriteTheSingleProcessResults) {
   std::ofstream(scene) << kStudyScene;
   const auto one = run_cli("study '" + scene + "' --out '" + dir + "/one'" + kStudyArgs);
   ASSERT_EQ(one.status, 0) << one.err;
-  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max", "seconds"};
+  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max", "seconds",
+                                          "check"};  // each row's check covers its seconds
   for (int ranks : {2, 3}) {
     const std::string out = dir + "/ranks" + std::to_string(ranks);
     const auto r = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(ranks));
@@ -318,7 +319,7 @@ TEST(MpiStudy, ResumesACutResultsFileWithoutDuplicates) {
   }
   const auto r = run_cli("study '" + scene + "' --out '" + out + "'" + kStudyArgs, mpirun(3));
   ASSERT_EQ(r.status, 0) << r.err;
-  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max"};
+  const std::vector<std::string> timed = {"seconds_median", "seconds_min", "seconds_max", "check"};
   // Rows come back in another order (kept ones first): compare as sets.
   auto keyed = [&](const std::vector<std::vector<std::string>>& rows) {
     std::vector<std::string> keys;

@@ -136,7 +136,9 @@ struct Row {
 };
 
 // The CSV header and one line per row (no newline), and the parser that
-// reads them back (nullopt for a line that does not parse: a truncated one).
+// reads them back. A line's last field, `check`, is the 64-bit FNV-1a hash
+// (16 hex digits) of the text before it, so the parser gives nullopt for a
+// line cut anywhere (inside its last field too) or altered.
 const std::vector<std::string>& csv_columns();
 std::string csv_header();
 std::string csv_line(const Row& row);
@@ -182,13 +184,19 @@ struct Outcome {
   std::int64_t reused = 0;  // runs found in results.csv
   std::int64_t computed = 0;
   std::vector<std::string> skipped;
+  // DIR's lock (DIR/study.lock, rank 0), held while this outcome lives, so
+  // that what the caller does next in DIR (the plots) is inside it too.
+  std::shared_ptr<const void> lock;
 };
 
 // Runs the plan into `dir`: DIR/results.csv (appended one setting at a time,
 // so an interrupted study resumes from the settings already there),
 // DIR/summary.csv (rewritten at the end), DIR/reference/ (the cached
-// references). Throws InputError for a plan with no settings, IoError when
-// DIR cannot be written.
+// references, keyed by the contents of every file they read and checked
+// against their checksums, docs/study.md "The cache"). Holds DIR/study.lock
+// (Outcome::lock) from before its first write. Throws InputError for a plan
+// with no settings, a DIR another study holds or that cannot be written,
+// IoError when a write fails (with its reason).
 Outcome run_study(const Device& device, const Plan& plan, const std::string& dir,
                   const Callbacks& callbacks = {});
 
