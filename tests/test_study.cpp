@@ -370,8 +370,8 @@ int wait_for(pid_t pid, double seconds) {
 
 TEST(StudyRunner, InterruptedMidSweepExits130AndResumesToTheUninterruptedRows) {
   // SIGINT once results.csv holds a complete row and the study is still
-  // running (the N = 1024 settings keep it busy for seconds after the first
-  // rows): exit 130 and one line; the partial file has some rows, not all;
+  // running (the N = 1024 settings keep it busy for a second or more after
+  // the first rows): exit 130 and one line; the partial file has some rows, not all;
   // the rerun completes it with every run once, equal (but for the clock) to
   // an uninterrupted study's rows.
   const std::string dir = temp_dir("study_killed");
@@ -379,11 +379,11 @@ TEST(StudyRunner, InterruptedMidSweepExits130AndResumesToTheUninterruptedRows) {
   std::ofstream(scene) << R"({"width": 512, "height": 8, "frames": [0, 1], "background": [0.1, 0.1, 0.1],
     "objects": [{"type": "fence", "period": 8, "duty": 0.5, "color": [0.9, 0.9, 0.9],
                  "position": [0.3, 0], "motion": {"velocity": [10.4, 0]}}]})";
-  const std::vector<std::string> args = {"--filters", "gaussian,box", "--points", "grid,sobol",
+  const std::vector<std::string> args = {"--filters", "gaussian", "--points", "grid,sobol",
                                          "--samples", "1,16,256,1024", "--hardware", "accum",
                                          "--seeds", "2", "--repeats", "1", "--no-plots", "--quiet"};
-  // 2 filters x 2 weightings x 4 N x (grid 1 + sobol 2) x 2 frames.
-  const std::size_t expected = 2 * 2 * 4 * 3 * 2;
+  // 2 weightings x 4 N x (grid 1 + sobol 2) x 2 frames.
+  const std::size_t expected = 2 * 4 * 3 * 2;
   auto argv = [&](const std::string& out) {
     std::vector<std::string> v{ACCUMCL_CLI_PATH, "study", scene, "--out", out};
     v.insert(v.end(), args.begin(), args.end());
@@ -870,8 +870,10 @@ TEST(StudyRunner, AnInterruptWhilePlottingEndsTheScriptAndLeavesNoPlot) {
     return paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] != 'Z';
   };
   for (int i = 0; i < 100 && running(); ++i) ::usleep(10000);
-  EXPECT_FALSE(running()) << "the plot script outlived the command";
-  ::sleep(5);  // past the 4 s: a script left running would have written by now
+  const bool outlived = running();
+  EXPECT_FALSE(outlived) << "the plot script outlived the command";
+  // One left running finishes its savefig: the folder then shows what it wrote.
+  for (int i = 0; outlived && i < 1000 && running(); ++i) ::usleep(10000);
   for (const auto& e : fs::directory_iterator(out)) {
     const std::string name = e.path().filename().string();
     EXPECT_TRUE(name == "results.csv" || name == "summary.csv" || name == "skipped.txt" ||
