@@ -772,13 +772,14 @@ TEST(StudyRunner, ContrastIsTheFundamentalsOfTheRunsAndOfTheExactIntegral) {
   // The contrast columns against the fence computed here from its
   // definition: `contrast_reference` from the exact time integral of the
   // filter over the slat pattern (the Gaussian's mass between crossings by
-  // erf), `contrast` of a weighted grid run from the schedule's definition
-  // (t_i = -R + 2R (i + 1/2)/N, w_i = h(t_i) / sum h), both at pixel centres
+  // erf), `contrast` of a grid run from the schedule's definition (weighted:
+  // t_i = -R + 2R (i + 1/2)/N, w_i = h(t_i) / sum h; importance: t_i the
+  // filter's quantile at (i + 1/2)/N, w_i = 1/N), both at pixel centres
   // (one spatial sample) against the still fence at the frame.
   const std::string dir = temp_dir("study_contrast");
   const std::string scene = write_scene(dir, kMovingFence);
   const auto r = run_cli("study '" + scene + "' --out '" + dir + "/out' --filters gaussian,box "
-                         "--weightings weighted --points grid --samples 1,4,16,64 --hardware accum "
+                         "--weightings weighted,importance --points grid --samples 1,4,16,64 --hardware accum "
                          "--repeats 1 --no-plots --quiet");
   ASSERT_EQ(r.status, 0) << r.err;
   const double sigma = 0.5;
@@ -813,17 +814,31 @@ TEST(StudyRunner, ContrastIsTheFundamentalsOfTheRunsAndOfTheExactIntegral) {
     }
     return sum / w;
   };
+  auto importance = [](const F& f, int n, double p, double k) {
+    // t_i = F^-1((i + 1/2) / N), F the filter's CDF (bisection), w_i = 1/N.
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double u = (i + 0.5) / n * f.mass(-f.radius, f.radius);
+      double lo = -f.radius, hi = f.radius;
+      for (int it = 0; it < 100; ++it) (f.mass(-f.radius, 0.5 * (lo + hi)) < u ? lo : hi) = 0.5 * (lo + hi);
+      sum += fence_at(p, k + 0.5 * (lo + hi));
+    }
+    return sum / n;
+  };
   const Csv results = read_csv(dir + "/out/results.csv");
-  ASSERT_EQ(results.rows.size(), 2u * 2u * 4u);
+  ASSERT_EQ(results.rows.size(), 2u * 2u * 2u * 4u);
   for (const auto& row : results.rows) {
     const F& f = row.at("filter").rfind("gaussian", 0) == 0 ? gauss : box;
     const double k = num(row, "frame");
     const int n = int(num(row, "samples"));
     auto still = [&](double p) { return fence_at(p, k); };
     const double want_ref = contrast_of([&](double p) { return exact(f, p, k); }, still);
-    const double want = contrast_of([&](double p) { return grid(f, n, p, k); }, still);
+    const bool weighted = row.at("weighting") == "weighted";
+    const double want = contrast_of(
+        [&](double p) { return weighted ? grid(f, n, p, k) : importance(f, n, p, k); }, still);
     EXPECT_NEAR(num(row, "contrast_reference"), want_ref, 1e-5) << row.at("filter") << " frame " << k;
-    EXPECT_NEAR(num(row, "contrast"), want, 1e-5) << row.at("filter") << " N=" << n << " frame " << k;
+    EXPECT_NEAR(num(row, "contrast"), want, 1e-5)
+        << row.at("filter") << " " << row.at("weighting") << " N=" << n << " frame " << k;
   }
 }
 
