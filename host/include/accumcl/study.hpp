@@ -185,7 +185,9 @@ struct Outcome {
   std::int64_t computed = 0;
   std::vector<std::string> skipped;
   // DIR's lock (DIR/study.lock, rank 0), held while this outcome lives, so
-  // that what the caller does next in DIR (the plots) is inside it too.
+  // that what the caller does next in DIR (the plots) is inside it too; a
+  // second run_study into DIR meanwhile, in this process or another, is
+  // refused.
   std::shared_ptr<const void> lock;
 };
 
