@@ -100,9 +100,6 @@ struct Plan {
   bool fused = true;  // --path fused (default) or multipass
 };
 
-// The default --filters: the paper's box:width=0.5 and box, triangle,
-// gaussian, mitchell, catmull-rom.
-std::vector<std::shared_ptr<const Filter>> default_filters();
 std::vector<Hardware> default_hardware();
 
 // Every setting of the plan that its hardware can run: T-buffer settings only
