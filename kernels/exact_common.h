@@ -82,6 +82,8 @@ typedef struct ExactRates {
   double turn;   /* max |angle'(t)|, turns/frame */
   double dmax;   /* max |p - c(t)| */
   double dmin;   /* min |p - c(t)| (a lower bound; 0 when it may vanish) */
+  double acc;    /* |c''(t)|, px/frame^2 */
+  double spin;   /* |angle''(t)|, turns/frame^2 */
 } ExactRates;
 
 EXACT_FN ExactRates exact_rates(EXACT_GLOBAL const ExactObject* o, double x, double y, double a,
@@ -97,18 +99,36 @@ EXACT_FN ExactRates exact_rates(EXACT_GLOBAL const ExactObject* o, double x, dou
   const double d = sqrt(dx * dx + dy * dy);
   r.dmax = d + r.speed * (b - a);
   r.dmin = fmax(0.0, d - r.speed * (b - a));
+  r.acc = sqrt(o->acc[0] * o->acc[0] + o->acc[1] * o->acc[1]);
+  r.spin = fabs(o->alpha);
   return r;
 }
 
 /* |d/dt| of a coordinate of the point in the object's turning frame. */
 EXACT_FN double exact_local_rate(ExactRates r) { return r.speed + EXACT_TWO_PI * r.turn * r.dmax; }
 
+/* |d^2/dt^2| of that coordinate: the point is R(-theta) d(t), d = p - c(t),
+ * whose second derivative is R(-theta) (d'' - 2 theta' J d' - theta'' J d -
+ * theta'^2 d), J the quarter turn. */
+EXACT_FN double exact_local_bend(ExactRates r) {
+  const double w = EXACT_TWO_PI * r.turn;
+  return r.acc + 2.0 * w * r.speed + (EXACT_TWO_PI * r.spin + w * w) * r.dmax;
+}
+
+/* |d^2/dt^2| of |p - c(t)|^2: 2 |d'|^2 + 2 d . d''. */
+EXACT_FN double exact_distance2_bend(ExactRates r) {
+  return 2.0 * r.speed * r.speed + 2.0 * r.dmax * r.acc;
+}
+
 /* The levels of an edge function: offsets[0..count) + m * period for every
- * integer m (period > 0), or just the offsets (period 0). */
+ * integer m (period > 0), or just the offsets (period 0). wrap: where g
+ * jumps by a whole number of periods that changes no coverage (a polar
+ * angle at atan2's cut), the number of levels such a jump passes, else 0. */
 typedef struct ExactLevels {
   double period;
   double offsets[4];
   int count;
+  double wrap;
 } ExactLevels;
 
 /* Distance from g to the nearest level. */
@@ -135,6 +155,12 @@ EXACT_FN double exact_level_index(double g, const ExactLevels* L) {
       n += g >= L->offsets[j] ? 1.0 : 0.0;
   }
   return n;
+}
+
+/* Whether level indices ia and ib (exact_level_index) lie between the same
+ * two levels, up to a jump of L->wrap levels. */
+EXACT_FN int exact_same_side(double ia, double ib, const ExactLevels* L) {
+  return ia == ib || (L->wrap > 0.0 && fmod(fabs(ia - ib), L->wrap) == 0.0);
 }
 
 /* An edge function: which one of a type's (`which`, its own numbering) and
@@ -292,6 +318,7 @@ EXACT_FN ExactLevels exact_levels1(double period, double offset) {
   L.period = period;
   L.offsets[0] = offset;
   L.count = 1;
+  L.wrap = 0.0;
   return L;
 }
 

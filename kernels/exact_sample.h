@@ -54,6 +54,18 @@ EXACT_FN double exact_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
   return 0.0;
 }
 
+EXACT_FN double exact_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                double x, double y, double a, double b) {
+  switch (o->type) {
+#define EXACT_CASE(id, name, ...) \
+  case id:                   \
+    return name##_edge_bend(o, data, e, x, y, a, b);
+    ACCUMCL_OBJECT_TYPES(EXACT_CASE)
+#undef EXACT_CASE
+  }
+  return EXACT_NONE;
+}
+
 EXACT_FN int exact_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                             double y, double* c) {
   switch (o->type) {
@@ -187,9 +199,18 @@ EXACT_FN void exact_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, con
 
 /* The first time in (t0, t1] at which edge e of object o crosses one of its
  * levels (to EXACT_EPS: the end of the bracket in which the level count
- * changes), or EXACT_NONE. A bracket [a, b] is dropped when the distances
- * of g(a) and g(b) to the nearest level add up to more than D (b - a), D a
- * bound on |g'| over it: g cannot reach a level there. Visits count against
+ * changes), or EXACT_NONE. A bracket [a, b] whose ends lie between
+ * different levels (exact_same_side) holds a crossing and is always split. One whose ends lie
+ * between the same two levels is dropped when g provably stays between
+ * them, by either of two bounds over [a, b]: D on |g'| (the distances da,
+ * db of g(a) and g(b) to the nearest level add up to more than D (b - a),
+ * so g cannot reach a level and come back), or M on |g''| (g lies within
+ * M (b - a)^2 / 8 of its chord, and min(da, db) exceeds that: this one also
+ * drops the brackets beside a tangency, where g nears a level slowly, which
+ * the first would split down to EXACT_EPS). Each test allows a margin of
+ * rounding, 1e-13 (1 + |g|), the first against the drop and the second for
+ * it; so the search misses no crossing but one whose excursion beyond the
+ * level is within g's own rounding and that margin. Visits count against
  * the budget; past it the search stops and reports EXACT_NONE. */
 EXACT_FN double exact_next_crossing(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
                                     double x, double y, double t0, double t1,
@@ -215,17 +236,20 @@ EXACT_FN double exact_next_crossing(EXACT_GLOBAL const ExactObject* o, ExactData
     --top;
     const double a = sa[top], b = sb[top], ga = sga[top], gb = sgb[top];
     if (--budget->visits < 0) return EXACT_NONE;
-    const double D = exact_edge_rate(o, data, e, x, y, a, b);
-    if (D == 0.0) continue; /* g is constant on [a, b]: it crosses nothing */
-    /* The margin covers the rounding of g itself (a few ulps of its size):
-     * without it a bracket around a crossing at constant speed, where the
-     * two distances add up to D (b - a) exactly, could be dropped. */
-    const double margin = 1e-13 * (1.0 + fabs(ga) + fabs(gb));
-    if (exact_level_distance(ga, &L) + exact_level_distance(gb, &L) > D * (b - a) + margin)
-      continue;
+    const int same = exact_same_side(exact_level_index(ga, &L), exact_level_index(gb, &L), &L);
+    if (same) {
+      const double D = exact_edge_rate(o, data, e, x, y, a, b);
+      if (D == 0.0) continue; /* g is constant on [a, b]: it crosses nothing */
+      const double da = exact_level_distance(ga, &L), db = exact_level_distance(gb, &L);
+      /* The margin covers the rounding of g itself (a few ulps of its size). */
+      const double margin = 1e-13 * (1.0 + fabs(ga) + fabs(gb));
+      if (da + db > D * (b - a) + margin) continue;
+      const double w = b - a, M = exact_edge_bend(o, data, e, x, y, a, b);
+      if (fmin(da, db) + margin > 0.125 * M * w * w) continue;
+    }
     const double m = 0.5 * (a + b);
     if (b - a <= EXACT_EPS || top + 2 > EXACT_STACK || !(m > a && m < b)) {
-      if (exact_level_index(ga, &L) != exact_level_index(gb, &L)) return b;
+      if (!same) return b;
       continue;
     }
     const double gm = exact_edge(o, data, e, x, y, m);
@@ -388,6 +412,18 @@ EXACT_FN double exact_step_next(ExactStep* S, EXACT_GLOBAL const ExactObject* o,
   return EXACT_NONE;
 }
 
+/* Whether the edge S steps through may touch a level without crossing it:
+ * a linear or monotone one (swept by its type) crosses every level it
+ * meets, a quadratic one may touch one only at its vertex (within 1e-9 of
+ * its size there: far more than rounding). */
+EXACT_FN int exact_step_may_touch(const ExactStep* S, EXACT_GLOBAL const ExactObject* o,
+                                  ExactData data, int e, double x, double y) {
+  if (S->own || S->c[2] == 0.0 || !S->turns) return 0;
+  const double tv = S->end, g = S->c[0] + tv * (S->c[1] + tv * S->c[2]);
+  const ExactLevels L = exact_edge_levels(o, e, x, y);
+  return exact_level_distance(g, &L) <= 1e-9 * (1.0 + fabs(g));
+}
+
 /* The next crossing after `from` of a cached edge: stepped through its
  * levels (S, set up by exact_step_init) or searched for up to t1. */
 EXACT_FN double exact_cached_next(int stepped, ExactStep* S, EXACT_GLOBAL const ExactObject* o,
@@ -413,6 +449,31 @@ EXACT_FN ExactRgb exact_shade(EXACT_GLOBAL const ExactObject* objects, int num_o
     }
   }
   return c;
+}
+
+/* The colour of the segment (a, b) between two events: the scene's inside
+ * it, which is one colour but at instants where an edge only touches the
+ * point without crossing it (a tangency, a ray reached and left on the same
+ * side, a star's centre passing through the point), no events, so possibly
+ * the midpoint. It is the colour at two of three interior times (the
+ * midpoint and the golden sections), one when they agree: a single touch
+ * there cannot decide it. */
+EXACT_FN int exact_rgb_equal(ExactRgb p, ExactRgb q) {
+  return p.r == q.r && p.g == q.g && p.b == q.b;
+}
+
+EXACT_FN ExactRgb exact_segment_colour(EXACT_GLOBAL const ExactObject* objects, int num_objects,
+                                       ExactData data, const ExactHint* hints,
+                                       ExactRgb background, double x, double y, double a,
+                                       double b) {
+  const ExactRgb m = exact_shade(objects, num_objects, data, hints, background, x, y,
+                                 0.5 * (a + b));
+  const ExactRgb p = exact_shade(objects, num_objects, data, hints, background, x, y,
+                                 a + 0.3819660112501051 * (b - a));
+  if (exact_rgb_equal(m, p)) return m;
+  const ExactRgb q = exact_shade(objects, num_objects, data, hints, background, x, y,
+                                 a + 0.6180339887498949 * (b - a));
+  return exact_rgb_equal(p, q) ? p : m;
 }
 
 /* Edges whose next crossing exact_sample keeps per sample. */
@@ -465,6 +526,10 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
     hints[i].absent = exact_rates(objects + i, x, y, t0, t1).dmin > objects[i].reach + margin;
     if (!hints[i].absent) exact_hint(objects + i, data, x, y, hints + i);
   }
+  /* Whether an edge may touch a level without crossing it: any but one
+   * stepped through its levels (exact_step_may_touch). Without, the midpoint
+   * gives each segment's colour. */
+  int touchy = !cached;
   if (cached) {
     int k = 0;
     for (int i = 0; i < num_objects; ++i) {
@@ -478,6 +543,7 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
         continue;
       }
       stepped[k] = exact_step_init(&steps[k], o, data, which[k], x, y, t0, t1);
+      if (!stepped[k] || exact_step_may_touch(&steps[k], o, data, which[k], x, y)) touchy = 1;
       cache[k] = exact_cached_next(stepped[k], &steps[k], o, data, which[k], x, y, t0, t1, &budget);
       if (budget.visits < 0) count->overflow = 1 + owner[k];
     }
@@ -502,8 +568,11 @@ EXACT_SWEEP_FN ExactRgb exact_sample(EXACT_GLOBAL const ExactObject* objects, in
       }
       if (count->overflow) break;
     }
-    const ExactRgb L = exact_shade(objects, num_objects, data, hinted ? hints : 0, background, x,
-                                   y, 0.5 * (t + next));
+    const ExactRgb L =
+        touchy ? exact_segment_colour(objects, num_objects, data, hinted ? hints : 0, background,
+                                      x, y, t, next)
+               : exact_shade(objects, num_objects, data, hinted ? hints : 0, background, x, y,
+                             0.5 * (t + next));
     const double Fb = exact_cdf_forward(F, next - centre, &piece);
     const double w = Fb - Fa;
     sum.r += L.r * w;

@@ -374,6 +374,131 @@ TEST(ExactEvents, AnEdgeOnTheSampleAsTheWindowOpensIsPassedNotFollowedToTheEnd) 
   EXPECT_EQ(ev[2], 1.0);
 }
 
+// The box filter's average of the scene's colour (channel 0) at (x, y) over
+// [t0, t1] by brute force: the colour at the midpoints of n equal cells
+// (reference_shade, no event search). A change of colour moves the average
+// by at most 1/n in the cell that holds it, and each change between
+// successive midpoints lies in one of their two cells, so with colours in
+// [0, 1] the value is within 2 (changes + 1) / n of the truth (the + 1 for
+// a change and its return hidden inside one cell); *changes is that count.
+double dense_box(const Scene& s, double x, double y, double t0, double t1, int n, int* changes) {
+  double sum = 0, prev = 0;
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    const double c = reference_shade(s, x, y, t0 + (t1 - t0) * (i + 0.5) / n)[0];
+    if (i > 0 && c != prev) ++k;
+    prev = c;
+    sum += c;
+  }
+  *changes = k;
+  return sum / n;
+}
+
+// Pixel-centre sampling (one spatial sample, --spatial box:width=1
+// --spatial-samples 1) of frame 0 under the box of width 1: every pixel's
+// exact value against dense_box with n cells, within 2 (changes + 1)/n.
+::testing::AssertionResult exact_equals_dense(const Scene& s, int n, int* checked = nullptr) {
+  const auto h = parse_filter("box");
+  const std::vector<double> got = reference_exact(s, *h, {{0, 0, 1}}, {0, 0.0}, 1);
+  for (int py = 0; py < s.height; ++py)
+    for (int px = 0; px < s.width; ++px) {
+      int changes = 0;
+      const double want = dense_box(s, px + 0.5, py + 0.5, -0.5, 0.5, n, &changes);
+      const double e = got[static_cast<std::size_t>(py) * s.width + px];
+      if (checked) ++*checked;
+      if (!(std::fabs(e - want) <= 2.0 * (changes + 1.0) / n))
+        return ::testing::AssertionFailure() << "pixel (" << px << ", " << py << "): exact " << e
+                                             << ", dense " << want << " within "
+                                             << 2.0 * (changes + 1.0) / n;
+    }
+  return ::testing::AssertionSuccess();
+}
+
+// A side through the centre a polygon turns about moves across a sample at
+// exactly the largest rate its bound allows; the bracket around that crossing
+// must not be dropped (it was, by a margin absolute where the side's length
+// scales g: pixel (39, 37) came out 1.0).
+TEST(ExactDegenerate, ACrossingAtTheBoundsLargestSlopeIsFound) {
+  const Scene tri = parse_scene(
+      R"({"width":64,"height":64,"objects":[{"type":"polygon","points":[[32,32],[60,36],[56,50]],)"
+      R"("center":[32,32],"motion":{"angular_velocity":0.1}}]})");
+  const auto box = parse_filter("box");
+  const double got = reference_exact(tri, *box, {{0, 0, 1}}, {0, 0.0}, 1,
+                                     nullptr, Rect{39, 37, 1, 1})[0];
+  // Closed form: the sample (7.5, 5.5) from the vertex the triangle turns
+  // about is inside once its polar angle, less 0.2 pi t, is below the side
+  // from (0, 0) to (24, 18) (the side to (28, 4) and the far side stay clear).
+  const double t_in = (std::atan2(5.5, 7.5) - std::atan2(18.0, 24.0)) / (2 * M_PI * 0.1);
+  EXPECT_NEAR(got, 0.5 - t_in, 1e-9);
+  EXPECT_NEAR(0.5 - t_in, 0.517, 1e-3);
+  EXPECT_TRUE(exact_equals_dense(tri, 4000));
+  // A bow-tie turning about its crossing: two sides through the centre.
+  const Scene bow = parse_scene(
+      R"({"width":24,"height":24,"objects":[{"type":"polygon","points":[[2,5],[22,19],[22,5],[2,19]],)"
+      R"("center":[12,12],"motion":{"angular_velocity":0.1}}]})");
+  EXPECT_TRUE(exact_equals_dense(bow, 4000));
+}
+
+// A sample on a ray of an accelerating star only at t = 0 (its velocity is
+// zero then, so it touches the ray and turns back): the segment's colour is
+// its interior's, not the touch's (pixel (12, 12) came out 0 for 1).
+TEST(ExactDegenerate, ATouchAtOneInstantTakesTheInteriorsColour) {
+  const Scene s = parse_scene(
+      R"({"width":64,"height":64,"objects":[{"type":"star","center":[32,32],"radius":28,)"
+      R"("spokes":12,"motion":{"acceleration":[3,1]}}]})");
+  const auto box = parse_filter("box");
+  const double got = reference_exact(s, *box, {{0, 0, 1}}, {0, 0.0}, 1, nullptr,
+                                     Rect{12, 12, 1, 1})[0];
+  int changes = 0;
+  EXPECT_NEAR(got, dense_box(s, 12.5, 12.5, -0.5, 0.5, 100000, &changes), 1e-9);
+  EXPECT_EQ(changes, 0);  // the brute force sees one colour throughout
+  EXPECT_EQ(got, 1.0);
+  EXPECT_TRUE(exact_equals_dense(s, 2000));
+}
+
+// A star's centre passing exactly through a sample: its polar angle jumps
+// by half a turn then (pixel (16, 16) came out 0 for 0.5), and with an
+// acceleration the distance to its rim touches a sample flatly (refused as
+// crossing too often).
+TEST(ExactDegenerate, AStarsCentreThroughASample) {
+  const std::string head =
+      R"({"width":32,"height":32,"objects":[{"type":"star","center":[16.5,16.5],"radius":8,)"
+      R"("spokes":7,"angle":13,"motion":)";
+  const Scene v = parse_scene(head + R"({"velocity":[3,4]}}]})");
+  const auto box = parse_filter("box");
+  const double got = reference_exact(v, *box, {{0, 0, 1}}, {0, 0.0}, 1, nullptr,
+                                     Rect{16, 16, 1, 1})[0];
+  EXPECT_NEAR(got, 0.5, 1e-12);  // half the window on each side of the centre
+  EXPECT_TRUE(exact_equals_dense(v, 2000));
+  for (const char* m : {R"({"acceleration":[0,2]}}]})", R"({"velocity":[3,4],"acceleration":[0,2]}}]})"}) {
+    const Scene a = parse_scene(head + m);
+    EXPECT_TRUE(exact_equals_dense(a, 2000)) << m;
+  }
+}
+
+// The kernel runs the same arithmetic on the scenes above (pixel centres).
+TEST_F(DeviceTest, ExactKernelEqualsTheReferenceOnDegenerateScenes) {
+  const char* scenes[] = {
+      R"({"width":64,"height":64,"objects":[{"type":"polygon","points":[[32,32],[60,36],[56,50]],)"
+      R"("center":[32,32],"motion":{"angular_velocity":0.1}}]})",
+      R"({"width":64,"height":64,"objects":[{"type":"star","center":[32,32],"radius":28,)"
+      R"("spokes":12,"motion":{"acceleration":[3,1]}}]})",
+      R"({"width":32,"height":32,"objects":[{"type":"star","center":[16.5,16.5],"radius":8,)"
+      R"("spokes":7,"angle":13,"motion":{"velocity":[3,4],"acceleration":[0,2]}}]})"};
+  const auto box = parse_filter("box");
+  for (const char* text : scenes) {
+    const Scene s = parse_scene(text);
+    ExactIntegrator k(device(), s, box, {{0, 0, 1}}, 0.0, 1);
+    k.enqueue(0);
+    const std::vector<double> got = k.download_exact();
+    const std::vector<double> want = reference_exact(s, *box, {{0, 0, 1}}, {0, 0.0}, 1);
+    ASSERT_EQ(got.size(), want.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
+    EXPECT_LT(worst, 1e-12) << text;
+  }
+}
+
 // Inside the bound the events are enumerated (a fence at 500 slats per frame
 // under the Gaussian crosses a sample about 3000 times); past it the render
 // stops with InputError naming the object, never a wrong image.

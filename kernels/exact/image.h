@@ -20,6 +20,12 @@ EXACT_FN double image_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
   return exact_local_rate(exact_rates(o, x, y, a, b));
 }
 
+/* A bound on |g''| over [a, b] (the bracket test's second order). */
+EXACT_FN double image_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                                double y, double a, double b) {
+  return exact_local_bend(exact_rates(o, x, y, a, b));
+}
+
 EXACT_FN int image_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
   return exact_local_poly(o, x, y, e, 0.5 * o->param[e], c);

@@ -26,6 +26,15 @@ EXACT_FN double polygon_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData d
   return sqrt(ex * ex + ey * ey) * exact_local_rate(exact_rates(o, x, y, a, b));
 }
 
+/* A bound on |g''| over [a, b] (the bracket test's second order). */
+EXACT_FN double polygon_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
+                                  double x, double y, double a, double b) {
+  EXACT_GLOBAL const double* p = data.points + 2 * o->first;
+  const int j = e == 0 ? o->count - 1 : e - 1;
+  const double ex = p[2 * e] - p[2 * j], ey = p[2 * e + 1] - p[2 * j + 1];
+  return sqrt(ex * ex + ey * ey) * exact_local_bend(exact_rates(o, x, y, a, b));
+}
+
 EXACT_FN int polygon_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
                                double x, double y, double* c) {
   double lx[3], ly[3];

@@ -36,7 +36,10 @@ EXACT_FN int star_sector(EXACT_GLOBAL const ExactObject* o, ExactData data, doub
 
 EXACT_FN ExactLevels star_edge_levels(EXACT_GLOBAL const ExactObject* o, int e, double x,
                                          double y) {
-  return e == 0 ? exact_levels1(0.0, o->param[0] * o->param[0]) : exact_levels1(0.5, 0.0);
+  if (e == 0) return exact_levels1(0.0, o->param[0] * o->param[0]);
+  ExactLevels L = exact_levels1(0.5, 0.0);
+  L.wrap = 2.0 * o->spokes; /* u jumps by `spokes` at atan2's cut */
+  return L;
 }
 
 EXACT_FN double star_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
@@ -57,6 +60,19 @@ EXACT_FN double star_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data
   return o->spokes * (r.speed / (EXACT_TWO_PI * r.dmin) + r.turn);
 }
 
+/* A bound on |g''| over [a, b] (the bracket test's second order). */
+EXACT_FN double star_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                               double y, double a, double b) {
+  const ExactRates r = exact_rates(o, x, y, a, b);
+  if (e == 0) return exact_distance2_bend(r);
+  /* u = spokes (theta / 2 pi - angle), theta the polar angle of d = p - c:
+   * theta'' = cross(d, d'') / |d|^2 - 2 (d . d') cross(d, d') / |d|^4 */
+  if (r.speed == 0.0 && r.acc == 0.0) return o->spokes * r.spin;
+  if (!(r.dmin > 0.0)) return EXACT_NONE;
+  const double bend = r.acc / r.dmin + 2.0 * r.speed * r.speed / (r.dmin * r.dmin);
+  return o->spokes * (bend / EXACT_TWO_PI + r.spin);
+}
+
 EXACT_FN int star_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                             double y, double* c) {
   if (e == 0) return exact_distance2_poly(o, x, y, c);
@@ -68,16 +84,51 @@ EXACT_FN int star_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, i
   return 1;
 }
 
+/* The first time in (t0, t1] at which the centre of a star that moves
+ * without turning passes through the point (d(t) = p - c(t) vanishes, to
+ * `near`), where the polar angle jumps, or EXACT_NONE. */
+EXACT_FN double star_centre_pass(EXACT_GLOBAL const ExactObject* o, double dx, double dy,
+                                 double t0, double t1, double near) {
+  /* each coordinate of d is c[0] + c[1] t + c[2] t^2; the roots of one that
+   * moves, checked on the other */
+  const int k = o->vel[0] != 0.0 || o->acc[0] != 0.0 ? 0 : 1;
+  double c[3];
+  c[0] = k == 0 ? dx : dy;
+  c[1] = -o->vel[k];
+  c[2] = -0.5 * o->acc[k];
+  if (c[1] == 0.0 && c[2] == 0.0) return EXACT_NONE; /* at rest */
+  double from = t0;
+  for (int root = 0; root < 2; ++root) {
+    const double r = exact_quadratic_next(c, 0.0, from, t1);
+    if (r >= EXACT_NONE) break;
+    const double other = (k == 0 ? dy : dx) - o->vel[1 - k] * r - 0.5 * o->acc[1 - k] * r * r;
+    if (fabs(other) <= near) return r;
+    from = r;
+  }
+  return EXACT_NONE;
+}
+
 /* A star that moves without turning: u crosses the level j/2 where the point
  * crosses the ray at polar angle 2 pi (angle + j / (2 spokes)), a root of the
- * quadratic cross(ray, p - c(t)) with the point on the ray's side. The first
- * level reached is next to u(t0) (two on each side, as exact_poly_next). */
+ * quadratic cross(ray, p - c(t)) with the point on the ray's side, and it
+ * jumps where the centre passes through the point. The first level reached
+ * is next to u just after t0 (two on each side, as exact_poly_next): u(t0),
+ * or at t0 on the centre the direction the point leaves it in, -c'(t0) (or
+ * -c'' where c' vanishes too). */
 EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                             double y, double t0, double t1, double* next) {
   if (e != 1 || o->omega != 0.0 || o->alpha != 0.0 || exact_at_rest(o)) return 0;
   const double dx = x - o->pos[0], dy = y - o->pos[1];
-  const double j0 = floor(2.0 * star_edge(o, data, 1, x, y, t0));
-  double best = EXACT_NONE;
+  const double near = 1e-12 * (1.0 + fabs(dx) + fabs(dy));
+  double wx = dx - o->vel[0] * t0 - 0.5 * o->acc[0] * t0 * t0;
+  double wy = dy - o->vel[1] * t0 - 0.5 * o->acc[1] * t0 * t0;
+  if (fabs(wx) + fabs(wy) <= near) {
+    wx = -(o->vel[0] + o->acc[0] * t0), wy = -(o->vel[1] + o->acc[1] * t0);
+    if (fabs(wx) + fabs(wy) <= 1e-12 * (fabs(o->vel[0]) + fabs(o->vel[1])))
+      wx = -o->acc[0], wy = -o->acc[1];
+  }
+  const double j0 = floor(2.0 * (atan2(wy, wx) / EXACT_TWO_PI - o->angle) * o->spokes);
+  double best = star_centre_pass(o, dx, dy, t0, t1, near);
   for (int m = -1; m <= 2; ++m) {
     const double phi = EXACT_TWO_PI * (o->angle + (j0 + m) / (2.0 * o->spokes));
     const double cp = cos(phi), sp = sin(phi);
@@ -86,7 +137,7 @@ EXACT_FN int star_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, i
     exact_projection_poly(o, x, y, sp, -cp, 0.0, c);
     double from = t0;
     for (int root = 0; root < 2; ++root) {
-      const double r = exact_quadratic_next(c, 0.0, from, t1);
+      const double r = exact_quadratic_next(c, 0.0, from, fmin(t1, best));
       if (r >= EXACT_NONE) break;
       const double ax = dx - o->vel[0] * r - 0.5 * o->acc[0] * r * r;
       const double ay = dy - o->vel[1] * r - 0.5 * o->acc[1] * r * r;

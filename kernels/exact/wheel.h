@@ -70,6 +70,14 @@ EXACT_FN double wheel_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData dat
   return exact_at_rest(o) ? o->spokes * r.turn : exact_local_rate(r);
 }
 
+/* A bound on |g''| over [a, b] (the bracket test's second order). */
+EXACT_FN double wheel_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
+                                double y, double a, double b) {
+  const ExactRates r = exact_rates(o, x, y, a, b);
+  if (e == 0) return exact_distance2_bend(r);
+  return exact_at_rest(o) ? o->spokes * r.spin : exact_local_bend(r);
+}
+
 EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                              double y, double* c) {
   if (e == 0) return exact_distance2_poly(o, x, y, c);
