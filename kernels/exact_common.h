@@ -98,7 +98,10 @@ EXACT_FN ExactRates exact_rates(EXACT_GLOBAL const ExactObject* o, double x, dou
   const double dy = y - (o->pos[1] + o->vel[1] * a + 0.5 * o->acc[1] * a * a);
   const double d = sqrt(dx * dx + dy * dy);
   r.dmax = d + r.speed * (b - a);
-  r.dmin = fmax(0.0, d - r.speed * (b - a));
+  /* less a margin for the rounding of d and of the reach: where the
+   * distance may vanish (a star's polar angle jumps there), dmin is 0 */
+  const double reach = r.speed * (b - a);
+  r.dmin = fmax(0.0, d - reach - 1e-12 * (d + reach));
   r.acc = sqrt(o->acc[0] * o->acc[0] + o->acc[1] * o->acc[1]);
   r.spin = fabs(o->alpha);
   return r;

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <random>
 #include <ostream>
+#include <sstream>
 #include <string>
 
 namespace accumcl {
@@ -61,7 +62,7 @@ double integrate_h(const Filter& h, double a, double b) {
 // The fence's closed form at point x: slats [m P, m P + d P) in s(t) = x - x0
 // - v t - a t^2 / 2; the times s crosses a slat edge are roots of a quadratic.
 double fence_exact(const Filter& h, double x, double x0, double v, double acc, double P, double d,
-                   double centre) {
+                   double centre, int* turned = nullptr) {
   if (h.is_comb()) {
     const double s = (x - x0 - v * centre - 0.5 * acc * centre * centre) / P;
     return s - std::floor(s) < d ? 1.0 : 0.0;
@@ -73,7 +74,10 @@ double fence_exact(const Filter& h, double x, double x0, double v, double acc, d
   double lo = std::min(s0, s1), hi = std::max(s0, s1);
   if (acc != 0) {
     const double tv = -v / acc;  // the turning point
-    if (tv > t0 && tv < t1) lo = std::min(lo, s_of(tv)), hi = std::max(hi, s_of(tv));
+    if (tv > t0 && tv < t1) {
+      lo = std::min(lo, s_of(tv)), hi = std::max(hi, s_of(tv));
+      if (turned) ++*turned;
+    }
   }
   for (double m = std::floor(lo / P) - 1; m * P <= hi + P; ++m)
     for (double level : {m * P, m * P + d * P}) {
@@ -83,7 +87,10 @@ double fence_exact(const Filter& h, double x, double x0, double v, double acc, d
         if (v != 0) times.push_back(c / v);
         continue;
       }
-      const double disc = v * v + 2 * acc * c;
+      double disc = v * v + 2 * acc * c;
+      // within rounding of 0: a tangency at the turning point, one root (its
+      // two would bound an interval of rounding's width, ~1e-7 frame)
+      if (std::fabs(disc) <= 1e-12 * (v * v + std::fabs(2 * acc * c))) disc = 0;
       if (disc < 0) continue;
       times.push_back((-v + std::sqrt(disc)) / acc);
       times.push_back((-v - std::sqrt(disc)) / acc);
@@ -106,22 +113,31 @@ class ExactFence : public ::testing::TestWithParam<std::string> {};
 TEST_P(ExactFence, EqualsTheClosedFormWithPointSampling) {
   const auto h = parse_filter(GetParam());
   constexpr double P = 8, d = 0.5, x0 = 0.3;
+  const std::int64_t frame = 2;
+  int turned = 0;
   for (double speed : {0.0, 0.3, 1.0, 2.0, 3.0, 5.0, 7.5})
-    for (bool accelerating : {false, true}) {
-      const double v = speed * P, acc = accelerating ? 0.7 * P : 0.0;
+    for (int accelerating : {0, 1, 2}) {
+      // 2: decelerating so that the velocity reverses 0.1 frame after the
+      // window's centre, inside every filter's support but the comb's
       const double offset = accelerating ? 0.25 : 0.0;
+      const double v = speed * P;
+      const double acc = accelerating == 1 ? 0.7 * P
+                         : accelerating == 2 ? -v / (frame + offset + 0.1) : 0.0;
       SCOPED_TRACE(std::to_string(speed) + " slats/frame" +
-                   (accelerating ? ", accelerating, shutter offset 0.25" : ""));
+                   (accelerating == 1   ? ", accelerating, shutter offset 0.25"
+                    : accelerating == 2 ? ", reversing, shutter offset 0.25"
+                                        : ""));
       Motion m = testing::velocity(v, 0);
       m.acceleration = {acc, 0};
       const Scene s = testing::scene(24, 1, {testing::fence(P, d, {x0, 0}, m)});
-      const std::int64_t frame = 2;
       const std::vector<double> got = reference_exact(s, *h, {{0, 0, 1}}, {frame, offset}, 1);
       for (int i = 0; i < s.width; ++i) {
-        const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + offset);
+        const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + offset, &turned);
         EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, 1e-9) << "pixel " << i;
       }
     }
+  // the closed form's turning point ran: 6 speeds x 24 pixels reverse inside the window
+  if (!h->is_comb()) EXPECT_EQ(turned, 6 * 24);
 }
 
 INSTANTIATE_TEST_SUITE_P(Filters, ExactFence, ::testing::ValuesIn(kFilters),
@@ -241,22 +257,29 @@ TEST_F(DeviceTest, ExactOfAStillSceneIsTheCombRender) {
 }
 
 // Dense samples inside each segment between successive events `ev` (the
-// first from t0), away from its ends by 1e-9 (segments narrower than 1e-8,
-// events a rounding apart, weigh nothing): the reference renderer's colour
-// there is the midpoint's, the colour exact integration paints.
+// first from t0), away from its ends by 1e-9 (segments narrower than
+// `narrow`, events a rounding apart, weigh nothing): the reference renderer's
+// colour is the same at all of them, so no change of colour lies between
+// events.
 ::testing::AssertionResult constant_between_events(const Scene& s, double x, double y, double t0,
-                                                   const std::vector<double>& ev, int* segments) {
+                                                   const std::vector<double>& ev, int* segments,
+                                                   double narrow = 1e-8) {
   double a = t0;
   for (double b : ev) {
     ++*segments;
-    const double mid = reference_shade(s, x, y, 0.5 * (a + b))[0];
-    for (int k = 1; k < 16 && b - a > 1e-8; ++k) {
-      const double t = a + 1e-9 + (b - a - 2e-9) * k / 16.0;
+    double first = 0;
+    for (int k = 1; k < 16 && b - a > narrow; ++k) {
+      // off the segment's midpoint and its simple fractions, where a touch
+      // (an instant on an edge, no change of colour) is likeliest
+      const double t = a + 1e-9 + (b - a - 2e-9) * (k - 0.1180339887498949) / 16.0;
       const double got = reference_shade(s, x, y, t)[0];
-      if (got != mid)
+      if (k == 1) first = got;
+      if (got != first)
         return ::testing::AssertionFailure() << "point (" << x << ", " << y << ") segment [" << a
                                              << ", " << b << "] t " << t << ": " << got
-                                             << " where the midpoint has " << mid;
+                                             << " where t "
+                                             << a + 1e-9 + (b - a - 2e-9) * 0.8819660112501051 / 16.0
+                                             << " has " << first;
     }
     a = b;
   }
@@ -269,7 +292,7 @@ TEST_F(DeviceTest, ExactOfAStillSceneIsTheCombRender) {
 TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int cases = 0, segments = 0;
+  int cases = 0, segments = 0, changed = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     std::vector<Vec2> pts;
     const int n = 3 + trial % 6;
@@ -289,9 +312,15 @@ TEST(ExactEvents, NoColourChangeIsMissedOnRandomPolygonsAndMotions) {
       ASSERT_FALSE(ev.empty());
       EXPECT_EQ(ev.back(), t1);
       ASSERT_TRUE(constant_between_events(s, x, y, t0, ev, &segments)) << "trial " << trial;
+      if (reference_shade(s, x, y, t0)[0] != reference_shade(s, x, y, t1)[0]) {
+        ++changed;  // a colour change: at least one event before t1
+        ASSERT_GE(ev.size(), 2u) << "trial " << trial;
+      }
     }
   }
-  EXPECT_EQ(cases, 100000);
+  // a good part of the samples see the polygon's colour change (the
+  // reference renderer's colours at t0 and t1, not the search's)
+  EXPECT_GT(changed, cases / 10);
   RecordProperty("segments", segments);
 }
 
@@ -303,13 +332,17 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
   Image img(5, 4, 2);
   for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 7) / 7.0f;
   int segments = 0;
+  int changed[4] = {0, 0, 0, 0};
   for (int trial = 0; trial < 1000; ++trial) {
+    // the type from trial % 4, the motion from trial / 4: each type gets
+    // each combination of velocity, acceleration, angular velocity and
+    // angular acceleration (16, none included: at rest)
     Motion m;
-    const bool at_rest = trial % 2 == 0;
-    if (!at_rest) m.velocity = {4 * u(rng), 4 * u(rng)};
-    if (trial % 4 == 1) m.acceleration = {3 * u(rng), 3 * u(rng)};
-    m.angular_velocity = trial % 3 ? 0.3 * u(rng) : 0.0;
-    m.angular_acceleration = trial % 5 == 1 ? 0.2 * u(rng) : 0.0;
+    const int kind = (trial / 4) % 16;
+    if (kind & 1) m.velocity = {4 * u(rng), 4 * u(rng)};
+    if (kind & 2) m.acceleration = {3 * u(rng), 3 * u(rng)};
+    if (kind & 4) m.angular_velocity = 0.3 * u(rng);
+    if (kind & 8) m.angular_acceleration = 0.2 * u(rng);
     const Vec2 c{8 + 2 * u(rng), 8 + 2 * u(rng)};
     SceneObject o;
     switch (trial % 4) {
@@ -325,9 +358,16 @@ TEST(ExactEvents, NoColourChangeIsMissedForEveryObjectType) {
       const std::vector<double> ev = reference_exact_events(s, x, y, -1.5, 1.5);
       ASSERT_TRUE(constant_between_events(s, x, y, -1.5, ev, &segments))
           << o.type_name() << " trial " << trial;
+      if (reference_shade(s, x, y, -1.5)[0] != reference_shade(s, x, y, 1.5)[0]) {
+        ++changed[trial % 4];  // a colour change: at least one event before t1
+        EXPECT_GE(ev.size(), 2u) << o.type_name() << " trial " << trial;
+      }
     }
   }
   RecordProperty("segments", segments);
+  // the scenes move: each type's colour changes over the window at some of
+  // its 5000 samples (the reference renderer's colours, not the search's)
+  for (int k = 0; k < 4; ++k) EXPECT_GT(changed[k], 250) << "type " << k;
 }
 
 // A star at constant velocity sweeps its rays itself (star_edge_sweep): the
@@ -497,6 +537,198 @@ TEST_F(DeviceTest, ExactKernelEqualsTheReferenceOnDegenerateScenes) {
     for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
     EXPECT_LT(worst, 1e-12) << text;
   }
+}
+
+// An object's placement and motion, for messages.
+std::string describe(const SceneObject& o) {
+  std::ostringstream m;
+  m.precision(17);
+  m << "position (" << o.position.x << ", " << o.position.y << "), angle " << o.angle
+    << " turns, velocity (" << o.motion.velocity.x << ", " << o.motion.velocity.y
+    << "), acceleration (" << o.motion.acceleration.x << ", " << o.motion.acceleration.y
+    << "), angular velocity " << o.motion.angular_velocity << ", angular acceleration "
+    << o.motion.angular_acceleration;
+  if (const auto* f = std::get_if<Fence>(&o.shape)) m << ", period " << f->period << ", duty " << f->duty;
+  if (const auto* st = std::get_if<Star>(&o.shape)) m << ", spokes " << st->spokes;
+  if (const auto* w = std::get_if<Wheel>(&o.shape))
+    m << ", spokes " << w->spokes << ", spoke width " << w->spoke_width;
+  if (const auto* p = std::get_if<Polygon>(&o.shape)) {
+    m << ", points";
+    m.precision(6);
+    for (const Vec2& v : p->points) m << " (" << v.x << ", " << v.y << ")";
+  }
+  return m.str();
+}
+
+// Random scenes built to be degenerate, for every object type under every
+// motion: samples placed on a feature of the object (a vertex, the centre it
+// turns about, a ray, a spoke's side, a rim, a slat's edge, a texel corner
+// or side, an edge's midpoint) at a time in the window (t = 0, the window's
+// start, a dyadic time or a random one), polygons with sides through their
+// centre and vertices on pixel centres, paths along a side (a velocity
+// parallel to it) or tangent to a rim or a side (acceleration from rest on
+// it), and pixel centres near the object. Each sample's exact value (box of
+// width 1, frame 0) against dense_box's brute force over time, within
+// 2 (changes + 1) / 128, and its events against dense sampling between them.
+TEST(ExactDegenerate, RandomDegenerateScenesAgreeWithDenseTime) {
+  std::mt19937_64 rng(2929);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); };
+  Image img(5, 4, 2);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 7) / 7.0f;
+  const auto box = parse_filter("box");
+  const int n = 128;
+  int samples = 0, segments = 0, moved = 0;
+  int per_type[5] = {0, 0, 0, 0, 0}, moved_type[5] = {0, 0, 0, 0, 0};
+  for (int trial = 0; trial < 2700; ++trial) {
+    const int type = trial % 5, motion = (trial / 5) % 6;
+    // a path tangent to the features: velocity along local y (tangent to a
+    // star's or wheel's circles at (r, 0)) or acceleration from rest across
+    // an edge (it touches the edge at t = 0 and turns back)
+    const bool tangent = pick(2) == 0;
+    const Vec2 c{8.5 + pick(3), 8.5 + pick(3)};  // on a pixel centre
+    SceneObject o;
+    std::vector<Vec2> feats;  // in the object's frame
+    Vec2 across{0, 1};        // the tangent motion's direction, in the object's frame
+    switch (type) {
+      case 0: {
+        const double P = 2 + pick(4), duty = 0.25 * (1 + pick(3));
+        o = testing::fence(P, duty, c);
+        for (int m = -2; m <= 2; ++m)
+          feats.push_back({m * P, 0.5 * pick(9)}), feats.push_back({m * P + duty * P, 0.0});
+        across = {1, 0};
+        break;
+      }
+      case 1: {
+        // odd under a tangent motion, so that no ray lies along the y axis
+        // (a path through the centre along a ray would stay on it)
+        const int spokes = tangent ? 1 + 2 * pick(6) : 1 + pick(12);
+        o = testing::star(c, 6, spokes);
+        feats.push_back({0, 0});
+        for (int k = 0; k < 2 * spokes; k += 1 + pick(3)) {
+          const double r = k % 3 == 0 ? 6.0 : 0.5 * (1 + pick(11));
+          feats.push_back({r * std::cos(M_PI * k / spokes), r * std::sin(M_PI * k / spokes)});
+        }
+        feats.push_back({6, 0});
+        break;
+      }
+      case 2: {
+        // under a tangent motion none along the y axis (a path along a
+        // spoke's side would stay on it)
+        const int all[7] = {1, 2, 3, 4, 5, 6, 7}, free[6] = {1, 2, 3, 5, 6, 7};
+        const int spokes = tangent ? free[pick(6)] : all[pick(7)];
+        const double w = 0.5 * (1 + pick(4));
+        o = testing::wheel(c, 7, spokes, w, 1.5, 1.2);
+        feats.push_back({0, 0});
+        for (double r : {1.2, 5.5, 7.0, 3.0}) feats.push_back({r, 0}), feats.push_back({0, -r});
+        for (int k = 0; k < spokes; ++k) {
+          const double a = 2 * M_PI * k / spokes, r = 1 + pick(6);
+          feats.push_back({r * std::cos(a) - 0.5 * w * std::sin(a), r * std::sin(a) + 0.5 * w * std::cos(a)});
+        }
+        break;
+      }
+      case 3: {
+        std::vector<Vec2> pts;
+        if (pick(2)) {  // a bow-tie: two sides through the centre it turns about
+          const double a = 2 + pick(5), b = 1 + pick(static_cast<int>(a) - 1);  // b < a: not square
+          pts = {{-a, -b}, {a, b}, {a, -b}, {-a, b}};
+        } else {  // a vertex on the centre, the others on whole coordinates
+          pts.push_back({0, 0});
+          const int k = 2 + pick(4);
+          for (int i = 0; i < k; ++i)
+            pts.push_back({std::round(6 * std::cos(2 * M_PI * i / (k + 1) + 0.3)),
+                           std::round(6 * std::sin(2 * M_PI * i / (k + 1) + 0.3))});
+        }
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+          const Vec2 p = pts[i], q = pts[(i + 1) % pts.size()];
+          feats.push_back(p);
+          feats.push_back({0.5 * (p.x + q.x), 0.5 * (p.y + q.y)});
+        }
+        feats.push_back({0, 0});
+        const double ex = pts[1].x - pts[0].x, ey = pts[1].y - pts[0].y, len = std::hypot(ex, ey);
+        across = {-ey / len, ex / len};  // the normal of the first side
+        o = testing::polygon(c, pts);
+        break;
+      }
+      default: {
+        o = testing::sprite(c, img);
+        for (int i = 0; i <= 5; ++i)
+          for (int j = 0; j <= 4; j += 2) feats.push_back({i - 2.5, j - 2.0});
+        feats.push_back({0.5, -2.0});
+        across = {0.6, 0.8};  // a grid corner touched, no grid line followed
+        break;
+      }
+    }
+    o.angle = pick(3) == 0 ? 0.25 * u(rng) : 0.0;
+    const double ca = std::cos(2 * M_PI * o.angle), sa = std::sin(2 * M_PI * o.angle);
+    const Vec2 dir{across.x * ca - across.y * sa, across.x * sa + across.y * ca};  // in the frame
+    Motion& m = o.motion;
+    const double sp = 1 + 3 * std::fabs(u(rng));
+    switch (motion) {
+      case 0:
+        m.velocity = tangent && (type == 1 || type == 2) ? Vec2{sp * dir.x, sp * dir.y}
+                                                         : Vec2{4 * u(rng), 4 * u(rng)};
+        break;
+      case 1: m.acceleration = tangent ? Vec2{sp * dir.x, sp * dir.y} : Vec2{3 * u(rng), 3 * u(rng)}; break;
+      case 2: m.angular_velocity = 0.05 * (1 + pick(4)) * (pick(2) ? 1 : -1); break;
+      case 3: m.angular_acceleration = 0.1 * (1 + pick(3)) * (pick(2) ? 1 : -1); break;
+      case 4: m.velocity = {3 * u(rng), 3 * u(rng)}, m.angular_velocity = 0.1 * u(rng); break;
+      default: m.acceleration = {3 * u(rng), 3 * u(rng)}, m.angular_acceleration = 0.2 * u(rng); break;
+    }
+    const Scene s = testing::scene(18, 18, {o});
+    for (int q = 0; q < 40; ++q) {
+      double x, y;
+      if (q % 8 == 7) {  // a pixel centre near the object
+        x = c.x - 5 + pick(11), y = c.y - 5 + pick(11);
+      } else {  // a feature at time td
+        const double times[4] = {0.0, -0.5, 0.125 * (pick(9) - 4), 0.5 * u(rng)};
+        const double td = times[pick(4)];
+        const Vec2 f = feats[static_cast<std::size_t>(pick(static_cast<int>(feats.size())))];
+        // turning in place, a sample on a circle about the centre (a star's
+        // rim, a wheel's rims) would stay on it: its side is rounding's
+        const double r = std::hypot(f.x, f.y);
+        if ((motion == 2 || motion == 3) && (type == 1 || type == 2) &&
+            (std::fabs(r - 6.0) < 1e-9 || std::fabs(r - 1.2) < 1e-9 || std::fabs(r - 5.5) < 1e-9 ||
+             std::fabs(r - 7.0) < 1e-9))
+          continue;
+        const Vec2 p = o.position_at(td);
+        const double a = 2 * M_PI * o.angle_at(td);
+        x = p.x + f.x * std::cos(a) - f.y * std::sin(a);
+        y = p.y + f.x * std::sin(a) + f.y * std::cos(a);
+      }
+      double got = 0;
+      try {
+        got = reference_exact(s, *box, {{x - 0.5, y - 0.5, 1}}, {0, 0.0}, 1, nullptr,
+                              Rect{0, 0, 1, 1})[0];
+      } catch (const InputError& e) {
+        FAIL() << o.type_name() << " trial " << trial << " motion " << motion << " at (" << x
+               << ", " << y << "): " << e.what() << "; " << describe(o);
+      }
+      int changes = 0;
+      const double want = dense_box(s, x, y, -0.5, 0.5, n, &changes);
+      moved += changes > 0;
+      moved_type[type] += changes > 0;
+      ASSERT_LE(std::fabs(got - want), 2.0 * (changes + 1) / n)
+          << o.type_name() << " trial " << trial << " motion " << motion << " at (" << x << ", "
+          << y << "): exact " << got << ", dense " << want << "; " << describe(o);
+      const std::vector<double> ev = reference_exact_events(s, x, y, -0.5, 0.5);
+      // a touch is decided only where the sample is farther from the edge
+      // than rounding (~1e-14 px): from rest a sample stays that close for
+      // about 1e-7 frame, and a flat touch (on a slat's edge, on its normal
+      // through the centre, as the fence starts turning: 1.4 t^4 px) for
+      // 1e-4, where the reference renderer's colour flickers too: segments
+      // narrower than 1e-3 are not checked
+      ASSERT_TRUE(constant_between_events(s, x, y, -0.5, ev, &segments, 1e-3))
+          << o.type_name() << " trial " << trial << " motion " << motion << ": " << describe(o);
+      ++per_type[type];
+      ++samples;
+    }
+  }
+  RecordProperty("samples", samples);
+  RecordProperty("segments", segments);
+  // the scenes move: a good part of each type's samples see its colour change
+  for (int k = 0; k < 5; ++k) EXPECT_GT(moved_type[k], per_type[k] / 4) << "type " << k;
+  EXPECT_GE(samples, 100000);
 }
 
 // Inside the bound the events are enumerated (a fence at 500 slats per frame

@@ -49,15 +49,42 @@ EXACT_FN double star_edge(EXACT_GLOBAL const ExactObject* o, ExactData data, int
   return (atan2(f.dy, f.dx) / EXACT_TWO_PI - f.angle) * o->spokes;
 }
 
+/* Bounds over [a, b] on |cross(d, d')| (*c) and on its rate (*c1), d = p -
+ * c(t): cross(d, d') = -cross(d0, v) - t cross(d0, acc) + t^2 cross(v, acc) / 2,
+ * d0 = p - c(0), a quadratic (the polar angle turns at cross(d, d') / |d|^2;
+ * 0 for a point the centre moves straight at or away from), with a margin
+ * for its rounding. */
+EXACT_FN void star_cross_bounds(EXACT_GLOBAL const ExactObject* o, double x, double y, double a,
+                                double b, double* c, double* c1) {
+  const double dx = x - o->pos[0], dy = y - o->pos[1];
+  const double k0 = -(dx * o->vel[1] - dy * o->vel[0]);
+  const double k1 = -(dx * o->acc[1] - dy * o->acc[0]);
+  const double k2 = 0.5 * (o->vel[0] * o->acc[1] - o->vel[1] * o->acc[0]);
+  const double T = fmax(fabs(a), fabs(b));
+  const double size = (fabs(dx) + fabs(dy)) * (fabs(o->vel[0]) + fabs(o->vel[1]) +
+                                               T * (fabs(o->acc[0]) + fabs(o->acc[1]))) +
+                      T * T * (fabs(o->vel[0]) + fabs(o->vel[1])) * (fabs(o->acc[0]) + fabs(o->acc[1]));
+  double m = fmax(fabs(k0 + a * (k1 + a * k2)), fabs(k0 + b * (k1 + b * k2)));
+  if (k2 != 0.0) {
+    const double tv = -k1 / (2.0 * k2);
+    if (tv > a && tv < b) m = fmax(m, fabs(k0 + tv * (k1 + tv * k2)));
+  }
+  *c = m + 1e-14 * size;
+  *c1 = fmax(fabs(k1 + 2.0 * a * k2), fabs(k1 + 2.0 * b * k2)) + 1e-14 * size / fmax(T, 1.0);
+}
+
 EXACT_FN double star_edge_rate(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
                                double y, double a, double b) {
   const ExactRates r = exact_rates(o, x, y, a, b);
   if (e == 0) return 2.0 * r.dmax * r.speed;
-  /* d(atan2)/dt <= |c'| / |p - c|: 0 for a star at rest, unbounded where a
-   * moving centre may pass. */
+  /* d(atan2)/dt = cross(d, d') / |d|^2 <= min(|c'| / |d|, its cross's bound
+   * / |d|^2): 0 for a star at rest, unbounded where a moving centre may pass. */
   if (r.speed == 0.0) return o->spokes * r.turn;
   if (!(r.dmin > 0.0)) return EXACT_NONE;
-  return o->spokes * (r.speed / (EXACT_TWO_PI * r.dmin) + r.turn);
+  double c, c1;
+  star_cross_bounds(o, x, y, a, b, &c, &c1);
+  const double w = fmin(r.speed / r.dmin, c / (r.dmin * r.dmin));
+  return o->spokes * (w / EXACT_TWO_PI + r.turn);
 }
 
 /* A bound on |g''| over [a, b] (the bracket test's second order). */
@@ -66,10 +93,15 @@ EXACT_FN double star_edge_bend(EXACT_GLOBAL const ExactObject* o, ExactData data
   const ExactRates r = exact_rates(o, x, y, a, b);
   if (e == 0) return exact_distance2_bend(r);
   /* u = spokes (theta / 2 pi - angle), theta the polar angle of d = p - c:
-   * theta'' = cross(d, d'') / |d|^2 - 2 (d . d') cross(d, d') / |d|^4 */
+   * theta'' = cross(d, d'')/|d|^2 - 2 (d . d') cross(d, d')/|d|^4, also
+   * = cross(d, d')' / |d|^2 - 2 (d . d') cross(d, d') / |d|^4 */
   if (r.speed == 0.0 && r.acc == 0.0) return o->spokes * r.spin;
   if (!(r.dmin > 0.0)) return EXACT_NONE;
-  const double bend = r.acc / r.dmin + 2.0 * r.speed * r.speed / (r.dmin * r.dmin);
+  double c, c1;
+  star_cross_bounds(o, x, y, a, b, &c, &c1);
+  const double d2 = r.dmin * r.dmin;
+  const double bend = fmin(r.acc / r.dmin + 2.0 * r.speed * r.speed / d2,
+                           c1 / d2 + 2.0 * r.dmax * r.speed * c / (d2 * d2));
   return o->spokes * (bend / EXACT_TWO_PI + r.spin);
 }
 
