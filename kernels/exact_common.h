@@ -8,9 +8,11 @@
  * levels at which its coverage can change (a lattice of levels for a fence's
  * slats, a sector's rays, an image's texel grid; single levels for a circle
  * or an edge's line). exact_next_crossing finds the first time after t at
- * which g crosses a level, to EXACT_EPS, never missing one: it bisects the
- * interval and discards a piece only when a bound on |g'| over the piece
- * proves that g cannot reach a level on it.
+ * which g crosses a level, to EXACT_EPS, never missing one beyond rounding:
+ * it bisects the interval, keeps every piece whose ends lie on different
+ * sides of a level, and discards one whose ends lie between the same two
+ * levels only when a bound on |g'| or on |g''| over it (NAME_edge_rate,
+ * NAME_edge_bend) proves that g stays between them.
  */
 #ifndef ACCUMCL_EXACT_COMMON_H
 #define ACCUMCL_EXACT_COMMON_H
