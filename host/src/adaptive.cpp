@@ -89,68 +89,58 @@ TileSet AdaptiveIntegrator::upload_tiles(const std::vector<std::int32_t>& tiles)
   return {&tile_list_, static_cast<int>(tiles.size()), kTileSize, cols_};
 }
 
-void AdaptiveIntegrator::enqueue(std::int64_t frame) {
+namespace {
+
+// Prefix sums of the weights as the kernel reads them (fp32), in the
+// kernel's order: W[N] normalises the first N passes' sum.
+std::vector<double> prefix_weights(std::span<const Pass> passes) {
+  std::vector<double> W(passes.size() + 1, 0.0);
+  for (std::size_t i = 0; i < passes.size(); ++i) W[i + 1] = W[i] + static_cast<double>(static_cast<float>(passes[i].weight));
+  return W;
+}
+
+}  // namespace
+
+template <class F>
+void AdaptiveIntegrator::for_elements(std::int32_t k, F&& f) const {
   const Scene& scene = rasterizer_.scene();
   const int width = scene.width, height = scene.height, channels = rasterizer_.channels();
-  const Schedule s = schedule_(frame);
-  const std::span<const Pass> passes(s.passes);
-  const auto n = static_cast<std::int64_t>(passes.size());
-  // Prefix sums of the weights as the kernel reads them (fp32), in the
-  // kernel's order: W[N] normalises the first N passes' sum.
-  std::vector<double> W(static_cast<std::size_t>(n) + 1, 0.0);
-  for (std::int64_t i = 0; i < n; ++i)
-    W[i + 1] = W[i] + static_cast<double>(static_cast<float>(passes[i].weight));
+  const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
+  const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
+  for (int y = y0; y < y1; ++y)
+    for (std::size_t e = (std::size_t(y) * width + x0) * channels, end = (std::size_t(y) * width + x1) * channels;
+         e < end; ++e)
+      f(e);
+}
 
-  const TileBounds b = plan_tile_bounds(scene, frame, passes, rasterizer_.sample_reach(),
-                                        rasterizer_.region(), rasterizer_.rolling_shutter());
-  rasterizer_.set_tiles(b);
-  cols_ = b.cols;
-  rows_ = b.rows;
-  const auto ntiles = static_cast<std::size_t>(b.tiles());
-  tile_passes_.assign(ntiles, 0);
-  std::vector<double> weight(ntiles, 0.0);  // W of each tile's last pass count
-  std::vector<std::int32_t> still = b.still_tiles, active = b.active_tiles;
-  // The comb's one pass is the whole integral.
-  if (n == 1) {
-    still.insert(still.end(), active.begin(), active.end());
-    active.clear();
+// Only still objects reach a still tile: one pass (any time) is every pass.
+void AdaptiveIntegrator::draw_still(std::int64_t frame, const Pass& first, const std::vector<std::int32_t>& still,
+                                    std::vector<double>& weight) {
+  if (still.empty()) return;
+  Pass one = first;
+  one.weight = 1.0;
+  rasterizer_.set_passes(frame, std::span<const Pass>(&one, 1));
+  rasterizer_.accumulate_tiles(upload_tiles(still), buffer_.accum_buffer());
+  for (std::int32_t k : still) {
+    tile_passes_[static_cast<std::size_t>(k)] = 1;
+    weight[static_cast<std::size_t>(k)] = 1.0;
   }
-  // The elements of tile k: rows y0..y1, columns x0..x1 (cut at the frame).
-  auto for_elements = [&](std::int32_t k, auto&& f) {
-    const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
-    const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
-    for (int y = y0; y < y1; ++y)
-      for (std::size_t e = (std::size_t(y) * width + x0) * channels, end = (std::size_t(y) * width + x1) * channels;
-           e < end; ++e)
-        f(e);
-  };
+}
 
-  buffer_.clear(0.0f);
-  if (!still.empty()) {
-    // Only still objects reach a still tile: one pass (any time) is every pass.
-    Pass one = passes[0];
-    one.weight = 1.0;
-    rasterizer_.set_passes(frame, std::span<const Pass>(&one, 1));
-    rasterizer_.accumulate_tiles(upload_tiles(still), buffer_.accum_buffer());
-    for (std::int32_t k : still) {
-      tile_passes_[static_cast<std::size_t>(k)] = 1;
-      weight[static_cast<std::size_t>(k)] = 1.0;
-    }
-  }
-
-  stats_ = {};
-  stats_.frames = 1;
-  TilePassStats& ts = stats_.tiles;
-  ts.tiles = static_cast<int>(ntiles);
-  ts.frames = ntiles > 0;
+// The rounds: every active tile draws the next passes, and those whose
+// estimate has settled (or that reached the last level) stop. Returns the
+// accumulation buffer as the last round left it (empty when no round ran).
+std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<const Pass> passes,
+                                               const std::vector<double>& W, const TileBounds& b,
+                                               std::vector<std::int32_t> active, std::vector<double>& weight) {
+  const Scene& scene = rasterizer_.scene();
   const double tol = samples_.tolerance;
   std::vector<double> acc;
-  bool current = false;  // acc holds the buffer as it is now
   // The estimate E(N) of the elements of the tiles still refining.
-  std::vector<double> prev(static_cast<std::size_t>(width) * height * channels, 0.0);
+  std::vector<double> prev(static_cast<std::size_t>(scene.width) * scene.height * rasterizer_.channels(), 0.0);
   // Per tile, the largest |E(N) - E(N/2)| of the round before (inf: none yet).
-  std::vector<double> last_diff(ntiles, std::numeric_limits<double>::infinity());
-  const std::vector<std::int64_t> levels = refinement_levels(n);
+  std::vector<double> last_diff(tile_passes_.size(), std::numeric_limits<double>::infinity());
+  const std::vector<std::int64_t> levels = refinement_levels(static_cast<std::int64_t>(passes.size()));
   std::int64_t begin = 0;
   for (std::size_t j = 0; j < levels.size() && !active.empty(); ++j) {
     const std::int64_t end = levels[j];
@@ -158,7 +148,6 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
                                                  static_cast<std::size_t>(end - begin)));
     rasterizer_.accumulate_tiles(upload_tiles(active), buffer_.accum_buffer());
     acc = buffer_.download_accum();
-    current = true;
     const bool last = j + 1 == levels.size();
     const double wn = W[static_cast<std::size_t>(end)], wp = W[static_cast<std::size_t>(begin)];
     // A prefix whose signed weights do not sum to a positive number (a
@@ -185,13 +174,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
       if (err <= tol || last) {
         tile_passes_[static_cast<std::size_t>(k)] = end;
         weight[static_cast<std::size_t>(k)] = wn;
-        if (!(err <= tol)) {
-          const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
-          ts.capped.add({x0, y0, std::min(x0 + kTileSize, width), std::min(y0 + kTileSize, height)});
-          ++ts.capped_tiles;
-          ts.capped_pixels += b.pixels(k);
-          ts.capped_frames = 1;
-        }
+        if (!(err <= tol)) count_capped(k, b);
       } else {
         next.push_back(k);
         if (wn > 0) for_elements(k, [&](std::size_t e) { prev[e] = acc[e] / wn; });
@@ -200,9 +183,27 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
     active = std::move(next);
     begin = end;
   }
-  if (!current) acc = buffer_.download_accum();
+  return acc;
+}
 
-  image_ = Image(width, height, channels);
+// Tile k stopped by --max-samples above the tolerance.
+void AdaptiveIntegrator::count_capped(std::int32_t k, const TileBounds& b) {
+  const Scene& scene = rasterizer_.scene();
+  TilePassStats& ts = stats_.tiles;
+  const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
+  ts.capped.add({x0, y0, std::min(x0 + kTileSize, scene.width), std::min(y0 + kTileSize, scene.height)});
+  ++ts.capped_tiles;
+  ts.capped_pixels += b.pixels(k);
+  ts.capped_frames = 1;
+}
+
+// Each tile's sum divided by its passes' weight, and the frame's stats.
+void AdaptiveIntegrator::finish_frame(const std::vector<double>& acc, const std::vector<double>& weight,
+                                      const TileBounds& b) {
+  const Scene& scene = rasterizer_.scene();
+  TilePassStats& ts = stats_.tiles;
+  const std::size_t ntiles = tile_passes_.size();
+  image_ = Image(scene.width, scene.height, rasterizer_.channels());
   std::int64_t pixel_passes = 0, total = 0;
   ts.min = std::numeric_limits<std::int64_t>::max();
   for (std::size_t k = 0; k < ntiles; ++k) {
@@ -218,6 +219,35 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   ts.mean = ntiles ? double(total) / double(ntiles) : 0.0;
   stats_.passes = ts.max;
   stats_.pixel_passes = pixel_passes;
+}
+
+void AdaptiveIntegrator::enqueue(std::int64_t frame) {
+  const Schedule s = schedule_(frame);
+  const std::span<const Pass> passes(s.passes);
+  const std::vector<double> W = prefix_weights(passes);
+  const TileBounds b = plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(),
+                                        rasterizer_.region(), rasterizer_.rolling_shutter());
+  rasterizer_.set_tiles(b);
+  cols_ = b.cols;
+  rows_ = b.rows;
+  const auto ntiles = static_cast<std::size_t>(b.tiles());
+  tile_passes_.assign(ntiles, 0);
+  std::vector<double> weight(ntiles, 0.0);  // W of each tile's last pass count
+  std::vector<std::int32_t> still = b.still_tiles, active = b.active_tiles;
+  // The comb's one pass is the whole integral.
+  if (passes.size() == 1) {
+    still.insert(still.end(), active.begin(), active.end());
+    active.clear();
+  }
+  buffer_.clear(0.0f);
+  draw_still(frame, passes[0], still, weight);
+  stats_ = {};
+  stats_.frames = 1;
+  stats_.tiles.tiles = static_cast<int>(ntiles);
+  stats_.tiles.frames = ntiles > 0;
+  std::vector<double> acc = refine(frame, passes, W, b, std::move(active), weight);
+  if (acc.empty()) acc = buffer_.download_accum();
+  finish_frame(acc, weight, b);
 }
 
 void AdaptiveIntegrator::set_region(const Rect& region) {

@@ -29,6 +29,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -101,6 +102,15 @@ class AdaptiveIntegrator final : public Integrator {
   cl::Buffer tile_list_;
   std::size_t tile_list_capacity_ = 0;
   TileSet upload_tiles(const std::vector<std::int32_t>& tiles);
+  // enqueue()'s steps.
+  template <class F>
+  void for_elements(std::int32_t tile, F&& f) const;  // f(element) for each element of the tile
+  void draw_still(std::int64_t frame, const Pass& first, const std::vector<std::int32_t>& still,
+                  std::vector<double>& weight);
+  std::vector<double> refine(std::int64_t frame, std::span<const Pass> passes, const std::vector<double>& W,
+                             const TileBounds& b, std::vector<std::int32_t> active, std::vector<double>& weight);
+  void count_capped(std::int32_t tile, const TileBounds& b);
+  void finish_frame(const std::vector<double>& acc, const std::vector<double>& weight, const TileBounds& b);
 };
 
 }  // namespace accumcl
