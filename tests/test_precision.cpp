@@ -14,7 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -110,7 +112,18 @@ double bound(AccumFormat f, long n, long double t) {
       const double u = kU16 + 2 * kU32 * (1 + kU16);
       return N * u < 1 ? N * u / (1 - N * u) * T : T;  // beyond N*u = 1 only 0 <= result <= ... holds
     }
-    case AccumFormat::Snorm16: return N / 32767.0 + 2 * kU32 * T;  // truncation per pass + rounding
+    case AccumFormat::Snorm16: {
+      // A pass adds trunc(q) LSBs, q = fl(c * fl(w * 32767)) >= 0: it loses
+      // q - trunc(q), less than one LSB and never more than q itself, and
+      // the q add up to at most 32767 * T * (1 + u)^2 (two float roundings).
+      // So the shortfall is at most min(N, 32767 T (1 + u)^2) LSBs: below
+      // N/32767 where the passes add something, and never beyond the sum
+      // itself (where every pass truncates to 0 the result is 0, an error of
+      // T, not N/32767 = 30.5 at N = 1e6). Plus the roundings, (2u + u^2) T,
+      // and acc/32767 in double.
+      const double r = (1 + kU32) * (1 + kU32);
+      return std::min(N / 32767.0, r * T) + (r - 1) * T + kU64 * T;
+    }
   }
   return 0;
 }
@@ -155,6 +168,14 @@ TEST(Precision, ErrorVersusNWithinDerivedBounds) {
           ASSERT_LE(err, b) << to_string(f) << " N=" << n << (random ? " random" : " constant") << " element " << i;
           if (f == AccumFormat::Snorm16) {  // truncation only lowers a sum of non-negative terms
             ASSERT_LE(o.got[i], static_cast<double>(o.exact[i]) + 1e-12);
+            if (!random) {
+              // A constant colour adds the same trunc(fl(0.7 * fl(w * 32767)))
+              // LSBs on every pass (no wrap: N of them stay below 32767 * 0.7).
+              const float w = 1.0f / static_cast<float>(n);
+              const float q = 0.7f * (w * 32767.0f);
+              const double lsb = std::trunc(static_cast<double>(q));
+              ASSERT_EQ(o.got[i], static_cast<double>(n) * lsb / 32767.0) << "N=" << n << " element " << i;
+            }
           }
         }
         table().push_back({to_string(f), n, random, max_err, max_bound});
@@ -273,8 +294,13 @@ TEST_P(Extremes, ColoursZeroAndOneMultZeroAndMinusOne) {
   im.pixels = {1.0f, 0.0f};
   b.upload_color(im);
   b.load(1.0f);
-  const double one = f == AccumFormat::Snorm16 ? 1.0 : 1.0;  // snorm16 stores 32767 = 1.0
-  EXPECT_EQ(b.download_accum()[0], one);
+  EXPECT_EQ(b.download_accum()[0], 1.0);
+  if (f == AccumFormat::Snorm16) {  // LOAD 1 of colour 1 stores 32767, which means 1.0
+    const std::vector<std::uint8_t> raw = b.download_accum_raw();
+    std::int16_t stored = 0;
+    std::memcpy(&stored, raw.data(), sizeof stored);
+    EXPECT_EQ(stored, 32767);
+  }
   EXPECT_EQ(b.download_accum()[1], 0.0);
   b.ret(1.0f);
   EXPECT_EQ(unorm8_from_float(b.download_color().pixels[0]), 255);
