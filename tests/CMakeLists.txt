@@ -34,9 +34,15 @@ endif()
 
 # Refactoring guard: renders of every example scene, filter, path and format
 # stay bit-identical to the checksums recorded in tests/golden/.
+# Exit status 77: no checksums recorded for this device, a skip (not a pass).
+# The sanitizer build leaves out the mpirun cases (see test_mpi below).
+if(CMAKE_CXX_FLAGS MATCHES "fsanitize=address")
+  set(ACCUMCL_GOLDEN_ARGS --no-mpi)
+endif()
 add_test(NAME GoldenRenders.BitIdenticalToRecordedChecksums
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/render_checksums.sh $<TARGET_FILE:accumcl_cli>)
-set_tests_properties(GoldenRenders.BitIdenticalToRecordedChecksums PROPERTIES TIMEOUT 600)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/render_checksums.sh $<TARGET_FILE:accumcl_cli>
+                 ${ACCUMCL_GOLDEN_ARGS})
+set_tests_properties(GoldenRenders.BitIdenticalToRecordedChecksums PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # The record layout shared by the host and the kernels: a field added to a
 # block without its count must fail to compile.
