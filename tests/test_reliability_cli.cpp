@@ -271,5 +271,34 @@ TEST(Friction, PatternsWithSeveralRunsOfHashAreRefused) {
   EXPECT_THROW(frame_path("f.##.##.exr", 7), InputError);
 }
 
+// docs/reliability.md, "Outputs and interrupts": a full disk mid-write
+// removes the temporary file and leaves nothing under the final name, with
+// one line and exit status 1. The disk fills at 64 KiB here: the file-size
+// limit (RLIMIT_FSIZE, `ulimit -f`) with SIGXFSZ ignored, so that a write
+// past it fails with EFBIG as one past a full disk fails with ENOSPC, while
+// the frame needs 768 KiB (256 x 256 RGB float, uncompressed). A first run
+// without the limit fills the kernel caches, which the limit would refuse.
+TEST(OutputFile, AFullDiskMidWriteLeavesNoFileAndOneLine) {
+  const std::string dir = temp_dir("full_disk");
+  const std::string scene = write_file(dir + "/s.json", R"({"width": 256, "height": 256, "objects": [
+    {"type": "star", "center": [128, 128], "radius": 100, "spokes": 5, "color": [1, 0.5, 0.2], "motion": {"angular_velocity": 0.05}}]})");
+  const std::string args = "render '" + scene + "' --samples 4 --spatial-samples 1 --quiet --exr-compression none";
+  auto r = run_cli(args + " --out '" + dir + "/warm/f.exr'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_GT(fs::file_size(dir + "/warm/f.exr"), 700000u);
+  // EXR: 768 KiB against 64 KiB; PNG (8-bit, compressed: a few KiB) against 1 KiB.
+  for (const auto& [ext, kib] : std::vector<std::pair<std::string, int>>{{"exr", 64}, {"png", 1}}) {
+    SCOPED_TRACE(ext);
+    const std::string limited = "bash -c 'ulimit -f " + std::to_string(kib) + "; trap \"\" XFSZ; exec \"$0\" \"$@\"'";
+    const std::string out = dir + "/" + ext;
+    fs::create_directories(out);
+    r = run_cli(args + " --out '" + out + "/f." + ext + "'", limited);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(out + "/f." + ext), std::string::npos) << r.err;  // it names the file
+    EXPECT_TRUE(fs::is_empty(out)) << fs::directory_iterator(out)->path();
+  }
+}
+
 }  // namespace
 }  // namespace accumcl

@@ -5,6 +5,7 @@
 
 #include <zlib.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -13,8 +14,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string_view>
@@ -267,6 +270,31 @@ void make_writable_directory(const std::string& dir, const std::string& name) {
   fs::remove(probe, ec);
 }
 
+namespace {
+
+// The encoders write through a FILE* of write_image's own where the format
+// takes an I/O proxy (PNG, EXR): OpenImageIO's PNG writer does not report a
+// failed write (a full disk left a truncated PNG under the final name, and
+// exit status 0), and a stdio buffer's last bytes fail only when flushed.
+// This proxy keeps the first failed write's errno.
+class CheckedFile final : public OIIO::Filesystem::IOFile {
+ public:
+  explicit CheckedFile(FILE* f) : IOFile(f, Write) {}
+  size_t write(const void* buf, size_t size) override { return note(IOFile::write(buf, size), size); }
+  size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+    return note(IOFile::pwrite(buf, size, offset), size);
+  }
+  int error_number = 0;
+
+ private:
+  size_t note(size_t written, size_t size) {
+    if (written != size && error_number == 0) error_number = errno != 0 ? errno : EIO;
+    return written;
+  }
+};
+
+}  // namespace
+
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
   check_image_extension(path);
   const std::string ext = lower_extension(path);
@@ -278,8 +306,16 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
     if (std::isnan(v)) throw IoError(path + ": refusing to write an image that holds NaN");
 
   write_file_atomically(path, [&](const std::string& tmp) {
+    std::unique_ptr<CheckedFile> proxy;  // outlives `out`, whose destructor may still write
+    FILE* file = nullptr;
     auto out = OIIO::ImageOutput::create(tmp);
     if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
+    if (out->supports("ioproxy")) {
+      file = std::fopen(tmp.c_str(), "wb");
+      if (!file) throw IoError(path + ": write failed (cannot create " + tmp + ": " + std::strerror(errno) + ")");
+      proxy = std::make_unique<CheckedFile>(file);
+      out->set_ioproxy(proxy.get());
+    }
     OIIO::ImageSpec spec(image.width, image.height, image.channels,
                          eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
     if (ext == ".exr")
@@ -308,6 +344,18 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
     if (!out->close() && ok) {
       ok = false;
       err = one_line(out->geterror());
+    }
+    if (file) {
+      int e = proxy->error_number;
+      errno = 0;
+      if (std::fflush(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
+      if (std::ferror(file) && e == 0) e = EIO;
+      errno = 0;
+      if (std::fclose(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
+      if (ok && e != 0) {
+        ok = false;
+        err = std::strerror(e);
+      }
     }
     if (!ok) throw IoError(path + ": write failed (" + err + ")");
   });
