@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -90,6 +91,23 @@ const char* signal_name(int sig) {
   ::_exit(130);
 }
 
+// Test-only: ACCUMCL_TEST_WRITE_PAUSE_MS=N (1 to 600000, digits only; else
+// no pause) makes every write wait N ms once its temporary file is complete,
+// before it is renamed into place, while it still counts as under way: the
+// interrupt tests' moment "while a file is being written", held for as long
+// as they need (docs/reliability.md, "Interrupt guarantees and their tests").
+std::chrono::milliseconds test_write_pause() {
+  static const std::chrono::milliseconds pause = [] {
+    const char* env = std::getenv("ACCUMCL_TEST_WRITE_PAUSE_MS");
+    if (!env || !*env || std::strlen(env) > 6) return std::chrono::milliseconds(0);
+    for (const char* c = env; *c; ++c)
+      if (*c < '0' || *c > '9') return std::chrono::milliseconds(0);
+    const long ms = std::strtol(env, nullptr, 10);
+    return std::chrono::milliseconds(ms <= 600000 ? ms : 0);
+  }();
+  return pause;
+}
+
 }  // namespace
 
 void write_file_atomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
@@ -120,6 +138,7 @@ void write_file_atomically(const std::string& path, const std::function<void(con
   std::exception_ptr failure;
   try {
     write(tmp);
+    if (const auto pause = test_write_pause(); pause.count() > 0) std::this_thread::sleep_for(pause);
   } catch (...) {
     failure = std::current_exception();
   }
