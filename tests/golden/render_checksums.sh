@@ -17,7 +17,8 @@
 # - the frame in bands of rows (ACCUMCL_MAX_ALLOC_BYTES, docs/reliability.md
 #   "Tiling"): 3-row bands off the 16-row grid and 32-row bands on it, for
 #   every path that tiles; the script checks that the note saying so appeared;
-# - --split passes under `mpirun -n 2` (docs/cluster.md), where mpirun exists.
+# - --split passes under `mpirun -n 2` (docs/cluster.md), where mpirun exists
+#   (without MPI, --split passes renders in one process: nothing is split).
 #
 # Beside the recorded sums it checks what the documentation promises bit for
 # bit on any device (docs/render.md, docs/reliability.md): a frame in bands
@@ -244,15 +245,16 @@ join -j1 <(sort -k1,1 "$work/keys") <(sort -k1,1 "$work/hashes") | awk '{print $
   fail "$(wc -l < "$work/got.txt") pixel sums for $(wc -l < "$cases") renders"
 
 # ---- the equalities the documentation promises, on any device -------------------
-bad=0
+bad=0; checked=0
 while read -r a b; do
   ha="$(awk -v k="$a" '$2 == k {print $1}' "$work/got.txt")"
   hb="$(awk -v k="$b" '$2 == k {print $1}' "$work/got.txt")"
-  [ -z "$ha" ] || [ -z "$hb" ] && continue  # a --split case left out
+  if [ -z "$ha" ] || [ -z "$hb" ]; then continue; fi  # a --split case left out
+  checked=$((checked + 1))
   if [ "$ha" != "$hb" ]; then echo "differ, but should be bit-identical: $a $b"; bad=1; fi
 done < "$pairs"
 [ "$bad" = 0 ] || fail "renders the documentation says are bit-identical differ on '$device'"
-echo "$(wc -l < "$pairs") pairs of renders bit-identical as documented (bands, --full, --fused, --split)"
+echo "$checked pairs of renders bit-identical as documented (bands, --full, --fused, --split)"
 
 # ---- the recorded sums ------------------------------------------------------------
 # checksums.txt holds one block per device: a "# device: NAME, driver V"
