@@ -286,8 +286,10 @@ TEST(OutputFile, AFullDiskMidWriteLeavesNoFileAndOneLine) {
   auto r = run_cli(args + " --out '" + dir + "/warm/f.exr'");
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_GT(fs::file_size(dir + "/warm/f.exr"), 700000u);
-  // EXR: 768 KiB against 64 KiB; PNG (8-bit, compressed: a few KiB) against 1 KiB.
-  for (const auto& [ext, kib] : std::vector<std::pair<std::string, int>>{{"exr", 64}, {"png", 1}}) {
+  // EXR: 768 KiB against 64 KiB; TIFF (float, compressed), PNG and JPEG (8-bit,
+  // compressed: 4.5 and 23 KiB) against 1 KiB.
+  for (const auto& [ext, kib] :
+       std::vector<std::pair<std::string, int>>{{"exr", 64}, {"tif", 1}, {"png", 1}, {"jpg", 1}}) {
     SCOPED_TRACE(ext);
     const std::string limited = "bash -c 'ulimit -f " + std::to_string(kib) + "; trap \"\" XFSZ; exec \"$0\" \"$@\"'";
     const std::string out = dir + "/" + ext;

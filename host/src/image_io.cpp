@@ -276,7 +276,10 @@ namespace {
 // takes an I/O proxy (PNG, EXR): OpenImageIO's PNG writer does not report a
 // failed write (a full disk left a truncated PNG under the final name, and
 // exit status 0), and a stdio buffer's last bytes fail only when flushed.
-// This proxy keeps the first failed write's errno.
+// This proxy keeps the first failed write's errno. A JPEG is encoded into
+// memory and then written: libjpeg's error on a failed write ends the
+// process (exit 1, "Output file write error --- out of disk space?", the
+// temporary file left behind), so it must never see one.
 class CheckedFile final : public OIIO::Filesystem::IOFile {
  public:
   explicit CheckedFile(FILE* f) : IOFile(f, Write) {}
@@ -293,6 +296,18 @@ class CheckedFile final : public OIIO::Filesystem::IOFile {
   }
 };
 
+// Closes `file`, written through `proxy`: the first error of the writes,
+// the flush and the close as an errno value, 0 when all went well.
+int close_checked(FILE* file, const CheckedFile& proxy) {
+  int e = proxy.error_number;
+  errno = 0;
+  if (std::fflush(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
+  if (std::ferror(file) && e == 0) e = EIO;
+  errno = 0;
+  if (std::fclose(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
+  return e;
+}
+
 }  // namespace
 
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
@@ -306,15 +321,25 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
     if (std::isnan(v)) throw IoError(path + ": refusing to write an image that holds NaN");
 
   write_file_atomically(path, [&](const std::string& tmp) {
-    std::unique_ptr<CheckedFile> proxy;  // outlives `out`, whose destructor may still write
+    // Both outlive `out`, whose destructor may still write.
+    std::unique_ptr<CheckedFile> proxy;
+    std::unique_ptr<OIIO::Filesystem::IOVecOutput> memory;
     FILE* file = nullptr;
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
-    if (out->supports("ioproxy")) {
+    auto open_file = [&] {
       file = std::fopen(tmp.c_str(), "wb");
       if (!file) throw IoError(path + ": write failed (cannot create " + tmp + ": " + std::strerror(errno) + ")");
       proxy = std::make_unique<CheckedFile>(file);
-      out->set_ioproxy(proxy.get());
+    };
+    auto out = OIIO::ImageOutput::create(tmp);
+    if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
+    if (out->supports("ioproxy")) {
+      if (ext == ".jpg" || ext == ".jpeg") {
+        memory = std::make_unique<OIIO::Filesystem::IOVecOutput>();
+        out->set_ioproxy(memory.get());
+      } else {
+        open_file();
+        out->set_ioproxy(proxy.get());
+      }
     }
     OIIO::ImageSpec spec(image.width, image.height, image.channels,
                          eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
@@ -345,13 +370,13 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
       ok = false;
       err = one_line(out->geterror());
     }
+    if (memory && ok) {
+      open_file();
+      const std::vector<unsigned char>& bytes = memory->buffer();
+      proxy->write(bytes.data(), bytes.size());
+    }
     if (file) {
-      int e = proxy->error_number;
-      errno = 0;
-      if (std::fflush(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
-      if (std::ferror(file) && e == 0) e = EIO;
-      errno = 0;
-      if (std::fclose(file) != 0 && e == 0) e = errno != 0 ? errno : EIO;
+      const int e = close_checked(file, *proxy);
       if (ok && e != 0) {
         ok = false;
         err = std::strerror(e);
