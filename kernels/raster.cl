@@ -26,8 +26,10 @@
 // the same float arithmetic as in an untiled frame, so a frame assembled from
 // tiles equals the untiled one bit for bit (accumcl/tiling.hpp).
 //
-// Build: Device::program({"accum_ops.cl", "object_records.h", "object_common.cl",
-// "objects/*.cl"..., "raster.cl"}, accum_build_options(config) + " -DCHANNELS=n"): the colour buffer's type and conversions (color_t,
+// Build: Device::program(Rasterizer::kernel_files(), ...): "accum_ops.cl",
+// "object_records.h", "object_common.cl", "objects/*.cl"..., this file and
+// "raster_refine.cl" (--samples auto's kernel, which uses this file's), with
+// accum_build_options(config) + " -DCHANNELS=n": the colour buffer's type and conversions (color_t,
 // acc_color_write) and the fused kernel's accumulation arithmetic come from
 // kernels/accum_ops.cl, so every path quantises and accumulates exactly as
 // the accumulation buffer's own ops do.

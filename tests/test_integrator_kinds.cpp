@@ -112,6 +112,6 @@ TEST(IntegratorKinds, ARegisteredKindIsReachableFromRenderIntegrate) {
   const CliResult banded = run_host_kind(common + "--integrate host --out '" + dir + "/bands.exr'",
                                          "ACCUMCL_MAX_ALLOC_BYTES=" + std::to_string(40 * 3 * 8 * 5));
   ASSERT_EQ(banded.status, 0) << banded.err;
-  EXPECT_NE(banded.err.find("tiles of 5 rows"), std::string::npos) << banded.err;
+  EXPECT_NE(banded.err.find("bands of 5 rows"), std::string::npos) << banded.err;
   EXPECT_EQ(read_image(dir + "/bands.exr").pixels, h.pixels);
 }

@@ -464,7 +464,7 @@ TEST_F(Render, OptionsAreChecked) {
   EXPECT_THROW(parse_hardware("tbuffer:3"), InputError);
   EXPECT_THROW(parse_hardware("tbuffer"), InputError);
   EXPECT_THROW(parse_hardware("gpu"), InputError);
-  // Buffers that do not fit even in tiles of one row (a row of 32768 RGBA
+  // Buffers that do not fit even in bands of one row (a row of 32768 RGBA
   // fp64 values needs 1 MiB). A frame beyond the device's own allocation is
   // rendered in tiles instead: tests/test_tiling.cpp.
   Scene huge = star_scene(0.0);

@@ -343,7 +343,7 @@ TEST(RenderCliErrors, BadInputExitsTwoWithOneLine) {
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("none.json: no such file"), std::string::npos) << missing.err;
 
-  // Too large for the device even in tiles of one row: a row of 1024 RGBA
+  // Too large for the device even in bands of one row: a row of 1024 RGBA
   // fp64 values needs 32 KiB, more than the 4096 bytes allowed per buffer.
   // (A frame larger than the device's own allocation is rendered in tiles:
   // test_tiling.cpp.)
@@ -351,7 +351,7 @@ TEST(RenderCliErrors, BadInputExitsTwoWithOneLine) {
   const auto dev = run_cli("render '" + big + "' --channels 4 --accum fp64 --out '" + dir + "/x.exr'",
                            "ACCUMCL_MAX_ALLOC_BYTES=4096");
   EXPECT_EQ(dev.status, 2) << dev.err;
-  EXPECT_NE(dev.err.find("too large for the device even in tiles of one row"), std::string::npos) << dev.err;
+  EXPECT_NE(dev.err.find("too large for the device even in bands of one row"), std::string::npos) << dev.err;
   EXPECT_EQ(count_lines(dev.err), 1) << dev.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.exr"));
 

@@ -1,4 +1,4 @@
-// Tiling (accumcl/tiling.hpp): a frame whose buffers exceed the per-buffer
+// Tiling (accumcl/bands.hpp): a frame whose buffers exceed the per-buffer
 // limit (the device's largest allocation, or $ACCUMCL_MAX_ALLOC_BYTES) is
 // rendered in bands of rows and assembled, bit for bit the untiled frame: for
 // every colour and accumulation format, multi-pass and fused, the T-buffer,
@@ -16,7 +16,7 @@
 #include "accumcl/reference_renderer.hpp"
 #include "accumcl/renderer.hpp"
 #include "accumcl/tile_bounds.hpp"
-#include "accumcl/tiling.hpp"
+#include "accumcl/bands.hpp"
 #include "cli_runner.hpp"
 #include "device_fixture.hpp"
 
@@ -284,15 +284,15 @@ void expect_tiled_equals_untiled(Device& device, const Scene& scene, RenderOptio
                                  std::int64_t frame, const std::string& what,
                                  std::vector<int> rows = {1, 5, 12, 16, 22}) {
   Renderer whole(device, scene, o);
-  ASSERT_EQ(whole.tiles().size(), 1u) << what;
+  ASSERT_EQ(whole.bands().size(), 1u) << what;
   const Image want = whole.render(frame);
   const RenderStats ws = whole.integrator().last_stats();
   for (int k : rows) {
     o.max_alloc_bytes = largest_row(whole) * std::uint64_t(k);
     Renderer tiled(device, scene, o);
     const std::string w = what + ", bands of " + std::to_string(k) + " rows";
-    ASSERT_GT(tiled.tiles().size(), 1u) << w;
-    EXPECT_LE(tiled.tiles().front().height, k) << w;
+    ASSERT_GT(tiled.bands().size(), 1u) << w;
+    EXPECT_LE(tiled.bands().front().height, k) << w;
     const Image got = tiled.render(frame);
     ASSERT_EQ(got.width, want.width) << w;
     ASSERT_EQ(got.height, want.height) << w;
@@ -394,7 +394,7 @@ TEST_F(Tiling, EqualsUntiledWithExactIntegration) {
   }
 }
 
-// --split passes: the blocks of a tiled frame add up to the untiled frame's
+// --split passes: the blocks of a frame in bands add up to the untiled frame's
 // bits (snorm16 wrap: any split gives render()'s).
 TEST_F(Tiling, SplitPassesOfATiledFrame) {
   const Scene scene = moving_scene();
@@ -405,7 +405,7 @@ TEST_F(Tiling, SplitPassesOfATiledFrame) {
   const Image want = whole.render(2);
   o.max_alloc_bytes = largest_row(whole) * 9;
   Renderer tiled(device(), scene, o);
-  ASSERT_EQ(tiled.tiles().size(), 6u);
+  ASSERT_EQ(tiled.bands().size(), 6u);
   std::vector<std::vector<std::uint8_t>> parts;
   for (int p = 0; p < 3; ++p) parts.push_back(tiled.accumulate_part(2, p, 3));
   for (int p = 0; p < 3; ++p) EXPECT_EQ(parts[p], whole.accumulate_part(2, p, 3)) << "part " << p;
@@ -422,9 +422,9 @@ TEST_F(Tiling, ABandMatchesTheReferenceOverItsRegion) {
   Renderer whole(device(), scene, o);
   o.max_alloc_bytes = largest_row(whole) * 20;
   Renderer tiled(device(), scene, o);
-  ASSERT_EQ(tiled.tiles().size(), 4u);  // 16, 16, 16 and 5 rows
+  ASSERT_EQ(tiled.bands().size(), 4u);  // 16, 16, 16 and 5 rows
   const Image got = tiled.render(1);
-  for (const Rect& b : tiled.tiles()) {
+  for (const Rect& b : tiled.bands()) {
     const Image want = reference_render(scene, tiled.schedule(1), tiled.spatial_pattern(), 1, tiled.config(), b);
     const Image part = crop_rows(got, b.y, b.height);
     double mean = 0, most = 0;
@@ -446,7 +446,7 @@ TEST_F(Tiling, PassProgressCountsEveryBand) {
   Renderer whole(device(), scene, o);
   o.max_alloc_bytes = largest_row(whole) * 10;
   Renderer tiled(device(), scene, o);
-  ASSERT_EQ(tiled.tiles().size(), 2u);
+  ASSERT_EQ(tiled.bands().size(), 2u);
   std::vector<std::int64_t> done, total;
   tiled.set_pass_progress([&](std::int64_t d, std::int64_t n) {
     done.push_back(d);
@@ -467,10 +467,10 @@ TEST_F(Tiling, ALimitBelowOneRowIsRefused) {
     Renderer r(device(), scene, o);
     ADD_FAILURE() << "a limit below one row was taken";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("even in tiles of one row"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("even in bands of one row"), std::string::npos) << e.what();
   }
   o.max_alloc_bytes = largest_row(whole);  // exactly one row
-  EXPECT_EQ(Renderer(device(), scene, o).tiles().size(), std::size_t(scene.height));
+  EXPECT_EQ(Renderer(device(), scene, o).bands().size(), std::size_t(scene.height));
 }
 
 // ---- the command ---------------------------------------------------------------
@@ -503,7 +503,7 @@ TEST_F(Tiling, RenderCommandTilesUnderTheVariable) {
     const auto tiled =
         testing::run_cli(common + opts + " --out '" + dir + "/t.####.exr'", "ACCUMCL_MAX_ALLOC_BYTES=1700");
     ASSERT_EQ(tiled.status, 0) << tiled.err;
-    EXPECT_NE(tiled.err.find("tiles of"), std::string::npos) << tiled.err;
+    EXPECT_NE(tiled.err.find("bands of"), std::string::npos) << tiled.err;
     EXPECT_EQ(count_lines(tiled.err), 1) << tiled.err;
     for (int k = 0; k <= 2; ++k)
       EXPECT_EQ(read_image(frame_path(dir + "/t.####.exr", k)).pixels,
@@ -528,7 +528,7 @@ TEST_F(Tiling, RenderCommandRefusesBadLimitsWithOneLine) {
                                   "ACCUMCL_MAX_ALLOC_BYTES=539");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("even in tiles of one row"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("even in bands of one row"), std::string::npos) << r.err;
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().filename(), "s.json") << "left " << e.path();
 }

@@ -214,9 +214,9 @@ int run(const RenderArgs& a) {
   for (const std::string& n : job.notes) note(n);
   const Device device = Device::open(a.device);
   Renderer renderer(device, std::move(job.scene), job.options);
-  if (const auto& bands = renderer.tiles(); bands.size() > 1)
+  if (const auto& bands = renderer.bands(); bands.size() > 1)
     note("the frame's buffers do not fit in one piece: rendering each frame in " +
-         std::to_string(bands.size()) + " tiles of " + std::to_string(bands.front().height) +
+         std::to_string(bands.size()) + " bands of " + std::to_string(bands.front().height) +
          " rows (the same frame bit for bit; docs/reliability.md)");
   if (const std::optional<Schedule> s = renderer.drawn_schedule(job.frames.first)) {
     for (const std::string& n : s->notes) note(n);

@@ -54,7 +54,7 @@ class ScheduleArgs {
 
  private:
   std::string filter_, samples_, weighting_ = "weighted", points_ = "grid", seed_ = "0",
-      normalize_ = "sum", scramble_ = "owen", spatial_ = "gaussian:sigma=1", spatial_samples_ = "1",
+      normalize_ = "sum", scramble_ = "owen", spatial_ = kDefaultSpatialFilter, spatial_samples_ = "1",
       shutter_offset_ = "0";
   bool joint_ = false;
   bool samples_auto_ = false;

@@ -124,7 +124,6 @@ void check_not_damaged(const std::string& path, bool pixels) {
 
 }  // namespace
 
-bool is_8bit_format(const std::string& path) { return is_8bit_ext(lower_extension(path)); }
 
 std::uint8_t quantize_unorm8(float v) {
   if (!(v > 0.0f)) return 0;  // also maps NaN to 0

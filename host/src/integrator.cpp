@@ -137,25 +137,25 @@ void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> pa
   if (end) target_.end_frame();
 }
 
-TiledIntegrator::TiledIntegrator(Integrator& inner, int width, int height, int channels,
+BandedIntegrator::BandedIntegrator(Integrator& inner, int width, int height, int channels,
                                  std::vector<Rect> bands)
     : inner_(inner), width_(width), height_(height), channels_(channels), bands_(std::move(bands)) {
   std::int64_t covered = 0;
   for (const Rect& b : bands_) {
     if (b.x < 0 || b.y < 0 || b.width < 1 || b.height < 1 || b.x > width - b.width ||
         b.y > height - b.height)
-      throw std::invalid_argument("TiledIntegrator: a band outside the frame");
+      throw std::invalid_argument("BandedIntegrator: a band outside the frame");
     covered += std::int64_t(b.width) * b.height;
   }
   if (covered != std::int64_t(width) * height)
-    throw std::invalid_argument("TiledIntegrator: the bands do not cover the frame once");
+    throw std::invalid_argument("BandedIntegrator: the bands do not cover the frame once");
 }
 
-void TiledIntegrator::set_region(const Rect&) {
-  throw std::logic_error("TiledIntegrator::set_region: a tiled frame is drawn whole");
+void BandedIntegrator::set_region(const Rect&) {
+  throw std::logic_error("BandedIntegrator::set_region: a frame in bands is drawn whole");
 }
 
-void TiledIntegrator::enqueue(std::int64_t frame) {
+void BandedIntegrator::enqueue(std::int64_t frame) {
   image_ = Image(width_, height_, channels_);
   stats_ = {};
   const auto bands = static_cast<std::int64_t>(bands_.size());

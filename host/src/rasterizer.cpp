@@ -205,7 +205,7 @@ void Rasterizer::set_region(const Rect& r) {
 
 namespace {
 // Over the buffers' whole size, whatever the region (the kernels skip the
-// work-items outside it): every band of a tiled frame, the shorter last one
+// work-items outside it): every band of a frame in bands, the shorter last one
 // too, then runs one global size, and PoCL compiles each kernel for one
 // work-group size instead of one per band height.
 cl::NDRange global_range(const AccumConfig& c) {

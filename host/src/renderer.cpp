@@ -3,7 +3,7 @@
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
 #include "accumcl/tile_bounds.hpp"
-#include "accumcl/tiling.hpp"
+#include "accumcl/bands.hpp"
 
 #include <sys/resource.h>
 
@@ -55,17 +55,15 @@ std::string bytes_text(std::uint64_t b) {
   return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB";
 }
 
-// The rows of each band of a frame (accumcl/tiling.hpp) whose device buffers
+// The rows of each band of a frame (accumcl/bands.hpp) whose device buffers
 // need row_bytes[i] bytes a row each: the whole height when they fit the
 // device (each its largest allocation, lowered by `max_alloc` when that is
 // set, all of them half its memory) and, on a CPU device, whose buffers live
 // in host memory, the host beside the frame; else bands that fit. The frame
 // itself must fit the host: the host holds it as floats (the assembled
-// Image) and, for an 8-bit file, its bytes; that is refused, not tiled (a
-// 16384^2 RGB fp64 scene passed the device check and needed 12.8 GB).
+// Image) and, for an 8-bit file, its bytes; that is refused, not split.
 // kHostReserve is kept for the process itself: PoCL, LLVM compiling kernels,
-// OpenImageIO (a 16 x 16 render needs between 128 and 192 MiB of `ulimit -d`
-// to start at all; its peak resident size was 218 MB).
+// OpenImageIO (docs/reliability.md: the data limit a render needs to start).
 constexpr std::uint64_t kHostReserve = std::uint64_t(256) << 20;
 
 int plan_rows(const Device& device, const AccumConfig& c, std::span<const std::uint64_t> row_bytes,
@@ -95,7 +93,7 @@ int plan_rows(const Device& device, const AccumConfig& c, std::span<const std::u
   }
   const int rows = band_rows(c.height, row_bytes, limits, kTileSize);
   if (rows == 0)
-    throw InputError("scene " + size + " is too large for the device even in tiles of one row: a row's buffers need " +
+    throw InputError("scene " + size + " is too large for the device even in bands of one row: a row's buffers need " +
                      bytes_text(sum) + " (the largest " + bytes_text(largest) + "); " + d.name +
                      " allows " + bytes_text(limits.per_buffer) + " per buffer" +
                      (max_alloc && limits.per_buffer == max_alloc ? " (ACCUMCL_MAX_ALLOC_BYTES)" : "") +
@@ -162,16 +160,16 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   band.height = rows;
   inner_ = kind_->create({device_, scene_, options_, band, pattern_,
                           [this](std::int64_t frame) { return schedule(frame); }});
-  tile(rows);
+  split_bands(rows);
 }
 
-void Renderer::tile(int rows) {
+void Renderer::split_bands(int rows) {
   bands_ = row_bands(config_.width, config_.height, rows);
   integrator_ = inner_.get();
   if (bands_.size() > 1) {
-    tiled_ = std::make_unique<TiledIntegrator>(*inner_, config_.width, config_.height,
+    banded_ = std::make_unique<BandedIntegrator>(*inner_, config_.width, config_.height,
                                                config_.channels, bands_);
-    integrator_ = tiled_.get();
+    integrator_ = banded_.get();
   }
 }
 
@@ -236,7 +234,7 @@ std::vector<std::uint8_t> Renderer::accumulate_part(std::int64_t frame, int part
   const auto end = static_cast<std::size_t>(n * static_cast<std::uint64_t>(part + 1) /
                                             static_cast<std::uint64_t>(parts));
   if (bands_.size() == 1) return inner_->accumulate_part(frame, begin, end);
-  // A tiled frame: each band's partial sum into its rows of the frame's.
+  // A frame in bands: each band's partial sum into its rows of the frame's.
   const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
                           accum_bytes_per_element(config_.accum);
   std::vector<std::uint8_t> raw(row * static_cast<std::size_t>(config_.height));
@@ -255,7 +253,7 @@ Image Renderer::return_parts(const std::vector<std::vector<std::uint8_t>>& parts
   std::vector<std::uint8_t> sum = parts.front();
   for (std::size_t p = 1; p < parts.size(); ++p) add_accum_raw(config_, sum, parts[p]);
   if (bands_.size() == 1) return inner_->return_sum(sum);
-  // A tiled frame: each band's rows of the sum RETURNed in the band's buffer.
+  // A frame in bands: each band's rows of the sum RETURNed in the band's buffer.
   const std::size_t row = static_cast<std::size_t>(config_.width) * config_.channels *
                           accum_bytes_per_element(config_.accum);
   const std::size_t floats = static_cast<std::size_t>(config_.width) * config_.channels;

@@ -15,7 +15,7 @@
 #   --joint, --samples auto, exact), --samples auto (default and coarse
 #   tolerances, every format), --full;
 # - the frame in bands of rows (ACCUMCL_MAX_ALLOC_BYTES, docs/reliability.md
-#   "Tiling"): 3-row bands off the 16-row grid and 32-row bands on it, for
+#   "Bands"): 3-row bands off the 16-row grid and 32-row bands on it, for
 #   every path that tiles; the script checks that the note saying so appeared;
 # - --split passes under `mpirun -n 2` (docs/cluster.md), where mpirun exists
 #   (without MPI, --split passes renders in one process: nothing is split).

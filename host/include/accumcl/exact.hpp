@@ -70,7 +70,7 @@ class ExactIntegrator final : public Integrator {
  public:
   // Throws InputError when the device has no double precision (naming it)
   // or cannot hold the buffers. `rows`: the buffers' rows (a band of a
-  // tiled frame, accumcl/tiling.hpp); 0 for the scene's height.
+  // frame in bands, accumcl/bands.hpp); 0 for the scene's height.
   ExactIntegrator(const Device& device, const Scene& scene, std::shared_ptr<const Filter> filter,
                   const std::vector<SpatialSample>& pattern, double shutter_offset, int channels,
                   double rolling_shutter = 0, int rows = 0);

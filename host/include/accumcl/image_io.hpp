@@ -78,9 +78,6 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
 // frame already done. A missing, truncated or other-sized file is false.
 bool image_complete(const std::string& path, int width, int height, int channels);
 
-// True when `path`'s extension is written as 8-bit integers.
-bool is_8bit_format(const std::string& path);
-
 // Throws InputError unless write_image knows `path`'s extension; commands call
 // it before any work so that a bad --out fails at once.
 void check_image_extension(const std::string& path);

@@ -40,7 +40,7 @@ class Integrator {
   // Integrators with passes report them as they go (multi-pass, by chunk).
   virtual void set_pass_progress(PassProgress) {}
   // The rectangle of the frame the next enqueue() renders (a band of a
-  // tiled frame, accumcl/tiling.hpp): at most the buffers' size; download()
+  // frame in bands, accumcl/bands.hpp): at most the buffers' size; download()
   // then holds it from its first element, row-major with its width.
   virtual void set_region(const Rect& region) = 0;
 
@@ -63,9 +63,8 @@ class Integrator {
 // The multi-pass path enqueues a frame's passes kPassChunk at a time: the
 // object records of one chunk are uploaded, and the host waits for the chunk
 // before to finish (the upload is blocking on the same in-order queue), so
-// that host memory and the queue's length stay bounded whatever N is (once,
-// all N passes' records and 2N commands were queued at once: 6 GB at
-// --samples 1e7). The fused kernel reads every pass's records in one launch.
+// that host memory and the queue's length stay bounded whatever N is
+// (docs/render.md). The fused kernel reads every pass's records in one launch.
 inline constexpr int kPassChunk = 4096;
 
 class PassIntegrator final : public Integrator {
@@ -118,22 +117,22 @@ class PassIntegrator final : public Integrator {
                       const std::function<void(std::size_t first, std::size_t count)>& draw);
 };
 
-// A frame in bands of rows (accumcl/tiling.hpp): enqueue() renders each band
+// A frame in bands of rows (accumcl/bands.hpp): enqueue() renders each band
 // through `inner` (its region set, then downloaded) and copies it into one
 // Image of the frame, which download() hands over (once per enqueue: the
 // frame is moved out, not copied, so that a large frame is held once). The
 // stats add up over the bands (RenderStats::merge_band); pass progress
 // counts the passes of every band.
-class TiledIntegrator final : public Integrator {
+class BandedIntegrator final : public Integrator {
  public:
   // `inner` must outlive this; `bands` must cover the width x height frame.
-  TiledIntegrator(Integrator& inner, int width, int height, int channels, std::vector<Rect> bands);
+  BandedIntegrator(Integrator& inner, int width, int height, int channels, std::vector<Rect> bands);
 
   void enqueue(std::int64_t frame) override;
   Image download() const override { return std::move(image_); }
   RenderStats last_stats() const override { return stats_; }
   void set_pass_progress(PassProgress progress) override { progress_ = std::move(progress); }
-  // A tiled frame is always drawn whole: std::logic_error.
+  // A frame in bands is always drawn whole: std::logic_error.
   void set_region(const Rect& region) override;
   const std::vector<Rect>& bands() const { return bands_; }
 

@@ -10,8 +10,8 @@
  * rounded once). Adding a field to a block means updating its *_FLOATS count
  * below; the host build fails until it matches.
  *
- * A new object type: its line in ACCUMCL_OBJECT_TYPES, its block here and in
- * the union, kernels/objects/NAME.cl with NAME_shade(), kernels/exact/NAME.h,
+ * A new object type: its line in ACCUMCL_OBJECT_TYPES and its block here (the
+ * union's member comes from the list), kernels/objects/NAME.cl with NAME_shade(), kernels/exact/NAME.h,
  * and its host description host/include/accumcl/objects/NAME.hpp +
  * host/src/objects/NAME.cpp (docs/architecture.md, "A new object type").
  */
@@ -74,18 +74,18 @@ typedef struct ImageRecord {
 
 #define OBJECT_BLOCK_FLOATS 12
 #define RECORD_FLOATS 16
+/* The union holds each type's block under its name (u.fence, u.star, ...),
+ * one member per line of ACCUMCL_OBJECT_TYPES. */
+#define ACCUMCL_OBJECT_MEMBER(id, name, Record, FLOATS) Record name;
 typedef struct ObjectRecord {
   int type; /* an ObjectTypeId */
   float color[3];
   union {
-    FenceRecord fence;
-    StarRecord star;
-    WheelRecord wheel;
-    PolygonRecord polygon;
-    ImageRecord image;
+    ACCUMCL_OBJECT_TYPES(ACCUMCL_OBJECT_MEMBER)
     float block[OBJECT_BLOCK_FLOATS];
   } u;
 } ObjectRecord;
+#undef ACCUMCL_OBJECT_MEMBER
 
 /* Tile culling (accumcl/tile_bounds.hpp, kernels/raster.cl): one record per
  * object that can touch a tile, in painter's order; the rasterizer evaluates

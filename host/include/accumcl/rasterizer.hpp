@@ -57,7 +57,7 @@ class Rasterizer {
  public:
   // `config` gives the colour format, the channels and (for the fused
   // kernel) the accumulation format; its width and height are the buffers'
-  // (at most the scene's: less for a tiled frame, accumcl/tiling.hpp).
+  // (at most the scene's: less for a frame in bands, accumcl/bands.hpp).
   // The scene must outlive the rasterizer (the Renderer owns both).
   // rolling_shutter: the readout time D (frames, --rolling-shutter): frame
   // row y is drawn at each pass's time plus D((y + 1/2)/H - 1/2), H the

@@ -1,5 +1,5 @@
 // A rectangle of pixels: an op's scissor (accum_buffer.hpp), the part of a
-// frame a tile covers (tiling.hpp). x, y are its top-left pixel in the
+// frame a tile covers (bands.hpp). x, y are its top-left pixel in the
 // frame's (or buffer's) coordinates. Plain data, no OpenCL.
 #pragma once
 

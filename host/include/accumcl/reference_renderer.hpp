@@ -23,7 +23,7 @@ std::array<double, 3> reference_shade(const Scene& scene, double x, double y, do
 // in double. `channels` values per pixel, interleaved.
 //
 // Each function here takes an optional `region` of the frame (frame pixels,
-// as a tile of a tiled render, accumcl/tiling.hpp): the result then holds
+// as a tile of a render in bands, accumcl/bands.hpp): the result then holds
 // only its pixels, row-major from its corner, each computed at its frame
 // coordinates (i, j) exactly as in the whole frame. And `rolling_shutter`,
 // a readout time D (frames): frame row j is drawn at each pass's time plus

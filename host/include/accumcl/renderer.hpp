@@ -47,8 +47,6 @@ inline const Integrate Integrate::Exact{"exact"};
 Integrate parse_integrate(std::string_view s);  // a registered word; InputError listing them otherwise
 std::string to_string(const Integrate& i);
 
-// The paper's spatial filter: Gaussian, sigma = 1 px, radius 3 px.
-inline constexpr const char* kDefaultSpatialFilter = "gaussian:sigma=1";
 inline constexpr int kDefaultSpatialSamples = 16;
 
 struct RenderOptions {
@@ -71,7 +69,7 @@ struct RenderOptions {
   // Each device buffer's size at most (0: the device's largest allocation);
   // $ACCUMCL_MAX_ALLOC_BYTES lowers it too, the lower of the two counts. A
   // frame whose buffers do not fit is rendered in bands of rows
-  // (accumcl/tiling.hpp), the same frame bit for bit.
+  // (accumcl/bands.hpp), the same frame bit for bit.
   std::uint64_t max_alloc_bytes = 0;
   // A rolling shutter's readout time D in frames (--rolling-shutter): row y
   // is exposed D ((y + 1/2)/height - 1/2) frames after the frame's time.
@@ -96,7 +94,7 @@ class Renderer {
   // schedule on the T-buffer), when $ACCUMCL_MAX_ALLOC_BYTES is malformed,
   // when a frame does not fit the host's memory, or when not even one row
   // of its buffers fits the device. A frame whose buffers do not fit whole
-  // is rendered in bands of rows (tiles()).
+  // is rendered in bands of rows (bands()).
   Renderer(const Device& device, Scene scene, RenderOptions options);
   ~Renderer();
 
@@ -104,9 +102,9 @@ class Renderer {
   const RenderOptions& options() const { return options_; }
   const AccumConfig& config() const { return config_; }
   const std::vector<SpatialSample>& spatial_pattern() const { return pattern_; }
-  // The bands a frame is rendered in, top to bottom (accumcl/tiling.hpp):
+  // The bands a frame is rendered in, top to bottom (accumcl/bands.hpp):
   // one, the whole frame, when its buffers fit.
-  const std::vector<Rect>& tiles() const { return bands_; }
+  const std::vector<Rect>& bands() const { return bands_; }
 
   // The schedule of output frame `frame` (the filter centred at t = frame).
   Schedule schedule(std::int64_t frame) const;
@@ -155,9 +153,9 @@ class Renderer {
   Scene scene_;
   std::unique_ptr<Integrator> inner_;  // the kind's integrator, one band's size
   std::vector<Rect> bands_;
-  std::unique_ptr<TiledIntegrator> tiled_;  // over inner_, when there are several bands
-  Integrator* integrator_ = nullptr;        // tiled_ or inner_
-  void tile(int rows);                      // sets bands_, tiled_ and integrator_
+  std::unique_ptr<BandedIntegrator> banded_;  // over inner_, when there are several bands
+  Integrator* integrator_ = nullptr;  // banded_ or inner_
+  void split_bands(int rows);  // sets bands_, banded_ and integrator_
 };
 
 // Where render_frames sends its frames.

@@ -47,7 +47,6 @@ struct InputSequence {
   FrameRange range;
   std::vector<std::int64_t> missing;  // sorted, inside range
   bool exists(std::int64_t f) const;
-  std::int64_t present_count() const { return range.size() - static_cast<std::int64_t>(missing.size()); }
 };
 
 // How messages name an input frame: "input frame 7 (render/f.0007.exr)", the

@@ -18,6 +18,10 @@ enum class PointSet { Grid, Jitter, Random, Sobol };
 enum class Normalize { Sum, Exact };
 enum class Scramble { Owen, DigitalShift };  // for PointSet::Sobol
 
+// The paper's spatial filter: Gaussian, sigma = 1 px, radius 3 px (--spatial's
+// default for the schedule's --joint offsets and the renderer's pattern).
+inline constexpr const char* kDefaultSpatialFilter = "gaussian:sigma=1";
+
 struct ScheduleOptions {
   std::int64_t samples = 1;  // N >= 1
   Weighting weighting = Weighting::Weighted;

@@ -40,7 +40,7 @@ struct TileEntry {
 struct TileBounds {
   int tile_size = kTileSize;
   // The rectangle of the frame the tiles cover (the whole frame, or a band
-  // of a tiled frame: accumcl/tiling.hpp), in frame pixels; tile 0's
+  // of a frame in bands: accumcl/bands.hpp), in frame pixels; tile 0's
   // top-left pixel is (region.x, region.y).
   Rect region;
   int cols = 0, rows = 0;  // tiles across and down the region; tile k = row * cols + col

@@ -1,4 +1,4 @@
-#include "accumcl/tiling.hpp"
+#include "accumcl/bands.hpp"
 
 #include "accumcl/error.hpp"
 

@@ -4,7 +4,7 @@
 // one Image that equals the untiled frame bit for bit: every kernel places a
 // pixel's samples at origin + global id, in frame coordinates, with the
 // arithmetic of an untiled frame (kernels/raster.cl, kernels/exact.cl), and
-// every accumulation op works per element. docs/reliability.md, "Tiling".
+// every accumulation op works per element. docs/reliability.md, "Bands".
 // Pure arithmetic: no OpenCL here.
 #pragma once
 
