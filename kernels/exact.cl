@@ -28,6 +28,9 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
                            __global int* events_max, __global int* overflow) {
   const int lx = get_global_id(0), ly = get_global_id(1);
   if (lx >= width || ly >= height) return;
+  /* A sample has run out of budget: the frame is refused, so the pixels
+   * not yet begun are skipped (their outputs are never read). */
+  if (*(volatile __global int*)overflow) return;
   const int px = origin_x + lx, py = origin_y + ly;
   ExactData data;
   data.points = points;

@@ -551,6 +551,7 @@ EXACT_FN ExactRgb exact_pixel(EXACT_GLOBAL const ExactObject* objects, int num_o
     const ExactRgb s = exact_sample(objects, num_objects, data, background, F, centre, t0, t1, x,
                                     y, budget_visits, &count, 0, 0);
     if (count.overflow > pc->overflow) pc->overflow = count.overflow;
+    if (count.overflow) break; /* the frame is refused: the rest need not be worked */
     const double w = pattern[3 * j + 2];
     sum.r += w * s.r;
     sum.g += w * s.g;

@@ -51,12 +51,63 @@ std::vector<double> flat_pattern(const std::vector<SpatialSample>& pattern) {
   return p;
 }
 
-// `object` is 1 + the index of the object, `type` its type's name.
-std::string overflow_message(int object, const char* type) {
-  return "--integrate exact: objects[" + std::to_string(object - 1) + "] (" + type +
-         ") crosses a sample too often within the filter's support to enumerate (over " +
-         std::to_string(kExactBudget) +
-         " search steps); use a shorter filter, slower motion, or --integrate passes";
+bool exact_moves(const ExactObject& o) {
+  return o.vel[0] != 0 || o.vel[1] != 0 || o.acc[0] != 0 || o.acc[1] != 0 || o.omega != 0 ||
+         o.alpha != 0;
+}
+
+// The refusal of a sample whose crossing search ran out of budget at
+// objects[object - 1] (`type` its type's name). A scene of more than
+// EXACT_CACHE edges searches every edge at every event, so there the steps
+// are its edges times the events, and a still scene of too many edges runs
+// out at its first event: the reason is then the edges, not the motion.
+std::string overflow_message(const ExactScene& es, int object, const char* type) {
+  long edges = 0;
+  bool moves = false;
+  for (const ExactObject& o : es.objects) {
+    edges += exact_edge_count(&o);
+    moves = moves || exact_moves(o);
+  }
+  const std::string who = "--integrate exact: objects[" + std::to_string(object - 1) + "] (" +
+                          type + ")";
+  const std::string budget = std::to_string(kExactBudget);
+  if (edges > EXACT_CACHE)
+    return who + ": the scene's " + std::to_string(edges) + " edges (more than " +
+           std::to_string(EXACT_CACHE) +
+           ", so each is searched at every event of a sample) take over " + budget +
+           " search steps at one sample; use fewer edges (polygon vertices)" +
+           (moves ? ", slower motion, a shorter filter" : "") + " or --integrate passes";
+  return who + " crosses a sample too often within the filter's support to enumerate (over " +
+         budget + " search steps); use a shorter filter, slower motion, or --integrate passes";
+}
+
+// A frame's refusal before the frame: a few of its own samples (the first
+// of the pattern at the region's centre and corners, the rolling shutter's
+// time of their rows) integrated here with the same budget, the centre
+// first. A frame whose samples all run out of budget (a fence far too fast)
+// is then refused after at most one sample's budget, about 0.1 s, instead
+// of after every sample's. Returns 1 + the object whose search ran out at
+// one of them, or 0. It costs five samples per frame.
+int probe_exact(const ExactScene& es, const ExactCdf& F, const Window& w, const Rect& region,
+                int frame_height, double rolling, const std::vector<double>& pattern) {
+  const ExactData data{es.points.data(), es.texels.data()};
+  const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
+  const int x0 = region.x, x1 = region.x + region.width - 1, y0 = region.y,
+            y1 = region.y + region.height - 1;
+  const int at[5][2] = {{(x0 + x1) / 2, (y0 + y1) / 2}, {x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}};
+  for (const auto& p : at) {
+    Window row = w;
+    if (rolling != 0.0) {
+      const double shift = rolling_shutter_shift(rolling, p[1], frame_height);
+      row.centre += shift, row.t0 += shift, row.t1 += shift;
+    }
+    ExactCount count;
+    exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, bg, &F,
+                 row.centre, row.t0, row.t1, (p[0] + 0.5) + pattern[0], (p[1] + 0.5) + pattern[1],
+                 kExactBudget, &count, nullptr, 0);
+    if (count.overflow) return count.overflow;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -123,6 +174,9 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                        bg, &F, row.centre, row.t0, row.t1, px, py, flat.data(),
                                        static_cast<int>(pattern.size()), kExactBudget, &count);
       overflow = std::max(overflow, count.overflow);
+      if (overflow && !stats)  // refused at the first sample that ran out
+        throw InputError(
+            overflow_message(es, overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
       total += static_cast<double>(count.events);
       most = std::max<std::int64_t>(most, count.most);
       double* o = out.data() +
@@ -130,9 +184,6 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
       const double c[3] = {sum.r, sum.g, sum.b};
       for (int k = 0; k < channels; ++k) o[k] = k < 3 ? c[k] : 1.0;
     }
-  if (overflow && !stats)
-    throw InputError(
-        overflow_message(overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
   if (stats) {
     stats->mean_events = total / std::max<double>(1.0, double(r.width) * r.height * pattern.size());
     stats->max_events = most;
@@ -191,17 +242,20 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                      std::to_string(rows_) + " needs a " +
                      std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
                      d.name + " allows");
-  const ExactScene es = pack_exact_scene(scene);
+  scene_ = pack_exact_scene(scene);
+  const ExactScene& es = scene_;
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
   num_objects_ = static_cast<int>(es.objects.size());
-  const PiecewisePolynomial cdf = exact_cdf_table(*filter_);
+  cdf_ = exact_cdf_table(*filter_);
+  const PiecewisePolynomial& cdf = cdf_;
   cdf_pieces_ = static_cast<int>(cdf.pieces());
+  flat_pattern_ = flat_pattern(pattern);
   program_ = device.program(kernel_files(), "-DCHANNELS=" + std::to_string(channels));
   kernel_ = cl::Kernel(program_, "exact_render");
   objects_ = device.upload(es.objects);
   points_ = device.upload(es.points);
   texels_ = device.upload(es.texels);
-  pattern_ = device.upload(flat_pattern(pattern));
+  pattern_ = device.upload(flat_pattern_);
   knots_ = device.upload(cdf.knots);
   coeffs_ = device.upload(cdf.coeffs);
   const std::size_t pixels = static_cast<std::size_t>(width_) * rows_;
@@ -214,6 +268,9 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
 
 void ExactIntegrator::enqueue(std::int64_t frame) {
   const Window w = window_of(*filter_, {frame, offset_});
+  const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};
+  if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))
+    throw InputError(overflow_message(scene_, o, type_names_[std::size_t(o - 1)]));
   const cl_int zero = 0;
   device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
   int a = 0;
@@ -255,7 +312,7 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   device_.queue().enqueueReadBuffer(events_max_, CL_TRUE, 0, pixels * sizeof(cl_int), most.data());
   device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
   if (overflow)
-    throw InputError(overflow_message(overflow, type_names_[std::size_t(overflow - 1)]));
+    throw InputError(overflow_message(scene_, overflow, type_names_[std::size_t(overflow - 1)]));
   double total = 0;
   stats_.max_events = 0;
   for (std::size_t i = 0; i < pixels; ++i) {

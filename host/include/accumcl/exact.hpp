@@ -96,6 +96,10 @@ class ExactIntegrator final : public Integrator {
   int rows_ = 0;  // of the buffers
   Rect region_;
   double background_[3] = {0, 0, 0};
+  // On the host too, for the probe of each frame before the device works it.
+  ExactScene scene_;
+  PiecewisePolynomial cdf_;
+  std::vector<double> flat_pattern_;
   int num_objects_ = 0;
   int cdf_pieces_ = 0;
   cl::Program program_;
