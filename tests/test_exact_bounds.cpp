@@ -187,5 +187,109 @@ TEST(ExactOutputs, ChannelsAndTransferApply) {
   }
 }
 
+// Frame numbers are at most 2^36 (kMaxFrameNumber) on every command that
+// takes them: one line, exit 2, past it; the bound itself is taken.
+// `schedule --frame 9007199254740993` (2^53 + 1) was once read as a double,
+// 2^53, and printed that frame's schedule.
+TEST(FrameBound, EveryCommandRefusesFramesPastTheBound) {
+  const std::string dir = temp_dir("frame_bound");
+  const std::string past = std::to_string(kMaxFrameNumber + 1);
+  const std::string fence = R"({"type": "fence", "period": 4, "motion": {"velocity": [1, 0]}})";
+  const std::string scene = write_scene(
+      dir, "s.json", R"({"width": 4, "height": 2, "objects": [)" + fence + "]}");
+  const std::string far = write_scene(
+      dir, "far.json",
+      R"({"width": 4, "height": 2, "frames": [0, )" + past + R"(], "objects": [)" + fence + "]}");
+  const std::string out = " --out " + dir + "/o/f.####.exr";
+  struct Case {
+    std::string args, starts;
+  };
+  const std::vector<Case> cases = {
+      {"schedule --filter box --samples 2 --frame " + past, "accumcl: --frame: "},
+      {"schedule --filter box --samples 2 --frame -" + past, "accumcl: --frame: "},
+      {"schedule --filter box --samples 2 --frame 9007199254740993", "accumcl: --frame: "},
+      {"render " + scene + " --quiet --frames " + past + out, "accumcl: --frames: "},
+      {"render " + scene + " --quiet --integrate exact --frames -" + past + out, "accumcl: --frames: "},
+      {"render " + far + " --quiet" + out, "accumcl: " + far + ": frames[1]: "},
+      {"study " + scene + " --out " + dir + "/study --frames " + past, "accumcl: --frames: "},
+      {"resample --in " + dir + "/in.####.exr --in-rate 2 --out-rate 1 --filter box --in-frames 0-" +
+           past + out,
+       "accumcl: --in-frames: "},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_cli(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind(c.starts, 0), 0u) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(std::to_string(kMaxFrameNumber)), std::string::npos) << c.args << ": " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/o"));
+  // At the bound: the schedule of a frame-independent point set is frame 0's.
+  const std::string grid = "schedule --samples 4 --filter gaussian --weighting importance --points grid";
+  const auto top = run_cli(grid + " --frame " + std::to_string(kMaxFrameNumber));
+  const auto zero = run_cli(grid + " --frame 0");
+  EXPECT_EQ(top.status, 0) << top.err;
+  EXPECT_EQ(top.out, zero.out);
+}
+
+// One moving object of each kind placed so that its state at frame k is its
+// state at frame 0 in another scene (positions p0 - v k exact as doubles,
+// turns of 1/64 per frame, a fence of period 16 at 4 px/frame): exact
+// integration of frame k then equals that of frame 0, with the shutter
+// offset 0.3 (a time k + 0.3 that a double at 2^36 holds only to 2^-17).
+// It once counted time from frame 0: at k = 2^28 a translating star was
+// 0.34 off, at 2^36 every type was off (a spinning star by 1.4e-5).
+Scene at_frame(std::int64_t k, int type) {
+  const double s = -4.0 * static_cast<double>(k);  // exact for |k| <= 2^51
+  Motion spin;
+  spin.angular_velocity = 1.0 / 64;
+  switch (type) {
+    case 0: return testing::scene(32, 4, {testing::fence(16, 0.5, {}, testing::velocity(4, 0))});
+    case 1: return testing::scene(32, 16, {testing::star({16 + s, 8}, 12, 12, testing::velocity(4, 0))});
+    case 2: return testing::scene(32, 16, {testing::star({16, 8}, 12, 12, spin)});
+    case 3: return testing::scene(32, 16, {testing::wheel({16, 8}, 7, 4, 2, 2, 2, spin)});
+    default:
+      return testing::scene(
+          32, 16, {testing::polygon({s, 0}, {{4, 2}, {25, 4}, {12, 14}}, testing::velocity(4, 0))});
+  }
+}
+
+TEST(FrameBound, ExactIntegrationOfFrameKIsThatOfFrameZero) {
+  const auto h = parse_filter("box");
+  const std::vector<SpatialSample> pattern = {{0.13, -0.21, 0.5}, {-0.3, 0.27, 0.5}};
+  for (int type = 0; type < 5; ++type)
+    for (std::int64_t k : {std::int64_t{1} << 28, kMaxFrameNumber, std::int64_t{1} << 50}) {
+      SCOPED_TRACE("type " + std::to_string(type) + ", frame " + std::to_string(k));
+      const std::vector<double> want = reference_exact(at_frame(0, type), *h, pattern, {0, 0.3}, 1);
+      const std::vector<double> got = reference_exact(at_frame(k, type), *h, pattern, {k, 0.3}, 1);
+      ASSERT_EQ(got.size(), want.size());
+      double worst = 0;
+      for (std::size_t i = 0; i < got.size(); ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
+      EXPECT_LE(worst, 1e-9);
+    }
+}
+
+// The pass path at the bound: the same scenes, frame 2^36 against frame 0,
+// bit for bit (measured: equal up to 2^37, a spinning star differs from 2^38).
+TEST(FrameBound, PassRendersAtTheBoundAreThoseOfFrameZero) {
+  const std::string dir = temp_dir("frame_bound_passes");
+  const std::string k = std::to_string(kMaxFrameNumber), x = std::to_string(16 - 4 * kMaxFrameNumber);
+  auto render = [&](const std::string& name, const std::string& object, const std::string& frame) {
+    const std::string scene = write_scene(
+        dir, name + ".json", R"({"width": 32, "height": 16, "objects": [)" + object + "]}");
+    const std::string out = dir + "/" + name + ".####.exr";
+    const auto r = run_cli("render " + scene + " --quiet --frames " + frame +
+                           " --filter box --samples 16 --shutter-offset 0.3 --spatial-samples 4"
+                           " --spatial gaussian:sigma=0.5 --out " + out);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return read_image(frame_path(out, std::stoll(frame)));
+  };
+  const std::string star = R"({"type": "star", "radius": 12, "spokes": 12, "motion": {"velocity": [4, 0]}, "center": [)";
+  const std::string spin = R"({"type": "star", "center": [16, 8], "radius": 12, "spokes": 12, "motion": {"angular_velocity": 0.015625}})";
+  const Image a = render("star0", star + "16, 8]}", "0"), b = render("stark", star + x + ", 8]}", k);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(render("spin", spin, "0").pixels, render("spin", spin, k).pixels);
+}
+
 }  // namespace
 }  // namespace accumcl

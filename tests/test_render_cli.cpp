@@ -204,7 +204,7 @@ TEST_F(RenderCli, EveryWidthOfPaddingGivesEachFrameItsOwnName) {
 }
 
 // Issue 12 #5: frame ranges once wrapped int64 (last - first + 1, ++k) and
-// ran without end. Frame numbers are at most kMaxFrameNumber (2^53) in
+// ran without end. Frame numbers are at most kMaxFrameNumber (2^36) in
 // magnitude and one command renders at most kMaxFramesPerCommand frames,
 // from --frames or from the scene; the shutter offset is bounded too.
 TEST(RenderCliErrors, FrameRangesAndOffsetsAreBounded) {
@@ -218,12 +218,12 @@ TEST(RenderCliErrors, FrameRangesAndOffsetsAreBounded) {
     std::string args, option, words;
   };
   const std::vector<Bad> bad = {
-      {"--frames 9223372036854775806-9223372036854775807", "--frames", "2^53"},
-      {"--frames -9223372036854775808-9223372036854775807", "--frames", "2^53"},
-      {"--frames 0-99999999999999999999999", "--frames", "2^53"},
-      {"--frames " + n + "-" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^53"},
-      {"--frames -" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^53"},
-      {"--frames 0-99999999999", "--frames", "more than the " + count},
+      {"--frames 9223372036854775806-9223372036854775807", "--frames", "2^36"},
+      {"--frames -9223372036854775808-9223372036854775807", "--frames", "2^36"},
+      {"--frames 0-99999999999999999999999", "--frames", "2^36"},
+      {"--frames " + n + "-" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^36"},
+      {"--frames -" + std::to_string(kMaxFrameNumber + 1), "--frames", "2^36"},
+      {"--frames 0-9999999999", "--frames", "more than the " + count},
       {"--frames 0-" + count, "--frames", std::to_string(kMaxFramesPerCommand + 1) + " frames"},
       {"--frames -5-" + std::to_string(kMaxFramesPerCommand - 5), "--frames", "more than the " + count},
       {"--shutter-offset 1e308", "--shutter-offset", "1000000"},
@@ -238,11 +238,11 @@ TEST(RenderCliErrors, FrameRangesAndOffsetsAreBounded) {
     EXPECT_FALSE(std::filesystem::exists(out)) << b.args;
   }
   // The scene's own range is counted the same way, naming the file.
-  const std::string wide = write_scene(dir, "wide.json", R"({"width": 8, "height": 8, "frames": [0, 99999999999],
+  const std::string wide = write_scene(dir, "wide.json", R"({"width": 8, "height": 8, "frames": [0, 9999999999],
     "objects": [{"type": "fence", "period": 4}]})");
   const auto r = run_cli("render '" + wide + "' --samples 2 --out '" + out + "/f.####.exr'");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_EQ(r.err.rfind("accumcl: " + wide + ": frames 0-99999999999: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.rfind("accumcl: " + wide + ": frames 0-9999999999: ", 0), 0u) << r.err;
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   // At the bounds: the last two frame numbers, and the largest offsets.
   const auto top = run_cli(base + "--quiet --frames " + std::to_string(kMaxFrameNumber - 1) + "-" + n);

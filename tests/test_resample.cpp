@@ -864,15 +864,15 @@ TEST(ResampleCli, RangesAndOffsetsAreBounded) {
     std::string args, prefix, words;
   };
   const std::vector<Bad> bad = {
-      {rates + "--in-frames -9223372036854775808-9223372036854775807", "--in-frames: ", "2^53"},
+      {rates + "--in-frames -9223372036854775808-9223372036854775807", "--in-frames: ", "2^36"},
       {rates + "--in-frames 0-" + count, "--in-frames: ", "more than the " + count},
       {rates + "--out-frames -1000000000-1000000000", "--out-frames: ", "more than the " + count},
-      {rates + "--out-frames 0-" + std::to_string(kMaxFrameNumber + 1), "--out-frames: ", "2^53"},
+      {rates + "--out-frames 0-" + std::to_string(kMaxFrameNumber + 1), "--out-frames: ", "2^36"},
       {rates + "--shutter-offset 1e308", "--shutter-offset: ", "1000000"},
       {rates + "--shutter-offset -1e308", "--shutter-offset: ", "1000000"},
       {rates + "--shutter-offset 1000001", "--shutter-offset: ", "1000000"},
       {"--in-rate 1 --out-rate 1000000", "the default output frames", "more than the " + count},
-      {"--in-rate 1e-300 --out-rate 1e300", "the input frames 0-3", "2^53"},
+      {"--in-rate 1e-300 --out-rate 1e300", "the input frames 0-3", "2^36"},
   };
   for (const Bad& b : bad) {
     const auto r = run_cli(base + b.args);

@@ -3,6 +3,7 @@
 #include "schedule_options.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
 #include "accumcl/schedule.hpp"
 
 #include <cstdio>
@@ -21,8 +22,8 @@ Subcommand setup(CLI::App& root) {
       ->capture_default_str();
   return {app, [args, frame] {
             const ScheduleSetup s = args->resolve();
-            const std::int64_t k = parse_integer_option("--frame", *frame, -(std::int64_t{1} << 53),
-                                                        std::int64_t{1} << 53);
+            const std::int64_t k = parse_integer_option("--frame", *frame, -kMaxFrameNumber,
+                                                        kMaxFrameNumber);
             const Schedule schedule = make_schedule(*s.filter, s.options, k);
             for (const std::string& n : s.notes) note(n);
             for (const std::string& n : schedule.notes) note(n);

@@ -19,13 +19,47 @@ namespace {
 #include "exact_types.h"  // every kernels/exact/NAME.h (generated)
 #include "exact_sample.h"
 
-// The filter's support around the frame's centre.
+// The filter's support around the frame's centre, in frames from the frame
+// (pack_exact_scene moves the scene's clock to it).
 struct Window {
   double centre, t0, t1;
 };
 Window window_of(const Filter& f, const ExactFrameSpec& s) {
-  const double c = static_cast<double>(s.frame) + s.shutter_offset;
+  const double c = s.shutter_offset;
   return {c, c + f.support_begin(), c + f.support_end()};
+}
+
+// Double-double arithmetic (hi + lo, |lo| <= ulp(hi)/2) for an object's
+// state at frame k: k is exact as a double, v k and a k^2 are not.
+struct Dd {
+  double hi, lo;
+};
+Dd two_sum(double a, double b) {
+  const double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+Dd two_prod(double a, double b) {
+  const double p = a * b;
+  return {p, std::fma(a, b, -p)};
+}
+Dd operator+(Dd a, Dd b) {
+  const Dd s = two_sum(a.hi, b.hi);
+  return two_sum(s.hi, s.lo + a.lo + b.lo);
+}
+Dd operator*(Dd a, double b) {
+  const Dd p = two_prod(a.hi, b);
+  return two_sum(p.hi, p.lo + a.lo * b);
+}
+// c0 + c1 k + c2 k^2 / 2, the motion's quadratic at t = k.
+Dd quadratic_at(double c0, double c1, double c2, double k) {
+  const Dd kk = two_prod(k, k);
+  return Dd{c0, 0} + two_prod(c1, k) + kk * (0.5 * c2);
+}
+// x mod m, in [0, m).
+double dd_mod(Dd x, double m) {
+  double r = std::fmod(std::fmod(x.hi, m) + std::fmod(x.lo, m), m);
+  if (r < 0) r += m;
+  return r < m ? r : 0.0;
 }
 
 
@@ -112,21 +146,44 @@ int probe_exact(const ExactScene& es, const ExactCdf& F, const Window& w, const 
 
 }  // namespace
 
-ExactScene pack_exact_scene(const Scene& scene) {
+ExactScene pack_exact_scene(const Scene& scene, std::int64_t frame) {
   ExactScene out;
   for (int k = 0; k < 3; ++k) out.background[k] = scene.background[static_cast<std::size_t>(k)];
   for (const SceneObject& o : scene.objects) {
     ExactObject r;
     std::memset(&r, 0, sizeof r);
     for (int k = 0; k < 3; ++k) r.color[k] = o.color[static_cast<std::size_t>(k)];
+    const Motion& m = o.motion;
     r.pos[0] = o.position.x, r.pos[1] = o.position.y;
-    r.vel[0] = o.motion.velocity.x, r.vel[1] = o.motion.velocity.y;
-    r.acc[0] = o.motion.acceleration.x, r.acc[1] = o.motion.acceleration.y;
+    r.vel[0] = m.velocity.x, r.vel[1] = m.velocity.y;
+    r.acc[0] = m.acceleration.x, r.acc[1] = m.acceleration.y;
     r.angle = o.angle;
-    r.omega = o.motion.angular_velocity;
-    r.alpha = o.motion.angular_acceleration;
-    r.cos0 = std::cos(2.0 * M_PI * o.angle);
-    r.sin0 = std::sin(2.0 * M_PI * o.angle);
+    r.omega = m.angular_velocity;
+    r.alpha = m.angular_acceleration;
+    if (frame != 0) {
+      // The state at t = frame, so that the kernel's t counts from the
+      // frame: at frame 10^12 a time k + t holds t to 10^-4 frame only, and
+      // position, angle and a fence's phase, reduced in double-double, are
+      // as exact there as at frame 0 (a periodic fence exactly periodic).
+      const double k = static_cast<double>(frame);
+      const Dd x = quadratic_at(o.position.x, m.velocity.x, m.acceleration.x, k);
+      const Dd y = quadratic_at(o.position.y, m.velocity.y, m.acceleration.y, k);
+      r.pos[0] = x.hi + x.lo, r.pos[1] = y.hi + y.lo;
+      r.vel[0] = std::fma(m.acceleration.x, k, m.velocity.x);
+      r.vel[1] = std::fma(m.acceleration.y, k, m.velocity.y);
+      r.angle = dd_mod(quadratic_at(o.angle, m.angular_velocity, m.angular_acceleration, k), 1.0);
+      r.omega = std::fma(m.angular_acceleration, k, m.angular_velocity);
+      const Fence* f = o.as<Fence>();
+      if (f && r.omega == 0.0 && r.alpha == 0.0) {
+        // A fence that does not turn is its phase along its normal: the
+        // nearest point of that line, reduced into one period.
+        const double c = std::cos(2.0 * M_PI * r.angle), s = std::sin(2.0 * M_PI * r.angle);
+        const double phase = dd_mod(x * c + y * s, f->period);
+        r.pos[0] = phase * c, r.pos[1] = phase * s;
+      }
+    }
+    r.cos0 = std::cos(2.0 * M_PI * r.angle);
+    r.sin0 = std::sin(2.0 * M_PI * r.angle);
     std::visit(
         [&](const auto& shape) {
           r.type = std::decay_t<decltype(shape)>::kTypeId;
@@ -148,7 +205,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     const ExactFrameSpec& spec, int channels, ExactStats* stats,
                                     std::optional<Rect> region) {
   const Rect r = region.value_or(Rect{0, 0, scene.width, scene.height});
-  const ExactScene es = pack_exact_scene(scene);
+  const ExactScene es = pack_exact_scene(scene, spec.frame);
   const PiecewisePolynomial cdf = exact_cdf_table(filter);
   ExactCdf F;
   F.knots = cdf.knots.data();
@@ -242,7 +299,8 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                      std::to_string(rows_) + " needs a " +
                      std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
                      d.name + " allows");
-  scene_ = pack_exact_scene(scene);
+  source_ = scene;
+  scene_ = pack_exact_scene(scene, packed_frame_);
   const ExactScene& es = scene_;
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
   num_objects_ = static_cast<int>(es.objects.size());
@@ -267,6 +325,17 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
 }
 
 void ExactIntegrator::enqueue(std::int64_t frame) {
+  if (frame != packed_frame_) {  // the objects' state at the frame (the texels stay)
+    scene_ = pack_exact_scene(source_, frame);
+    packed_frame_ = frame;
+    device_.queue().enqueueWriteBuffer(objects_, CL_TRUE, 0,
+                                       scene_.objects.size() * sizeof(ExactObject),
+                                       scene_.objects.data());
+    if (!scene_.points.empty())
+      device_.queue().enqueueWriteBuffer(points_, CL_TRUE, 0,
+                                         scene_.points.size() * sizeof(double),
+                                         scene_.points.data());
+  }
   const Window w = window_of(*filter_, {frame, offset_});
   const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};
   if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))

@@ -429,7 +429,7 @@ FrameRange parse_frame_range(std::string_view text) {
     throw InputError("bad frame range '" + echo(std::string(text)) + "': expected A-B with A <= B");
   if (r.first < -kMaxFrameNumber || r.last > kMaxFrameNumber)
     throw InputError("bad frame range '" + echo(std::string(text)) +
-                     "': frame numbers are at most 2^53 = " + std::to_string(kMaxFrameNumber) +
+                     "': frame numbers are at most " + max_frame_number_text() +
                      " in magnitude");
   return r;
 }

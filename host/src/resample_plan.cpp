@@ -113,11 +113,12 @@ std::vector<std::int64_t> support_frames(const Filter& filter, const ResamplePar
     throw InputError("--shutter-offset must be a finite number of frames, at most " +
                      std::to_string(static_cast<long long>(kMaxShutterOffset)) + " either way");
   const double x = centre_in_input_frames(p, output);
-  // Input frame numbers are at most 2^53: a centre beyond would also
-  // overflow the int64 casts below.
+  // Input frame numbers are at most kMaxFrameNumber: a centre beyond would
+  // also overflow the int64 casts below.
   if (!(std::abs(x) <= static_cast<double>(kMaxFrameNumber)))
     throw InputError("output frame " + std::to_string(output) + " is centred on input frame " +
-                     std::to_string(x) + ", beyond the frame numbers a sequence can hold (2^53)");
+                     std::to_string(x) + ", beyond the frame numbers a sequence can hold (" +
+                     max_frame_number_text() + ")");
   std::vector<std::int64_t> frames;
   if (filter.is_comb()) {
     frames.push_back(static_cast<std::int64_t>(std::floor(x + 0.5 + kTimeEps)));
@@ -261,7 +262,7 @@ FrameRange default_output_frames(const Filter& filter, const ResampleParams& p,
   constexpr double kMax = static_cast<double>(kMaxFrameNumber);
   if (!(std::abs(lo) <= kMax && std::abs(hi) <= kMax))
     throw InputError("the input frames " + to_string(seq.range) + " at " + to_string(p.in_rate) +
-                     " fps span output frames beyond 2^53 at " + to_string(p.out_rate) +
+                     " fps span output frames beyond " + max_frame_number_text() + " at " + to_string(p.out_rate) +
                      " fps; give --out-frames or other rates");
   FrameRange r{static_cast<std::int64_t>(std::ceil(lo - kTimeEps * std::max(1.0, std::abs(lo)))),
                static_cast<std::int64_t>(std::floor(hi + kTimeEps * std::max(1.0, std::abs(hi))))};

@@ -337,8 +337,14 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
       const Node f = root.at("frames");
       if (!f.value().is_array() || f.value().size() != 2)
         f.fail("expected an array of 2 integers [first, last]");
-      s.first_frame = Node(f.value()[0], f.path() + "[0]").integer();
-      s.last_frame = Node(f.value()[1], f.path() + "[1]").integer();
+      for (int k = 0; k < 2; ++k) {
+        const Node n(f.value()[static_cast<std::size_t>(k)], f.path() + "[" + std::to_string(k) + "]");
+        const std::int64_t v = n.integer();
+        if (v < -kMaxFrameNumber || v > kMaxFrameNumber)
+          n.fail("frame numbers are at most " + max_frame_number_text() + " in magnitude, got " +
+                 std::to_string(v));
+        (k == 0 ? s.first_frame : s.last_frame) = v;
+      }
       if (s.last_frame < s.first_frame) f.fail("expected first <= last");
     }
     if (root.has("background")) s.background = root.at("background").color();

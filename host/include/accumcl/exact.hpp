@@ -29,8 +29,12 @@ namespace accumcl {
 // it gives up (the render then fails with InputError naming the object).
 inline constexpr std::int64_t kExactBudget = 4'000'000;
 
-// The scene as exact integration reads it (ExactScene: accumcl/objects/object.hpp).
-ExactScene pack_exact_scene(const Scene& scene);
+// The scene as exact integration reads it (ExactScene: accumcl/objects/object.hpp),
+// its clock at `frame`: each object's position, velocity, angle and turn rate
+// those at t = frame (a fence that does not turn reduced to its phase), so
+// that times count from the frame and are as fine at frame 10^10 as at 0.
+// Frame 0 packs the scene's own numbers.
+ExactScene pack_exact_scene(const Scene& scene, std::int64_t frame = 0);
 
 // One frame's exact integration: the filter centred on frame + offset.
 struct ExactFrameSpec {
@@ -97,7 +101,9 @@ class ExactIntegrator final : public Integrator {
   Rect region_;
   double background_[3] = {0, 0, 0};
   // On the host too, for the probe of each frame before the device works it.
-  ExactScene scene_;
+  Scene source_;
+  ExactScene scene_;  // packed at packed_frame_
+  std::int64_t packed_frame_ = 0;
   PiecewisePolynomial cdf_;
   std::vector<double> flat_pattern_;
   int num_objects_ = 0;

@@ -106,12 +106,20 @@ bool has_frame_placeholder(const std::string& pattern);
 // for "f.####.exr"); InputError without one.
 std::pair<std::string, std::string> frame_pattern_parts(const std::string& pattern);
 
-// Bounds on frames (docs/reliability.md). A frame number is at most 2^53 in
-// magnitude, where every integer is still exact as a double (frame times are
-// computed in double). One command renders, reads or writes at most
+// Bounds on frames (docs/reliability.md). A frame number is at most 2^36 in
+// magnitude: the pass paths compute a pass's time k + t in double, which
+// holds t to 2^-17 frames there; measured, their renders at frames up to
+// 2^37 equal those at frame 0 of the same motion bit for bit, and differ
+// from 2^38 on (exact integration counts time from the frame and is right
+// at any frame). One command renders, reads or writes at most
 // kMaxFramesPerCommand frames: 10^6 is over 11 hours at 24 fps, and a range
 // past it is far more often a typo than a job (split a real one in parts).
-inline constexpr std::int64_t kMaxFrameNumber = std::int64_t{1} << 53;
+inline constexpr int kMaxFrameNumberLog2 = 36;
+inline constexpr std::int64_t kMaxFrameNumber = std::int64_t{1} << kMaxFrameNumberLog2;
+// "2^36 = 68719476736", for messages.
+inline std::string max_frame_number_text() {
+  return "2^" + std::to_string(kMaxFrameNumberLog2) + " = " + std::to_string(kMaxFrameNumber);
+}
 inline constexpr std::int64_t kMaxFramesPerCommand = 1'000'000;
 // A shutter offset (render's and resample's --shutter-offset) is at most
 // this many frames either way: the filter's centre stays among frame numbers
