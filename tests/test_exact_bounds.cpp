@@ -9,6 +9,7 @@
 #include "accumcl/image_io.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -56,6 +57,37 @@ TEST(ExactBound, AFenceFarTooFastIsRefusedWithinSecondsNotAfterItsFrame) {
   // Generous for a loaded machine (one sample's budget is about 0.1 s; the
   // old refusal took 97 s).
   EXPECT_LT(seconds, 10.0);
+}
+
+// CPU seconds of the children reaped so far (the command's own time, not
+// the wall clock of a loaded machine).
+double children_cpu() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// A refusal that the five samples before the frame miss (a small star
+// spinning 2e5 turns per frame, away from the frame's centre and corners):
+// the device skips every pixel not yet begun once one sample has run out,
+// and a pixel stops at its first. It once took 28 s of CPU at 4 spatial
+// samples (108 s at 16), each sample inside the star spending its budget.
+TEST(ExactBound, ARefusalTheSamplesBeforeTheFrameMissComesSoon) {
+  const std::string dir = temp_dir("exact_bound_spin");
+  const std::string scene = write_scene(
+      dir, "spin.json",
+      R"({"width": 32, "height": 32, "objects": [{"type": "star", "center": [8, 5], "radius": 3,
+          "spokes": 36, "motion": {"angular_velocity": 200000}}]})");
+  const double before = children_cpu();
+  const auto r = run_cli("render " + scene + " --integrate exact --spatial-samples 4 --out " + dir +
+                         "/f.exr");
+  const double cpu = children_cpu() - before;
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("objects[0] (star) crosses a sample too often"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/f.exr"));
+  EXPECT_LT(cpu, 10.0);  // 0.4 s measured
 }
 
 // A still polygon never crosses a sample, yet a scene of more than 32 edges

@@ -124,6 +124,7 @@ std::string overflow_message(const ExactScene& es, int object, const char* type)
 // one of them, or 0. It costs five samples per frame.
 int probe_exact(const ExactScene& es, const ExactCdf& F, const Window& w, const Rect& region,
                 int frame_height, double rolling, const std::vector<double>& pattern) {
+  if (pattern.size() < 3) return 0;
   const ExactData data{es.points.data(), es.texels.data()};
   const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
   const int x0 = region.x, x1 = region.x + region.width - 1, y0 = region.y,
