@@ -19,13 +19,47 @@ namespace {
 #include "exact_types.h"  // every kernels/exact/NAME.h (generated)
 #include "exact_sample.h"
 
-// The filter's support around the frame's centre.
+// The filter's support around the frame's centre, in frames from the frame
+// (pack_exact_scene moves the scene's clock to it).
 struct Window {
   double centre, t0, t1;
 };
 Window window_of(const Filter& f, const ExactFrameSpec& s) {
-  const double c = static_cast<double>(s.frame) + s.shutter_offset;
+  const double c = s.shutter_offset;
   return {c, c + f.support_begin(), c + f.support_end()};
+}
+
+// Double-double arithmetic (hi + lo, |lo| <= ulp(hi)/2) for an object's
+// state at frame k: k is exact as a double, v k and a k^2 are not.
+struct Dd {
+  double hi, lo;
+};
+Dd two_sum(double a, double b) {
+  const double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+Dd two_prod(double a, double b) {
+  const double p = a * b;
+  return {p, std::fma(a, b, -p)};
+}
+Dd operator+(Dd a, Dd b) {
+  const Dd s = two_sum(a.hi, b.hi);
+  return two_sum(s.hi, s.lo + a.lo + b.lo);
+}
+Dd operator*(Dd a, double b) {
+  const Dd p = two_prod(a.hi, b);
+  return two_sum(p.hi, p.lo + a.lo * b);
+}
+// c0 + c1 k + c2 k^2 / 2, the motion's quadratic at t = k.
+Dd quadratic_at(double c0, double c1, double c2, double k) {
+  const Dd kk = two_prod(k, k);
+  return Dd{c0, 0} + two_prod(c1, k) + kk * (0.5 * c2);
+}
+// x mod m, in [0, m).
+double dd_mod(Dd x, double m) {
+  double r = std::fmod(std::fmod(x.hi, m) + std::fmod(x.lo, m), m);
+  if (r < 0) r += m;
+  return r < m ? r : 0.0;
 }
 
 
@@ -51,31 +85,106 @@ std::vector<double> flat_pattern(const std::vector<SpatialSample>& pattern) {
   return p;
 }
 
-// `object` is 1 + the index of the object, `type` its type's name.
-std::string overflow_message(int object, const char* type) {
-  return "--integrate exact: objects[" + std::to_string(object - 1) + "] (" + type +
-         ") crosses a sample too often within the filter's support to enumerate (over " +
-         std::to_string(kExactBudget) +
-         " search steps); use a shorter filter, slower motion, or --integrate passes";
+bool exact_moves(const ExactObject& o) {
+  return o.vel[0] != 0 || o.vel[1] != 0 || o.acc[0] != 0 || o.acc[1] != 0 || o.omega != 0 ||
+         o.alpha != 0;
+}
+
+// The refusal of a sample whose crossing search ran out of budget at
+// objects[object - 1] (`type` its type's name). A scene of more than
+// EXACT_CACHE edges searches every edge at every event, so there the steps
+// are its edges times the events, and a still scene of too many edges runs
+// out at its first event: the reason is then the edges, not the motion.
+std::string overflow_message(const ExactScene& es, int object, const char* type) {
+  long edges = 0;
+  bool moves = false;
+  for (const ExactObject& o : es.objects) {
+    edges += exact_edge_count(&o);
+    moves = moves || exact_moves(o);
+  }
+  const std::string who = "--integrate exact: objects[" + std::to_string(object - 1) + "] (" +
+                          type + ")";
+  const std::string budget = std::to_string(kExactBudget);
+  if (edges > EXACT_CACHE)
+    return who + ": the scene's " + std::to_string(edges) + " edges (more than " +
+           std::to_string(EXACT_CACHE) +
+           ", so each is searched at every event of a sample) take over " + budget +
+           " search steps at one sample; use fewer edges (polygon vertices)" +
+           (moves ? ", slower motion, a shorter filter" : "") + " or --integrate passes";
+  return who + " crosses a sample too often within the filter's support to enumerate (over " +
+         budget + " search steps); use a shorter filter, slower motion, or --integrate passes";
+}
+
+// A frame's refusal before the frame: a few of its own samples (the first
+// of the pattern at the region's centre and corners, the rolling shutter's
+// time of their rows) integrated here with the same budget, the centre
+// first. A frame whose samples all run out of budget (a fence far too fast)
+// is then refused after at most one sample's budget, about 0.1 s, instead
+// of after every sample's. Returns 1 + the object whose search ran out at
+// one of them, or 0. It costs five samples per frame.
+int probe_exact(const ExactScene& es, const ExactCdf& F, const Window& w, const Rect& region,
+                int frame_height, double rolling, const std::vector<double>& pattern) {
+  if (pattern.size() < 3) return 0;
+  const ExactData data{es.points.data(), es.texels.data()};
+  const ExactRgb bg{es.background[0], es.background[1], es.background[2]};
+  const int x0 = region.x, x1 = region.x + region.width - 1, y0 = region.y,
+            y1 = region.y + region.height - 1;
+  const int at[5][2] = {{(x0 + x1) / 2, (y0 + y1) / 2}, {x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}};
+  for (const auto& p : at) {
+    Window row = w;
+    if (rolling != 0.0) {
+      const double shift = rolling_shutter_shift(rolling, p[1], frame_height);
+      row.centre += shift, row.t0 += shift, row.t1 += shift;
+    }
+    ExactCount count;
+    exact_sample(es.objects.data(), static_cast<int>(es.objects.size()), data, bg, &F,
+                 row.centre, row.t0, row.t1, (p[0] + 0.5) + pattern[0], (p[1] + 0.5) + pattern[1],
+                 kExactBudget, &count, nullptr, 0);
+    if (count.overflow) return count.overflow;
+  }
+  return 0;
 }
 
 }  // namespace
 
-ExactScene pack_exact_scene(const Scene& scene) {
+ExactScene pack_exact_scene(const Scene& scene, std::int64_t frame) {
   ExactScene out;
   for (int k = 0; k < 3; ++k) out.background[k] = scene.background[static_cast<std::size_t>(k)];
   for (const SceneObject& o : scene.objects) {
     ExactObject r;
     std::memset(&r, 0, sizeof r);
     for (int k = 0; k < 3; ++k) r.color[k] = o.color[static_cast<std::size_t>(k)];
+    const Motion& m = o.motion;
     r.pos[0] = o.position.x, r.pos[1] = o.position.y;
-    r.vel[0] = o.motion.velocity.x, r.vel[1] = o.motion.velocity.y;
-    r.acc[0] = o.motion.acceleration.x, r.acc[1] = o.motion.acceleration.y;
+    r.vel[0] = m.velocity.x, r.vel[1] = m.velocity.y;
+    r.acc[0] = m.acceleration.x, r.acc[1] = m.acceleration.y;
     r.angle = o.angle;
-    r.omega = o.motion.angular_velocity;
-    r.alpha = o.motion.angular_acceleration;
-    r.cos0 = std::cos(2.0 * M_PI * o.angle);
-    r.sin0 = std::sin(2.0 * M_PI * o.angle);
+    r.omega = m.angular_velocity;
+    r.alpha = m.angular_acceleration;
+    if (frame != 0) {
+      // The state at t = frame, so that the kernel's t counts from the
+      // frame: at frame 10^12 a time k + t holds t to 10^-4 frame only, and
+      // position, angle and a fence's phase, reduced in double-double, are
+      // as exact there as at frame 0 (a periodic fence exactly periodic).
+      const double k = static_cast<double>(frame);
+      const Dd x = quadratic_at(o.position.x, m.velocity.x, m.acceleration.x, k);
+      const Dd y = quadratic_at(o.position.y, m.velocity.y, m.acceleration.y, k);
+      r.pos[0] = x.hi + x.lo, r.pos[1] = y.hi + y.lo;
+      r.vel[0] = std::fma(m.acceleration.x, k, m.velocity.x);
+      r.vel[1] = std::fma(m.acceleration.y, k, m.velocity.y);
+      r.angle = dd_mod(quadratic_at(o.angle, m.angular_velocity, m.angular_acceleration, k), 1.0);
+      r.omega = std::fma(m.angular_acceleration, k, m.angular_velocity);
+      const Fence* f = o.as<Fence>();
+      if (f && r.omega == 0.0 && r.alpha == 0.0) {
+        // A fence that does not turn is its phase along its normal: the
+        // nearest point of that line, reduced into one period.
+        const double c = std::cos(2.0 * M_PI * r.angle), s = std::sin(2.0 * M_PI * r.angle);
+        const double phase = dd_mod(x * c + y * s, f->period);
+        r.pos[0] = phase * c, r.pos[1] = phase * s;
+      }
+    }
+    r.cos0 = std::cos(2.0 * M_PI * r.angle);
+    r.sin0 = std::sin(2.0 * M_PI * r.angle);
     std::visit(
         [&](const auto& shape) {
           r.type = std::decay_t<decltype(shape)>::kTypeId;
@@ -97,7 +206,7 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                     const ExactFrameSpec& spec, int channels, ExactStats* stats,
                                     std::optional<Rect> region) {
   const Rect r = region.value_or(Rect{0, 0, scene.width, scene.height});
-  const ExactScene es = pack_exact_scene(scene);
+  const ExactScene es = pack_exact_scene(scene, spec.frame);
   const PiecewisePolynomial cdf = exact_cdf_table(filter);
   ExactCdf F;
   F.knots = cdf.knots.data();
@@ -123,6 +232,9 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
                                        bg, &F, row.centre, row.t0, row.t1, px, py, flat.data(),
                                        static_cast<int>(pattern.size()), kExactBudget, &count);
       overflow = std::max(overflow, count.overflow);
+      if (overflow && !stats)  // refused at the first sample that ran out
+        throw InputError(
+            overflow_message(es, overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
       total += static_cast<double>(count.events);
       most = std::max<std::int64_t>(most, count.most);
       double* o = out.data() +
@@ -130,9 +242,6 @@ std::vector<double> reference_exact(const Scene& scene, const Filter& filter,
       const double c[3] = {sum.r, sum.g, sum.b};
       for (int k = 0; k < channels; ++k) o[k] = k < 3 ? c[k] : 1.0;
     }
-  if (overflow && !stats)
-    throw InputError(
-        overflow_message(overflow, scene.objects[std::size_t(overflow - 1)].type_name()));
   if (stats) {
     stats->mean_events = total / std::max<double>(1.0, double(r.width) * r.height * pattern.size());
     stats->max_events = most;
@@ -191,17 +300,21 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                      std::to_string(rows_) + " needs a " +
                      std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
                      d.name + " allows");
-  const ExactScene es = pack_exact_scene(scene);
+  source_ = scene;
+  scene_ = pack_exact_scene(scene, packed_frame_);
+  const ExactScene& es = scene_;
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
   num_objects_ = static_cast<int>(es.objects.size());
-  const PiecewisePolynomial cdf = exact_cdf_table(*filter_);
+  cdf_ = exact_cdf_table(*filter_);
+  const PiecewisePolynomial& cdf = cdf_;
   cdf_pieces_ = static_cast<int>(cdf.pieces());
+  flat_pattern_ = flat_pattern(pattern);
   program_ = device.program(kernel_files(), "-DCHANNELS=" + std::to_string(channels));
   kernel_ = cl::Kernel(program_, "exact_render");
   objects_ = device.upload(es.objects);
   points_ = device.upload(es.points);
   texels_ = device.upload(es.texels);
-  pattern_ = device.upload(flat_pattern(pattern));
+  pattern_ = device.upload(flat_pattern_);
   knots_ = device.upload(cdf.knots);
   coeffs_ = device.upload(cdf.coeffs);
   const std::size_t pixels = static_cast<std::size_t>(width_) * rows_;
@@ -213,7 +326,21 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
 }
 
 void ExactIntegrator::enqueue(std::int64_t frame) {
+  if (frame != packed_frame_) {  // the objects' state at the frame (the texels stay)
+    scene_ = pack_exact_scene(source_, frame);
+    packed_frame_ = frame;
+    device_.queue().enqueueWriteBuffer(objects_, CL_TRUE, 0,
+                                       scene_.objects.size() * sizeof(ExactObject),
+                                       scene_.objects.data());
+    if (!scene_.points.empty())
+      device_.queue().enqueueWriteBuffer(points_, CL_TRUE, 0,
+                                         scene_.points.size() * sizeof(double),
+                                         scene_.points.data());
+  }
   const Window w = window_of(*filter_, {frame, offset_});
+  const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};
+  if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))
+    throw InputError(overflow_message(scene_, o, type_names_[std::size_t(o - 1)]));
   const cl_int zero = 0;
   device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
   int a = 0;
@@ -255,7 +382,7 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   device_.queue().enqueueReadBuffer(events_max_, CL_TRUE, 0, pixels * sizeof(cl_int), most.data());
   device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
   if (overflow)
-    throw InputError(overflow_message(overflow, type_names_[std::size_t(overflow - 1)]));
+    throw InputError(overflow_message(scene_, overflow, type_names_[std::size_t(overflow - 1)]));
   double total = 0;
   stats_.max_events = 0;
   for (std::size_t i = 0; i < pixels; ++i) {
