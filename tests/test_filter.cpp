@@ -1326,6 +1326,10 @@ TEST(ShutterCurve, BadPointsNameTheProblem) {
                         Case{"curve:points=0/1;inf/1", "infinite"},
                         Case{"curve:points=0/1;2e4/1", "beyond 10000 frames"},
                         Case{"curve:points=0/1;1e-9/1", "spans less than"},
+                        // Areas and slopes beyond double range (an infinite area made every h zero).
+                        Case{"curve:points=0/1e308;1/1e308", "point 2 '1/1e+308': the area under the shutter curve overflows"},
+                        Case{"curve:points=0/1e308;1/1e308;2/1e308", "overflows double range"},
+                        Case{"curve:points=0/0;1e-300/1e10;1/0", "slope from the point before overflows"},
                         Case{"curve:points=0/1;1/1,file=a.csv", "both points= and file="},
                         Case{"curve:file=", "empty file="},
                         Case{"curve:file=/no/such/shutter.csv", "cannot open"},
@@ -1376,6 +1380,45 @@ TEST(ShutterCurve, ReadsACsvFile) {
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
+}
+
+// A curve file is read within 2^16 points and 16 MiB: /dev/zero (once read
+// until memory ran out: 3.8 GB in 8 s) and a file one point over are refused
+// as they pass the bound, naming the file and the bound; one at the bound is
+// taken.
+TEST(ShutterCurve, FileIsReadWithinItsBounds) {
+  const std::string dir = temp_dir("shutter_csv_bounds");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto zero = run_cli("filters --filter curve:file=/dev/zero");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(zero.status, 2) << zero.err;
+  EXPECT_EQ(std::count(zero.err.begin(), zero.err.end(), '\n'), 1) << zero.err;
+  EXPECT_NE(zero.err.find("shutter curve file '/dev/zero': longer than 16777216 bytes"), std::string::npos) << zero.err;
+  EXPECT_LT(seconds, 10.0);  // 16 MiB, then the refusal (the command's start-up included)
+  auto write = [&](const std::string& name, std::size_t points) {
+    std::ofstream out(dir + "/" + name);
+    out << "t,weight\n";
+    for (std::size_t i = 0; i < points; ++i) out << 0.0625 * double(i) << ",1\n";
+    return dir + "/" + name;
+  };
+  const std::string at = write("at.csv", 65536), over = write("over.csv", 65537);
+  const auto ok = run_cli("schedule --samples 4 --filter 'curve:file=" + at + "'");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  const auto r = run_cli("filters --filter 'curve:file=" + over + "'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("shutter curve file '" + over + "': more than 65536 points (line 65538)"), std::string::npos)
+      << r.err;
+  // Within the points, past the bytes (comments): refused at 16 MiB too.
+  {
+    std::ofstream out(dir + "/comments.csv");
+    out << "0,1\n1,1\n";
+    const std::string comment = "# " + std::string(1000, 'c') + "\n";
+    for (int i = 0; i < 17 * 1024; ++i) out << comment;
+  }
+  const auto c = run_cli("filters --filter 'curve:file=" + dir + "/comments.csv'");
+  EXPECT_EQ(c.status, 2) << c.err;
+  EXPECT_NE(c.err.find("comments.csv': longer than 16777216 bytes"), std::string::npos) << c.err;
 }
 
 TEST(FiltersCommand, ShutterCurveFiguresAndCsv) {

@@ -18,6 +18,9 @@ namespace {
 // More points than a measured shutter curve has (Cycles samples its curve at
 // 256 points), few enough that a CSV's table stays cheap.
 constexpr std::size_t kMaxCurvePoints = 1 << 16;
+// A curve file's bytes: 256 a point at the most points, room for comments
+// and padding.
+constexpr std::size_t kMaxCurveFileBytes = std::size_t(16) << 20;
 
 // G(x) = (sin x - x cos x) / x^2; below |x| = 1, where the difference
 // cancels, its series sum_{k>=1} (-1)^(k+1) 2k x^(2k-1) / (2k+1)! (terms
@@ -189,9 +192,27 @@ void check_points(const Points& p, std::string_view spec, const Where& where) {
       throw InputError(where(i) + ": t must increase from point to point (the one before is at t = " +
                        format_number(p.t[i - 1]) + ")" + in);
   }
+  // The sums Curve makes, in its order: each piece's mass and slope, their
+  // running area, and the heights divided by it must all be finite (an
+  // infinite area once divided every height to zero, a silent comb of nothing).
   double area = 0.0;
-  for (std::size_t i = 0; i + 1 < p.t.size(); ++i) area += 0.5 * (p.v[i] + p.v[i + 1]) * (p.t[i + 1] - p.t[i]);
+  for (std::size_t i = 0; i + 1 < p.t.size(); ++i) {
+    const double mass = 0.5 * (p.v[i] + p.v[i + 1]) * (p.t[i + 1] - p.t[i]);
+    const double slope = (p.v[i + 1] - p.v[i]) / (p.t[i + 1] - p.t[i]);
+    if (!std::isfinite(mass) || !std::isfinite(area + mass))
+      throw InputError(where(i + 1) + ": the area under the shutter curve overflows double range (at most about 1.8e308)" +
+                       in);
+    if (!std::isfinite(slope))
+      throw InputError(where(i + 1) + ": the slope from the point before overflows double range (the weights are too far "
+                       "apart for the step in t)" + in);
+    area += mass;
+  }
   if (!(area > 0.0)) throw InputError("every weight of the shutter curve is zero" + in);
+  for (std::size_t i = 0; i < p.t.size(); ++i)
+    if (!std::isfinite(p.v[i] / area) ||
+        (i + 1 < p.t.size() && !std::isfinite((p.v[i + 1] - p.v[i]) / (p.t[i + 1] - p.t[i]) / area)))
+      throw InputError(where(i) + ": the weight divided by the curve's area (" + format_number(area) +
+                       ") overflows double range" + in);
   if (!(p.t.back() - p.t.front() >= kMinScale))
     throw InputError("the shutter curve spans less than " + format_number(kMinScale) + " frames" + in);
 }
@@ -221,7 +242,10 @@ Points parse_points(const std::string& text, std::string_view spec) {
 }
 
 // A CSV of two columns t,weight: blank lines and lines starting with '#'
-// skipped, a first line that is not two numbers taken as a header.
+// skipped, a first line that is not two numbers taken as a header. Read in
+// chunks within kMaxCurveFileBytes and kMaxCurvePoints, so that a
+// file without end (/dev/zero, a FIFO fed forever) or far larger than any
+// curve is refused as soon as it passes either bound, not read into memory.
 Points read_points(const std::string& path, std::string_view spec) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
@@ -231,12 +255,37 @@ Points read_points(const std::string& path, std::string_view spec) {
     const std::string why = std::strerror(errno);
     throw InputError("shutter curve file '" + echo(path, 200) + "': cannot open (" + why + ")");
   }
+  std::vector<char> chunk(1 << 16);
+  std::size_t at = 0, have = 0, bytes = 0;
+  // The next line without its '\n' into `line`; false at the end of the file.
+  auto next_line = [&](std::string& line) {
+    line.clear();
+    for (;;) {
+      if (at == have) {
+        in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+        have = static_cast<std::size_t>(in.gcount());
+        at = 0;
+        if (in.bad()) throw InputError("shutter curve file '" + echo(path, 200) + "': read error");
+        if (have == 0) return !line.empty();  // a last line without '\n'
+        if ((bytes += have) > kMaxCurveFileBytes)
+          throw InputError("shutter curve file '" + echo(path, 200) + "': longer than " +
+                           std::to_string(kMaxCurveFileBytes) + " bytes, the bound of a curve file (at most " +
+                           std::to_string(kMaxCurvePoints) + " points)");
+      }
+      const char* from = chunk.data() + at;
+      const char* nl = static_cast<const char*>(std::memchr(from, '\n', have - at));
+      const std::size_t len = nl ? static_cast<std::size_t>(nl - from) : have - at;
+      line.append(from, len);
+      at += len + (nl ? 1 : 0);
+      if (nl) return true;
+    }
+  };
   Points p;
   std::vector<std::size_t> line_of;
   std::string line;
   std::size_t number = 0;
   bool first = true;
-  while (std::getline(in, line)) {
+  while (next_line(line)) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::size_t b = line.find_first_not_of(" \t");
@@ -267,11 +316,13 @@ Points read_points(const std::string& path, std::string_view spec) {
       throw InputError(echo(where, 200) + ": '" + echo(line) + "' is not two numbers t,weight (shutter curve file)");
     }
     first = false;
+    if (p.t.size() == kMaxCurvePoints)
+      throw InputError("shutter curve file '" + echo(path, 200) + "': more than " + std::to_string(kMaxCurvePoints) +
+                       " points (line " + std::to_string(number) + "), the bound of a curve");
     p.t.push_back(t);
     p.v.push_back(v);
     line_of.push_back(number);
   }
-  if (in.bad()) throw InputError("shutter curve file '" + echo(path, 200) + "': read error");
   check_points(p, spec, [&](std::size_t i) { return echo(path, 200) + ":" + std::to_string(line_of[i]); });
   return p;
 }
