@@ -4,12 +4,15 @@
 #include "accumcl/scene.hpp"
 #include "cli_runner.hpp"
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <vector>
 
 namespace accumcl {
 namespace {
@@ -217,6 +220,56 @@ TEST(SceneCli, OutOfRangeNumbersAndDuplicateKeysNameThePath) {
                                   {"type": "fence", "period": 4, "color": [0, 0, 0]}]})";
   const auto r = testing::run_cli("render '" + ok + "' --samples 2 --quiet --out '" + dir + "/ok.exr'");
   EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// Writes a 4 x 2 RGB EXR through OpenImageIO (accumcl's writer refuses NaN)
+// in `format`, every value 0.5 but `bad` at the values `at`.
+void write_sprite(const std::string& path, OIIO::TypeDesc format, float bad, const std::vector<int>& at) {
+  std::vector<float> px(4 * 2 * 3, 0.5f);
+  for (int i : at) px[static_cast<std::size_t>(i)] = bad;
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path, OIIO::ImageSpec(4, 2, 3, format)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  ASSERT_TRUE(out->close());
+}
+
+// Issue 29: a sprite texel that is Inf once painted Inf pixels with exit 0, a
+// NaN one failed only when the frame was written, naming no sprite. Refused
+// when the scene is loaded: one line with the scene, the JSON path, the
+// sprite's file, the first such texel and how many; exit 2, no output.
+TEST(SceneCli, SpriteTexelsThatAreNotFiniteAreRefusedNamingTheFile) {
+  const std::string dir = testing::temp_dir("scene_cli_sprite_finite");
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  struct Bad {
+    std::string file;
+    OIIO::TypeDesc format;
+    float value;
+    std::vector<int> at;  // value indices: (y * 4 + x) * 3 + channel
+    std::string words;
+  };
+  const std::vector<Bad> bad = {
+      {"inf.exr", OIIO::TypeDesc::FLOAT, inf, {(1 * 4 + 2) * 3 + 0}, "texel (2, 1) channel 0 is +Inf (1 of 24 values"},
+      {"neg_inf_half.exr", OIIO::TypeDesc::HALF, -inf, {(0 * 4 + 3) * 3 + 1, 23}, "texel (3, 0) channel 1 is -Inf (2 of 24"},
+      {"nan.exr", OIIO::TypeDesc::FLOAT, nan, {5, 6, 7}, "texel (1, 0) channel 2 is NaN (3 of 24 values"},
+  };
+  for (const Bad& b : bad) {
+    SCOPED_TRACE(b.file);
+    write_sprite(dir + "/" + b.file, b.format, b.value, b.at);
+    const std::string scene = dir + "/" + b.file + ".json";
+    std::ofstream(scene) << R"({"width": 8, "height": 4, "frames": [0, 1], "objects": [
+        {"type": "fence", "period": 4}, {"type": "image", "path": ")" << b.file << R"(", "position": [1, 1]}]})";
+    const auto r = testing::run_cli("render '" + scene + "' --samples 2 --out '" + dir + "/x.####.exr'");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(r.err.rfind("accumcl: " + scene + ": objects[1].path: " + b.file + ": " + b.words, 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("must be finite"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/x.0000.exr"));
+  }
+  // The largest finite values are texels.
+  write_sprite(dir + "/big.exr", OIIO::TypeDesc::FLOAT, std::numeric_limits<float>::max(), {0, 23});
+  EXPECT_NO_THROW(parse_scene(R"({"width": 8, "height": 4, "objects": [{"type": "image", "path": "big.exr"}]})",
+                              dir, "s.json"));
 }
 
 TEST(Scene, MissingFileIsAnInputError) {

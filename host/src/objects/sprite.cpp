@@ -3,9 +3,32 @@
 #include "object_math.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace accumcl {
 using namespace objects;
+
+namespace {
+
+// A texel that is Inf paints Inf pixels (exit 0), one that is NaN fails only
+// when a frame is written, naming no sprite: refused here, naming the file,
+// the first such texel and how many there are. EXR and float TIFF hold them.
+void check_finite(const Image& image, const std::string& path, const ObjectFields& f) {
+  std::size_t bad = 0, first = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    if (!std::isfinite(image.pixels[i]) && bad++ == 0) first = i;
+  if (bad == 0) return;
+  const std::size_t ch = static_cast<std::size_t>(image.channels), texel = first / ch;
+  const std::size_t x = texel % static_cast<std::size_t>(image.width), y = texel / static_cast<std::size_t>(image.width);
+  const float v = image.pixels[first];
+  f.fail("path", path + ": texel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " +
+                     std::to_string(first % ch) + " is " + (std::isnan(v) ? "NaN" : v > 0 ? "+Inf" : "-Inf") +
+                     " (" + std::to_string(bad) + " of " + std::to_string(image.pixels.size()) +
+                     " values are not finite): a sprite's texels must be finite numbers");
+}
+
+}  // namespace
 
 Sprite Sprite::parse(const ObjectFields& f, Vec2& position) {
   Sprite o;
@@ -13,6 +36,7 @@ Sprite Sprite::parse(const ObjectFields& f, Vec2& position) {
   o.image = f.image("path");
   if (o.image.channels > 4) f.fail("path", "expected an image of 1 to 4 channels");
   if (std::int64_t(o.image.width) * o.image.height > kMaxScenePixels) f.fail("path", "image too large");
+  check_finite(o.image, o.path, f);
   // `position` is the top-left corner in the file; keep the centre.
   Vec2 corner;
   if (f.has("position")) corner = f.vec2("position");
