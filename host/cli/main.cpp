@@ -3,6 +3,7 @@
 // 0 success, 2 bad input, 1 runtime failure.
 #include "command.hpp"
 
+#include "accumcl/device.hpp"
 #include "accumcl/output_file.hpp"
 
 #include <algorithm>
@@ -15,6 +16,19 @@ namespace {
 std::string first_line(const std::string& s) {
   const auto nl = s.find('\n');
   return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+// ACCUMCL_CACHE_LOG set and not empty: one note of where the command's
+// programs came from (docs/performance.md, "The program cache").
+void report_program_cache() {
+  const char* log = std::getenv("ACCUMCL_CACHE_LOG");
+  if (!log || !*log) return;
+  const accumcl::ProgramCacheCounts c = accumcl::program_cache_counts();
+  const std::string dir = accumcl::program_cache_dir();
+  accumcl::cli::note("program cache " + (dir.empty() ? std::string("off") : "'" + dir + "'") + ": " +
+                     std::to_string(c.from_cache) + " program(s) from stored binaries, " +
+                     std::to_string(c.from_source) + " built from source (" + std::to_string(c.stored) +
+                     " stored), " + std::to_string(c.passed_over) + " stored file(s) passed over");
 }
 
 }  // namespace
@@ -60,7 +74,11 @@ int main(int argc, char** argv) {
 
   try {
     for (const cli::Subcommand& s : subs)
-      if (s.app->parsed()) return s.run();
+      if (s.app->parsed()) {
+        const int status = s.run();
+        report_program_cache();
+        return status;
+      }
     std::cerr << "accumcl: no subcommand given (see accumcl --help)\n";
     return 2;
   } catch (...) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <climits>
 #include <cstdint>
@@ -330,6 +331,63 @@ std::string hex64(std::uint64_t v) {
 
 constexpr std::string_view kCacheMagic = "accumcl program binary 1\n";
 
+// What this process's programs came from (program_cache_counts()).
+std::atomic<int> g_from_cache{0}, g_from_source{0}, g_stored{0}, g_passed_over{0};
+
+// The little-endian integer of `n` bytes at `at` of `b`.
+std::uint64_t little_endian(std::string_view b, std::size_t at, int n) {
+  std::uint64_t v = 0;
+  for (int i = n; i-- > 0;) v = (v << 8) | static_cast<unsigned char>(b[at + static_cast<std::size_t>(i)]);
+  return v;
+}
+
+// PoCL's program binaries hold lengths of their own, which
+// clCreateProgramWithBinary follows without checking them against the
+// binary's size: a binary cut short under a right checksum made every
+// render read past its end (SIGSEGV inside PoCL). Its format 9 (PoCL 3.1),
+// as PoCL writes it: "poclbin\0", the device id, u32 version, u32 kernel
+// count, flags and the program's build hash (NUL-terminated at byte 76);
+// at 77 the u64 size of the program.bc record that follows; then one record
+// per kernel, each starting with its u64 size and the u64 size of the files
+// at its end; a file is a u32 length and a name, a u32 length and its bytes.
+// True when every record lies within the binary and they end where it
+// does; binaries of other drivers and of other PoCL formats are left to the
+// driver (true).
+bool pocl_binary_fits(std::string_view b) {
+  if (b.size() < 24 || b.substr(0, 8) != std::string_view("poclbin\0", 8)) return true;
+  if (little_endian(b, 16, 4) != 9) return true;
+  std::size_t at = 85;
+  if (b.size() < at || b[76] != '\0') return false;
+  // A file record from `at` (within `end`): its size, 0 when it does not fit.
+  auto file = [&](std::size_t from, std::size_t end) -> std::size_t {
+    std::size_t p = from;
+    for (int part = 0; part < 2; ++part) {
+      if (end - p < 4) return 0;
+      const std::uint64_t n = little_endian(b, p, 4);
+      p += 4;
+      if (n > end - p) return 0;
+      p += static_cast<std::size_t>(n);
+    }
+    return p - from;
+  };
+  const std::uint64_t bc = little_endian(b, 77, 8);
+  if (bc > b.size() - at || file(at, b.size()) != bc) return false;
+  at += static_cast<std::size_t>(bc);
+  for (std::uint64_t k = 0, kernels = little_endian(b, 20, 4); k < kernels; ++k) {
+    if (b.size() - at < 20) return false;
+    const std::uint64_t size = little_endian(b, at, 8), files = little_endian(b, at + 8, 8);
+    if (size > b.size() - at || size < 20 || files > size - 20) return false;
+    const std::size_t end = at + static_cast<std::size_t>(size);
+    for (std::size_t p = end - static_cast<std::size_t>(files); p < end;) {
+      const std::size_t n = file(p, end);
+      if (n == 0) return false;
+      p += n;
+    }
+    at = end;
+  }
+  return at == b.size();
+}
+
 // The file of a program's binary: "<16 hex digits of the key>.clbin"; the
 // file starts with kCacheMagic, the key, and the FNV-1a of the binary after it.
 std::filesystem::path cache_file(const std::string& dir, std::uint64_t key) {
@@ -349,7 +407,7 @@ std::string read_cached_binary(const std::filesystem::path& file, std::uint64_t 
   return binary;
 }
 
-void write_cached_binary(const std::filesystem::path& file, std::uint64_t key, const std::string& binary) {
+bool write_cached_binary(const std::filesystem::path& file, std::uint64_t key, const std::string& binary) {
   std::error_code ec;
   std::filesystem::create_directories(file.parent_path(), ec);
   // A temporary name of this process beside the file, renamed into place: a
@@ -358,16 +416,18 @@ void write_cached_binary(const std::filesystem::path& file, std::uint64_t key, c
       file.parent_path() / ("." + file.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return;
+    if (!out) return false;
     out << kCacheMagic << hex64(key) << '\n' << hex64(fnv1a(binary)) << '\n' << binary;
     out.close();
     if (!out) {
       std::filesystem::remove(tmp, ec);
-      return;
+      return false;
     }
   }
   std::filesystem::rename(tmp, file, ec);
-  if (ec) std::filesystem::remove(tmp, ec);
+  if (!ec) return true;
+  std::filesystem::remove(tmp, ec);
+  return false;
 }
 
 }  // namespace
@@ -389,24 +449,40 @@ cl::Program Device::build_cached(const std::string& source, const std::string& o
     key = fnv1a(*part, fnv1a(std::string_view("\0", 1), key));
   const std::filesystem::path file = cache_file(dir, key);
   if (const std::string binary = read_cached_binary(file, key); !binary.empty()) {
-    try {
-      const cl::Program::Binaries bins{std::vector<unsigned char>(binary.begin(), binary.end())};
-      cl::Program p(impl_->context, std::vector<cl::Device>{impl_->device}, bins);
-      const std::string opts = "-cl-std=CL1.2 " + options;
-      p.build(std::vector<cl::Device>{impl_->device}, opts.c_str());
-      return p;
-    } catch (...) {
-      // A binary the driver does not take: build from source and replace it.
+    if (pocl_binary_fits(binary)) {
+      try {
+        const cl::Program::Binaries bins{std::vector<unsigned char>(binary.begin(), binary.end())};
+        std::vector<cl_int> status;
+        cl::Program p(impl_->context, std::vector<cl::Device>{impl_->device}, bins, &status);
+        const std::string opts = "-cl-std=CL1.2 " + options;
+        if (status.size() == 1 && status.front() == CL_SUCCESS) {
+          p.build(std::vector<cl::Device>{impl_->device}, opts.c_str());
+          if (p.getBuildInfo<CL_PROGRAM_BUILD_STATUS>(impl_->device) == CL_BUILD_SUCCESS &&
+              p.getInfo<CL_PROGRAM_NUM_KERNELS>() > 0) {
+            ++g_from_cache;
+            return p;
+          }
+        }
+      } catch (...) {
+        // A binary the driver does not take: build from source and replace it.
+      }
     }
+    ++g_passed_over;
   }
   cl::Program p = build_source(source, options);
+  ++g_from_source;
   try {
     const auto bins = p.getInfo<CL_PROGRAM_BINARIES>();
-    if (bins.size() == 1 && !bins.front().empty())
-      write_cached_binary(file, key, std::string(bins.front().begin(), bins.front().end()));
+    if (bins.size() == 1 && !bins.front().empty() &&
+        write_cached_binary(file, key, std::string(bins.front().begin(), bins.front().end())))
+      ++g_stored;
   } catch (...) {
   }
   return p;
+}
+
+ProgramCacheCounts program_cache_counts() {
+  return {g_from_cache.load(), g_from_source.load(), g_stored.load(), g_passed_over.load()};
 }
 
 cl::Program Device::program(const std::vector<std::string>& kernel_files,

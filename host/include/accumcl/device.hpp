@@ -64,6 +64,16 @@ std::vector<std::string> kernel_files_under(const std::string& folder);
 // $HOME/.cache/accumcl; empty when none is set.
 std::string program_cache_dir();
 
+// How this process's programs were made through the on-disk cache (build
+// from source or stored binary): programs built from a stored binary,
+// built from source, binaries stored after a build, and stored files passed
+// over (corrupt, refused by the driver, a PoCL binary whose records do not
+// fit it). Counts only grow; tests and ACCUMCL_CACHE_LOG read differences.
+struct ProgramCacheCounts {
+  int from_cache = 0, from_source = 0, stored = 0, passed_over = 0;
+};
+ProgramCacheCounts program_cache_counts();
+
 class Device {
  public:
   // index >= 0: that device; index < 0: $ACCUMCL_DEVICE if set, else the first
