@@ -668,8 +668,12 @@ TEST(ScheduleCli, FramesAreReproducibleAndDiffer) {
   }
 }
 
-TEST(ScheduleCli, AcceptsExponentSamplesAndNegativeFrames) {
-  const auto r = run_cli("schedule --filter box --samples 1e3 --points random --frame -3");
+// --samples is a count (decimal digits: 1e3 is refused since issue 29, as
+// ACCUMCL_MAX_ALLOC_BYTES refuses it; tests/test_counts.cpp); --frame may be negative.
+TEST(ScheduleCli, TakesDecimalSamplesAndNegativeFrames) {
+  const auto refused = run_cli("schedule --filter box --samples 1e3 --points random --frame -3");
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  const auto r = run_cli("schedule --filter box --samples 1000 --points random --frame -3");
   ASSERT_EQ(r.status, 0) << r.err;
   std::string header;
   const auto rows = parse_csv(r.out, &header);

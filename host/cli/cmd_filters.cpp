@@ -54,6 +54,7 @@ struct Options {
   std::string csv;
   std::string plot;
   double fmax = 4.0;
+  std::string samples_text = "801";
   int samples = 801;
 };
 
@@ -190,9 +191,11 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--plot", opt->plot, "Draw h(t) beside H(f) into FILE.png (needs /usr/bin/python3 with matplotlib)");
   app->add_option("--fmax", opt->fmax, "Largest frequency of the sampled H(f), cycles/frame")
       ->check(CLI::PositiveNumber);
-  app->add_option("--samples", opt->samples, "Samples per curve in the CSV and the plot")
-      ->check(CLI::Range(3, 1000000));
+  app->add_option("--samples", opt->samples_text, "Samples per curve in the CSV and the plot, 3 to 1000000")
+      ->type_name("N")
+      ->capture_default_str();
   return {app, [opt, csv] {
+            opt->samples = static_cast<int>(parse_count("--samples", opt->samples_text, 3, 1000000));
             // CLI::PositiveNumber lets NaN through (NaN <= 0 is false).
             if (!std::isfinite(opt->fmax))
               throw InputError("--fmax: " + fmt("%g", opt->fmax) + " is not a finite positive number");

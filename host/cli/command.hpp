@@ -2,6 +2,7 @@
 // main.cpp parses the command line and runs the one that was chosen.
 #pragma once
 
+#include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 
 #include <CLI/CLI.hpp>
@@ -32,11 +33,12 @@ std::vector<std::pair<int, SubcommandSetup>>& subcommand_registry();
 // default, is "not given": ACCUMCL_DEVICE, else the first CPU device).
 inline CLI::Option* add_device_option(CLI::App& app, int& device) {
   const auto check = [](std::string& v) -> std::string {
-    const bool digits = !v.empty() && v.size() <= 10 &&
-                        std::all_of(v.begin(), v.end(), [](unsigned char c) { return c >= '0' && c <= '9'; });
-    if (digits && std::stoll(v) <= 2147483647LL) return "";
-    return "expected a device index (0 or more, see `accumcl devices`), got '" +
-           (v.size() > 40 ? v.substr(0, 40) + "..." : v) + "'";
+    try {
+      parse_count("--device", v, 0, 2147483647, "a device index");
+      return "";
+    } catch (const InputError& e) {  // CLI11 puts "--device: " in front
+      return std::string(e.what()).substr(std::string_view("--device: ").size());
+    }
   };
   return app.add_option("--device", device, "OpenCL device index (see accumcl devices)")
       ->type_name("N")

@@ -1,5 +1,6 @@
 #include "schedule_options.hpp"
 
+#include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/image_io.hpp"
 #include "command.hpp"
@@ -13,23 +14,20 @@ namespace accumcl::cli {
 
 std::int64_t parse_integer_option(const std::string& option, const std::string& value,
                                   std::int64_t lo, std::int64_t hi) {
-  const std::string range = " (want a whole number from " + std::to_string(lo) + " to " +
-                            std::to_string(hi) + ")";
-  char* end = nullptr;
-  errno = 0;
-  const double x = value.empty() ? std::nan("") : std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0' || std::isnan(x))
-    throw InputError(option + ": '" + echo(value) + "' is not a number" + range);
-  if (x != std::floor(x) || x < static_cast<double>(lo) || x > static_cast<double>(hi))
-    throw InputError(option + ": '" + echo(value) + "' is out of range" + range);
-  // Whole numbers beyond 2^53 are not exact as doubles: read them as integers.
-  if (std::fabs(x) > 9007199254740992.0) {
-    errno = 0;
-    const long long v = std::strtoll(value.c_str(), &end, 0);
-    if (errno || *end != '\0') throw InputError(option + ": '" + echo(value) + "' is not exact" + range);
-    return v;
+  if (lo >= 0) return static_cast<std::int64_t>(parse_count(option, value, static_cast<std::uint64_t>(lo),
+                                                            static_cast<std::uint64_t>(hi)));
+  // A signed range (schedule --frame): a '-' before the digits, else a count.
+  const bool minus = !value.empty() && value[0] == '-';
+  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+  try {
+    const std::uint64_t most = minus ? static_cast<std::uint64_t>(-(lo + 1)) + 1 : static_cast<std::uint64_t>(hi);
+    const std::uint64_t v = parse_count(option, minus ? value.substr(1) : value, 0, most);
+    const std::int64_t x = minus ? -static_cast<std::int64_t>(v - 1) - 1 : static_cast<std::int64_t>(v);
+    if (x >= lo && x <= hi) return x;
+  } catch (const InputError&) {
   }
-  return static_cast<std::int64_t>(x);
+  throw InputError(option + ": expected a whole number from " + range + " (decimal digits, '-' before a negative one), got '" +
+                   echo(value) + "'");
 }
 
 double parse_finite_option(const std::string& option, const std::string& value) {

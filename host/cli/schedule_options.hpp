@@ -61,8 +61,9 @@ class ScheduleArgs {
   const CLI::Option* samples_option_ = nullptr;
 };
 
-// Helpers for commands' own numeric options, with the same messages:
-// an integer in [lo, hi] (accepts 1e6 when it is a whole number), a finite double.
+// Helpers for commands' own numeric options, with the same messages: an
+// integer in [lo, hi] (lo >= 0: a count, as parse_count() reads it; lo < 0:
+// a count with an optional '-' before it), a finite double.
 std::int64_t parse_integer_option(const std::string& option, const std::string& value,
                                   std::int64_t lo, std::int64_t hi);
 double parse_finite_option(const std::string& option, const std::string& value);

@@ -1,5 +1,6 @@
 #include "accumcl/device.hpp"
 
+#include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 
 #include <unistd.h>
@@ -224,16 +225,8 @@ std::vector<std::string> kernel_files_under(const std::string& folder) {
 int device_from_environment() {
   const char* env = std::getenv("ACCUMCL_DEVICE");
   if (!env || !*env) return -1;
-  // Digits only, as --device: no sign, no spaces, no hex; at most INT_MAX.
-  const std::string s(env);
-  const bool digits = s.size() <= 10 && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isdigit(c);
-  });
-  const long long v = digits ? std::stoll(s) : -1;
-  if (!digits || v > INT_MAX)
-    throw InputError("ACCUMCL_DEVICE: expected a device index (0 or more, see `accumcl devices`), got '" +
-                     (s.size() > 40 ? s.substr(0, 40) + "..." : s) + "'");
-  return static_cast<int>(v);
+  // A count, as --device reads it.
+  return static_cast<int>(parse_count("ACCUMCL_DEVICE", env, 0, INT_MAX, "a device index"));
 }
 
 namespace {

@@ -2,6 +2,7 @@
 // kernels/accum.cl.
 #include "accumcl/tbuffer.hpp"
 
+#include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 
 #include <cmath>
@@ -9,9 +10,8 @@
 namespace accumcl {
 
 int parse_tbuffer_samples(std::string_view m) {
-  if (m == "2") return 2;
-  if (m == "4") return 4;
-  if (m == "8") return 8;
+  const std::uint64_t n = parse_count("--hardware tbuffer:M", m, 2, 8);
+  if (n == 2 || n == 4 || n == 8) return static_cast<int>(n);
   throw InputError("--hardware tbuffer:" + std::string(m) +
                    ": the T-buffer has 2, 4 or 8 sub-buffers (tbuffer:2, tbuffer:4, tbuffer:8)");
 }

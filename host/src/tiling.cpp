@@ -1,5 +1,6 @@
 #include "accumcl/tiling.hpp"
 
+#include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 
 #include <algorithm>
@@ -11,16 +12,7 @@ namespace accumcl {
 std::uint64_t max_alloc_from_environment() {
   const char* env = std::getenv("ACCUMCL_MAX_ALLOC_BYTES");
   if (!env || !*env) return 0;
-  const std::string s(env);
-  // Digits only: strtoull would take a sign, spaces and "0x" without a word.
-  const bool digits = s.size() <= 19 && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return c >= '0' && c <= '9';
-  });
-  const std::uint64_t v = digits ? std::strtoull(s.c_str(), nullptr, 10) : 0;
-  if (!digits || v == 0 || v > (std::uint64_t(1) << 63))
-    throw InputError("ACCUMCL_MAX_ALLOC_BYTES: expected a whole number of bytes from 1 to 2^63 "
-                     "(decimal digits, no suffix), got '" + echo(s) + "'");
-  return v;
+  return parse_count("ACCUMCL_MAX_ALLOC_BYTES", env, 1, std::uint64_t(1) << 63, "a whole number of bytes");
 }
 
 int band_rows(int height, std::span<const std::uint64_t> row_bytes, const BufferLimits& limits,
