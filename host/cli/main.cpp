@@ -2,6 +2,7 @@
 // turns every failure into one line on stderr and an exit status:
 // 0 success, 2 bad input, 1 runtime failure.
 #include "command.hpp"
+#include "mpi_session.hpp"
 
 #include "accumcl/device.hpp"
 #include "accumcl/output_file.hpp"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   using namespace accumcl;
   // First, before OpenCL or OpenImageIO start threads (they inherit the mask).
   install_interrupt_cleanup("accumcl");
+  cli::mpi::set_command_line(argc, argv);
   CLI::App app{"accumcl: accumulation-buffer and T-buffer motion blur on OpenCL"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");

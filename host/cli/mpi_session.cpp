@@ -4,11 +4,17 @@
 
 #include "accumcl/error.hpp"
 
+#include <algorithm>
 #include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <optional>
+#include <sstream>
+#include <string_view>
 
 #ifdef ACCUMCL_HAVE_MPI
 #include <mpi.h>
@@ -18,6 +24,35 @@ namespace accumcl::cli::mpi {
 namespace {
 
 bool g_mpi_flag = false;
+std::vector<std::string> g_arguments;  // argv[1 ..]
+
+std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 14695981039346656037ull) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// The FNV-1a of a regular file's bytes (at most kMaxHashedBytes of them,
+// then its size), or nothing when `path` is not one.
+constexpr std::uintmax_t kMaxHashedBytes = std::uintmax_t(256) << 20;
+std::optional<std::uint64_t> file_hash(const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || !std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::uint64_t h = fnv1a("");
+  std::vector<char> chunk(1 << 16);
+  for (std::uintmax_t read = 0; read < kMaxHashedBytes;) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (got == 0) break;
+    h = fnv1a(std::string_view(chunk.data(), got), h);
+    read += got;
+  }
+  return fnv1a(std::to_string(std::filesystem::file_size(path, ec)), h);
+}
 
 // The launchers' variables: Open MPI's mpirun, PMIx (Open MPI 4/5, `srun
 // --mpi=pmix`), PMI-1/2 (MPICH's hydra, `srun --mpi=pmi2`), MVAPICH.
@@ -32,6 +67,31 @@ constexpr const char* kLauncherVariables[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK
 }
 
 }  // namespace
+
+void set_command_line(int argc, const char* const* argv) {
+  g_arguments.assign(argv + std::min(argc, 1), argv + argc);
+}
+
+std::string command_description() {
+  std::string d;
+  for (const std::string& a : g_arguments) d += "arg " + a + "\n";
+  auto file = [&](const std::string& path) {
+    if (const auto h = file_hash(path)) {
+      char hex[17];
+      std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(*h));
+      d += std::string("file ") + hex + " " + path + "\n";
+    }
+  };
+  for (const std::string& a : g_arguments) {
+    file(a);
+    // A file inside an argument: --filter curve:file=PATH[,...].
+    for (std::size_t at = a.find("file="); at != std::string::npos; at = a.find("file=", at + 5)) {
+      const std::size_t from = at + 5, to = a.find(',', from);
+      file(a.substr(from, to == std::string::npos ? std::string::npos : to - from));
+    }
+  }
+  return d;
+}
 
 void add_mpi_flag(CLI::App& app) {
   app.add_flag("--mpi", g_mpi_flag,
@@ -101,6 +161,68 @@ void Session::agree(const std::exception_ptr& failure) {
   accumcl::ignore_interrupts();
   MPI_Barrier(MPI_COMM_WORLD);
   throw Exit{status};
+}
+
+namespace {
+
+// The arguments of a description (its "arg " lines).
+std::vector<std::string> arguments_of(const std::string& description) {
+  std::vector<std::string> out;
+  std::istringstream in(description);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("arg ", 0) == 0) out.push_back(line.substr(4));
+  return out;
+}
+
+// The first file whose hash differs between two descriptions, or "".
+std::string differing_file(const std::string& mine, const std::string& theirs) {
+  std::istringstream a(mine);
+  for (std::string line; std::getline(a, line);)
+    if (line.rfind("file ", 0) == 0 && theirs.find(line + "\n") == std::string::npos) return line.substr(22);
+  std::istringstream b(theirs);
+  for (std::string line; std::getline(b, line);)
+    if (line.rfind("file ", 0) == 0 && mine.find(line + "\n") == std::string::npos) return line.substr(22);
+  return "";
+}
+
+}  // namespace
+
+void Session::agree_on_command() {
+  if (!active_) return;
+  const std::string mine = command_description();
+  // Rank 0's fingerprint on every rank; each compares its own.
+  std::uint64_t fingerprint = fnv1a(mine);
+  const std::uint64_t own = fingerprint;
+  MPI_Bcast(&fingerprint, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  const int differs = own != fingerprint ? rank_ : size_;
+  int first = size_;
+  MPI_Allreduce(&differs, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == size_) return;
+  // Someone differs: rank 0 learns how from the descriptions and says so.
+  const std::vector<std::vector<std::uint8_t>> all = gather(std::vector<std::uint8_t>(mine.begin(), mine.end()));
+  step([&] {
+    if (!root()) return;
+    const auto& b = all[static_cast<std::size_t>(first)];
+    const std::string theirs(b.begin(), b.end());
+    const std::vector<std::string> args0 = arguments_of(mine), args = arguments_of(theirs);
+    const std::string r = "rank " + std::to_string(first) + " of " + std::to_string(size_);
+    if (args != args0) {
+      // The first argument that differs, with its option before it ("--frames 0-3").
+      std::size_t i = 0;
+      while (i < args.size() && i < args0.size() && args[i] == args0[i]) ++i;
+      auto at = [&](const std::vector<std::string>& v) {
+        if (i >= v.size()) return std::string("(no argument ") + std::to_string(i + 1) + ")";
+        std::string s = v[i];
+        if (i > 0 && v[i - 1].rfind("--", 0) == 0 && s.rfind("--", 0) != 0) s = v[i - 1] + " " + s;
+        return "'" + echo(s, 60) + "'";
+      };
+      throw InputError("MPI ranks disagree: " + r + " was started with other arguments than rank 0 (" + at(args) +
+                       " against " + at(args0) + "): every rank must run the same command");
+    }
+    throw InputError("MPI ranks disagree: " + r + " read other bytes than rank 0 from " +
+                     echo(differing_file(mine, theirs), 120) +
+                     ": every rank must see the same scene and files (a shared file system, or the same copies)");
+  });
 }
 
 std::int64_t Session::sum(std::int64_t v) const {
@@ -179,6 +301,7 @@ Session::~Session() = default;
 void Session::agree(const std::exception_ptr& failure) {
   if (failure) std::rethrow_exception(failure);
 }
+void Session::agree_on_command() {}
 std::int64_t Session::sum(std::int64_t v) const { return v; }
 double Session::sum(double v) const { return v; }
 std::int64_t Session::max(std::int64_t v) const { return v; }

@@ -64,6 +64,12 @@ class Session {
   // The agreement itself: collective; throws Exit when any rank failed.
   void agree(const std::exception_ptr& failure);
 
+  // Collective, before a command's first step: every rank must have been
+  // started with the same arguments (set_command_line) and read the same
+  // bytes from the files they name. Else rank 0 prints one line naming the
+  // first rank that differs and how, and every rank throws Exit{2}.
+  void agree_on_command();
+
   // Data collectives (every rank, between steps). One process: the value.
   std::int64_t sum(std::int64_t v) const;
   double sum(double v) const;
@@ -90,9 +96,19 @@ template <class F>
 int run(F&& body) {
   Session& s = Session::get();
   int status = 0;
+  if (s.active()) s.agree_on_command();
   s.step([&] { status = body(); });
   return status;
 }
+
+// The process's arguments (main's argv), for agree_on_command.
+void set_command_line(int argc, const char* const* argv);
+
+// What agree_on_command compares: the arguments after the program's name,
+// and for each argument that names a regular file (the scene; a
+// `file=PATH` inside one, a shutter curve's) its path and the FNV-1a of its
+// bytes. Exposed for tests; one line per argument, then per file.
+std::string command_description();
 
 // The environment variable that says an MPI launcher started this process
 // ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", ...), or "" when none.

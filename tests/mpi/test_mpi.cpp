@@ -29,10 +29,10 @@ using accumcl::testing::temp_dir;
 
 const std::string kScene = std::string(ACCUMCL_SOURCE_DIR) + "/examples/picket_fence.json";
 
-std::string mpirun(int ranks) {
-  return std::string("'") + ACCUMCL_MPIEXEC + "' --allow-run-as-root --oversubscribe -n " +
-         std::to_string(ranks);
-}
+// The launcher and its options, before the ranks' count or app contexts.
+std::string mpirun_base() { return std::string("'") + ACCUMCL_MPIEXEC + "' --allow-run-as-root --oversubscribe"; }
+
+std::string mpirun(int ranks) { return mpirun_base() + " -n " + std::to_string(ranks); }
 
 int count(const std::string& text, const std::string& what) {
   int n = 0;
@@ -85,6 +85,7 @@ TEST(MpiRender, SamplesAutoOnTwoRanksEqualsTheSingleProcess) {
   ASSERT_EQ(r1.status, 0) << r1.err;
   const auto r2 = run_cli("render '" + kScene + "' --out '" + two + "/f.####.exr'" + args, mpirun(2));
   ASSERT_EQ(r2.status, 0) << r2.err;
+  ASSERT_EQ(names_in(one).size(), 3u);  // frames 0-2, else the comparison below compares nothing
   EXPECT_EQ(names_in(two), names_in(one));
   for (const std::string& f : names_in(one)) EXPECT_TRUE(same_pixels(one + "/" + f, two + "/" + f));
   // "passes per tile A min, B mean, C max over T tiles": the same words.
@@ -105,6 +106,72 @@ TEST(MpiRender, SamplesAutoOnTwoRanksEqualsTheSingleProcess) {
                              mpirun(2));
   EXPECT_EQ(split.status, 2) << split.err;
   EXPECT_EQ(count(split.err, "accumcl:"), 1) << split.err;
+  EXPECT_NE(split.err.find("accumcl: --split passes: --samples auto refines each tile in rounds on one device"),
+            std::string::npos)
+      << split.err;
+}
+
+// Issue 29: ranks started with other arguments (an MPMD launch, or a script
+// that builds each rank's line) once ran on, each its own frames and
+// passes, and mixed them under one name. Rank 0 now refuses at the start,
+// one line naming the rank and the first argument that differs; exit 2,
+// nothing written.
+std::string mpmd(const std::string& first_args) {
+  return mpirun_base() + " -np 1 '" + ACCUMCL_CLI_PATH + "' " + first_args + " : -np 1";
+}
+
+TEST(MpiAgreement, RanksWithOtherArgumentsAreRefusedByRankZero) {
+  const std::string dir = temp_dir("mpi_agree_args");
+  const std::string base = "render '" + kScene + "' --out '" + dir + "/f.####.exr'";
+  struct Case {
+    std::string rank0, rank1, says;
+  };
+  for (const Case& c : {Case{" --samples 2 --frames 0-7", " --samples 2 --frames 0-3",
+                             "('--frames 0-3' against '--frames 0-7')"},
+                        Case{" --frames 0-3 --samples 4", " --frames 0-3 --samples 8",
+                             "('--samples 8' against '--samples 4')"},
+                        Case{" --samples 2 --frames 0-3", " --samples 2 --frames 0-3 --full",
+                             "('--full' against (no argument 9))"}}) {
+    SCOPED_TRACE(c.rank0 + " | " + c.rank1);
+    const auto r = run_cli(base + c.rank1, mpmd(base + c.rank0));
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+    EXPECT_NE(r.err.find("accumcl: MPI ranks disagree: rank 1 of 2 was started with other arguments than rank 0 " +
+                         c.says),
+              std::string::npos)
+        << r.err;
+    EXPECT_TRUE(names_in(dir).empty());
+  }
+  // The same arguments on both: the job runs (4 frames, once each).
+  const auto same = run_cli(base + " --samples 2 --frames 0-3", mpmd(base + " --samples 2 --frames 0-3"));
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_EQ(names_in(dir).size(), 4u);
+}
+
+// The same arguments over other files: each rank in its own folder with a
+// scene of its own under the same name. Refused naming the file.
+TEST(MpiAgreement, RanksThatReadOtherScenesAreRefused) {
+  const std::string dir = temp_dir("mpi_agree_scene");
+  fs::create_directories(dir + "/a");
+  fs::create_directories(dir + "/b");
+  std::ofstream(dir + "/a/s.json") << R"({"width": 16, "height": 8, "frames": [0, 3], "objects": [{"type": "fence", "period": 4}]})";
+  std::ofstream(dir + "/b/s.json") << R"({"width": 16, "height": 8, "frames": [0, 3], "objects": [{"type": "fence", "period": 6}]})";
+  const std::string args = "render s.json --out 'f.####.exr' --samples 2";
+  const std::string launcher = mpirun_base() + " -np 1 -wdir '" + dir + "/a' '" +
+                               ACCUMCL_CLI_PATH + "' " + args + " : -np 1 -wdir '" + dir + "/b'";
+  const auto r = run_cli(args, launcher);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(count(r.err, "accumcl:"), 1) << r.err;
+  EXPECT_NE(r.err.find("accumcl: MPI ranks disagree: rank 1 of 2 read other bytes than rank 0 from s.json"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(names_in(dir + "/a"), std::vector<std::string>{"s.json"});
+  EXPECT_EQ(names_in(dir + "/b"), std::vector<std::string>{"s.json"});
+  // The same bytes in both folders: the job runs.
+  fs::copy_file(dir + "/a/s.json", dir + "/b/s.json", fs::copy_options::overwrite_existing);
+  const auto same = run_cli(args, launcher);
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_EQ(names_in(dir + "/a").size() + names_in(dir + "/b").size(), 2u + 4u);
 }
 
 TEST(MpiRender, BadSceneExitsTwoOnEveryRankWithTheMessageOnce) {
@@ -211,6 +278,32 @@ TEST(MpiSplitPasses, FloatFormatsWithinTheBoundAndRepeatable) {
       worst = std::max(worst, std::fabs(a - b) / allowed);
     }
     EXPECT_LE(worst, 1.0) << format;
+  }
+}
+
+// The share rasterized under --split passes: a rank draws the still tiles
+// once with its block, a rank without passes draws nothing. On a still
+// scene every tile is still, so R ranks over N passes rasterize
+// min(R, N) x W x H x S samples of the N x W x H x S of all passes: 2 passes
+// on 3 ranks once reported 150% (the empty block counted its still tiles).
+TEST(MpiSplitPasses, RasterizedShareCountsOnlyTheRanksWithPasses) {
+  const std::string dir = temp_dir("mpi_split_share");
+  const std::string scene = dir + "/still.json";
+  std::ofstream(scene) << R"({"width": 8, "height": 4, "frames": [0, 0], "objects": [{"type": "fence", "period": 4}]})";
+  struct Case {
+    int ranks, passes;
+  };
+  for (const Case& c : {Case{1, 2}, Case{2, 2}, Case{3, 2}, Case{4, 2}, Case{3, 4}}) {
+    SCOPED_TRACE(std::to_string(c.ranks) + " ranks, " + std::to_string(c.passes) + " passes");
+    const auto r = run_cli("render '" + scene + "' --out '" + dir + "/x.exr' --split passes --samples " +
+                               std::to_string(c.passes),
+                           c.ranks > 1 ? mpirun(c.ranks) : std::string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const double share = 100.0 * std::min(c.ranks, c.passes) / c.passes;
+    const double samples = std::min(c.ranks, c.passes) * 8.0 * 4.0 * 16.0;
+    char want[96];
+    std::snprintf(want, sizeof want, "rasterized %.3g samples per frame (%.3g%% of all)", samples, share);
+    EXPECT_NE(r.out.find(want), std::string::npos) << want << "\n" << r.out;
   }
 }
 
@@ -512,7 +605,12 @@ void interrupt_mpirun(const std::vector<std::string>& args, const std::string& o
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   const std::string message = accumcl::testing::slurp(err);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << message;
+  // Interrupted itself, Open MPI's mpirun (4.1) ends the ranks with SIGTERM
+  // and exits 1 (its own status for an aborted job; 6 runs of 6). A rank
+  // that died instead (a crash) would add mpirun's "exited on signal" banner.
+  EXPECT_TRUE(WIFEXITED(status)) << message;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << message;
+  EXPECT_EQ(message.find("exited on signal"), std::string::npos) << message;
   EXPECT_EQ(count(message, "interrupted by SIG"), 1) << message;
   EXPECT_EQ(count(message, "accumcl:"), 1) << message;
   int present = 0;
