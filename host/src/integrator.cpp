@@ -81,7 +81,9 @@ void PassIntegrator::enqueue_culled(std::int64_t frame, std::span<const Pass> pa
   std::int64_t still_pixels = 0, active_pixels = 0;
   for (std::int32_t k : bounds.still_tiles) still_pixels += bounds.pixels(k);
   for (std::int32_t k : bounds.active_tiles) active_pixels += bounds.pixels(k);
-  stats_.pixel_passes = still_pixels + active_pixels * stats_.passes;
+  // Still tiles are drawn once with the first pass: a block of no passes
+  // (--split passes over more ranks than passes) draws none of them.
+  stats_.pixel_passes = passes.empty() ? 0 : still_pixels + active_pixels * stats_.passes;
   rasterizer_.set_tiles(bounds);
   if (fused_) return rasterizer_.fused_tiles(target_.fused_binding());
   // The colour buffer keeps what a pass leaves in it: still tiles are drawn
