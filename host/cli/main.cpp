@@ -2,7 +2,9 @@
 // turns every failure into one line on stderr and an exit status:
 // 0 success, 2 bad input, 1 runtime failure.
 #include "command.hpp"
+#include "mpi_session.hpp"
 
+#include "accumcl/device.hpp"
 #include "accumcl/output_file.hpp"
 
 #include <algorithm>
@@ -17,12 +19,26 @@ std::string first_line(const std::string& s) {
   return nl == std::string::npos ? s : s.substr(0, nl);
 }
 
+// ACCUMCL_CACHE_LOG set and not empty: one note of where the command's
+// programs came from (docs/performance.md, "The program cache").
+void report_program_cache() {
+  const char* log = std::getenv("ACCUMCL_CACHE_LOG");
+  if (!log || !*log) return;
+  const accumcl::ProgramCacheCounts c = accumcl::program_cache_counts();
+  const std::string dir = accumcl::program_cache_dir();
+  accumcl::cli::note("program cache " + (dir.empty() ? std::string("off") : "'" + dir + "'") + ": " +
+                     std::to_string(c.from_cache) + " program(s) from stored binaries, " +
+                     std::to_string(c.from_source) + " built from source (" + std::to_string(c.stored) +
+                     " stored), " + std::to_string(c.passed_over) + " stored file(s) passed over");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace accumcl;
   // First, before OpenCL or OpenImageIO start threads (they inherit the mask).
   install_interrupt_cleanup("accumcl");
+  cli::mpi::set_command_line(argc, argv);
   CLI::App app{"accumcl: accumulation-buffer and T-buffer motion blur on OpenCL"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
@@ -60,7 +76,11 @@ int main(int argc, char** argv) {
 
   try {
     for (const cli::Subcommand& s : subs)
-      if (s.app->parsed()) return s.run();
+      if (s.app->parsed()) {
+        const int status = s.run();
+        report_program_cache();
+        return status;
+      }
     std::cerr << "accumcl: no subcommand given (see accumcl --help)\n";
     return 2;
   } catch (...) {
