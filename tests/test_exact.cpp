@@ -133,7 +133,17 @@ TEST_P(ExactFence, EqualsTheClosedFormWithPointSampling) {
       const std::vector<double> got = reference_exact(s, *h, {{0, 0, 1}}, {frame, offset}, 1);
       for (int i = 0; i < s.width; ++i) {
         const double want = fence_exact(*h, i + 0.5, x0, v, acc, P, d, frame + offset, &turned);
-        EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, 1e-9) << "pixel " << i;
+        // Where the fence turns exactly at a slat edge, the sample is touched
+        // from rest: a double root, which double precision places only to
+        // about 1e-7 frame (docs/render.md, "Exact integration": where
+        // rounding decides the side), so the sliver between its two rounded
+        // roots may take either colour.
+        double tol = 1e-9;
+        if (accelerating == 2) {
+          const double tv = -v / acc, sv = (i + 0.5 - x0 - v * tv - 0.5 * acc * tv * tv) / (d * P);
+          if (std::fabs(sv - std::round(sv)) < 1e-9) tol = 1e-6 * std::max(1.0, h->evaluate(0));
+        }
+        EXPECT_NEAR(got[static_cast<std::size_t>(i)], want, tol) << "pixel " << i;
       }
     }
   // the closed form's turning point ran: 6 speeds x 24 pixels reverse inside the window
