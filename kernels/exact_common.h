@@ -327,4 +327,29 @@ EXACT_FN ExactLevels exact_levels1(double period, double offset) {
   return L;
 }
 
+/* The hooks a type may leave at their defaults (docs/architecture.md, "A
+ * new object type"): a type writes the hooks it has and names the others
+ * here, so that each default is written once. EXACT_NO_EDGE_NEXT: no closed
+ * form for the next crossing beyond NAME_edge_poly's quadratic;
+ * EXACT_NO_EDGE_SWEEP and EXACT_NO_EDGE_ROOT: no monotone sweep of its own
+ * levels; EXACT_NO_HINT: a cover that works nothing out once per sample. */
+#define EXACT_NO_EDGE_NEXT(name)                                                                      \
+  EXACT_FN int name##_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x, \
+                                double y, double t0, double t1, double* next) {                     \
+    return 0;                                                                                        \
+  }
+#define EXACT_NO_EDGE_SWEEP(name)                                                                      \
+  EXACT_FN int name##_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x, \
+                                 double y, double t0, double* start) {                               \
+    return 0;                                                                                         \
+  }
+#define EXACT_NO_EDGE_ROOT(name)                                                                          \
+  EXACT_FN double name##_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x, \
+                                   double y, double level) {                                            \
+    return EXACT_NONE;                                                                                   \
+  }
+#define EXACT_NO_HINT(name)                                                                        \
+  EXACT_FN void name##_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y, \
+                            ExactHint* hint) {}
+
 #endif

@@ -194,7 +194,7 @@ TEST_P(ExactScenes, PassRendersConvergeToIt) {
   const auto h = parse_filter(c.filter);
   RenderOptions o;
   o.filter = h;
-  o.spatial = parse_filter("gaussian:sigma=1");
+  o.schedule.spatial = parse_filter("gaussian:sigma=1");
   o.spatial_samples = 4;
   o.integrate = Integrate::Exact;
   Renderer exact(device(), c.scene, o);
@@ -747,7 +747,7 @@ TEST(ExactDegenerate, RandomDegenerateScenesAgreeWithDenseTime) {
 TEST_F(DeviceTest, ExactEnumeratesThousandsOfEventsAndRefusesBeyondItsBound) {
   RenderOptions o;
   o.filter = parse_filter("gaussian");
-  o.spatial = parse_filter("box:width=1");
+  o.schedule.spatial = parse_filter("box:width=1");
   o.spatial_samples = 1;
   o.integrate = Integrate::Exact;
   Renderer fast(device(), testing::scene(2, 1, {testing::fence(16, 0.5, {}, testing::velocity(8000, 0))}), o);
@@ -799,7 +799,7 @@ TEST_F(DeviceTest, ExactWithShutterCurves) {
   }
   for (double offset : {0.0, 0.5}) {
     RenderOptions o;
-    o.spatial = parse_filter("gaussian:sigma=1");
+    o.schedule.spatial = parse_filter("gaussian:sigma=1");
     o.spatial_samples = 4;
     o.integrate = Integrate::Exact;
     o.schedule.shutter_offset = offset;
@@ -870,7 +870,7 @@ TEST_F(DeviceTest, ExactRollingShutterKernelEqualsTheReference) {
   EXPECT_GT(moved, 0.05);  // the readout changed the picture
   RenderOptions o;
   o.filter = h;
-  o.spatial = parse_filter("gaussian:sigma=1");
+  o.schedule.spatial = parse_filter("gaussian:sigma=1");
   o.spatial_samples = 4;
   o.integrate = Integrate::Exact;
   const Image plain = Renderer(device(), s, o).render(3);
@@ -893,7 +893,7 @@ TEST_F(DeviceTest, RollingShutterPassRendersConvergeToExact) {
   const Scene s = windowed("examples/rolling_shutter.json", 96, 20, 40, 48);
   RenderOptions o;
   o.filter = parse_filter("box:width=0.5");
-  o.spatial = parse_filter("gaussian:sigma=1");
+  o.schedule.spatial = parse_filter("gaussian:sigma=1");
   o.spatial_samples = 4;
   o.integrate = Integrate::Exact;
   o.rolling_shutter = 1.0;

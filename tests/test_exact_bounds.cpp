@@ -6,6 +6,7 @@
 
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 
 #include <gtest/gtest.h>

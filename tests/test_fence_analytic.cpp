@@ -89,7 +89,7 @@ RenderOptions options_for(const Case& c, std::int64_t n, int s, const std::strin
   o.schedule.weighting = c.weighting;
   o.schedule.points = c.points;
   o.schedule.seed = seed;
-  o.spatial = parse_filter(spatial);
+  o.schedule.spatial = parse_filter(spatial);
   o.spatial_samples = s;
   o.accum.channels = 1;
   return o;

@@ -242,7 +242,7 @@ TEST_F(Render, RollingShutterFenceLeansByVTimesD) {
     for (int path = 0; path < 3; ++path) {
       RenderOptions o = path < 2 ? opts("box:width=0.5", 16, 16)
                                  : opts("box:width=0.5", 8, 16, PointSet::Grid, Weighting::Importance);
-      o.spatial = parse_filter("box:width=1");
+      o.schedule.spatial = parse_filter("box:width=1");
       if (path == 2) o.hardware = parse_hardware("tbuffer:8");
       o.fused = path == 1;
       o.rolling_shutter = D;

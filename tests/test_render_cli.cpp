@@ -1,5 +1,6 @@
 // `accumcl render`: outputs, the summary, and bad input exiting 2 with one line.
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/renderer.hpp"
 #include "cli_runner.hpp"

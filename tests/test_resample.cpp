@@ -7,6 +7,7 @@
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/renderer.hpp"
 #include "accumcl/resample.hpp"
@@ -1032,7 +1033,7 @@ RenderOptions fence_options(const std::string& filter, std::int64_t samples) {
   RenderOptions o;
   o.filter = parse_filter(filter);
   o.schedule.samples = samples;  // weighted, grid: midpoints of equal cells
-  o.spatial = parse_filter("gaussian:sigma=1");
+  o.schedule.spatial = parse_filter("gaussian:sigma=1");
   o.spatial_samples = 16;
   o.accum.channels = 1;
   o.fused = true;  // the same arithmetic as the multi-pass path, in one launch

@@ -9,6 +9,7 @@
 
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator_kind.hpp"
 #include "accumcl/renderer.hpp"
@@ -108,7 +109,6 @@ RenderOptions RenderArgs::resolve_options(const ScheduleSetup& sched, const Buff
   RenderOptions o;
   o.filter = sched.filter;
   o.schedule = sched.options;
-  o.spatial = sched.options.spatial;
   o.integrate = with_option("--integrate", [&] { return parse_integrate(integrate); });
   // The paper's 16 samples per pixel (a kind with passes point-samples each
   // of them under --joint whatever this says).
@@ -117,17 +117,14 @@ RenderOptions RenderArgs::resolve_options(const ScheduleSetup& sched, const Buff
   o.hardware = buf.hardware;
   o.fused = fused;
   o.cull = !full;
-  if (sched.auto_samples) {
-    // A speed mode with its own defaults: nested Sobol' points, equal
-    // weights, fp64 sums of an fp32 colour buffer (docs/render.md).
-    o.auto_samples = sched.auto_samples;
+  // --max-samples is part of --samples auto[:TOL] (its cap).
+  o.auto_samples = sched.auto_samples;
+  if (o.auto_samples)
     o.auto_samples->max_samples = parse_integer_option("--max-samples", max_samples, 2, kMaxAutoSamples);
-    if (!given("--points")) o.schedule.points = PointSet::Sobol;
-    if (!given("--weighting")) o.schedule.weighting = Weighting::Importance;
-    if (!given("--accum")) o.accum.accum = AccumFormat::Fp64;
-  } else if (given("--max-samples")) {
+  else if (given("--max-samples"))
     throw InputError("--max-samples bounds --samples auto: give --samples auto[:TOL] or leave it out");
-  }
+  // The kind's own defaults for the options not given (--samples auto's).
+  integrator_kind_of(o).defaults(o, [&](const std::string& opt) { return given(opt); });
   o.rolling_shutter = parse_finite_option("--rolling-shutter", rolling);
   if (!(std::abs(o.rolling_shutter) <= kMaxRollingShutter))
     throw InputError("--rolling-shutter: '" + echo(rolling) + "' is beyond the bound of +-" +

@@ -9,6 +9,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample.hpp"
 #include "accumcl/schedule.hpp"

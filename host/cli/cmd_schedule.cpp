@@ -3,6 +3,7 @@
 #include "schedule_options.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/schedule.hpp"
 

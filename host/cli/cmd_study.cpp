@@ -10,6 +10,7 @@
 
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/study.hpp"
 
 #include <unistd.h>

@@ -101,15 +101,16 @@ ScheduleSetup ScheduleArgs::resolve() const {
   std::string note;
   s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
   if (!note.empty()) s.notes.push_back(note);
-  if (samples_auto_ && is_auto_samples(samples_)) {
+  // The pass count, set once: --samples auto's kind sets its own (the most
+  // passes a tile takes); the comb draws one pass whatever N is, and a
+  // default N the user never typed is not worth the schedule's "--samples N
+  // ignored" note.
+  if (samples_auto_ && is_auto_samples(samples_))
     s.auto_samples = parse_auto_samples(samples_);
-    s.options.samples = 1;
-  } else {
-    s.options.samples = parse_integer_option("--samples", samples_, 1, kMaxSamples);
-  }
-  // The comb draws one pass whatever N is: a default N the user never typed
-  // is not worth the schedule's "--samples N ignored" note.
-  if (s.filter->is_comb() && samples_option_->count() == 0) s.options.samples = 1;
+  else
+    s.options.samples = s.filter->is_comb() && samples_option_->count() == 0
+                            ? 1
+                            : parse_integer_option("--samples", samples_, 1, kMaxSamples);
   s.options.weighting = with_option("--weighting", [&] { return parse_weighting(weighting_); });
   s.options.points = with_option("--points", [&] { return parse_points(points_); });
   s.options.seed = parse_seed(seed_);

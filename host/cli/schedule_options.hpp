@@ -12,6 +12,7 @@
 
 #include "accumcl/adaptive.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/schedule.hpp"
 
 #include <CLI/CLI.hpp>
@@ -31,7 +32,8 @@ struct ScheduleSetup {
   int spatial_samples = 1;               // --spatial-samples: the rasterizer's samples per pixel
   std::vector<std::string> notes;        // e.g. "filter ... is degenerate: using the comb"
   // --samples auto[:TOL] (where Defaults::samples_auto allows it); its
-  // max_samples is the default, options.samples is then 1.
+  // max_samples is the default; options.samples is left to its kind (the
+  // Renderer sets the most passes a tile takes).
   std::optional<AutoSamples> auto_samples;
 };
 

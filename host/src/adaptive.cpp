@@ -64,7 +64,7 @@ std::vector<std::int64_t> refinement_levels(std::int64_t max) {
   return levels;
 }
 
-AdaptiveIntegrator::AdaptiveIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+AdaptiveIntegrator::AdaptiveIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
                                        ScheduleOf schedule, AutoSamples samples)
     : own_rasterizer_(std::move(rasterizer)),
       own_buffer_(std::move(buffer)),
@@ -225,8 +225,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   const Schedule s = schedule_(frame);
   const std::span<const Pass> passes(s.passes);
   const std::vector<double> W = prefix_weights(passes);
-  const TileBounds b = plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(),
-                                        rasterizer_.region(), rasterizer_.rolling_shutter());
+  const TileBounds b = rasterizer_.tile_bounds(frame, passes);
   rasterizer_.set_tiles(b);
   cols_ = b.cols;
   rows_ = b.rows;

@@ -16,7 +16,7 @@ Image Integrator::return_sum(const std::vector<std::uint8_t>&) {
   throw std::logic_error("Integrator::return_sum: this integrator keeps no sum to split");
 }
 
-PassIntegrator::PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+PassIntegrator::PassIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
                                ScheduleOf schedule, bool fused, bool cull)
     : own_rasterizer_(std::move(rasterizer)),
       accum_(buffer.get()),
@@ -27,7 +27,7 @@ PassIntegrator::PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::uniq
       fused_(fused),
       cull_(cull) {}
 
-PassIntegrator::PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
+PassIntegrator::PassIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
                                ScheduleOf schedule, bool fused, bool cull)
     : own_rasterizer_(std::move(rasterizer)),
       own_target_(std::move(tbuffer)),
@@ -77,8 +77,7 @@ void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
   if (fused_) rasterizer_.set_passes(frame, passes);
   if (cull_) {
     const TileBounds bounds =
-        plan_tile_bounds(rasterizer_.scene(), frame, passes, rasterizer_.sample_reach(),
-                         rasterizer_.region(), rasterizer_.rolling_shutter());
+        rasterizer_.tile_bounds(frame, passes);
     // Nothing to leave out: the full render's kernels, which cost no lists.
     if (!bounds.culls_nothing) return enqueue_culled(frame, passes, bounds, w, end);
   }

@@ -127,6 +127,15 @@ Rasterizer::Rasterizer(const Device& device, const Scene& scene, const AccumConf
   set_pattern({{0.0, 0.0, 1.0}});
 }
 
+TileBounds Rasterizer::tile_bounds(std::int64_t frame, std::span<const Pass> passes) const {
+  return plan_tile_bounds(scene_, frame, passes, sample_reach_, region_, rolling_shutter_);
+}
+
+std::unique_ptr<PassRenderer> make_pass_renderer(const Device& device, const Scene& scene,
+                                                 const AccumConfig& config, double rolling_shutter) {
+  return std::make_unique<Rasterizer>(device, scene, config, rolling_shutter);
+}
+
 std::vector<std::string> Rasterizer::kernel_files() {
   std::vector<std::string> files{"accum_ops.cl", "object_records.h", "object_common.cl"};
   for (const std::string& f : kernel_files_under("objects")) files.push_back(f);

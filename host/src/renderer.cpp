@@ -1,7 +1,6 @@
 #include "accumcl/renderer.hpp"
 
 #include "accumcl/error.hpp"
-#include "accumcl/exact.hpp"
 #include "accumcl/tile_bounds.hpp"
 #include "accumcl/bands.hpp"
 
@@ -122,11 +121,10 @@ std::string to_string(const Hardware& h) {
 namespace {
 
 // The options as the renderer uses them: the comb when no filter is given,
-// the spatial filter in one place, and what the kind decides itself.
+// the spatial filter's default, and what the kind decides itself.
 RenderOptions resolved(RenderOptions o) {
   if (!o.filter) o.filter = parse_filter("comb");
-  if (!o.spatial) o.spatial = parse_filter(kDefaultSpatialFilter);
-  o.schedule.spatial = o.spatial;
+  if (!o.schedule.spatial) o.schedule.spatial = parse_filter(kDefaultSpatialFilter);
   integrator_kind_of(o).resolve(o);
   return o;
 }
@@ -134,7 +132,7 @@ RenderOptions resolved(RenderOptions o) {
 // --joint point-samples each pass: a kind without passes keeps the pattern.
 std::vector<SpatialSample> pattern_of(const IntegratorKind& kind, const RenderOptions& o) {
   const bool joint = o.schedule.joint && kind.has_passes();
-  return make_spatial_pattern(joint ? nullptr : o.spatial.get(), joint ? 1 : o.spatial_samples);
+  return make_spatial_pattern(joint ? nullptr : o.schedule.spatial.get(), joint ? 1 : o.spatial_samples);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "accumcl/scene.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -353,17 +354,17 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
     for (std::size_t i = 0; i < objs.value().size(); ++i)
       s.objects.push_back(
           parse_object(Node(objs.value()[i], "objects[" + std::to_string(i) + "]"), base_dir));
-    // A bound that needs the scene's size: the fence's finest period.
-    const double min_period = Fence::min_period(s.width, s.height);
+    // The bounds that need the scene's size, each type's own (a fence's
+    // finest period), where the type has one.
     for (std::size_t i = 0; i < s.objects.size(); ++i)
-      if (const Fence* f = std::get_if<Fence>(&s.objects[i].shape); f && f->period < min_period) {
-        char what[200];
-        std::snprintf(what, sizeof what,
-                      "a period of %.3g px is finer than the renderer resolves in a %dx%d scene "
-                      "(at least %.3g px; its slat test runs in fp32)",
-                      f->period, s.width, s.height, min_period);
-        Node(objs.value()[i], "objects[" + std::to_string(i) + "]").at("period").fail(what);
-      }
+      std::visit(
+          [&](const auto& shape) {
+            if constexpr (requires { shape.check_in_scene(s.width, s.height); }) {
+              const SceneCheck c = shape.check_in_scene(s.width, s.height);
+              if (!c.what.empty()) Node(objs.value()[i], "objects[" + std::to_string(i) + "]").at(c.key).fail(c.what);
+            }
+          },
+          s.objects[i].shape);
     s.channels = required_channels(s);
     return s;
   } catch (const InputError& e) {

@@ -3,6 +3,7 @@
 #include "accumcl/schedule.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/random.hpp"
 #include "accumcl/sobol.hpp"

@@ -33,23 +33,10 @@ EXACT_FN int fence_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return exact_local_poly(o, x, y, 0, 0.0, c);
 }
 
-EXACT_FN int fence_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                          double y, double t0, double t1, double* next) {
-  return 0; /* no closed form beyond fence_edge_poly */
-}
-
-EXACT_FN int fence_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                              double y, double t0, double* start) {
-  return 0; /* no sweep of its own beyond fence_edge_poly */
-}
-
-EXACT_FN double fence_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                                double y, double level) {
-  return EXACT_NONE;
-}
-
-EXACT_FN void fence_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                         ExactHint* hint) {} /* its cover needs none */
+EXACT_NO_EDGE_NEXT(fence)
+EXACT_NO_EDGE_SWEEP(fence)
+EXACT_NO_EDGE_ROOT(fence)
+EXACT_NO_HINT(fence)
 
 EXACT_FN void fence_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
                           double x, double y, double t, ExactRgb* c) {

@@ -31,23 +31,10 @@ EXACT_FN int image_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return exact_local_poly(o, x, y, e, 0.5 * o->param[e], c);
 }
 
-EXACT_FN int image_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                          double y, double t0, double t1, double* next) {
-  return 0; /* no closed form beyond image_edge_poly */
-}
-
-EXACT_FN int image_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                              double y, double t0, double* start) {
-  return 0; /* no sweep of its own beyond image_edge_poly */
-}
-
-EXACT_FN double image_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                                double y, double level) {
-  return EXACT_NONE;
-}
-
-EXACT_FN void image_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                         ExactHint* hint) {} /* its cover needs none */
+EXACT_NO_EDGE_NEXT(image)
+EXACT_NO_EDGE_SWEEP(image)
+EXACT_NO_EDGE_ROOT(image)
+EXACT_NO_HINT(image)
 
 EXACT_FN void image_cover(EXACT_GLOBAL const ExactObject* o, ExactData data, const ExactHint* hint,
                           double x, double y, double t, ExactRgb* c) {

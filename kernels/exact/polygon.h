@@ -50,23 +50,10 @@ EXACT_FN int polygon_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data
   return 1;
 }
 
-EXACT_FN int polygon_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                          double y, double t0, double t1, double* next) {
-  return 0; /* no closed form beyond polygon_edge_poly */
-}
-
-EXACT_FN int polygon_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                                double y, double t0, double* start) {
-  return 0; /* no sweep of its own beyond polygon_edge_poly */
-}
-
-EXACT_FN double polygon_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e,
-                                  double x, double y, double level) {
-  return EXACT_NONE;
-}
-
-EXACT_FN void polygon_hint(EXACT_GLOBAL const ExactObject* o, ExactData data, double x, double y,
-                           ExactHint* hint) {} /* its cover needs none */
+EXACT_NO_EDGE_NEXT(polygon)
+EXACT_NO_EDGE_SWEEP(polygon)
+EXACT_NO_EDGE_ROOT(polygon)
+EXACT_NO_HINT(polygon)
 
 EXACT_FN void polygon_cover(EXACT_GLOBAL const ExactObject* o, ExactData data,
                             const ExactHint* hint, double x, double y, double t, ExactRgb* c) {

@@ -99,20 +99,9 @@ EXACT_FN int wheel_edge_poly(EXACT_GLOBAL const ExactObject* o, ExactData data, 
   return 1;
 }
 
-EXACT_FN int wheel_edge_next(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                          double y, double t0, double t1, double* next) {
-  return 0; /* no closed form beyond wheel_edge_poly */
-}
-
-EXACT_FN int wheel_edge_sweep(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                              double y, double t0, double* start) {
-  return 0; /* no sweep of its own beyond wheel_edge_poly */
-}
-
-EXACT_FN double wheel_edge_root(EXACT_GLOBAL const ExactObject* o, ExactData data, int e, double x,
-                                double y, double level) {
-  return EXACT_NONE;
-}
+EXACT_NO_EDGE_NEXT(wheel)
+EXACT_NO_EDGE_SWEEP(wheel)
+EXACT_NO_EDGE_ROOT(wheel)
 
 /* A wheel at rest (turning only) holds the point at one distance r and
  * polar angle theta: its hint is theta in turns, the half angle a spoke

@@ -176,9 +176,7 @@ std::string load_average() {
 
 std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::string dir = "/tmp/accumcl_bench_resample";
   int outputs = 4;  // M + 1
   int size = 1024;
@@ -186,176 +184,201 @@ int main(int argc, char** argv) {
   bool keep = false, decode_table = true, mix_table = true;
   std::string baseline;
   std::vector<std::string> sets = {"noise", "rendered"}, formats = {"png", "exr"};
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> out;
-    std::size_t a = 0;
-    while (a <= text.size()) {
-      const std::size_t b = std::min(text.find(',', a), text.size());
-      if (b > a) out.push_back(text.substr(a, b - a));
-      a = b + 1;
-    }
-    return out;
-  };
+};
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t a = 0;
+  while (a <= text.size()) {
+    const std::size_t b = std::min(text.find(',', a), text.size());
+    if (b > a) out.push_back(text.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
+}
+
+// The options; false (and `status` to exit with) for --help or a bad one.
+bool parse_options(int argc, char** argv, Options& o, int& status) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--dir") dir = next();
-    else if (a == "--outputs") outputs = std::max(2, std::atoi(next().c_str()));
-    else if (a == "--size") size = std::max(64, std::atoi(next().c_str()));
-    else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
-    else if (a == "--keep") keep = true;
-    else if (a == "--baseline") baseline = next();
-    else if (a == "--sets") sets = split(next());
-    else if (a == "--formats") formats = split(next());
-    else if (a == "--no-decode") decode_table = false;
-    else if (a == "--no-mix") mix_table = false;
+    if (a == "--dir") o.dir = next();
+    else if (a == "--outputs") o.outputs = std::max(2, std::atoi(next().c_str()));
+    else if (a == "--size") o.size = std::max(64, std::atoi(next().c_str()));
+    else if (a == "--reps") o.reps = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--keep") o.keep = true;
+    else if (a == "--baseline") o.baseline = next();
+    else if (a == "--sets") o.sets = split_list(next());
+    else if (a == "--formats") o.formats = split_list(next());
+    else if (a == "--no-decode") o.decode_table = false;
+    else if (a == "--no-mix") o.mix_table = false;
     else if (a.rfind("--benchmark_", 0) == 0) continue;  // run_benchmarks.sh passes Google Benchmark's flags to every program
     else {
       std::printf("usage: bench_resample [--dir DIR] [--outputs M+1] [--size S] [--reps R] [--keep] "
                   "[--baseline CLI] [--sets noise,rendered] [--formats png,exr] [--no-decode] [--no-mix]\n");
-      return a == "--help" ? 0 : 2;
+      status = a == "--help" ? 0 : 2;
+      return false;
     }
   }
-  const int ratio = 20, half = 19, taps = 2 * half + 1;
-  const int frames = ratio * (outputs - 1) + half + 1;
-  fs::create_directories(dir);
-  std::string weights;
-  for (int d = -half; d <= half; ++d) {
-    if (!weights.empty()) weights += ' ';
-    weights += std::to_string(ratio - std::abs(d));
-  }
-  const bool have_ffmpeg = std::system("command -v ffmpeg >/dev/null 2>&1") == 0;
-  const std::string cli = shell_quote(ACCUMCL_CLI_PATH);
-  std::printf("bench_resample: %dx%d RGB, %d input frames at 480 fps -> %d output frames at 24 fps, "
-              "triangle (%d taps), %d runs of each command in turn after a warm-up, files in %s\n"
-              "load average at the start: %s (%u hardware threads)\n",
-              size, size, frames, outputs, taps, reps, dir.c_str(), load_average().c_str(),
-              std::thread::hardware_concurrency());
+  return true;
+}
 
-  // The noise sequences, written on two threads and kept between runs (same size).
+// What every part shares: the rates' ratio, the triangle's taps and tmix's
+// weights, the input frames, the command and whether ffmpeg is there.
+struct Job {
+  static constexpr int ratio = 20, half = 19, taps = 2 * half + 1;
+  static constexpr int rendered_frames = 80;
+  int frames = 0;
+  std::string weights;
+  bool have_ffmpeg = false;
+  std::string cli;
+
+  explicit Job(const Options& o)
+      : frames(ratio * (o.outputs - 1) + half + 1),
+        have_ffmpeg(std::system("command -v ffmpeg >/dev/null 2>&1") == 0),
+        cli(shell_quote(ACCUMCL_CLI_PATH)) {
+    for (int d = -half; d <= half; ++d) {
+      if (!weights.empty()) weights += ' ';
+      weights += std::to_string(ratio - std::abs(d));
+    }
+  }
+  // ffmpeg's tmix of the sequence STEM%04d.EXT into OUT, keeping accumcl's outputs.
+  std::string tmix(const std::string& stem, const std::string& ext, const std::string& out) const {
+    const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
+    return "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + stem + "%04d." + ext +
+           "' -vf \"tmix=frames=" + std::to_string(taps) + ":weights='" + weights + "':enable='" + sel +
+           "',select='" + sel + "'\" -fps_mode passthrough -start_number 0 '" + out + "'";
+  }
+};
+
+// The noise sequences, written on two threads and kept between runs (same
+// size), and the rendered ones: examples/resample_480fps.json (80 frames of
+// 1024^2 at 480 fps: fence, star, wheel, polygon), each frame a still.
+void prepare_inputs(const Options& o, const Job& job) {
+  const std::string& dir = o.dir;
   const double g0 = now_s();
   auto generate = [&](int j) {
     const std::string png = accumcl::frame_path(dir + "/in.####.png", j);
     const std::string exr = accumcl::frame_path(dir + "/in.####.exr", j);
-    if (fs::exists(png) && fs::exists(exr) && accumcl::read_image_spec(png).width == size) return;
-    const Image img = make_frame(size, j);
+    if (fs::exists(png) && fs::exists(exr) && accumcl::read_image_spec(png).width == o.size) return;
+    const Image img = make_frame(o.size, j);
     accumcl::write_image(png, img);
     accumcl::write_image(exr, img);
   };
-  for (int j = frames; fs::exists(accumcl::frame_path(dir + "/in.####.png", j)); ++j) {
+  for (int j = job.frames; fs::exists(accumcl::frame_path(dir + "/in.####.png", j)); ++j) {
     fs::remove(accumcl::frame_path(dir + "/in.####.png", j));  // left by a longer run
     fs::remove(accumcl::frame_path(dir + "/in.####.exr", j));
   }
   {
     accumcl::WorkQueue<void> writes(2, 4);  // a failed write comes back here
-    for (int j = 0; j < frames; ++j) {
+    for (int j = 0; j < job.frames; ++j) {
       if (writes.full()) writes.next();
       writes.submit([&generate, j] { generate(j); });
     }
     writes.finish();
   }
-  // The rendered sequences: examples/resample_480fps.json (80 frames of
-  // 1024^2 at 480 fps: fence, star, wheel, polygon), each frame a still.
-  const int rendered_frames = 80;
   for (const std::string ext : {"png", "exr"}) {
     const std::string pattern = dir + "/r.####." + ext;
-    if (fs::exists(accumcl::frame_path(pattern, rendered_frames - 1))) continue;
-    run_or_die(cli + " render " + shell_quote(std::string(ACCUMCL_SOURCE_DIR) + "/examples/resample_480fps.json") +
+    if (fs::exists(accumcl::frame_path(pattern, Job::rendered_frames - 1))) continue;
+    run_or_die(job.cli + " render " + shell_quote(std::string(ACCUMCL_SOURCE_DIR) + "/examples/resample_480fps.json") +
                " --filter comb --quiet --out " + shell_quote(pattern));
   }
   std::uintmax_t rendered_bytes = 0;
-  for (int j = 0; j < rendered_frames; ++j) rendered_bytes += fs::file_size(accumcl::frame_path(dir + "/r.####.png", j));
+  for (int j = 0; j < Job::rendered_frames; ++j)
+    rendered_bytes += fs::file_size(accumcl::frame_path(dir + "/r.####.png", j));
   std::printf("  inputs ready in %.1f s (rendered PNG frames %.0f kB each on average)\n\n", now_s() - g0,
-              rendered_bytes / 1e3 / rendered_frames);
+              rendered_bytes / 1e3 / Job::rendered_frames);
+}
 
-  struct Row {
-    std::string what, set, ext, tool;  // tool: "accumcl", "ffmpeg", "baseline", "variant"
-    std::string cmd;
-    std::vector<double> wall;
-    double cpu = 0;  // CPU seconds per run (user + system, all threads), summed here
-    int runs = 0;
-    Row(std::string w, std::string s, std::string e, std::string t, std::string c)
-        : what(std::move(w)), set(std::move(s)), ext(std::move(e)), tool(std::move(t)), cmd(std::move(c)) {}
-  };
+struct Row {
+  std::string what, set, ext, tool;  // tool: "accumcl", "ffmpeg", "baseline", "variant"
+  std::string cmd;
+  std::vector<double> wall;
+  double cpu = 0;  // CPU seconds per run (user + system, all threads), summed here
+  int runs = 0;
+  Row(std::string w, std::string s, std::string e, std::string t, std::string c)
+      : what(std::move(w)), set(std::move(s)), ext(std::move(e)), tool(std::move(t)), cmd(std::move(c)) {}
+};
+
+std::string stem_of(const std::string& set) { return set == "rendered" ? "/r." : "/in."; }
+
+std::vector<Row> end_to_end_rows(const Options& o, const Job& job) {
   std::vector<Row> e2e;
-  for (const std::string& set : sets)
-    for (const std::string& ext : formats) {
-      const std::string stem = set == "rendered" ? "/r." : "/in.";
-      const std::string in = dir + stem + "####." + ext;
+  for (const std::string& set : o.sets)
+    for (const std::string& ext : o.formats) {
+      const std::string in = o.dir + stem_of(set) + "####." + ext;
       const std::string tag = set + " " + ext;
-      const std::string args = " resample --in '" + in + "' --in-rate 480 --out '" + dir + "/ac.####." + ext +
+      const std::string args = " resample --in '" + in + "' --in-rate 480 --out '" + o.dir + "/ac.####." + ext +
                                "' --out-rate 24 --filter triangle --edges clamp --quiet";
-      if (!baseline.empty())
-        e2e.emplace_back("baseline accumcl (" + baseline + "), " + tag, set, ext, "baseline", shell_quote(baseline) + args);
-      e2e.emplace_back("accumcl resample, " + tag, set, ext, "accumcl", cli + args);
+      if (!o.baseline.empty())
+        e2e.emplace_back("baseline accumcl (" + o.baseline + "), " + tag, set, ext, "baseline",
+                         shell_quote(o.baseline) + args);
+      e2e.emplace_back("accumcl resample, " + tag, set, ext, "accumcl", job.cli + args);
       if (ext == "exr")
         e2e.emplace_back("accumcl resample --exr-compression none (as ffmpeg writes), " + tag, set, ext, "variant",
-                       cli + args + " --exr-compression none");
-      if (have_ffmpeg) {
-        const std::string sel = "eq(mod(n\\," + std::to_string(ratio) + ")\\," + std::to_string(half) + ")";
+                         job.cli + args + " --exr-compression none");
+      if (job.have_ffmpeg)
         e2e.emplace_back("ffmpeg tmix, " + tag, set, ext, "ffmpeg",
-                       "ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir + stem + "%04d." +
-                           ext + "' -vf \"tmix=frames=" + std::to_string(taps) + ":weights='" + weights +
-                           "':enable='" + sel + "',select='" + sel + "'\" -fps_mode passthrough -start_number 0 '" +
-                           dir + "/ff.%04d." + ext + "'");
-      }
+                         job.tmix(o.dir + stem_of(set), ext, o.dir + "/ff.%04d." + ext));
     }
-  // The two-frame job: frames 0 and 1 at 2 fps into 1 fps with a box of one
-  // output frame (output 0 = their mean), against the floor every
-  // OpenImageIO program pays (a program linked against OpenImageIO only that
-  // reads the same two frames and writes their mean) and `accumcl --help`.
-  std::vector<Row> startup;
-  {
-    const std::string in = dir + "/r.####.png";
-    startup.emplace_back("accumcl resample, two frames (PNG) into one", "", "", "accumcl",
-                       cli + " resample --in '" + in + "' --in-frames 0-1 --in-rate 2 --out '" + dir +
-                           "/two.####.png' --out-rate 1 --filter box:width=1 --quiet");
-    startup.emplace_back("bare OpenImageIO program: read the same two frames, write their mean", "", "", "floor",
-                       shell_quote(ACCUMCL_OIIO_FLOOR_PATH) + " " + shell_quote(accumcl::frame_path(in, 0)) + " " +
-                           shell_quote(accumcl::frame_path(in, 1)) + " " + shell_quote(dir + "/floor.png"));
-    startup.emplace_back("accumcl --help", "", "", "help", cli + " --help >/dev/null");
-    startup.emplace_back("accumcl devices (PoCL's platform and device discovery)", "", "", "devices",
-                       cli + " devices >/dev/null");
-  }
-  // Each command once to warm up, then `reps` rounds of every command in
-  // turn, so that a change of load hits all of them alike.
-  const auto run_rounds = [&](std::vector<Row>& rows, int rounds) {
-    for (Row& r : rows) run_or_die(r.cmd);
-    for (int k = 0; k < rounds; ++k)
-      for (Row& r : rows) {
-        const double k0 = child_cpu_seconds();
-        const double t0 = now_s();
-        run_or_die(r.cmd);
-        r.wall.push_back(now_s() - t0);
-        r.cpu += child_cpu_seconds() - k0;
-        ++r.runs;
-      }
-  };
-  run_rounds(e2e, reps);
-  run_rounds(startup, std::max(reps, 5));
-  // Same answer: every 8-bit value within 1 of ffmpeg's (a check, not a
-  // timing), on the last PNG set run.
-  if (have_ffmpeg && std::find(formats.begin(), formats.end(), "png") != formats.end()) {
-    for (const std::string& set : sets) {
-      const std::string stem = set == "rendered" ? "/r." : "/in.";
-      const std::string ac = dir + "/ac.####.png", ff = dir + "/ff.%04d.png";
-      run_or_die(cli + " resample --in '" + dir + stem + "####.png' --in-rate 480 --out '" + ac +
-                 "' --out-rate 24 --filter triangle --edges clamp --quiet");
-      const std::string sel = "eq(mod(n\\,20)\\,19)";
-      run_or_die("ffmpeg -nostdin -v error -y -framerate 480 -start_number 0 -i '" + dir + stem +
-                 "%04d.png' -vf \"tmix=frames=39:weights='" + weights + "':enable='" + sel + "',select='" + sel +
-                 "'\" -fps_mode passthrough -start_number 0 '" + ff + "'");
-      const Image a = accumcl::read_image(accumcl::frame_path(ac, 1));
-      const Image b = accumcl::read_image(accumcl::frame_path(ff, 1));
-      float worst = 0;
-      for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
-      std::printf("  check (%s): output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", set.c_str(),
-                  worst * 255.0f);
-    }
-  }
+  return e2e;
+}
 
+// The two-frame job: frames 0 and 1 at 2 fps into 1 fps with a box of one
+// output frame (output 0 = their mean), against the floor every
+// OpenImageIO program pays (a program linked against OpenImageIO only that
+// reads the same two frames and writes their mean) and `accumcl --help`.
+std::vector<Row> startup_rows(const Options& o, const Job& job) {
+  std::vector<Row> startup;
+  const std::string in = o.dir + "/r.####.png";
+  startup.emplace_back("accumcl resample, two frames (PNG) into one", "", "", "accumcl",
+                       job.cli + " resample --in '" + in + "' --in-frames 0-1 --in-rate 2 --out '" + o.dir +
+                           "/two.####.png' --out-rate 1 --filter box:width=1 --quiet");
+  startup.emplace_back("bare OpenImageIO program: read the same two frames, write their mean", "", "", "floor",
+                       shell_quote(ACCUMCL_OIIO_FLOOR_PATH) + " " + shell_quote(accumcl::frame_path(in, 0)) + " " +
+                           shell_quote(accumcl::frame_path(in, 1)) + " " + shell_quote(o.dir + "/floor.png"));
+  startup.emplace_back("accumcl --help", "", "", "help", job.cli + " --help >/dev/null");
+  startup.emplace_back("accumcl devices (PoCL's platform and device discovery)", "", "", "devices",
+                       job.cli + " devices >/dev/null");
+  return startup;
+}
+
+// Each command once to warm up, then `rounds` rounds of every command in
+// turn, so that a change of load hits all of them alike.
+void run_rounds(std::vector<Row>& rows, int rounds) {
+  for (Row& r : rows) run_or_die(r.cmd);
+  for (int k = 0; k < rounds; ++k)
+    for (Row& r : rows) {
+      const double k0 = child_cpu_seconds();
+      const double t0 = now_s();
+      run_or_die(r.cmd);
+      r.wall.push_back(now_s() - t0);
+      r.cpu += child_cpu_seconds() - k0;
+      ++r.runs;
+    }
+}
+
+// Same answer: every 8-bit value within 1 of ffmpeg's (a check, not a
+// timing), on the PNG sets.
+void check_against_ffmpeg(const Options& o, const Job& job) {
+  if (!job.have_ffmpeg || std::find(o.formats.begin(), o.formats.end(), "png") == o.formats.end()) return;
+  for (const std::string& set : o.sets) {
+    const std::string ac = o.dir + "/ac.####.png", ff = o.dir + "/ff.%04d.png";
+    run_or_die(job.cli + " resample --in '" + o.dir + stem_of(set) + "####.png' --in-rate 480 --out '" + ac +
+               "' --out-rate 24 --filter triangle --edges clamp --quiet");
+    run_or_die(job.tmix(o.dir + stem_of(set), "png", ff));
+    const Image a = accumcl::read_image(accumcl::frame_path(ac, 1));
+    const Image b = accumcl::read_image(accumcl::frame_path(ff, 1));
+    float worst = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(a.pixels[i] - b.pixels[i]));
+    std::printf("  check (%s): output 1, accumcl vs ffmpeg, max |difference| = %.0f/255\n", set.c_str(),
+                worst * 255.0f);
+  }
+}
+
+void print_end_to_end(const Options& o, const std::vector<Row>& e2e) {
   std::printf("\n| end to end (%d outputs), whole process | min s | median s | CPU s per run |\n"
-              "| --- | --- | --- | --- |\n", outputs);
+              "| --- | --- | --- | --- |\n", o.outputs);
   for (const Row& r : e2e) {
     const Stat st = stats(r.wall);
     std::printf("| %s | %.2f | %.2f | %.2f |\n", r.what.c_str(), st.min, st.median, r.cpu / r.runs);
@@ -372,6 +395,9 @@ int main(int argc, char** argv) {
                     stats(f.wall).min / stats(a.wall).min, (f.cpu / f.runs) / (a.cpu / a.runs),
                     a.set == "rendered" ? ">= 1.5x (goal 2x)" : ">= 1x");
   }
+}
+
+void print_startup(const std::vector<Row>& startup) {
   std::printf("\n| start-up, whole process | min s | median s | CPU s per run |\n| --- | --- | --- | --- |\n");
   for (const Row& r : startup) {
     const Stat st = stats(r.wall);
@@ -381,25 +407,28 @@ int main(int argc, char** argv) {
               stats(startup[0].wall).min - stats(startup[1].wall).min,
               stats(startup[0].wall).median - stats(startup[1].wall).median);
   std::printf("load average at the end: %s\n", load_average().c_str());
+}
 
-  // Decoding alone, per frame, over all the input files: OpenImageIO as
-  // resample reads (read_image_into, one thread, into one reused buffer) and
-  // ffmpeg's own decoders (-f null, one thread and its default threading).
+// Decoding alone, per frame, over all the input files: OpenImageIO as
+// resample reads (read_image_into, one thread, into one reused buffer) and
+// ffmpeg's own decoders (-f null, one thread and its default threading).
+void decode_table(const Options& o, const Job& job) {
   struct DecodeRow {
     std::string what;
     Stat s;          // wall, per frame
     double cpu = 0;  // CPU time per frame, all threads (children for ffmpeg)
   };
   std::vector<DecodeRow> decode;
-  for (const std::string& set : decode_table ? sets : std::vector<std::string>{})
-    for (const std::string& ext : formats) {
-      const std::string stem = set == "rendered" ? "/r." : "/in.";
-      const int n = set == "rendered" ? rendered_frames : frames;
+  const int reps = o.reps;
+  for (const std::string& set : o.sets)
+    for (const std::string& ext : o.formats) {
+      const std::string stem = stem_of(set);
+      const int n = set == "rendered" ? Job::rendered_frames : job.frames;
       const std::string tag = set + " " + ext;
-      std::vector<float> buf(static_cast<std::size_t>(size) * size * 4);
+      std::vector<float> buf(static_cast<std::size_t>(o.size) * o.size * 4);
       const auto read_all = [&] {
         for (int j = 0; j < n; ++j)
-          accumcl::read_image_into(accumcl::frame_path(dir + stem + "####." + ext, j),
+          accumcl::read_image_into(accumcl::frame_path(o.dir + stem + "####." + ext, j),
                                    [&](const accumcl::ImageSpec&, std::size_t) { return static_cast<void*>(buf.data()); });
       };
       // Wall time with OpenImageIO's own threads as they are by default (its
@@ -408,8 +437,8 @@ int main(int argc, char** argv) {
       const Stat oiio = time_runs(reps, read_all);
       const double cpu = (cpu_seconds() - c0) / ((reps + 1) * n);
       decode.push_back({"OpenImageIO read_image_into, one caller, " + tag, {oiio.min / n, oiio.median / n}, cpu});
-      if (have_ffmpeg) {
-        const std::string ff = "ffmpeg -nostdin -v error -framerate 480 -start_number 0 -i '" + dir + stem + "%04d." +
+      if (job.have_ffmpeg) {
+        const std::string ff = "ffmpeg -nostdin -v error -framerate 480 -start_number 0 -i '" + o.dir + stem + "%04d." +
                                ext + "' -f null -";
         double k0 = child_cpu_seconds();
         const Stat one = time_runs(reps, [&] { run_or_die("ffmpeg -threads 1" + ff.substr(6)); });
@@ -421,69 +450,77 @@ int main(int argc, char** argv) {
                           {any.min / n, any.median / n}, (child_cpu_seconds() - k0) / ((reps + 1) * n)});
       }
     }
-  if (!decode.empty()) {
-    std::printf("\n| decoding alone | wall ms per frame, min | median | CPU ms per frame (all threads) |\n"
-                "| --- | --- | --- | --- |\n");
-    for (const DecodeRow& r : decode)
-      std::printf("| %s | %.1f | %.1f | %.1f |\n", r.what.c_str(), 1e3 * r.s.min, 1e3 * r.s.median, 1e3 * r.cpu);
-  }
-  if (!mix_table) {
-    if (!keep) {
-      for (const auto& e : fs::directory_iterator(dir)) {
-        const std::string n = e.path().filename().string();
-        if (n.rfind("ac.", 0) == 0 || n.rfind("ff.", 0) == 0) fs::remove(e.path());
-      }
-    }
-    return 0;
-  }
+  if (decode.empty()) return;
+  std::printf("\n| decoding alone | wall ms per frame, min | median | CPU ms per frame (all threads) |\n"
+              "| --- | --- | --- | --- |\n");
+  for (const DecodeRow& r : decode)
+    std::printf("| %s | %.1f | %.1f | %.1f |\n", r.what.c_str(), 1e3 * r.s.min, 1e3 * r.s.median, 1e3 * r.cpu);
+}
 
-  // The mix alone.
-  const accumcl::Device device = accumcl::Device::open();
-  std::vector<Image> src;
-  for (int j = 0; j < taps; ++j) src.push_back(accumcl::read_image(accumcl::frame_path(dir + "/in.####.exr", ratio + j - half)));
-  const std::size_t elems = src[0].pixels.size();
-  // The same frames as resample holds them: page-aligned host memory wrapped
-  // in CL_MEM_USE_HOST_PTR buffers, floats (from the EXR files) and bytes
-  // (from the PNG files, read_image_into).
+// The 39 frames of one output as resample holds them: page-aligned host
+// memory wrapped in CL_MEM_USE_HOST_PTR buffers, floats (from the EXR files)
+// and bytes (from the PNG files, read_image_into); and the taps' weights.
+struct MixFrames {
   struct Aligned {
     void* p = nullptr;
     explicit Aligned(std::size_t bytes) : p(std::aligned_alloc(4096, (bytes + 4095) / 4096 * 4096)) {}
     ~Aligned() { std::free(p); }
   };
+  std::vector<Image> src;
+  std::size_t elems = 0;
   std::vector<std::unique_ptr<Aligned>> host_f, host_u8;
   std::vector<cl::Buffer> dev_f, dev_u8;
-  for (int j = 0; j < taps; ++j) {
-    host_f.push_back(std::make_unique<Aligned>(elems * 4));
-    std::memcpy(host_f.back()->p, src[j].pixels.data(), elems * 4);
-    dev_f.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems * 4, host_f.back()->p);
-    host_u8.push_back(std::make_unique<Aligned>(elems));
-    accumcl::read_image_into(accumcl::frame_path(dir + "/in.####.png", ratio + j - half),
-                             [&](const accumcl::ImageSpec&, std::size_t) { return host_u8.back()->p; });
-    dev_u8.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems, host_u8.back()->p);
-  }
   std::vector<float> w;
-  double wsum = 0;
-  for (int d = -half; d <= half; ++d) wsum += ratio - std::abs(d);
-  for (int d = -half; d <= half; ++d) w.push_back(static_cast<float>((ratio - std::abs(d)) / wsum));
+
+  MixFrames(const accumcl::Device& device, const std::string& dir) {
+    const int taps = Job::taps, half = Job::half, ratio = Job::ratio;
+    for (int j = 0; j < taps; ++j)
+      src.push_back(accumcl::read_image(accumcl::frame_path(dir + "/in.####.exr", ratio + j - half)));
+    elems = src[0].pixels.size();
+    for (int j = 0; j < taps; ++j) {
+      host_f.push_back(std::make_unique<Aligned>(elems * 4));
+      std::memcpy(host_f.back()->p, src[j].pixels.data(), elems * 4);
+      dev_f.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems * 4, host_f.back()->p);
+      host_u8.push_back(std::make_unique<Aligned>(elems));
+      accumcl::read_image_into(accumcl::frame_path(dir + "/in.####.png", ratio + j - half),
+                               [&](const accumcl::ImageSpec&, std::size_t) { return host_u8.back()->p; });
+      dev_u8.emplace_back(device.context(), CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, elems, host_u8.back()->p);
+    }
+    double wsum = 0;
+    for (int d = -half; d <= half; ++d) wsum += ratio - std::abs(d);
+    for (int d = -half; d <= half; ++d) w.push_back(static_cast<float>((ratio - std::abs(d)) / wsum));
+  }
+};
+
+struct MixTimes {
+  Stat mix_f, mix_u8, many_f, many_u8, mix_old, upload, kernel;
+};
+
+// The mix through AccumBuffer: as resample mixes now (up to 8 taps per
+// launch), one launch per tap, as it mixed before (upload + ACCUM), the
+// uploads alone and the ACCUM kernels alone (OpenCL event time).
+MixTimes time_device_mix(const accumcl::Device& device, const MixFrames& m, int size, int reps) {
+  const int taps = Job::taps;
   accumcl::AccumConfig cfg;
   cfg.width = size;
   cfg.height = size;
   cfg.channels = 3;
   accumcl::AccumBuffer acc(device, cfg);
   Image result;
-  const Stat mix_f = time_runs(reps + 2, [&] {
-    acc.clear(0.0f);
-    for (int j = 0; j < taps; ++j) acc.accum_from(dev_f[j], w[j]);
-    acc.ret(1.0f);
-    result = acc.download_color();
-  });
-  const Stat mix_u8 = time_runs(reps + 2, [&] {
-    acc.clear(0.0f);
-    for (int j = 0; j < taps; ++j) acc.accum_from_unorm8(dev_u8[j], w[j]);
-    acc.ret(1.0f);
-    result = acc.download_color();
-  });
-  // As resample mixes now: up to 8 taps per launch (accum_from_many).
+  MixTimes t;
+  const auto one_per_tap = [&](const std::vector<cl::Buffer>& frames_dev, bool unorm8) {
+    return time_runs(reps + 2, [&] {
+      acc.clear(0.0f);
+      for (int j = 0; j < taps; ++j) {
+        if (unorm8) acc.accum_from_unorm8(frames_dev[j], m.w[j]);
+        else acc.accum_from(frames_dev[j], m.w[j]);
+      }
+      acc.ret(1.0f);
+      result = acc.download_color();
+    });
+  };
+  t.mix_f = one_per_tap(m.dev_f, false);
+  t.mix_u8 = one_per_tap(m.dev_u8, true);
   const auto mix_many = [&](const std::vector<cl::Buffer>& frames_dev, bool unorm8) {
     return time_runs(reps + 2, [&] {
       acc.clear(0.0f);
@@ -491,68 +528,76 @@ int main(int argc, char** argv) {
         const int n = std::min(8, taps - j);
         const cl::Buffer* p[8];
         for (int k = 0; k < n; ++k) p[k] = &frames_dev[j + k];
-        acc.accum_from_many(p, w.data() + j, n, unorm8);
+        acc.accum_from_many(p, m.w.data() + j, n, unorm8);
       }
       acc.ret(1.0f);
       result = acc.download_color();
     });
   };
-  const Stat many_f = mix_many(dev_f, false), many_u8 = mix_many(dev_u8, true);
-  const Stat mix_old = time_runs(reps + 2, [&] {
+  t.many_f = mix_many(m.dev_f, false);
+  t.many_u8 = mix_many(m.dev_u8, true);
+  t.mix_old = time_runs(reps + 2, [&] {
     acc.clear(0.0f);
     for (int j = 0; j < taps; ++j) {
-      acc.upload_color(src[j]);
-      acc.accum(w[j]);
+      acc.upload_color(m.src[j]);
+      acc.accum(m.w[j]);
     }
     acc.ret(1.0f);
     result = acc.download_color();
   });
-  const Stat upload = time_runs(reps + 2, [&] {
-    for (int j = 0; j < taps; ++j) acc.upload_color(src[j]);
+  t.upload = time_runs(reps + 2, [&] {
+    for (int j = 0; j < taps; ++j) acc.upload_color(m.src[j]);
     acc.finish();
   });
-  acc.upload_color(src[half]);
+  acc.upload_color(m.src[Job::half]);
   std::vector<double> kernel_t;
   for (int r = 0; r < reps + 3; ++r) {
     double total = 0;
     for (int j = 0; j < taps; ++j) {
-      cl::Event e = acc.enqueue_accum(w[j]);
+      cl::Event e = acc.enqueue_accum(m.w[j]);
       e.wait();
       total += 1e-9 * static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
                                           e.getProfilingInfo<CL_PROFILING_COMMAND_START>());
     }
     if (r > 0) kernel_t.push_back(total);
   }
-  const Stat kernel = stats(kernel_t);
+  t.kernel = stats(kernel_t);
+  return t;
+}
 
+// The mix alone, on the device and in the two-thread C++ loops beside it.
+void mix_table(const Options& o) {
+  const int taps = Job::taps, reps = o.reps;
+  const accumcl::Device device = accumcl::Device::open();
+  const MixFrames m(device, o.dir);
+  const MixTimes t = time_device_mix(device, m, o.size, reps);
   std::vector<const float*> ptrs;
-  for (const Image& s : src) ptrs.push_back(s.pixels.data());
+  for (const Image& s : m.src) ptrs.push_back(s.pixels.data());
   std::vector<const std::uint8_t*> ptrs_u8;
-  for (const auto& h : host_u8) ptrs_u8.push_back(static_cast<const std::uint8_t*>(h->p));
-  std::vector<float> host_acc(elems, 0.0f);
+  for (const auto& h : m.host_u8) ptrs_u8.push_back(static_cast<const std::uint8_t*>(h->p));
+  std::vector<float> host_acc(m.elems, 0.0f);
   std::vector<double> loop_t, loop_u8_t;
   for (int r = 0; r < reps + 3; ++r) {
-    const double t = cpp_loop_seconds(host_acc, ptrs, w);
-    if (r > 0) loop_t.push_back(t);
-    const double t8 = cpp_loop_seconds(host_acc, ptrs_u8, w);
+    const double lt = cpp_loop_seconds(host_acc, ptrs, m.w);
+    if (r > 0) loop_t.push_back(lt);
+    const double t8 = cpp_loop_seconds(host_acc, ptrs_u8, m.w);
     if (r > 0) loop_u8_t.push_back(t8);
   }
   const Stat loop = stats(loop_t), loop_u8 = stats(loop_u8_t);
   std::vector<float> big_src(std::size_t{4096} * 4096 * 4, 0.5f), big_acc(big_src.size(), 0.0f);
   std::vector<double> big_t;
   for (int r = 0; r < reps + 3; ++r) {
-    const double t = cpp_loop_seconds(big_acc, std::vector<const float*>{big_src.data()}, {0.25f});
-    if (r > 0) big_t.push_back(t);
+    const double bt = cpp_loop_seconds(big_acc, std::vector<const float*>{big_src.data()}, {0.25f});
+    if (r > 0) big_t.push_back(bt);
   }
   const Stat big = stats(big_t);
 
-  const double bytes_f = static_cast<double>(elems) * 12.0 * taps;  // per output frame
-  const double bytes_u8 = static_cast<double>(elems) * 9.0 * taps;
+  const double bytes_f = static_cast<double>(m.elems) * 12.0 * taps;  // per output frame
+  const double bytes_u8 = static_cast<double>(m.elems) * 9.0 * taps;
   auto gbs = [](double bytes, double s) { return bytes / s / 1e9; };
   const double loop_gbs = gbs(bytes_f, loop.min);
   const double loop_u8_gbs = gbs(bytes_u8, loop_u8.min);
   const double big_gbs = gbs(static_cast<double>(big_src.size()) * 12.0, big.min);
-
   std::printf("\n| mix of one output frame (%d taps; bytes counted per element and tap: 12 from floats, 9 from bytes) "
               "| min ms | median ms | GB/s (min) | of the C++ loop, same frames and source type | of the C++ loop, 4096^2x4 |\n"
               "| --- | --- | --- | --- | --- | --- |\n",
@@ -561,24 +606,51 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.1f | %.1f | %.1f | %.0f%% | %.0f%% |\n", what, 1e3 * s.min, 1e3 * s.median,
                 gbs(bytes, s.min), 100.0 * gbs(bytes, s.min) / ref_gbs, 100.0 * gbs(bytes, s.min) / big_gbs);
   };
-  row("resample's mix now, float frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", many_f,
+  row("resample's mix now, float frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", t.many_f,
       bytes_f, loop_gbs);
-  row("resample's mix now, 8-bit frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", many_u8,
+  row("resample's mix now, 8-bit frames: CLEAR, 5 x accum_from_many (8 taps a launch), RETURN, download", t.many_u8,
       bytes_u8, loop_u8_gbs);
-  row("one launch per tap, float frames: CLEAR, 39 x accum_from, RETURN, download", mix_f, bytes_f, loop_gbs);
-  row("one launch per tap, 8-bit frames: CLEAR, 39 x accum_from_unorm8, RETURN, download", mix_u8, bytes_u8, loop_u8_gbs);
-  row("before: CLEAR, 39 x (upload_color + ACCUM), RETURN, download", mix_old, bytes_f, loop_gbs);
-  row("ACCUM kernels alone (event time; one colour buffer, cache-resident)", kernel, bytes_f, loop_gbs);
-  row("uploads alone (upload_color: clEnqueueWriteBuffer)", upload, bytes_f, loop_gbs);
+  row("one launch per tap, float frames: CLEAR, 39 x accum_from, RETURN, download", t.mix_f, bytes_f, loop_gbs);
+  row("one launch per tap, 8-bit frames: CLEAR, 39 x accum_from_unorm8, RETURN, download", t.mix_u8, bytes_u8,
+      loop_u8_gbs);
+  row("before: CLEAR, 39 x (upload_color + ACCUM), RETURN, download", t.mix_old, bytes_f, loop_gbs);
+  row("ACCUM kernels alone (event time; one colour buffer, cache-resident)", t.kernel, bytes_f, loop_gbs);
+  row("uploads alone (upload_color: clEnqueueWriteBuffer)", t.upload, bytes_f, loop_gbs);
   row("two-thread C++ loop, same 39 float frames", loop, bytes_f, loop_gbs);
   row("two-thread C++ loop, same 39 8-bit frames (k * (1/255.f))", loop_u8, bytes_u8, loop_u8_gbs);
   std::printf("| two-thread C++ loop, one 4096^2x4 buffer (bench_accum's) | %.1f | %.1f | %.1f | | 100%% |\n",
               1e3 * big.min, 1e3 * big.median, big_gbs);
-  if (!keep) {
-    for (const auto& e : fs::directory_iterator(dir)) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind("ac.", 0) == 0 || n.rfind("ff.", 0) == 0) fs::remove(e.path());
-    }
+}
+
+void remove_outputs(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("ac.", 0) == 0 || n.rfind("ff.", 0) == 0) fs::remove(e.path());
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  int status = 0;
+  if (!parse_options(argc, argv, o, status)) return status;
+  fs::create_directories(o.dir);
+  const Job job(o);
+  std::printf("bench_resample: %dx%d RGB, %d input frames at 480 fps -> %d output frames at 24 fps, "
+              "triangle (%d taps), %d runs of each command in turn after a warm-up, files in %s\n"
+              "load average at the start: %s (%u hardware threads)\n",
+              o.size, o.size, job.frames, o.outputs, Job::taps, o.reps, o.dir.c_str(), load_average().c_str(),
+              std::thread::hardware_concurrency());
+  prepare_inputs(o, job);
+  std::vector<Row> e2e = end_to_end_rows(o, job), startup = startup_rows(o, job);
+  run_rounds(e2e, o.reps);
+  run_rounds(startup, std::max(o.reps, 5));
+  check_against_ffmpeg(o, job);
+  print_end_to_end(o, e2e);
+  print_startup(startup);
+  if (o.decode_table) decode_table(o, job);
+  if (o.mix_table) mix_table(o);
+  if (!o.keep) remove_outputs(o.dir);
   return 0;
 }

@@ -7,6 +7,7 @@
 // stack on "%000...0d" with tens of thousands of digits).
 #include "fuzz_common.hpp"
 
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 
 #include <cstring>

@@ -23,7 +23,7 @@
 #include "accumcl/filter.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator.hpp"
-#include "accumcl/rasterizer.hpp"
+#include "accumcl/pass_renderer.hpp"
 #include "accumcl/schedule.hpp"
 #include "accumcl/tile_bounds.hpp"
 
@@ -68,7 +68,7 @@ class AdaptiveIntegrator final : public Integrator {
   // `schedule` gives each frame's schedule of max_samples passes (Sobol'
   // points, any weighting); `buffer` must be fp64 accumulation of an fp32
   // colour buffer (std::invalid_argument otherwise). Both must outlive it.
-  AdaptiveIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+  AdaptiveIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
                      ScheduleOf schedule, AutoSamples samples);
 
   void enqueue(std::int64_t frame) override;
@@ -86,12 +86,12 @@ class AdaptiveIntegrator final : public Integrator {
   const std::vector<std::int64_t>& tile_passes() const { return tile_passes_; }
   Image tile_pass_image() const;
   std::vector<Image> side_images() const override { return {tile_pass_image()}; }
-  const Rasterizer* rasterizer() const override { return &rasterizer_; }
+  const PassRenderer* pass_renderer() const override { return &rasterizer_; }
 
  private:
-  std::unique_ptr<Rasterizer> own_rasterizer_;
+  std::unique_ptr<PassRenderer> own_rasterizer_;
   std::unique_ptr<AccumBuffer> own_buffer_;
-  Rasterizer& rasterizer_;
+  PassRenderer& rasterizer_;
   AccumBuffer& buffer_;
   ScheduleOf schedule_;
   AutoSamples samples_;

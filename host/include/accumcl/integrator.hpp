@@ -11,7 +11,7 @@
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/accum_target.hpp"
 #include "accumcl/image_io.hpp"
-#include "accumcl/rasterizer.hpp"
+#include "accumcl/pass_renderer.hpp"
 #include "accumcl/rect.hpp"
 #include "accumcl/render_stats.hpp"
 #include "accumcl/schedule.hpp"
@@ -55,9 +55,9 @@ class Integrator {
   // What the last frame leaves beside it (IntegratorKind::side_images, in
   // that order): --samples auto's passes per tile.
   virtual std::vector<Image> side_images() const { return {}; }
-  // The rasterizer a pass path draws with (benchmarks run its kernels); null
-  // for the integrators that have none.
-  virtual const Rasterizer* rasterizer() const { return nullptr; }
+  // The pass renderer a pass path draws with (benchmarks run its kernels);
+  // null for the integrators that have none.
+  virtual const PassRenderer* pass_renderer() const { return nullptr; }
 };
 
 // The multi-pass path enqueues a frame's passes kPassChunk at a time: the
@@ -73,9 +73,9 @@ class PassIntegrator final : public Integrator {
   // Draws with `rasterizer` into the accumulation buffer or the T-buffer,
   // which it owns. `cull` false: every pass rasterizes every pixel and
   // object (--full).
-  PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
+  PassIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
                  ScheduleOf schedule, bool fused, bool cull = true);
-  PassIntegrator(std::unique_ptr<Rasterizer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
+  PassIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<TBuffer> tbuffer,
                  ScheduleOf schedule, bool fused, bool cull = true);
 
   void enqueue(std::int64_t frame) override;
@@ -90,13 +90,13 @@ class PassIntegrator final : public Integrator {
   // With an accumulation buffer (the T-buffer keeps no sum: std::logic_error).
   std::vector<std::uint8_t> accumulate_part(std::int64_t frame, std::size_t begin, std::size_t end) override;
   Image return_sum(const std::vector<std::uint8_t>& raw) override;
-  const Rasterizer* rasterizer() const override { return &rasterizer_; }
+  const PassRenderer* pass_renderer() const override { return &rasterizer_; }
 
  private:
-  std::unique_ptr<Rasterizer> own_rasterizer_;
+  std::unique_ptr<PassRenderer> own_rasterizer_;
   AccumBuffer* accum_ = nullptr;  // the target when it is an accumulation buffer
   std::unique_ptr<AccumTarget> own_target_;
-  Rasterizer& rasterizer_;
+  PassRenderer& rasterizer_;
   AccumTarget& target_;
   ScheduleOf schedule_;
   bool fused_ = false;

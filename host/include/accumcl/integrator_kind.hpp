@@ -69,6 +69,10 @@ class IntegratorKind {
   // options' own notes.
   std::vector<std::string> option_notes(const std::function<bool(const std::string&)>& given,
                                         const std::vector<std::string>& schedule_notes) const;
+  // The kind's defaults for the options the user did not give (`given` says
+  // which were): --samples auto's nested Sobol' points, equal weights and
+  // fp64 sums. For the command, before the Renderer.
+  virtual void defaults(RenderOptions&, const std::function<bool(const std::string&)>& /*given*/) const {}
   // Sets what the kind decides itself in the options (the pass count of
   // --samples auto) before check().
   virtual void resolve(RenderOptions&) const {}

@@ -1,11 +1,13 @@
-// The rasterizer (kernels/raster.cl) and its host side: the spatial filter's
-// per-pixel sample pattern, the per-pass object records, and the kernels that
-// draw one pass into a colour buffer or every pass of a frame at once.
+// The rasterizer (kernels/raster.cl) and its host side: the 2D scenes' pass
+// renderer (accumcl/pass_renderer.hpp): the per-pass object records, and the
+// kernels that draw one pass into a colour buffer or every pass of a frame
+// at once, with the spatial filter's per-pixel sample pattern.
 #pragma once
 
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/pass_renderer.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
 #include "accumcl/tile_bounds.hpp"
@@ -15,22 +17,6 @@
 #include <vector>
 
 namespace accumcl {
-
-// One spatial sample: offset from the pixel centre (px) and weight.
-struct SpatialSample {
-  double dx = 0;
-  double dy = 0;
-  double weight = 0;
-};
-
-// The per-pixel pattern of `samples` points of a separable spatial filter
-// h(x)h(y): the centred Hammersley (0,2)-net u_i = ((i+0.5)/S, phi_2(i) + 0.5/S)
-// (phi_2 the base-2 radical inverse), mapped per axis through the inverse CDF
-// of |h|; weights s_i / sum s_j with s_i the sign of h(dx) h(dy), so that they
-// sum to 1. Each axis sees S distinct offsets. A null filter or the comb gives
-// one sample at the centre. Throws InputError for samples < 1 or when the
-// signed weights cancel.
-std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples);
 
 // One record per object (accumcl/object_records.h), the object's state at
 // absolute time `time` (frames), as the kernels read it. Positions, angles and
@@ -43,17 +29,8 @@ std::vector<MotionRecord> pack_motion(const Scene& scene, double time);
 // The points and texels the records point into (once per scene).
 RecordData pack_object_data(const Scene& scene);
 
-// Tiles of a frame on the device (a culled frame, accumcl/tile_bounds.hpp):
-// `count` tile numbers (int32) in `tiles`, tiles of tile_size px, `cols`
-// across the frame.
-struct TileSet {
-  const cl::Buffer* tiles = nullptr;
-  int count = 0;
-  int tile_size = 0;
-  int cols = 0;
-};
 
-class Rasterizer {
+class Rasterizer final : public PassRenderer {
  public:
   // `config` gives the colour format, the channels and (for the fused
   // kernel) the accumulation format; its width and height are the buffers'
@@ -65,8 +42,8 @@ class Rasterizer {
   Rasterizer(const Device& device, const Scene& scene, const AccumConfig& config,
              double rolling_shutter = 0);
 
-  const Scene& scene() const { return scene_; }
-  int channels() const { return config_.channels; }
+  const Scene& scene() const override { return scene_; }
+  int channels() const override { return config_.channels; }
   double rolling_shutter() const { return rolling_shutter_; }
   const AccumConfig& config() const { return config_; }
 
@@ -76,41 +53,43 @@ class Rasterizer {
   // width; each pixel is sampled at its frame coordinates, so a tile's
   // pixels equal the untiled frame's. Throws std::invalid_argument when it
   // does not fit.
-  void set_region(const Rect& region);
-  const Rect& region() const { return region_; }
+  void set_region(const Rect& region) override;
+  const Rect& region() const override { return region_; }
 
-  void set_pattern(const std::vector<SpatialSample>& pattern);
+  void set_pattern(const std::vector<SpatialSample>& pattern) override;
   // The passes of output frame `frame` (absolute time frame + t_i, offsets
   // dx_i, dy_i); uploads one set of object records per pass.
-  void set_passes(std::int64_t frame, std::span<const Pass> passes);
+  void set_passes(std::int64_t frame, std::span<const Pass> passes) override;
   int num_passes() const { return num_passes_; }
 
   // Enqueues pass `pass` into `color` (width*height*channels, of the colour
   // format given at construction).
-  void rasterize(int pass, const cl::Buffer& color);
+  void rasterize(int pass, const cl::Buffer& color) override;
   // Enqueues the fused kernel a target binds: for an AccumBuffer CLEAR 0,
   // ACCUM w_i of every pass, RETURN 1; for a TBuffer every pass quantised to
   // 8 bits and the scan-out average of them; into the target's buffers.
-  void fused(const FusedBinding& target);
+  void fused(const FusedBinding& target) override;
 
   // Culling (accumcl/tile_bounds.hpp). The largest distance of a pattern
   // sample from its pixel's centre (px), for plan_tile_bounds.
   double sample_reach() const { return sample_reach_; }
   // Uploads the tile bounds of the frame whose passes were set last,
   // planned over region() (plan_tile_bounds with it).
-  void set_tiles(const TileBounds& bounds);
-  TileSet still_tiles() const { return tile_set(still_, bounds_still_); }
-  TileSet active_tiles() const { return tile_set(active_, bounds_active_); }
+  void set_tiles(const TileBounds& bounds) override;
+  // plan_tile_bounds over region() with sample_reach() and the rolling shutter.
+  TileBounds tile_bounds(std::int64_t frame, std::span<const Pass> passes) const override;
+  TileSet still_tiles() const override { return tile_set(still_, bounds_still_); }
+  TileSet active_tiles() const override { return tile_set(active_, bounds_active_); }
   // rasterize() over `tiles` only, each object where the bounds list it.
-  void rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color);
+  void rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) override;
   // fused() with the bounds: each tile's listed objects only, a still tile
   // rasterized once.
-  void fused_tiles(const FusedBinding& target);
+  void fused_tiles(const FusedBinding& target) override;
   // --samples auto (accumcl/adaptive.hpp): over `tiles` (a list of the
   // bounds set last), every pass set ACCUMulated with its weight onto what
   // `accum` (an accumulation buffer of config()'s format) holds: no CLEAR,
   // no RETURN (kernels/raster_refine.cl).
-  void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum);
+  void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) override;
 
   // Sets arguments 0..14 of a kernel with raster()'s leading signature (any
   // kernel of kernel_files(), e.g. the benchmark's raster_only)

@@ -1,14 +1,24 @@
 // The renderer: scene + temporal filter + schedule + spatial filter +
-// accumulation buffer -> frames. A frame's way: make_schedule -> per pass,
-// rasterize into the colour buffer and ACCUM it with the pass weight ->
-// RETURN 1 -> the image (the faithful multi-pass emulation), or the fused
-// kernel that does the same arithmetic in one launch (--fused).
+// buffers -> frames, through the integrator kind the options select
+// (accumcl/integrator_kind.hpp):
+// - passes (the emulated hardware): make_schedule -> per pass, draw into the
+//   colour buffer (accumcl/pass_renderer.hpp) and ACCUM it with the pass
+//   weight -> RETURN 1 (multi-pass); the same arithmetic in one launch
+//   (--fused); or the T-buffer's M sub-buffers averaged at scan-out
+//   (--hardware tbuffer:M). Culled per 16 x 16 tile unless --full.
+// - exact: the N = infinity limit per spatial sample (accumcl/exact.hpp).
+// - auto (--samples auto): nested passes per tile until a tolerance
+//   (accumcl/adaptive.hpp).
+// A frame whose buffers do not fit is drawn in bands of rows
+// (accumcl/bands.hpp), the same frame bit for bit; --split passes cuts a
+// frame's schedule into blocks for MPI ranks (accumulate_part, return_parts).
 #pragma once
 
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/adaptive.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator.hpp"
 #include "accumcl/integrator_kind.hpp"
@@ -51,8 +61,10 @@ inline constexpr int kDefaultSpatialSamples = 16;
 
 struct RenderOptions {
   std::shared_ptr<const Filter> filter;   // temporal; null: the comb
-  ScheduleOptions schedule;               // its `spatial` is overwritten by `spatial` below
-  std::shared_ptr<const Filter> spatial;  // null: kDefaultSpatialFilter
+  // The schedule's options; its `spatial` is the spatial filter of every
+  // path (the per-pixel pattern, and --joint's offsets), null for
+  // kDefaultSpatialFilter.
+  ScheduleOptions schedule;
   int spatial_samples = kDefaultSpatialSamples;  // per pixel; 1 with --joint
   // Colour and accumulation formats; width and height come from the scene,
   // channels = 0 means the scene's (1 for grey scenes, else 3).
@@ -137,7 +149,7 @@ class Renderer {
   const IntegratorKind& kind() const { return *kind_; }
   // The rasterizer with the last frame's passes (benchmarks run its kernels);
   // null for a kind without one (--integrate exact).
-  const Rasterizer* rasterizer() const { return inner_->rasterizer(); }
+  const Rasterizer* rasterizer() const { return dynamic_cast<const Rasterizer*>(inner_->pass_renderer()); }
   // The integrator (over the bands, when there are several).
   const Integrator& integrator() const { return *integrator_; }
   // The adaptive integrator with --samples auto, else null.

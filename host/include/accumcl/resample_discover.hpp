@@ -2,6 +2,7 @@
 // exist on disk. docs/resample.md, "Which frames".
 #pragma once
 
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample_plan.hpp"
 

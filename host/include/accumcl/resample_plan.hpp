@@ -12,6 +12,7 @@
 #pragma once
 
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/schedule.hpp"
 

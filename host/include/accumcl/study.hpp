@@ -10,6 +10,7 @@
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/renderer.hpp"
 #include "accumcl/scene.hpp"

@@ -19,6 +19,13 @@ class AutoKind final : public IntegratorKind {
  public:
   std::string name() const override { return "auto"; }
   bool has_passes() const override { return true; }
+  // A speed mode with its own defaults: nested Sobol' points, equal
+  // weights, fp64 sums of an fp32 colour buffer (docs/render.md).
+  void defaults(RenderOptions& o, const std::function<bool(const std::string&)>& given) const override {
+    if (!given("--points")) o.schedule.points = PointSet::Sobol;
+    if (!given("--weighting")) o.schedule.weighting = Weighting::Importance;
+    if (!given("--accum")) o.accum.accum = AccumFormat::Fp64;
+  }
   // The schedule holds the most passes a tile may take.
   void resolve(RenderOptions& o) const override {
     o.schedule.samples = o.filter->is_comb() ? 1 : o.auto_samples->max_samples;
@@ -58,7 +65,7 @@ class AutoKind final : public IntegratorKind {
                      "split: use --split frames");
   }
   std::unique_ptr<Integrator> create(const IntegratorSetup& s) const override {
-    auto rasterizer = std::make_unique<Rasterizer>(s.device, s.scene, s.band, s.options.rolling_shutter);
+    auto rasterizer = make_pass_renderer(s.device, s.scene, s.band, s.options.rolling_shutter);
     rasterizer->set_pattern(s.pattern);
     return std::make_unique<AdaptiveIntegrator>(std::move(rasterizer), std::make_unique<AccumBuffer>(s.device, s.band),
                                                 s.schedule, *s.options.auto_samples);

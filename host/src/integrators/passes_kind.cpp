@@ -38,7 +38,7 @@ class PassesKind final : public IntegratorKind {
   }
   std::unique_ptr<Integrator> create(const IntegratorSetup& s) const override {
     const RenderOptions& o = s.options;
-    auto rasterizer = std::make_unique<Rasterizer>(s.device, s.scene, s.band, o.rolling_shutter);
+    auto rasterizer = make_pass_renderer(s.device, s.scene, s.band, o.rolling_shutter);
     rasterizer->set_pattern(s.pattern);
     if (o.hardware.kind == Hardware::Kind::TBuffer)
       return std::make_unique<PassIntegrator>(std::move(rasterizer),

@@ -3,6 +3,7 @@
 #include "object_math.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace accumcl {
 using namespace objects;
@@ -20,6 +21,17 @@ Fence Fence::parse(const ObjectFields& f, Vec2& position) {
 
 double Fence::min_period(int width, int height) {
   return std::ldexp(1.0, std::ilogb(double(width) + double(height)) - 23 + 8);
+}
+
+SceneCheck Fence::check_in_scene(int width, int height) const {
+  const double min = min_period(width, height);
+  if (period >= min) return {};
+  char what[200];
+  std::snprintf(what, sizeof what,
+                "a period of %.3g px is finer than the renderer resolves in a %dx%d scene "
+                "(at least %.3g px; its slat test runs in fp32)",
+                period, width, height, min);
+  return {"period", what};
 }
 
 bool Fence::coloured(const std::array<float, 3>& color) const { return !grey(color); }

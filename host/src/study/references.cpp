@@ -159,7 +159,7 @@ Image ReferenceCache::render(const std::shared_ptr<const Filter>& filter, std::i
              const std::int64_t* sobol_samples) {
   RenderOptions o;
   o.filter = filter;
-  o.spatial = spatial();
+  o.schedule.spatial = spatial();
   o.spatial_samples = plan_.spatial_samples;
   o.schedule.shutter_offset = plan_.shutter_offset;
   if (sobol_samples) {

@@ -296,7 +296,7 @@ std::vector<std::unique_ptr<Renderer>> StudyRun::renderers_of(const Setting& s) 
     o.schedule.points = s.points;
     o.schedule.seed = seed.value_or(0);
     o.schedule.shutter_offset = plan_.shutter_offset;
-    o.spatial = plan_.spatial;
+    o.schedule.spatial = plan_.spatial;
     o.spatial_samples = plan_.spatial_samples;
     o.accum.accum = s.accum;
     o.hardware = s.hardware;

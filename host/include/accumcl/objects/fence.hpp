@@ -24,6 +24,8 @@ struct Fence {
   // of 0.93 for a half-duty fence (1e-6 px) or nothing (1e-46); the loader
   // refuses it (docs/reliability.md).
   static double min_period(int width, int height);
+  // A period finer than min_period, refused at "period".
+  SceneCheck check_in_scene(int width, int height) const;
   bool coloured(const std::array<float, 3>& color) const;
   void append_data(RecordData&) const {}
   void pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const;

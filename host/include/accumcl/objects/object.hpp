@@ -14,6 +14,9 @@
 //   void pack_exact(ExactObject& r, ExactScene& scene) const;  exact integration's record
 //                                                       (reach: the bounds' farthest corner, unless it sets less)
 //   Box bounds() const;                                 where it can cover anything (tile culling)
+// and, where a bound needs the scene's size (the loader calls it when the
+// type has it, no other type writes one),
+//   SceneCheck check_in_scene(int width, int height) const;
 // implemented in host/src/objects/NAME.cpp, plus its kernel function in
 // kernels/objects/NAME.cl. docs/architecture.md has the whole list.
 #pragma once
@@ -36,6 +39,13 @@ struct ExactScene {
   std::vector<double> points;  // (x, y) pairs
   std::vector<float> texels;
   double background[3] = {0, 0, 0};
+};
+
+// A type's refusal that needs the whole scene: the key at fault and why;
+// an empty `what` when there is none.
+struct SceneCheck {
+  std::string key;
+  std::string what;
 };
 
 struct Vec2 {
