@@ -361,7 +361,7 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
           [&](const auto& shape) {
             if constexpr (requires { shape.check_in_scene(s.width, s.height); }) {
               const SceneCheck c = shape.check_in_scene(s.width, s.height);
-              if (!c.what.empty()) Node(objs.value()[i], "objects[" + std::to_string(i) + "]").at(c.key).fail(c.what);
+              if (!c.what.empty()) Node(objs.value()[i], "objects[" + std::to_string(i) + "]").at(c.key.c_str()).fail(c.what);
             }
           },
           s.objects[i].shape);
