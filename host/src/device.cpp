@@ -1,5 +1,7 @@
 #include "accumcl/device.hpp"
 
+#include "hash.hpp"
+
 #include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
 
@@ -308,19 +310,8 @@ cl::Program Device::build_source(const std::string& source, const std::string& o
 
 namespace {
 
-std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 14695981039346656037ull) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex64(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
+using hash::fnv1a;
+std::string hex64(std::uint64_t v) { return hash::hex16(v); }
 
 constexpr std::string_view kCacheMagic = "accumcl program binary 1\n";
 

@@ -34,26 +34,6 @@ const std::vector<std::string>& csv_columns() {
   return c;
 }
 
-namespace internal {
-
-std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h) {
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex16(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
-std::string fnv1a_hex(std::string_view text) { return hex16(fnv1a(text)); }
-
-}  // namespace internal
-
 namespace {
 
 std::string quoted(const std::string& s) {

@@ -6,6 +6,8 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/study.hpp"
 
+#include "../hash.hpp"
+
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -16,10 +18,10 @@
 
 namespace accumcl::study::internal {
 
-// FNV-1a, 64 bits, and its 16 hex digits.
-std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h = 14695981039346656037ull);
-std::string hex16(std::uint64_t h);
-std::string fnv1a_hex(std::string_view text);
+// FNV-1a, 64 bits, and its 16 hex digits (the library's hash.hpp).
+using hash::fnv1a;
+using hash::fnv1a_hex;
+using hash::hex16;
 
 // A file's bytes; InputError naming it when it cannot be read.
 std::string read_text(const std::string& path);
