@@ -45,7 +45,7 @@ inline SceneObject polygon(Vec2 centre, std::vector<Vec2> points, Motion motion 
 }
 
 inline SceneObject sprite(Vec2 centre, Image image, Motion motion = {}) {
-  return with_shape(Sprite{"", std::move(image)}, centre, motion);
+  return with_shape(ImageObject{"", std::move(image)}, centre, motion);
 }
 
 inline Scene scene(int width, int height, std::vector<SceneObject> objects,

@@ -81,8 +81,8 @@ TEST(Scene, ParsesEveryObjectType) {
   EXPECT_DOUBLE_EQ(p.as<Polygon>()->points[1].x, 4);  // relative to it
 
   const SceneObject& im = s.objects[4];
-  ASSERT_NE(im.as<Sprite>(), nullptr);
-  EXPECT_EQ(im.as<Sprite>()->image.width, 4);
+  ASSERT_NE(im.as<ImageObject>(), nullptr);
+  EXPECT_EQ(im.as<ImageObject>()->image.width, 4);
   EXPECT_DOUBLE_EQ(im.position.x, 22);  // the centre: corner + size / 2
   EXPECT_DOUBLE_EQ(im.position.y, 21);
 }

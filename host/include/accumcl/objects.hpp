@@ -4,8 +4,8 @@
 #pragma once
 
 #include "accumcl/objects/fence.hpp"
+#include "accumcl/objects/image.hpp"
 #include "accumcl/objects/polygon.hpp"
-#include "accumcl/objects/sprite.hpp"
 #include "accumcl/objects/star.hpp"
 #include "accumcl/objects/wheel.hpp"
 
@@ -16,7 +16,7 @@
 namespace accumcl {
 
 // In object_records.h id order.
-using Shape = std::variant<Fence, Star, Wheel, Polygon, Sprite>;
+using Shape = std::variant<Fence, Star, Wheel, Polygon, ImageObject>;
 
 namespace detail {
 template <std::size_t... I>

@@ -71,7 +71,7 @@ ReferenceCache::ReferenceCache(const Device& device, const Plan& plan, const Sce
     << file_lines("spatial", *spatial());
   const fs::path base = fs::path(plan.scene_path).parent_path();
   for (std::size_t i = 0; i < scene.objects.size(); ++i)
-    if (const Sprite* s = scene.objects[i].as<Sprite>()) {
+    if (const ImageObject* s = scene.objects[i].as<ImageObject>()) {
       const fs::path p = fs::path(s->path).is_relative() ? base / s->path : fs::path(s->path);
       k << file_line("objects[" + std::to_string(i) + "].path", p.string());
     }

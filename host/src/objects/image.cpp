@@ -1,4 +1,4 @@
-#include "accumcl/objects/sprite.hpp"
+#include "accumcl/objects/image.hpp"
 
 #include "object_math.hpp"
 
@@ -30,8 +30,8 @@ void check_finite(const Image& image, const std::string& path, const ObjectField
 
 }  // namespace
 
-Sprite Sprite::parse(const ObjectFields& f, Vec2& position) {
-  Sprite o;
+ImageObject ImageObject::parse(const ObjectFields& f, Vec2& position) {
+  ImageObject o;
   o.path = f.string("path");
   o.image = f.image("path");
   if (o.image.channels > 4) f.fail("path", "expected an image of 1 to 4 channels");
@@ -44,13 +44,13 @@ Sprite Sprite::parse(const ObjectFields& f, Vec2& position) {
   return o;
 }
 
-bool Sprite::coloured(const std::array<float, 3>&) const { return image.channels >= 3; }
+bool ImageObject::coloured(const std::array<float, 3>&) const { return image.channels >= 3; }
 
-void Sprite::append_data(RecordData& data) const {
+void ImageObject::append_data(RecordData& data) const {
   data.texels.insert(data.texels.end(), image.pixels.begin(), image.pixels.end());
 }
 
-void Sprite::pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const {
+void ImageObject::pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& r) const {
   ImageRecord& m = r.u.image;
   m.cx = static_cast<float>(pose.position.x);
   m.cy = static_cast<float>(pose.position.y);
@@ -63,7 +63,7 @@ void Sprite::pack(const ObjectPose& pose, RecordOffsets& offsets, ObjectRecord& 
   offsets.texel += static_cast<std::int32_t>(image.pixels.size());
 }
 
-Coverage Sprite::cover(double dx, double dy, double angle) const {
+Coverage ImageObject::cover(double dx, double dy, double angle) const {
   const double ca = std::cos(kTwoPi * angle), sa = std::sin(kTwoPi * angle);
   const double lx = dx * ca + dy * sa + 0.5 * image.width;
   const double ly = dy * ca - dx * sa + 0.5 * image.height;
@@ -82,7 +82,7 @@ Coverage Sprite::cover(double dx, double dy, double angle) const {
   return c;
 }
 
-void Sprite::pack_exact(ExactObject& r, ExactScene& scene) const {
+void ImageObject::pack_exact(ExactObject& r, ExactScene& scene) const {
   r.param[0] = image.width;
   r.param[1] = image.height;
   r.first = static_cast<int>(scene.texels.size());
@@ -90,7 +90,7 @@ void Sprite::pack_exact(ExactObject& r, ExactScene& scene) const {
   scene.texels.insert(scene.texels.end(), image.pixels.begin(), image.pixels.end());
 }
 
-Box Sprite::bounds() const {
+Box ImageObject::bounds() const {
   return {-0.5 * image.width, -0.5 * image.height, 0.5 * image.width, 0.5 * image.height};
 }
 
