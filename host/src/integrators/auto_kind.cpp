@@ -5,7 +5,7 @@
 #include "accumcl/adaptive.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/integrator_kind.hpp"
-#include "accumcl/renderer.hpp"
+#include "accumcl/render_options.hpp"
 
 #include <algorithm>
 

@@ -3,7 +3,7 @@
 #include "accumcl/error.hpp"
 #include "accumcl/exact.hpp"
 #include "accumcl/integrator_kind.hpp"
-#include "accumcl/renderer.hpp"
+#include "accumcl/render_options.hpp"
 
 #include <algorithm>
 

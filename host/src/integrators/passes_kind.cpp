@@ -4,7 +4,7 @@
 // (--fused); accumcl/integrator.hpp.
 #include "accumcl/error.hpp"
 #include "accumcl/integrator_kind.hpp"
-#include "accumcl/renderer.hpp"
+#include "accumcl/render_options.hpp"
 
 #include <algorithm>
 

@@ -1,7 +1,7 @@
 // The registry of integrator kinds (accumcl/integrator_kind.hpp).
 #include "accumcl/error.hpp"
 #include "accumcl/integrator_kind.hpp"
-#include "accumcl/renderer.hpp"
+#include "accumcl/render_options.hpp"
 
 #include <cstdarg>
 #include <cstdio>
