@@ -3,6 +3,7 @@
 #include "accumcl/output_file.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/hash.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -26,13 +27,7 @@ namespace {
 bool g_mpi_flag = false;
 std::vector<std::string> g_arguments;  // argv[1 ..]
 
-std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 14695981039346656037ull) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+using hash::fnv1a;
 
 // The FNV-1a of a regular file's bytes (at most kMaxHashedBytes of them,
 // then its size), or nothing when `path` is not one.
@@ -76,11 +71,7 @@ std::string command_description() {
   std::string d;
   for (const std::string& a : g_arguments) d += "arg " + a + "\n";
   auto file = [&](const std::string& path) {
-    if (const auto h = file_hash(path)) {
-      char hex[17];
-      std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(*h));
-      d += std::string("file ") + hex + " " + path + "\n";
-    }
+    if (const auto h = file_hash(path)) d += "file " + hash::hex16(*h) + " " + path + "\n";
   };
   for (const std::string& a : g_arguments) {
     file(a);

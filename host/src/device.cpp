@@ -1,9 +1,8 @@
 #include "accumcl/device.hpp"
 
-#include "hash.hpp"
-
 #include "accumcl/count.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/hash.hpp"
 
 #include <unistd.h>
 

@@ -6,7 +6,7 @@
 #include "accumcl/image_io.hpp"
 #include "accumcl/study.hpp"
 
-#include "../hash.hpp"
+#include "accumcl/hash.hpp"
 
 #include <cstdint>
 #include <map>
@@ -18,7 +18,7 @@
 
 namespace accumcl::study::internal {
 
-// FNV-1a, 64 bits, and its 16 hex digits (the library's hash.hpp).
+// FNV-1a, 64 bits, and its 16 hex digits (accumcl/hash.hpp).
 using hash::fnv1a;
 using hash::fnv1a_hex;
 using hash::hex16;

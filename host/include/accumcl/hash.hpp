@@ -1,6 +1,7 @@
-// FNV-1a, 64 bits: the library's one checksum, for the program cache's keys
-// and binaries (device.cpp) and the study's cache keys and row checks
-// (study/). Not cryptographic: it tells an edit or a cut from the original.
+// FNV-1a, 64 bits: the project's one checksum, for the program cache's keys
+// and binaries (device.cpp), the study's cache keys and row checks (study/)
+// and the MPI ranks' agreement on their command (host/cli/mpi_session.cpp).
+// Not cryptographic: it tells an edit or a cut from the original.
 #pragma once
 
 #include <cstdint>
