@@ -288,7 +288,8 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
       channels_(channels),
       pattern_size_(static_cast<int>(pattern.size())),
       rows_(rows > 0 ? std::min(rows, scene.height) : scene.height),
-      region_{0, 0, scene.width, rows_} {
+      region_{0, 0, scene.width, rows_},
+      source_(scene) {
   if (!device.info().fp64)
     throw InputError("--integrate exact needs double precision (cl_khr_fp64), which " +
                      device.info().name + " lacks; use --integrate passes or another --device");
@@ -300,7 +301,6 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
                      std::to_string(rows_) + " needs a " +
                      std::to_string(out_bytes >> 20) + " MiB double-precision frame, more than " +
                      d.name + " allows");
-  source_ = scene;
   scene_ = pack_exact_scene(scene, packed_frame_);
   const ExactScene& es = scene_;
   for (int k = 0; k < 3; ++k) background_[k] = es.background[k];
@@ -326,16 +326,14 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
 }
 
 void ExactIntegrator::enqueue(std::int64_t frame) {
-  if (frame != packed_frame_) {  // the objects' state at the frame (the texels stay)
-    scene_ = pack_exact_scene(source_, frame);
+  if (frame != packed_frame_) {
+    // The objects' state at the frame; their points and texels stay as
+    // they are, on the host and on the device.
+    scene_.objects = pack_exact_scene(source_, frame).objects;
     packed_frame_ = frame;
     device_.queue().enqueueWriteBuffer(objects_, CL_TRUE, 0,
                                        scene_.objects.size() * sizeof(ExactObject),
                                        scene_.objects.data());
-    if (!scene_.points.empty())
-      device_.queue().enqueueWriteBuffer(points_, CL_TRUE, 0,
-                                         scene_.points.size() * sizeof(double),
-                                         scene_.points.data());
   }
   const Window w = window_of(*filter_, {frame, offset_});
   const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};

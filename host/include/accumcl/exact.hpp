@@ -74,7 +74,8 @@ class ExactIntegrator final : public Integrator {
  public:
   // Throws InputError when the device has no double precision (naming it)
   // or cannot hold the buffers. `rows`: the buffers' rows (a band of a
-  // frame in bands, accumcl/bands.hpp); 0 for the scene's height.
+  // frame in bands, accumcl/bands.hpp); 0 for the scene's height. The scene
+  // must outlive the integrator (the Renderer owns both).
   ExactIntegrator(const Device& device, const Scene& scene, std::shared_ptr<const Filter> filter,
                   const std::vector<SpatialSample>& pattern, double shutter_offset, int channels,
                   double rolling_shutter = 0, int rows = 0);
@@ -100,9 +101,11 @@ class ExactIntegrator final : public Integrator {
   int rows_ = 0;  // of the buffers
   Rect region_;
   double background_[3] = {0, 0, 0};
-  // On the host too, for the probe of each frame before the device works it.
-  Scene source_;
-  ExactScene scene_;  // packed at packed_frame_
+  // The scene (which must outlive the integrator), packed on the host too
+  // for the probe of each frame before the device works it: its objects at
+  // packed_frame_, its points and texels (which no frame changes).
+  const Scene& source_;
+  ExactScene scene_;
   std::int64_t packed_frame_ = 0;
   PiecewisePolynomial cdf_;
   std::vector<double> flat_pattern_;
