@@ -101,14 +101,16 @@ std::vector<double> prefix_weights(std::span<const Pass> passes) {
 
 }  // namespace
 
+// The elements of tile k of `b` (the whole frame: its rows of the frame's
+// width, every channel).
 template <class F>
-void AdaptiveIntegrator::for_elements(std::int32_t k, F&& f) const {
-  const Scene& scene = rasterizer_.scene();
-  const int width = scene.width, height = scene.height, channels = rasterizer_.channels();
-  const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
-  const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
-  for (int y = y0; y < y1; ++y)
-    for (std::size_t e = (std::size_t(y) * width + x0) * channels, end = (std::size_t(y) * width + x1) * channels;
+void AdaptiveIntegrator::for_elements(const TileBounds& b, std::int32_t k, F&& f) const {
+  const std::size_t width = static_cast<std::size_t>(rasterizer_.scene().width);
+  const std::size_t channels = static_cast<std::size_t>(rasterizer_.channels());
+  const Rect r = b.rect(k);
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (std::size_t e = (std::size_t(y) * width + std::size_t(r.x)) * channels,
+                     end = (std::size_t(y) * width + std::size_t(r.x + r.width)) * channels;
          e < end; ++e)
       f(e);
 }
@@ -162,7 +164,7 @@ std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<con
       double& before = last_diff[static_cast<std::size_t>(k)];
       if (j > 0 && estimable) {
         double diff = 0;
-        for_elements(k, [&](std::size_t e) { diff = std::max(diff, std::fabs(acc[e] / wn - prev[e])); });
+        for_elements(b, k, [&](std::size_t e) { diff = std::max(diff, std::fabs(acc[e] / wn - prev[e])); });
         // A difference that is small by chance (the new passes fell where
         // the old ones did) is caught by the one before, halved as the
         // error of a step's estimate falls like 1/N.
@@ -177,7 +179,7 @@ std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<con
         if (!(err <= tol)) count_capped(k, b);
       } else {
         next.push_back(k);
-        if (wn > 0) for_elements(k, [&](std::size_t e) { prev[e] = acc[e] / wn; });
+        if (wn > 0) for_elements(b, k, [&](std::size_t e) { prev[e] = acc[e] / wn; });
       }
     }
     active = std::move(next);
@@ -188,10 +190,9 @@ std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<con
 
 // Tile k stopped by --max-samples above the tolerance.
 void AdaptiveIntegrator::count_capped(std::int32_t k, const TileBounds& b) {
-  const Scene& scene = rasterizer_.scene();
   TilePassStats& ts = stats_.tiles;
-  const int x0 = (k % cols_) * kTileSize, y0 = (k / cols_) * kTileSize;
-  ts.capped.add({x0, y0, std::min(x0 + kTileSize, scene.width), std::min(y0 + kTileSize, scene.height)});
+  const Rect r = b.rect(k);
+  ts.capped.add({r.x, r.y, r.x + r.width, r.y + r.height});
   ++ts.capped_tiles;
   ts.capped_pixels += b.pixels(k);
   ts.capped_frames = 1;
@@ -208,7 +209,7 @@ void AdaptiveIntegrator::finish_frame(const std::vector<double>& acc, const std:
   ts.min = std::numeric_limits<std::int64_t>::max();
   for (std::size_t k = 0; k < ntiles; ++k) {
     const double w = weight[k];
-    for_elements(static_cast<std::int32_t>(k), [&](std::size_t e) { image_.pixels[e] = static_cast<float>(acc[e] / w); });
+    for_elements(b, static_cast<std::int32_t>(k), [&](std::size_t e) { image_.pixels[e] = static_cast<float>(acc[e] / w); });
     const std::int64_t p = tile_passes_[k];
     pixel_passes += b.pixels(static_cast<int>(k)) * p;
     total += p;

@@ -78,10 +78,15 @@ Box swept_bounds(const SceneObject& o, double t0, double t1) {
   return {px0 + off.x0, py0 + off.y0, px1 + off.x1, py1 + off.y1};
 }
 
-std::int64_t TileBounds::pixels(int k) const {
+Rect TileBounds::rect(int k) const {
   const int x0 = (k % cols) * tile_size, y0 = (k / cols) * tile_size;
-  return std::int64_t(std::min(tile_size, region.width - x0)) *
-         std::min(tile_size, region.height - y0);
+  return {region.x + x0, region.y + y0, std::min(tile_size, region.width - x0),
+          std::min(tile_size, region.height - y0)};
+}
+
+std::int64_t TileBounds::pixels(int k) const {
+  const Rect r = rect(k);
+  return std::int64_t(r.width) * r.height;
 }
 
 TileBounds plan_tile_bounds(const Scene& scene, std::int64_t frame,

@@ -104,7 +104,7 @@ class AdaptiveIntegrator final : public Integrator {
   TileSet upload_tiles(const std::vector<std::int32_t>& tiles);
   // enqueue()'s steps.
   template <class F>
-  void for_elements(std::int32_t tile, F&& f) const;  // f(element) for each element of the tile
+  void for_elements(const TileBounds& b, std::int32_t tile, F&& f) const;  // f(element) of each of its elements
   void draw_still(std::int64_t frame, const Pass& first, const std::vector<std::int32_t>& still,
                   std::vector<double>& weight);
   std::vector<double> refine(std::int64_t frame, std::span<const Pass> passes, const std::vector<double>& W,

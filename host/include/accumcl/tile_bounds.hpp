@@ -60,7 +60,9 @@ struct TileBounds {
   bool culls_nothing = false;
 
   int tiles() const { return cols * rows; }
-  // Pixels of tile k inside the region (edge tiles are cut).
+  // Tile k's pixels inside the region (edge tiles are cut), in frame pixels,
+  // and their count.
+  Rect rect(int k) const;
   std::int64_t pixels(int k) const;
 };
 
