@@ -21,20 +21,24 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// A RenderStats as the collectives carry it, and back.
+std::vector<std::uint8_t> bytes_of(const RenderStats& r) {
+  std::vector<std::uint8_t> b(sizeof r);
+  std::memcpy(b.data(), &r, sizeof r);
+  return b;
+}
+RenderStats stats_of(const std::vector<std::uint8_t>& b) {
+  RenderStats r;
+  std::memcpy(&r, b.data(), sizeof r);
+  return r;
+}
+
 // The job's totals: every rank's stats merged on rank 0 in rank order, and
 // the result on every rank; the seconds are this rank's.
 RenderStats job_stats(const mpi::Session& s, const RenderStats& mine, double seconds) {
-  std::vector<std::uint8_t> bytes(sizeof(RenderStats));
-  std::memcpy(bytes.data(), &mine, sizeof mine);
   RenderStats all;
-  for (const std::vector<std::uint8_t>& b : s.gather(bytes)) {
-    RenderStats r;
-    std::memcpy(&r, b.data(), sizeof r);
-    all.merge(r);
-  }
-  bytes = s.broadcast(std::vector<std::uint8_t>(reinterpret_cast<const std::uint8_t*>(&all),
-                                                reinterpret_cast<const std::uint8_t*>(&all) + sizeof all));
-  std::memcpy(&all, bytes.data(), sizeof all);
+  for (const std::vector<std::uint8_t>& b : s.gather(bytes_of(mine))) all.merge(stats_of(b));
+  all = stats_of(s.broadcast(bytes_of(all)));
   all.seconds = seconds;
   return all;
 }

@@ -7,11 +7,11 @@
 #include "accumcl/integrator_kind.hpp"
 #include "accumcl/render_options.hpp"
 
+#include "pass_rows.hpp"
+
 #include <algorithm>
 
 namespace accumcl {
-
-std::vector<std::uint64_t> pass_row_bytes(const RenderOptions& o, const AccumConfig& c);  // passes_kind.cpp
 
 namespace {
 

@@ -6,12 +6,12 @@
 #include "accumcl/integrator_kind.hpp"
 #include "accumcl/render_options.hpp"
 
+#include "pass_rows.hpp"
+
 #include <algorithm>
 
 namespace accumcl {
 
-// The colour buffer's and the accumulation buffer's (or the T-buffer's M
-// 8-bit sub-buffers') bytes per row: shared with --samples auto.
 std::vector<std::uint64_t> pass_row_bytes(const RenderOptions& o, const AccumConfig& c) {
   const std::uint64_t row = static_cast<std::uint64_t>(c.width) * c.channels;
   const bool tbuffer = o.hardware.kind == Hardware::Kind::TBuffer;
