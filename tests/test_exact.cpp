@@ -147,7 +147,9 @@ TEST_P(ExactFence, EqualsTheClosedFormWithPointSampling) {
       }
     }
   // the closed form's turning point ran: 6 speeds x 24 pixels reverse inside the window
-  if (!h->is_comb()) EXPECT_EQ(turned, 6 * 24);
+  if (!h->is_comb()) {
+    EXPECT_EQ(turned, 6 * 24);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Filters, ExactFence, ::testing::ValuesIn(kFilters),
