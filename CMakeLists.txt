@@ -37,6 +37,11 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # Random123: the host's Philox (host/src/random.cpp); no shipped kernel
 # includes it, so no include path goes into the kernel build options.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# 3D scenes' meshes: glTF 2.0 (tinygltf) and Wavefront OBJ (tinyobjloader).
+find_package(TinyGLTF REQUIRED)
+find_package(tinyobjloader REQUIRED)
+# libspng: resample's PNG decoder (its hot path); OpenImageIO reads everything else.
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 if(ACCUMCL_MPI)
   # Only the C API is used (from C++): no C++ bindings.
   set(MPI_CXX_SKIP_MPICXX ON)
@@ -104,7 +109,8 @@ target_compile_definitions(accumcl PUBLIC
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(accumcl
   PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
-  PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB TinyGLTF::TinyGLTF
+          tinyobjloader::tinyobjloader PkgConfig::SPNG)
 
 # --- the command ------------------------------------------------------------
 file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/*.cpp)

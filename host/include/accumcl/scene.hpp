@@ -7,9 +7,11 @@
 
 #include "accumcl/image_io.hpp"
 #include "accumcl/objects.hpp"
+#include "accumcl/world.hpp"
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,6 +53,11 @@ struct Scene {
   // 1 when every colour (background, objects, images) is grey, else 3.
   int channels = 1;
   std::vector<SceneObject> objects;
+  // A 3D scene (one with a `camera` key: accumcl/world.hpp) has its camera,
+  // lights and meshes here and no 2D objects; a 2D scene has none.
+  std::shared_ptr<const World> world;
+
+  bool is_3d() const { return world != nullptr; }
 };
 
 

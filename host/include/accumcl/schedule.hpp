@@ -55,6 +55,8 @@ struct Pass {
   double weight = 0;  // w_i
   double dx = 0;      // spatial offset in pixels (0 unless joint)
   double dy = 0;
+  double lu = 0;      // lens offset on the unit disk (3D scenes' depth of field; 0 without)
+  double lv = 0;
 };
 
 struct Schedule {
