@@ -85,7 +85,7 @@ add_library(accumcl STATIC ${ACCUMCL_SOURCES} ${ACCUMCL_EMBEDDED})
 add_library(accumcl::accumcl ALIAS accumcl)
 # The accumulation-buffer references must equal the kernels bit for bit: no a*b+c -> FMA.
 set_source_files_properties(host/src/accum_buffer.cpp host/src/reference_accum.cpp host/src/tbuffer.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  host/src/mesh_raster.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(accumcl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME accumcl)
 target_include_directories(accumcl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/host/include>

@@ -27,6 +27,7 @@
 // tiles equals the untiled one bit for bit (accumcl/tiling.hpp).
 //
 // Build: Device::program(Rasterizer::kernel_files(), ...): "accum_ops.cl",
+// "raster_store.cl" (the colour store, fused ACCUM and T-buffer sums),
 // "object_records.h", "object_common.cl", "objects/*.cl"..., this file and
 // "raster_refine.cl" (--samples auto's kernel, which uses this file's), with
 // accum_build_options(config) + " -DCHANNELS=n": the colour buffer's type and conversions (color_t,
@@ -35,9 +36,6 @@
 // the accumulation buffer's own ops do.
 #pragma OPENCL FP_CONTRACT OFF
 
-#ifndef CHANNELS
-#define CHANNELS 3
-#endif
 // Paints object record `r` over c at (x, y): its type's NAME_shade() in
 // kernels/objects/NAME.cl.
 inline float4 raster_paint(RECORD_SPACE const ObjectRecord* r, __global const float2* points,
@@ -143,11 +141,6 @@ inline float4 raster_pixel(__global const ObjectRecord* records, int num_objects
   return sum;
 }
 
-inline void raster_store(__global color_t* color, size_t base, float4 v) {
-  const float c[4] = {v.x, v.y, v.z, v.w};
-  for (int k = 0; k < CHANNELS; ++k) acc_color_write(color, base + k, c[k]);
-}
-
 // Multi-pass path: one pass into the colour buffer (width*height*CHANNELS,
 // interleaved), which ACCUM then reads.
 __kernel void raster(__global const ObjectRecord* records, int num_objects, int pass,
@@ -187,20 +180,6 @@ __kernel void raster_only(__global const ObjectRecord* records, int num_objects,
   for (int k = 0; k < CHANNELS; ++k) out[base + k] = sum[k];
 }
 
-// One pass's ACCUM w in the fused kernels: the colour quantised as the colour
-// buffer would hold it, then the accumulation format's own arithmetic.
-inline void fused_accum(__global acc_t* acc, size_t base, float4 v, float w) {
-  const float c[4] = {v.x, v.y, v.z, v.w};
-  for (int k = 0; k < CHANNELS; ++k) {
-#ifdef ACC_COLOR_UNORM8
-    const float ck = acc_from_unorm8(acc_to_unorm8(c[k]));
-#else
-    const float ck = c[k];
-#endif
-    acc_accum(acc, base + k, ck, w);
-  }
-}
-
 // Fused path: CLEAR 0, then per pass the same colour (quantised as the colour
 // buffer would hold it) ACCUMulated with the pass weight in pass order, then
 // RETURN: the multi-pass path's arithmetic without its intermediate buffers.
@@ -228,25 +207,6 @@ __kernel void raster_fused(__global const ObjectRecord* records, int num_objects
                 w);
   }
   for (int k = 0; k < CHANNELS; ++k) acc_return(acc, color, base + k, return_scale);
-}
-
-// The T-buffer's sub-buffers in the fused kernels: `times` passes of colour v
-// quantised to 8 bits and summed, then the scan-out of kernels/accum.cl,
-// (sum + M/2) / M, written in the colour format.
-inline void tbuffer_add(uint* sum, float4 v, uint times) {
-  const float c[4] = {v.x, v.y, v.z, v.w};
-  for (int k = 0; k < CHANNELS; ++k) sum[k] += times * (uint)acc_to_unorm8(c[k]);
-}
-
-inline void tbuffer_store(__global color_t* color, size_t base, const uint* sum, uint m) {
-  for (int k = 0; k < CHANNELS; ++k) {
-    const uchar q = (uchar)((sum[k] + m / 2) / m);
-#ifdef ACC_COLOR_UNORM8
-    color[base + k] = q;
-#else
-    color[base + k] = acc_from_unorm8(q);
-#endif
-  }
 }
 
 // Fused T-buffer (--hardware tbuffer:M): each of the M passes quantised to

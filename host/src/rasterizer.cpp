@@ -137,7 +137,8 @@ std::unique_ptr<PassRenderer> make_pass_renderer(const Device& device, const Sce
 }
 
 std::vector<std::string> Rasterizer::kernel_files() {
-  std::vector<std::string> files{"accum_ops.cl", "object_records.h", "object_common.cl"};
+  std::vector<std::string> files{"accum_ops.cl", "raster_store.cl", "object_records.h",
+                                 "object_common.cl"};
   for (const std::string& f : kernel_files_under("objects")) files.push_back(f);
   files.push_back("raster.cl");
   files.push_back("raster_refine.cl");

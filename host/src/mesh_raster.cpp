@@ -1,0 +1,200 @@
+// The triangle rasterizer's host side and C++ reference: triangle setup, the
+// per-pass bins and the texture table (mesh_setup.hpp), and one pass drawn
+// with kernels/mesh_raster.h's arithmetic over every triangle
+// (mesh_reference_pass). Compiled with -ffp-contract=off (CMakeLists.txt),
+// so that the shared header computes here what it computes in the kernels.
+#include "accumcl/mesh_renderer.hpp"
+
+#include <math.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "mesh_setup.hpp"
+
+namespace accumcl {
+
+static_assert(sizeof(MeshTri) == 176, "MeshTri: the kernels' layout");
+static_assert(offsetof(MeshTri, a) == 24 && offsetof(MeshTri, xmin) == 48 &&
+                  offsetof(MeshTri, z) == 64 && offsetof(MeshTri, inv_area) == 76 &&
+                  offsetof(MeshTri, inv_w) == 80 && offsetof(MeshTri, texture) == 92 &&
+                  offsetof(MeshTri, color) == 96 && offsetof(MeshTri, uv) == 144 &&
+                  offsetof(MeshTri, rule) == 168,
+              "MeshTri: the kernels' layout");
+static_assert(sizeof(MeshTexture) == 16, "MeshTexture: the kernels' layout");
+
+bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t) {
+  long long x[3], y[3];
+  for (int i = 0; i < 3; ++i) {
+    x[i] = s.v[static_cast<std::size_t>(i)].x;
+    y[i] = s.v[static_cast<std::size_t>(i)].y;
+    if (x[i] < -kMeshCoordLimit || x[i] > kMeshCoordLimit || y[i] < -kMeshCoordLimit ||
+        y[i] > kMeshCoordLimit)
+      return false;
+  }
+  const long long area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+  if (area == 0) return false;
+  // Vertex order: positive orientation (every edge function positive inside).
+  const int idx[3] = {0, area > 0 ? 1 : 2, area > 0 ? 2 : 1};
+  const long long a2 = area > 0 ? area : -area;
+  long long X[3], Y[3];
+  for (int i = 0; i < 3; ++i) {
+    X[i] = x[idx[i]];
+    Y[i] = y[idx[i]];
+  }
+  t = MeshTri{};
+  t.rule = 0;
+  for (int i = 0; i < 3; ++i) {
+    // Edge i: from vertex j to vertex k, opposite vertex i.
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const long long a = Y[j] - Y[k], b = X[k] - X[j];
+    t.a[i] = static_cast<int>(a);
+    t.b[i] = static_cast<int>(b);
+    t.c[i] = (Y[k] - Y[j]) * X[j] - (X[k] - X[j]) * Y[j];
+    // llvmpipe's rule in y-down coordinates: the left edge (interior to its
+    // right: a > 0) and the horizontal edge below the interior (b < 0).
+    if (a > 0 || (a == 0 && b < 0)) t.rule |= 1 << i;
+  }
+  t.xmin = static_cast<int>(std::min({X[0], X[1], X[2]}));
+  t.xmax = static_cast<int>(std::max({X[0], X[1], X[2]}));
+  t.ymin = static_cast<int>(std::min({Y[0], Y[1], Y[2]}));
+  t.ymax = static_cast<int>(std::max({Y[0], Y[1], Y[2]}));
+  t.inv_area = 1.0f / static_cast<float>(a2);
+  for (int i = 0; i < 3; ++i) {
+    const ScreenVertex& v = s.v[static_cast<std::size_t>(idx[i])];
+    t.z[i] = v.z;
+    t.inv_w[i] = v.inv_w;
+    for (int c = 0; c < 4; ++c) t.color[4 * i + c] = v.color[static_cast<std::size_t>(c)];
+    t.uv[2 * i] = v.uv[0];
+    t.uv[2 * i + 1] = v.uv[1];
+  }
+  t.texture = s.texture;
+  return true;
+}
+
+MeshTiles mesh_tiles(const Rect& region) {
+  return {(region.width + 15) / 16, (region.height + 15) / 16};
+}
+
+namespace {
+// The tiles [c0, c1] x [r0, r1] a triangle's box can reach; false: none.
+bool tile_range(const MeshTri& t, const Rect& region, const MeshTiles& tiles, double reach, int& c0,
+                int& c1, int& r0, int& r1) {
+  // A sample of pixel p lies within reach (+ its 1/256 px snap) of p + 1/2:
+  // one pixel more on each side is ample.
+  auto lo = [&](int v, int origin) {
+    return std::floor((std::floor(v / 256.0 - 0.5 - reach) - 1.0 - origin) / 16.0);
+  };
+  auto hi = [&](int v, int origin) {
+    return std::floor((std::ceil(v / 256.0 - 0.5 + reach) + 1.0 - origin) / 16.0);
+  };
+  const double x0 = lo(t.xmin, region.x), x1 = hi(t.xmax, region.x);
+  const double y0 = lo(t.ymin, region.y), y1 = hi(t.ymax, region.y);
+  if (x1 < 0 || y1 < 0 || x0 >= tiles.cols || y0 >= tiles.rows) return false;
+  c0 = static_cast<int>(std::max(x0, 0.0));
+  c1 = static_cast<int>(std::min(x1, tiles.cols - 1.0));
+  r0 = static_cast<int>(std::max(y0, 0.0));
+  r1 = static_cast<int>(std::min(y1, tiles.rows - 1.0));
+  return true;
+}
+}  // namespace
+
+void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, const Rect& region,
+              const MeshTiles& tiles, double reach, std::vector<int>& first, std::vector<int>& list,
+              std::vector<int>& scratch) {
+  const auto n = static_cast<std::size_t>(tiles.count());
+  scratch.assign(n, 0);
+  int c0, c1, r0, r1;
+  for (int i : order) {
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) ++scratch[static_cast<std::size_t>(r * tiles.cols + c)];
+  }
+  const std::size_t base = first.size();
+  int next = static_cast<int>(list.size());
+  first.resize(base + n + 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    first[base + k] = next;
+    const int c = scratch[k];
+    scratch[k] = next;
+    next += c;
+  }
+  first[base + n] = next;
+  list.resize(static_cast<std::size_t>(next));
+  for (int i : order) {
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        list[static_cast<std::size_t>(scratch[static_cast<std::size_t>(r * tiles.cols + c)]++)] = i;
+  }
+}
+
+void pack_textures(const std::vector<const Texture*>& textures, std::vector<MeshTexture>& table,
+                   std::vector<float>& texels) {
+  table.clear();
+  texels.clear();
+  for (const Texture* t : textures) {
+    MeshTexture m{};
+    m.offset = static_cast<int>(texels.size() / 4);
+    m.width = t->width;
+    m.height = t->height;
+    m.wrap = (t->wrap_s == Wrap::Clamp ? 1 : 0) | (t->wrap_t == Wrap::Clamp ? 2 : 0);
+    for (const auto& x : t->texels) texels.insert(texels.end(), x.begin(), x.end());
+    table.push_back(m);
+  }
+  if (table.empty()) table.push_back(MeshTexture{0, 1, 1, 0});
+  if (texels.empty()) texels.assign(4, 0.0f);
+}
+
+std::vector<std::array<float, 4>> mesh_reference_pass(
+    const std::vector<ScreenTriangle>& triangles, const std::vector<const Texture*>& textures,
+    const std::vector<SpatialSample>& pattern, const std::array<float, 3>& background,
+    const Rect& region) {
+  std::vector<MeshTri> tris;
+  for (const ScreenTriangle& s : triangles) {
+    MeshTri t;
+    if (make_mesh_tri(s, t)) tris.push_back(t);
+  }
+  std::vector<int> list(tris.size());
+  for (std::size_t i = 0; i < list.size(); ++i) list[i] = static_cast<int>(i);
+  std::vector<MeshTexture> table;
+  std::vector<float> texels;
+  pack_textures(textures, table, texels);
+  std::vector<float> pat;
+  for (const SpatialSample& s : pattern)
+    pat.insert(pat.end(), {static_cast<float>(s.dx), static_cast<float>(s.dy),
+                           static_cast<float>(s.weight), 0.0f});
+  const MrColor bg{background[0], background[1], background[2], 1.0f};
+  std::vector<std::array<float, 4>> out(static_cast<std::size_t>(region.width) *
+                                        static_cast<std::size_t>(region.height));
+  for (int y = 0; y < region.height; ++y)
+    for (int x = 0; x < region.width; ++x) {
+      const MrColor c = mr_pixel(tris.data(), list.data(), static_cast<int>(list.size()), pat.data(),
+                                 static_cast<int>(pattern.size()), texels.data(), table.data(), bg,
+                                 region.x + x, region.y + y);
+      out[static_cast<std::size_t>(y) * static_cast<std::size_t>(region.width) + static_cast<std::size_t>(x)] =
+          {c.r, c.g, c.b, c.a};
+    }
+  return out;
+}
+
+std::vector<int> mesh_sample_hits(const std::vector<ScreenTriangle>& triangles,
+                                  const std::vector<std::array<int, 2>>& samples) {
+  std::vector<MeshTri> tris;
+  for (const ScreenTriangle& s : triangles) {
+    MeshTri t;
+    if (make_mesh_tri(s, t)) tris.push_back(t);
+  }
+  std::vector<int> hits;
+  hits.reserve(samples.size());
+  for (const auto& s : samples) {
+    int n = 0;
+    mr_long e[3];
+    for (const MeshTri& t : tris) n += mr_inside(&t, s[0], s[1], e);
+    hits.push_back(n);
+  }
+  return hits;
+}
+
+}  // namespace accumcl

@@ -1,0 +1,388 @@
+// MeshRenderer (accumcl/mesh_renderer.hpp): 3D scenes' passes, from the
+// triangle source through setup and the host's bins to kernels/mesh_raster.cl.
+#include "accumcl/mesh_renderer.hpp"
+
+#include "accumcl/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "mesh_setup.hpp"
+
+namespace accumcl {
+namespace {
+
+template <class T>
+void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
+                 const std::vector<T>& data) {
+  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
+  if (bytes > capacity) {
+    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
+    capacity = bytes;
+  }
+  if (!data.empty())
+    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void add_stats(PipelineStats& a, const PipelineStats& b) {
+  a.submitted += b.submitted;
+  a.culled += b.culled;
+  a.clipped += b.clipped;
+  a.degenerate += b.degenerate;
+  a.drawn += b.drawn;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+struct MeshRenderer::Impl {
+  cl::Program program;
+  cl::Kernel raster, fused, fused_tbuffer, raster_tiles, fused_tiles, fused_tbuffer_tiles, accum_tiles;
+  cl::Buffer tris, list, first, pass_info, pattern, texels, textures, still_flags, still, active;
+  std::size_t tris_cap = 0, list_cap = 0, first_cap = 0, info_cap = 0, flags_cap = 0, still_cap = 0,
+              active_cap = 0;
+  int pattern_size = 0;
+  double reach = 0;
+  int num_passes = 0;
+  std::vector<MeshTri> host_tris;
+  std::vector<std::vector<int>> order;  // per pass: its triangles in submission order
+  MeshTiles tiles;                      // the bins' grid (region_'s)
+  std::int64_t bin_entries = 0;
+  int bounds_still = 0, bounds_active = 0, bounds_cols = 0;
+};
+
+MeshRenderer::MeshRenderer(const Device& device, const Scene& scene, const AccumConfig& config,
+                           MeshSceneInfo info, MeshTriangleSource source)
+    : device_(device), scene_(scene), config_(config), info_(std::move(info)),
+      source_(std::move(source)), impl_(std::make_unique<Impl>()) {
+  if (config.channels < 1 || config.channels > 4) throw InputError("channels must be 1 to 4");
+  if (config.width < 1 || config.height < 1 || config.width > scene.width ||
+      config.height > scene.height)
+    throw std::invalid_argument("MeshRenderer: the buffer size exceeds the scene's");
+  if (static_cast<int>(info_.moving.size()) != info_.meshes)
+    throw std::invalid_argument("MeshRenderer: one moving flag per mesh");
+  region_ = {0, 0, config.width, config.height};
+  Impl& m = *impl_;
+  m.program = device.program(kernel_files(), build_options());
+  m.raster = cl::Kernel(m.program, "mesh_raster");
+  m.fused = cl::Kernel(m.program, "mesh_fused");
+  m.fused_tbuffer = cl::Kernel(m.program, "mesh_fused_tbuffer");
+  m.raster_tiles = cl::Kernel(m.program, "mesh_raster_tiles");
+  m.fused_tiles = cl::Kernel(m.program, "mesh_fused_tiles");
+  m.fused_tbuffer_tiles = cl::Kernel(m.program, "mesh_fused_tbuffer_tiles");
+  m.accum_tiles = cl::Kernel(m.program, "mesh_accum_tiles");
+  std::vector<MeshTexture> table;
+  std::vector<float> texels;
+  pack_textures(info_.textures, table, texels);
+  m.textures = device.upload(table);
+  m.texels = device.upload(texels);
+  m.tiles = mesh_tiles(region_);
+  set_pattern({{0.0, 0.0, 1.0}});
+  set_passes(0, {});
+}
+
+MeshRenderer::~MeshRenderer() = default;
+
+std::vector<std::string> MeshRenderer::kernel_files() {
+  return {"accum_ops.cl", "raster_store.cl", "mesh_raster.h", "mesh_raster.cl"};
+}
+
+std::string MeshRenderer::build_options() const {
+  // Correctly rounded division: the perspective divide equals the C++
+  // reference's on every device.
+  return accum_build_options(config_) + " -DCHANNELS=" + std::to_string(config_.channels) +
+         " -cl-fp32-correctly-rounded-divide-sqrt";
+}
+
+void MeshRenderer::set_region(const Rect& r) {
+  if (r.width < 1 || r.height < 1 || r.width > config_.width || r.height > config_.height ||
+      r.x < 0 || r.y < 0 || r.x > scene_.width - r.width || r.y > scene_.height - r.height)
+    throw std::invalid_argument("MeshRenderer::set_region: the rectangle does not fit");
+  region_ = r;
+  rebin();
+}
+
+void MeshRenderer::set_pattern(const std::vector<SpatialSample>& pattern) {
+  Impl& m = *impl_;
+  std::vector<cl_float4> p;
+  for (const SpatialSample& s : pattern)
+    p.push_back(cl_float4{{static_cast<float>(s.dx), static_cast<float>(s.dy),
+                           static_cast<float>(s.weight), 0.0f}});
+  m.pattern = device_.upload(p);
+  m.pattern_size = static_cast<int>(pattern.size());
+  const double before = m.reach;
+  m.reach = 0;
+  for (const SpatialSample& q : pattern) m.reach = std::max({m.reach, std::fabs(q.dx), std::fabs(q.dy)});
+  if (m.reach != before) rebin();
+}
+
+void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
+  Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  m.host_tris.clear();
+  m.order.clear();
+  pipeline_ = {};
+  // A still mesh seen by a still camera gives the same triangles in every
+  // pass with the same jitter and lens offset: made once, shared.
+  struct Made {
+    bool valid = false;
+    double dx = 0, dy = 0, lu = 0, lv = 0;
+    int begin = 0, end = 0;
+    PipelineStats stats;
+  };
+  std::vector<Made> made(static_cast<std::size_t>(info_.meshes));
+  std::vector<ScreenTriangle> out;
+  std::vector<cl_float4> pass_info;
+  for (const Pass& p : passes) {
+    const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
+    std::vector<int>& order = m.order.emplace_back();
+    for (int k = 0; k < info_.meshes; ++k) {
+      Made& c = made[static_cast<std::size_t>(k)];
+      const bool reuse = c.valid && !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)] &&
+                         c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv;
+      if (!reuse) {
+        out.clear();
+        PipelineStats st;
+        source_(k, view, out, st);
+        c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, {}};
+        for (const ScreenTriangle& s : out) {
+          MeshTri t;
+          if (make_mesh_tri(s, t)) {
+            m.host_tris.push_back(t);
+          } else {
+            ++st.degenerate;
+            --st.drawn;
+          }
+        }
+        if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+          throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
+        c.end = static_cast<int>(m.host_tris.size());
+        c.stats = st;
+      }
+      add_stats(pipeline_, c.stats);
+      for (int i = c.begin; i < c.end; ++i) order.push_back(i);
+    }
+    pass_info.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
+                                   static_cast<float>(p.weight), static_cast<float>(p.t)}});
+  }
+  m.num_passes = static_cast<int>(passes.size());
+  upload_into(device_, m.tris, m.tris_cap, m.host_tris);
+  upload_into(device_, m.pass_info, m.info_cap, pass_info);
+  vertex_seconds_ = seconds_since(t0);
+  rebin();
+}
+
+void MeshRenderer::rebin() {
+  Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  m.tiles = mesh_tiles(region_);
+  std::vector<int> first, list, scratch;
+  first.reserve(static_cast<std::size_t>(m.num_passes) * static_cast<std::size_t>(m.tiles.count() + 1));
+  for (const std::vector<int>& order : m.order)
+    bin_pass(m.host_tris, order, region_, m.tiles, m.reach, first, list, scratch);
+  if (first.empty()) first.assign(static_cast<std::size_t>(m.tiles.count() + 1), 0);
+  m.bin_entries = static_cast<std::int64_t>(list.size());
+  upload_into(device_, m.first, m.first_cap, first);
+  upload_into(device_, m.list, m.list_cap, list);
+  bin_seconds_ = seconds_since(t0);
+}
+
+std::int64_t MeshRenderer::triangles_stored() const {
+  return static_cast<std::int64_t>(impl_->host_tris.size());
+}
+std::int64_t MeshRenderer::bin_entries() const { return impl_->bin_entries; }
+
+int MeshRenderer::launch_args(cl::Kernel& k) const {
+  const Impl& m = *impl_;
+  const cl_float4 bg{{scene_.background[0], scene_.background[1], scene_.background[2], 1.0f}};
+  k.setArg(0, m.tris);
+  k.setArg(1, m.list);
+  k.setArg(2, m.first);
+  k.setArg(3, static_cast<cl_int>(m.tiles.count()));
+  k.setArg(4, static_cast<cl_int>(m.tiles.cols));
+  k.setArg(5, m.pass_info);
+  k.setArg(6, m.pattern);
+  k.setArg(7, static_cast<cl_int>(m.pattern_size));
+  k.setArg(8, m.texels);
+  k.setArg(9, m.textures);
+  k.setArg(10, bg);
+  k.setArg(11, static_cast<cl_int>(region_.width));
+  k.setArg(12, static_cast<cl_int>(region_.height));
+  k.setArg(13, static_cast<cl_int>(region_.x));
+  k.setArg(14, static_cast<cl_int>(region_.y));
+  return 15;
+}
+
+namespace {
+// Over the buffers' whole size whatever the region, as the 2D rasterizer's.
+cl::NDRange global_range(const AccumConfig& c) {
+  return cl::NDRange(static_cast<std::size_t>(c.width), static_cast<std::size_t>(c.height));
+}
+}  // namespace
+
+void MeshRenderer::rasterize(int pass, const cl::Buffer& color) {
+  if (pass < 0 || pass >= impl_->num_passes) throw std::out_of_range("MeshRenderer::rasterize: pass");
+  const int next = launch_args(impl_->raster);
+  impl_->raster.setArg(next, static_cast<cl_int>(pass));
+  impl_->raster.setArg(next + 1, color);
+  device_.queue().enqueueNDRangeKernel(impl_->raster, cl::NullRange, global_range(config_));
+}
+
+void MeshRenderer::fused(const FusedBinding& target) {
+  const bool accum = target.kernel == FusedBinding::Kernel::Accum;
+  cl::Kernel& k = accum ? impl_->fused : impl_->fused_tbuffer;
+  int next = launch_args(k);
+  k.setArg(next++, static_cast<cl_int>(impl_->num_passes));
+  if (accum) k.setArg(next++, *target.accum);
+  k.setArg(next++, *target.color);
+  if (accum) k.setArg(next, target.return_scale);
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
+}
+
+TileBounds MeshRenderer::tile_bounds(std::int64_t frame, std::span<const Pass> passes) const {
+  TileBounds tb;
+  tb.tile_size = 16;
+  tb.region = region_;
+  const MeshTiles tiles = mesh_tiles(region_);
+  tb.cols = tiles.cols;
+  tb.rows = tiles.rows;
+  const auto ntiles = static_cast<std::size_t>(tiles.count());
+  bool one_offset = true;
+  for (const Pass& p : passes)
+    one_offset = one_offset && p.dx == passes[0].dx && p.dy == passes[0].dy && p.lu == passes[0].lu &&
+                 p.lv == passes[0].lv;
+  // A mesh's box at one pass: the given bounds, or its triangles' box.
+  auto box_at = [&](int mesh, const PassView& view) {
+    if (info_.bounds) return info_.bounds(mesh, view);
+    std::vector<ScreenTriangle> out;
+    PipelineStats st;
+    source_(mesh, view, out, st);
+    Box b{kInf, kInf, -kInf, -kInf, false};
+    for (const ScreenTriangle& t : out)
+      for (const ScreenVertex& v : t.v) {
+        b.x0 = std::min(b.x0, v.x / 256.0);
+        b.x1 = std::max(b.x1, v.x / 256.0);
+        b.y0 = std::min(b.y0, v.y / 256.0);
+        b.y1 = std::max(b.y1, v.y / 256.0);
+      }
+    return b;
+  };
+  // The samples of a tile lie within reach (+ the snap) of its pixels'
+  // centres; the box is widened by 1.5 px more, for boxes of whole pixels.
+  const double margin = impl_->reach + 1.5;
+  std::vector<std::vector<TileEntry>> hits(ntiles);
+  std::vector<double> lo(ntiles), hi(ntiles);
+  for (int k = 0; k < info_.meshes; ++k) {
+    const bool still_mesh = !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
+    std::fill(lo.begin(), lo.end(), kInf);
+    std::fill(hi.begin(), hi.end(), -kInf);
+    for (std::size_t i = 0; i < passes.size(); ++i) {
+      const Pass& p = passes[i];
+      if (i > 0 && still_mesh && one_offset) break;  // the same box at every pass
+      const Box b = box_at(k, PassView{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv});
+      double c0 = 0, c1 = tiles.cols - 1, r0 = 0, r1 = tiles.rows - 1;
+      if (!b.unbounded) {
+        if (!(b.x1 >= b.x0 && b.y1 >= b.y0)) continue;  // empty: outside the view
+        c0 = std::floor((b.x0 - margin - 0.5 - region_.x) / 16);
+        c1 = std::floor((b.x1 + margin - 0.5 - region_.x) / 16);
+        r0 = std::floor((b.y0 - margin - 0.5 - region_.y) / 16);
+        r1 = std::floor((b.y1 + margin - 0.5 - region_.y) / 16);
+        if (c1 < 0 || r1 < 0 || c0 >= tiles.cols || r0 >= tiles.rows) continue;
+        c0 = std::max(c0, 0.0);
+        r0 = std::max(r0, 0.0);
+        c1 = std::min(c1, tiles.cols - 1.0);
+        r1 = std::min(r1, tiles.rows - 1.0);
+      }
+      for (int r = static_cast<int>(r0); r <= static_cast<int>(r1); ++r)
+        for (int c = static_cast<int>(c0); c <= static_cast<int>(c1); ++c) {
+          const auto t = static_cast<std::size_t>(r * tiles.cols + c);
+          lo[t] = std::min(lo[t], still_mesh && one_offset ? -kInf : p.t);
+          hi[t] = std::max(hi[t], still_mesh && one_offset ? kInf : p.t);
+        }
+    }
+    for (std::size_t t = 0; t < ntiles; ++t)
+      if (lo[t] <= hi[t]) hits[t].push_back({k, lo[t], hi[t]});
+  }
+  tb.first.assign(ntiles + 1, 0);
+  tb.still.assign(ntiles, 0);
+  for (std::size_t t = 0; t < ntiles; ++t) {
+    bool moving = false;
+    for (const TileEntry& e : hits[t]) {
+      tb.entries.push_back(e);
+      if (info_.camera_moves || info_.moving[static_cast<std::size_t>(e.object)]) moving = true;
+    }
+    tb.first[t + 1] = static_cast<std::int32_t>(tb.entries.size());
+    const bool still = hits[t].empty() || (!moving && one_offset);
+    tb.still[t] = still ? 1 : 0;
+    (still ? tb.still_tiles : tb.active_tiles).push_back(static_cast<std::int32_t>(t));
+  }
+  // The bins already leave out what cannot reach a tile: the culled kernels
+  // differ from the full render's only where tiles are still.
+  tb.culls_nothing = tb.still_tiles.empty();
+  return tb;
+}
+
+void MeshRenderer::set_tiles(const TileBounds& b) {
+  if (b.region.x != region_.x || b.region.y != region_.y || b.region.width != region_.width ||
+      b.region.height != region_.height || b.tile_size != 16)
+    throw std::invalid_argument("MeshRenderer::set_tiles: the bounds cover another rectangle than region()");
+  Impl& m = *impl_;
+  upload_into(device_, m.still_flags, m.flags_cap, b.still);
+  upload_into(device_, m.still, m.still_cap, b.still_tiles);
+  upload_into(device_, m.active, m.active_cap, b.active_tiles);
+  m.bounds_still = static_cast<int>(b.still_tiles.size());
+  m.bounds_active = static_cast<int>(b.active_tiles.size());
+  m.bounds_cols = b.cols;
+}
+
+TileSet MeshRenderer::still_tiles() const {
+  return {&impl_->still, impl_->bounds_still, 16, impl_->bounds_cols};
+}
+TileSet MeshRenderer::active_tiles() const {
+  return {&impl_->active, impl_->bounds_active, 16, impl_->bounds_cols};
+}
+
+void MeshRenderer::launch_tiles(cl::Kernel& k, int pass_or_count, const TileSet& tiles,
+                                const cl::Buffer& target) {
+  if (tiles.count == 0) return;
+  if (tiles.tile_size != 16 || tiles.cols != impl_->tiles.cols)
+    throw std::invalid_argument("MeshRenderer: tiles of another grid than the bins'");
+  int next = launch_args(k);
+  k.setArg(next++, static_cast<cl_int>(pass_or_count));
+  k.setArg(next++, target);
+  k.setArg(next, *tiles.tiles);
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange,
+                                       cl::NDRange(16, 16 * static_cast<std::size_t>(tiles.count)),
+                                       cl::NDRange(16, 16));
+}
+
+void MeshRenderer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) {
+  if (pass < 0 || pass >= impl_->num_passes) throw std::out_of_range("MeshRenderer::rasterize_tiles: pass");
+  launch_tiles(impl_->raster_tiles, pass, tiles, color);
+}
+
+void MeshRenderer::accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) {
+  launch_tiles(impl_->accum_tiles, impl_->num_passes, tiles, accum);
+}
+
+void MeshRenderer::fused_tiles(const FusedBinding& target) {
+  const bool accum = target.kernel == FusedBinding::Kernel::Accum;
+  cl::Kernel& k = accum ? impl_->fused_tiles : impl_->fused_tbuffer_tiles;
+  int next = launch_args(k);
+  k.setArg(next++, static_cast<cl_int>(impl_->num_passes));
+  if (accum) k.setArg(next++, *target.accum);
+  k.setArg(next++, *target.color);
+  if (accum) k.setArg(next++, target.return_scale);
+  k.setArg(next, impl_->still_flags);
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
+}
+
+}  // namespace accumcl
