@@ -10,10 +10,13 @@
 // into its triangles (the projection window shifted, as accPerspective), so
 // a sample sits at the pixel centre plus its pattern offset only.
 //
-// Bins: the region (the frame, or a band) in tiles of 16 x 16 px from its
-// corner, `cols` across, `ntiles` in all; pass p's triangles of tile k are
-// tris[list[first[p * (ntiles + 1) + k] .. first[p * (ntiles + 1) + k + 1])],
-// in submission order. pass_info[p]: (unused, unused, weight, t).
+// Bins: the region (the frame, or a band) in bins of 16 px across and
+// `bin_h` rows down from its corner (16: the tiles; 1 with a rolling
+// shutter, whose rows each see their own time), `cols` across and `bin_rows`
+// down; each pass's bins row by row, a row of bins `cols + 1` offsets into
+// `list`: pass p's triangles of bin (r, c) are tris[list[first[f] ..
+// first[f + 1])], f = (p * bin_rows + r) * (cols + 1) + c, in submission
+// order. pass_info[p]: (unused, unused, weight, t).
 //
 // Build: Device::program({"accum_ops.cl", "raster_store.cl", "mesh_raster.h",
 // "mesh_raster.cl"}, accum_build_options(config) + " -DCHANNELS=n
@@ -24,19 +27,19 @@
 
 #define MESH_ARGS                                                                             \
   __global const MeshTri *tris, __global const int *list, __global const int *first,         \
-      int ntiles, int cols, __global const float4 *pass_info, __global const float *pattern, \
+      int bin_rows, int bin_h, int cols, __global const float4 *pass_info, __global const float *pattern, \
       int pattern_size, __global const float *texels, __global const MeshTexture *textures,  \
       float4 background, int width, int height, int origin_x, int origin_y
 
 // Pixel (px, py) of the region in pass p.
 inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
-                         __global const int* first, int ntiles, int cols,
+                         __global const int* first, int bin_rows, int bin_h, int cols,
                          __global const float* pattern, int pattern_size,
                          __global const float* texels, __global const MeshTexture* textures,
                          float4 background, int origin_x, int origin_y, int p, int px, int py) {
-  const int tile = (py / MESH_TILE) * cols + px / MESH_TILE;
-  const int b = first[(size_t)p * (ntiles + 1) + tile];
-  const int n = first[(size_t)p * (ntiles + 1) + tile + 1] - b;
+  const size_t f = ((size_t)p * bin_rows + py / bin_h) * (cols + 1) + px / MESH_TILE;
+  const int b = first[f];
+  const int n = first[f + 1] - b;
   MrColor bg;
   bg.r = background.x;
   bg.g = background.y;
@@ -48,7 +51,7 @@ inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
 }
 
 #define MESH_PIXEL(p, px, py)                                                                  \
-  mesh_pixel(tris, list, first, ntiles, cols, pattern, pattern_size, texels, textures,        \
+  mesh_pixel(tris, list, first, bin_rows, bin_h, cols, pattern, pattern_size, texels, textures,        \
              background, origin_x, origin_y, (p), (px), (py))
 
 // Multi-pass path: pass `pass` into the colour buffer.

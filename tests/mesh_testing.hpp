@@ -52,7 +52,8 @@ using MeshesAt = std::function<std::vector<std::vector<ScreenTriangle>>(const Pa
 inline std::unique_ptr<MeshRenderer> mesh_renderer(const Device& device, const Scene& scene,
                                                    const AccumConfig& config, int meshes,
                                                    std::vector<bool> moving, MeshesAt at,
-                                                   std::vector<const Texture*> textures = {}) {
+                                                   std::vector<const Texture*> textures = {},
+                                                   double rolling_shutter = 0) {
   MeshSceneInfo info;
   info.meshes = meshes;
   info.moving = std::move(moving);
@@ -68,7 +69,7 @@ inline std::unique_ptr<MeshRenderer> mesh_renderer(const Device& device, const S
     stats.submitted += static_cast<std::int64_t>(all[static_cast<std::size_t>(mesh)].size());
     stats.drawn += static_cast<std::int64_t>(all[static_cast<std::size_t>(mesh)].size());
   };
-  return std::make_unique<MeshRenderer>(device, scene, config, std::move(info), source);
+  return std::make_unique<MeshRenderer>(device, scene, config, std::move(info), source, rolling_shutter);
 }
 
 }  // namespace accumcl::testing

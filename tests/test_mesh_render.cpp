@@ -80,8 +80,10 @@ class MeshRenderPaths : public testing::DeviceTest {
  protected:
   Scene scene = testing::mesh_test_scene(W, H, {0.05f, 0.1f, 0.15f});
 
+  double rolling = 0;  // --rolling-shutter's D
+
   std::unique_ptr<MeshRenderer> renderer(const AccumConfig& c) {
-    return testing::mesh_renderer(device(), scene, c, 2, {false, true}, scene_at);
+    return testing::mesh_renderer(device(), scene, c, 2, {false, true}, scene_at, {}, rolling);
   }
 
   Image render(AccumConfig c, const Path& path, bool jitter, std::int64_t frame = 3) {
@@ -179,6 +181,74 @@ TEST_F(MeshRenderPaths, StillMeshIsSharedAndItsTilesAreStill) {
     // Row 0, column 1 (x 16..31, y 0..15) meets the moving triangle.
     EXPECT_EQ(b.still[1], 0);
   }
+}
+
+// A rolling shutter: frame row y sees the pass at t + D((y + 1/2)/H - 1/2):
+// each row equals the reference's row of the scene at that time.
+TEST_F(MeshRenderPaths, RollingShutterRowsSeeTheirOwnTime) {
+  rolling = 0.75;
+  AccumConfig c = config(ColorFormat::Fp32, AccumFormat::Fp32);
+  c.width = W;
+  c.height = H;
+  c.channels = 4;
+  auto r = renderer(c);
+  const Pass pass{0.125, 1.0, 0, 0, 0, 0};
+  r->set_passes(3, std::span<const Pass>(&pass, 1));
+  AccumBuffer buffer(device(), c);
+  r->rasterize(0, buffer.color_buffer());
+  const Image got = buffer.download_color();
+  std::size_t moved_rows = 0;
+  for (int y = 0; y < H; ++y) {
+    const double t = 3 + pass.t + rolling * ((y + 0.5) / H - 0.5);
+    auto m = scene_at(PassView{t, 0, 0, 0, 0});
+    std::vector<ScreenTriangle> all = m[0];
+    all.insert(all.end(), m[1].begin(), m[1].end());
+    const auto want = mesh_reference_pass(all, {}, {{0, 0, 1}}, scene.background, Rect{0, y, W, 1});
+    for (int x = 0; x < W; ++x)
+      for (int k = 0; k < 4; ++k)
+        ASSERT_EQ(got.at(x, y, k), want[static_cast<std::size_t>(x)][static_cast<std::size_t>(k)])
+            << x << "," << y << "," << k;
+    // Without the shutter the row would differ where the triangle crosses it.
+    auto still = scene_at(PassView{3 + pass.t, 0, 0, 0, 0});
+    std::vector<ScreenTriangle> global = still[0];
+    global.insert(global.end(), still[1].begin(), still[1].end());
+    const auto flat = mesh_reference_pass(global, {}, {{0, 0, 1}}, scene.background, Rect{0, y, W, 1});
+    bool differs = false;
+    for (int x = 0; x < W; ++x) differs = differs || flat[static_cast<std::size_t>(x)] != want[static_cast<std::size_t>(x)];
+    moved_rows += differs;
+  }
+  EXPECT_GT(moved_rows, 5u);
+  // And through every path, bit for bit.
+  const AccumConfig u = config(ColorFormat::Unorm8, AccumFormat::Snorm16);
+  const Image full = render(u, Path{false, false, 0, 0}, false);
+  for (const Path& p : {Path{true, false, 0, 0}, Path{true, true, 0, 0}, Path{false, true, 0, 0},
+                        Path{false, true, 16, 0}, Path{true, true, 16, 0}})
+    EXPECT_EQ(differing(render(u, p, false), full), 0u)
+        << "fused " << p.fused << " cull " << p.cull << " band " << p.band;
+}
+
+// The triangle counts reach the integrator's stats: every pass's, a zero-area
+// triangle among them counted as skipped.
+TEST_F(MeshRenderPaths, TriangleCountsReachTheStats) {
+  AccumConfig c = config(ColorFormat::Unorm8, AccumFormat::Snorm16);
+  c.width = W;
+  c.height = H;
+  auto at = [](const PassView& v) {
+    auto m = scene_at(v);
+    ScreenTriangle line;
+    line.v = {fixed_vertex(0, 0), fixed_vertex(P, P), fixed_vertex(2 * P, 2 * P)};
+    m[1].push_back(line);
+    return m;
+  };
+  const std::vector<Pass> ps = passes(false);
+  PassIntegrator integ(testing::mesh_renderer(device(), scene, c, 2, {false, true}, at),
+                       std::make_unique<AccumBuffer>(device(), c), [ps](std::int64_t) { return Schedule{ps, {}}; },
+                       true, true);
+  integ.enqueue(3);
+  const RenderStats st = integ.last_stats();
+  const std::int64_t plane = static_cast<std::int64_t>(scene_at(PassView{})[0].size());
+  EXPECT_EQ(st.triangles, 8 * (plane + 1));
+  EXPECT_EQ(st.degenerate_triangles, 8);
 }
 
 }  // namespace

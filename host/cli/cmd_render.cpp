@@ -202,7 +202,14 @@ void print_summary(const RenderArgs& a, const RenderJob& job, const Renderer& re
                            plural(stats.frames), s.width, s.height)
             << parts.inside << printf_text(", %zu spatial sample%s per pixel) in %.2f s", spp,
                                            plural(static_cast<std::int64_t>(spp)), stats.seconds)
-            << mpi::ranks_text() << ": " << parts.rates << "\n"
+            << mpi::ranks_text() << ": " << parts.rates << "\n";
+  if (s.is_3d())
+    std::cout << printf_text("triangles: %lld drawn, %lld culled, %lld outside the view, %lld degenerate "
+                             "skipped (over all passes)\n",
+                             static_cast<long long>(stats.triangles), static_cast<long long>(stats.culled_triangles),
+                             static_cast<long long>(stats.clipped_triangles),
+                             static_cast<long long>(stats.degenerate_triangles));
+  std::cout
             << "output: " << (job.frames.first == job.frames.last ? job.path(job.frames.first) : job.out) << "\n";
 }
 

@@ -248,6 +248,7 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
   std::vector<double> acc = refine(frame, passes, W, b, std::move(active), weight);
   if (acc.empty()) acc = buffer_.download_accum();
   finish_frame(acc, weight, b);
+  rasterizer_.take_stats(stats_);
 }
 
 void AdaptiveIntegrator::set_region(const Rect& region) {

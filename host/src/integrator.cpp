@@ -79,9 +79,13 @@ void PassIntegrator::draw(std::int64_t frame, const std::vector<Pass>& all,
     const TileBounds bounds =
         rasterizer_.tile_bounds(frame, passes);
     // Nothing to leave out: the full render's kernels, which cost no lists.
-    if (!bounds.culls_nothing) return enqueue_culled(frame, passes, bounds, w, end);
+    if (!bounds.culls_nothing) {
+      enqueue_culled(frame, passes, bounds, w, end);
+      return rasterizer_.take_stats(stats_);
+    }
   }
   enqueue_full(frame, passes, w, end);
+  rasterizer_.take_stats(stats_);
 }
 
 void PassIntegrator::for_each_chunk(std::int64_t frame, std::span<const Pass> passes,

@@ -73,8 +73,8 @@ bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t) {
   return true;
 }
 
-MeshTiles mesh_tiles(const Rect& region) {
-  return {(region.width + 15) / 16, (region.height + 15) / 16};
+MeshTiles mesh_tiles(const Rect& region, int height) {
+  return {(region.width + 15) / 16, (region.height + height - 1) / height, height};
 }
 
 namespace {
@@ -83,14 +83,14 @@ bool tile_range(const MeshTri& t, const Rect& region, const MeshTiles& tiles, do
                 int& c1, int& r0, int& r1) {
   // A sample of pixel p lies within reach (+ its 1/256 px snap) of p + 1/2:
   // one pixel more on each side is ample.
-  auto lo = [&](int v, int origin) {
-    return std::floor((std::floor(v / 256.0 - 0.5 - reach) - 1.0 - origin) / 16.0);
+  auto lo = [&](int v, int origin, int size) {
+    return std::floor((std::floor(v / 256.0 - 0.5 - reach) - 1.0 - origin) / size);
   };
-  auto hi = [&](int v, int origin) {
-    return std::floor((std::ceil(v / 256.0 - 0.5 + reach) + 1.0 - origin) / 16.0);
+  auto hi = [&](int v, int origin, int size) {
+    return std::floor((std::ceil(v / 256.0 - 0.5 + reach) + 1.0 - origin) / size);
   };
-  const double x0 = lo(t.xmin, region.x), x1 = hi(t.xmax, region.x);
-  const double y0 = lo(t.ymin, region.y), y1 = hi(t.ymax, region.y);
+  const double x0 = lo(t.xmin, region.x, 16), x1 = hi(t.xmax, region.x, 16);
+  const double y0 = lo(t.ymin, region.y, tiles.height), y1 = hi(t.ymax, region.y, tiles.height);
   if (x1 < 0 || y1 < 0 || x0 >= tiles.cols || y0 >= tiles.rows) return false;
   c0 = static_cast<int>(std::max(x0, 0.0));
   c1 = static_cast<int>(std::min(x1, tiles.cols - 1.0));
@@ -111,16 +111,17 @@ void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, c
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) ++scratch[static_cast<std::size_t>(r * tiles.cols + c)];
   }
-  const std::size_t base = first.size();
   int next = static_cast<int>(list.size());
-  first.resize(base + n + 1);
-  for (std::size_t k = 0; k < n; ++k) {
-    first[base + k] = next;
-    const int c = scratch[k];
-    scratch[k] = next;
-    next += c;
+  for (int r = 0; r < tiles.rows; ++r) {
+    for (int c = 0; c < tiles.cols; ++c) {
+      const auto k = static_cast<std::size_t>(r * tiles.cols + c);
+      first.push_back(next);
+      const int count = scratch[k];
+      scratch[k] = next;
+      next += count;
+    }
+    first.push_back(next);
   }
-  first[base + n] = next;
   list.resize(static_cast<std::size_t>(next));
   for (int i : order) {
     if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;

@@ -53,16 +53,20 @@ struct MeshRenderer::Impl {
   double reach = 0;
   int num_passes = 0;
   std::vector<MeshTri> host_tris;
-  std::vector<std::vector<int>> order;  // per pass: its triangles in submission order
+  // Per pass (and region row, with a rolling shutter): its triangles in
+  // submission order.
+  std::vector<std::vector<int>> order;
+  std::int64_t frame = 0;
+  std::vector<Pass> passes;  // set last
   MeshTiles tiles;                      // the bins' grid (region_'s)
   std::int64_t bin_entries = 0;
   int bounds_still = 0, bounds_active = 0, bounds_cols = 0;
 };
 
 MeshRenderer::MeshRenderer(const Device& device, const Scene& scene, const AccumConfig& config,
-                           MeshSceneInfo info, MeshTriangleSource source)
+                           MeshSceneInfo info, MeshTriangleSource source, double rolling_shutter)
     : device_(device), scene_(scene), config_(config), info_(std::move(info)),
-      source_(std::move(source)), impl_(std::make_unique<Impl>()) {
+      source_(std::move(source)), rolling_shutter_(rolling_shutter), impl_(std::make_unique<Impl>()) {
   if (config.channels < 1 || config.channels > 4) throw InputError("channels must be 1 to 4");
   if (config.width < 1 || config.height < 1 || config.width > scene.width ||
       config.height > scene.height)
@@ -106,8 +110,15 @@ void MeshRenderer::set_region(const Rect& r) {
   if (r.width < 1 || r.height < 1 || r.width > config_.width || r.height > config_.height ||
       r.x < 0 || r.y < 0 || r.x > scene_.width - r.width || r.y > scene_.height - r.height)
     throw std::invalid_argument("MeshRenderer::set_region: the rectangle does not fit");
+  const bool rows_change = r.y != region_.y || r.height != region_.height;
   region_ = r;
-  rebin();
+  // A rolling shutter's triangles are made per region row.
+  if (rolling_shutter_ != 0 && rows_change && !impl_->passes.empty()) {
+    const std::vector<Pass> p = impl_->passes;
+    set_passes(impl_->frame, p);
+  } else {
+    rebin();
+  }
 }
 
 void MeshRenderer::set_pattern(const std::vector<SpatialSample>& pattern) {
@@ -127,48 +138,103 @@ void MeshRenderer::set_pattern(const std::vector<SpatialSample>& pattern) {
 void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
+  m.frame = frame;
+  m.passes.assign(passes.begin(), passes.end());
   m.host_tris.clear();
   m.order.clear();
   pipeline_ = {};
   // A still mesh seen by a still camera gives the same triangles in every
-  // pass with the same jitter and lens offset: made once, shared.
+  // pass (and row) with the same jitter and lens offset: made once, shared.
   struct Made {
     bool valid = false;
     double dx = 0, dy = 0, lu = 0, lv = 0;
     int begin = 0, end = 0;
     PipelineStats stats;
+    std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
   };
+  const bool rolling = rolling_shutter_ != 0;
+  const int units = rolling ? region_.height : 1;  // orders per pass
   std::vector<Made> made(static_cast<std::size_t>(info_.meshes));
   std::vector<ScreenTriangle> out;
   std::vector<cl_float4> pass_info;
+  // The sample rows a region row's samples can lie in, 1/256 px (a margin
+  // of two steps for the snap).
+  auto row_lo = [&](int y) { return (region_.y + y + 0.5 - m.reach) * 256.0 - 2.0; };
+  auto row_hi = [&](int y) { return (region_.y + y + 0.5 + m.reach) * 256.0 + 2.0; };
+  // Mesh k at `view` set up and appended; only the triangles reaching region
+  // row `row` (-1: every one).
+  auto make = [&](int k, const PassView& view, int row, PipelineStats& st) {
+    out.clear();
+    source_(k, view, out, st);
+    for (const ScreenTriangle& s : out) {
+      MeshTri t;
+      if (!make_mesh_tri(s, t)) {
+        ++st.degenerate;
+        --st.drawn;
+      } else if (row < 0 || (t.ymin <= row_hi(row) && t.ymax >= row_lo(row))) {
+        m.host_tris.push_back(t);
+      }
+    }
+    if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
+  };
   for (const Pass& p : passes) {
     const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
-    std::vector<int>& order = m.order.emplace_back();
+    const std::size_t base = m.order.size();
+    m.order.resize(base + static_cast<std::size_t>(units));
     for (int k = 0; k < info_.meshes; ++k) {
       Made& c = made[static_cast<std::size_t>(k)];
-      const bool reuse = c.valid && !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)] &&
-                         c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv;
-      if (!reuse) {
-        out.clear();
-        PipelineStats st;
-        source_(k, view, out, st);
-        c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, {}};
-        for (const ScreenTriangle& s : out) {
-          MeshTri t;
-          if (make_mesh_tri(s, t)) {
-            m.host_tris.push_back(t);
-          } else {
-            ++st.degenerate;
-            --st.drawn;
+      const bool shared = !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
+      if (shared) {
+        if (!(c.valid && c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv)) {
+          c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, {}, {}};
+          make(k, view, -1, c.stats);
+          c.end = static_cast<int>(m.host_tris.size());
+          if (rolling) {
+            c.rows.assign(static_cast<std::size_t>(units), {});
+            for (int i = c.begin; i < c.end; ++i) {
+              const MeshTri& t = m.host_tris[static_cast<std::size_t>(i)];
+              for (int y = 0; y < units; ++y)
+                if (t.ymin <= row_hi(y) && t.ymax >= row_lo(y)) c.rows[static_cast<std::size_t>(y)].push_back(i);
+            }
           }
         }
-        if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
-          throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
-        c.end = static_cast<int>(m.host_tris.size());
-        c.stats = st;
+        add_stats(pipeline_, c.stats);
+        add_stats(untaken_, c.stats);
+        if (rolling) {
+          for (int y = 0; y < units; ++y) {
+            std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
+            o.insert(o.end(), c.rows[static_cast<std::size_t>(y)].begin(), c.rows[static_cast<std::size_t>(y)].end());
+          }
+        } else {
+          for (int i = c.begin; i < c.end; ++i) m.order[base].push_back(i);
+        }
+        continue;
       }
-      add_stats(pipeline_, c.stats);
-      for (int i = c.begin; i < c.end; ++i) order.push_back(i);
+      if (!rolling) {
+        PipelineStats st;
+        const int begin = static_cast<int>(m.host_tris.size());
+        make(k, view, -1, st);
+        add_stats(pipeline_, st);
+        add_stats(untaken_, st);
+        for (int i = begin; i < static_cast<int>(m.host_tris.size()); ++i) m.order[base].push_back(i);
+        continue;
+      }
+      // Rolling shutter: each row of the region at its own time, the
+      // triangles that reach it; the pass's counts are its centre row's.
+      for (int y = 0; y < units; ++y) {
+        PassView at = view;
+        at.time += rolling_shutter_shift(rolling_shutter_, region_.y + y, scene_.height);
+        PipelineStats st;
+        const int begin = static_cast<int>(m.host_tris.size());
+        make(k, at, y, st);
+        if (y == units / 2) {
+          add_stats(pipeline_, st);
+          add_stats(untaken_, st);
+        }
+        std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
+        for (int i = begin; i < static_cast<int>(m.host_tris.size()); ++i) o.push_back(i);
+      }
     }
     pass_info.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
                                    static_cast<float>(p.weight), static_cast<float>(p.t)}});
@@ -183,12 +249,24 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
 void MeshRenderer::rebin() {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
-  m.tiles = mesh_tiles(region_);
+  const bool rolling = rolling_shutter_ != 0;
+  m.tiles = mesh_tiles(region_, rolling ? 1 : 16);
   std::vector<int> first, list, scratch;
-  first.reserve(static_cast<std::size_t>(m.num_passes) * static_cast<std::size_t>(m.tiles.count() + 1));
-  for (const std::vector<int>& order : m.order)
-    bin_pass(m.host_tris, order, region_, m.tiles, m.reach, first, list, scratch);
-  if (first.empty()) first.assign(static_cast<std::size_t>(m.tiles.count() + 1), 0);
+  first.reserve(static_cast<std::size_t>(m.num_passes) * static_cast<std::size_t>(m.tiles.rows) *
+                static_cast<std::size_t>(m.tiles.cols + 1));
+  if (!rolling) {
+    for (const std::vector<int>& order : m.order)
+      bin_pass(m.host_tris, order, region_, m.tiles, m.reach, first, list, scratch);
+  } else {
+    // One row of bins per region row, from that row's order.
+    const MeshTiles row{m.tiles.cols, 1, 1};
+    for (std::size_t u = 0; u < m.order.size(); ++u) {
+      const int y = static_cast<int>(u % static_cast<std::size_t>(region_.height));
+      bin_pass(m.host_tris, m.order[u], Rect{region_.x, region_.y + y, region_.width, 1}, row, m.reach, first,
+               list, scratch);
+    }
+  }
+  if (first.empty()) first.assign(static_cast<std::size_t>(m.tiles.rows) * static_cast<std::size_t>(m.tiles.cols + 1), 0);
   m.bin_entries = static_cast<std::int64_t>(list.size());
   upload_into(device_, m.first, m.first_cap, first);
   upload_into(device_, m.list, m.list_cap, list);
@@ -206,19 +284,20 @@ int MeshRenderer::launch_args(cl::Kernel& k) const {
   k.setArg(0, m.tris);
   k.setArg(1, m.list);
   k.setArg(2, m.first);
-  k.setArg(3, static_cast<cl_int>(m.tiles.count()));
-  k.setArg(4, static_cast<cl_int>(m.tiles.cols));
-  k.setArg(5, m.pass_info);
-  k.setArg(6, m.pattern);
-  k.setArg(7, static_cast<cl_int>(m.pattern_size));
-  k.setArg(8, m.texels);
-  k.setArg(9, m.textures);
-  k.setArg(10, bg);
-  k.setArg(11, static_cast<cl_int>(region_.width));
-  k.setArg(12, static_cast<cl_int>(region_.height));
-  k.setArg(13, static_cast<cl_int>(region_.x));
-  k.setArg(14, static_cast<cl_int>(region_.y));
-  return 15;
+  k.setArg(3, static_cast<cl_int>(m.tiles.rows));
+  k.setArg(4, static_cast<cl_int>(m.tiles.height));
+  k.setArg(5, static_cast<cl_int>(m.tiles.cols));
+  k.setArg(6, m.pass_info);
+  k.setArg(7, m.pattern);
+  k.setArg(8, static_cast<cl_int>(m.pattern_size));
+  k.setArg(9, m.texels);
+  k.setArg(10, m.textures);
+  k.setArg(11, bg);
+  k.setArg(12, static_cast<cl_int>(region_.width));
+  k.setArg(13, static_cast<cl_int>(region_.height));
+  k.setArg(14, static_cast<cl_int>(region_.x));
+  k.setArg(15, static_cast<cl_int>(region_.y));
+  return 16;
 }
 
 namespace {
@@ -284,9 +363,18 @@ TileBounds MeshRenderer::tile_bounds(std::int64_t frame, std::span<const Pass> p
     const bool still_mesh = !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
     std::fill(lo.begin(), lo.end(), kInf);
     std::fill(hi.begin(), hi.end(), -kInf);
+    if (rolling_shutter_ != 0 && !still_mesh) {
+      // Its rows see it at times between the passes': every tile may meet it.
+      for (std::size_t t = 0; t < ntiles; ++t)
+        for (const Pass& p : passes) {
+          lo[t] = std::min(lo[t], p.t);
+          hi[t] = std::max(hi[t], p.t);
+        }
+    }
     for (std::size_t i = 0; i < passes.size(); ++i) {
       const Pass& p = passes[i];
       if (i > 0 && still_mesh && one_offset) break;  // the same box at every pass
+      if (rolling_shutter_ != 0 && !still_mesh) break;
       const Box b = box_at(k, PassView{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv});
       double c0 = 0, c1 = tiles.cols - 1, r0 = 0, r1 = tiles.rows - 1;
       if (!b.unbounded) {
@@ -371,6 +459,14 @@ void MeshRenderer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buf
 
 void MeshRenderer::accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) {
   launch_tiles(impl_->accum_tiles, impl_->num_passes, tiles, accum);
+}
+
+void MeshRenderer::take_stats(RenderStats& stats) {
+  stats.triangles += untaken_.drawn;
+  stats.culled_triangles += untaken_.culled;
+  stats.clipped_triangles += untaken_.clipped;
+  stats.degenerate_triangles += untaken_.degenerate;
+  untaken_ = {};
 }
 
 void MeshRenderer::fused_tiles(const FusedBinding& target) {

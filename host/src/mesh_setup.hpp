@@ -22,17 +22,18 @@ inline constexpr long long kMeshCoordLimit = 1LL << 29;
 // coordinates beyond kMeshCoordLimit.
 bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t);
 
-// The region's tiles of 16 x 16 px from its corner.
+// A region's bins: 16 px across, `height` rows down (16: the culling
+// tiles; 1: single rows) from its corner.
 struct MeshTiles {
-  int cols = 0, rows = 0;
+  int cols = 0, rows = 0, height = 16;
   int count() const { return cols * rows; }
 };
-MeshTiles mesh_tiles(const Rect& region);
+MeshTiles mesh_tiles(const Rect& region, int height = 16);
 
-// One pass's bins appended: first gets tiles.count() + 1 offsets into list
-// (absolute), list the indices (into tris) of `order`'s triangles whose
-// box, widened by `reach` px (the spatial pattern's), meets each tile, in
-// `order`'s order.
+// One set of bins appended: per row of bins, cols + 1 offsets into list
+// (absolute) to `first`; to `list` the indices (into tris) of `order`'s
+// triangles whose box, widened by `reach` px (the spatial pattern's), meets
+// each bin, in `order`'s order.
 void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, const Rect& region,
               const MeshTiles& tiles, double reach, std::vector<int>& first, std::vector<int>& list,
               std::vector<int>& scratch);

@@ -42,13 +42,23 @@ void RenderStats::merge(const RenderStats& o) {
   event_samples += o.event_samples;
   max_events = std::max(max_events, o.max_events);
   tiles.merge(o.tiles);
+  triangles += o.triangles;
+  culled_triangles += o.culled_triangles;
+  clipped_triangles += o.clipped_triangles;
+  degenerate_triangles += o.degenerate_triangles;
 }
 
 void RenderStats::merge_band(const RenderStats& band) {
   const std::int64_t f = frames, p = passes;
+  const RenderStats before = *this;
   merge(band);
   frames = std::max(f, band.frames);
   passes = std::max(p, band.passes);
+  // Every band draws the frame's triangles: counted once.
+  triangles = std::max(before.triangles, band.triangles);
+  culled_triangles = std::max(before.culled_triangles, band.culled_triangles);
+  clipped_triangles = std::max(before.clipped_triangles, band.clipped_triangles);
+  degenerate_triangles = std::max(before.degenerate_triangles, band.degenerate_triangles);
 }
 
 }  // namespace accumcl

@@ -152,6 +152,7 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     throw InputError("--rolling-shutter must be a finite number of frames, at most " +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " either way");
   kind_->check(options_, config_);
+  kind_->check_scene(scene_, options_);
   const int rows = plan_rows(device, config_, kind_->row_bytes(options_, config_), max_alloc);
   kind_->check_bands(config_, rows);
   AccumConfig band = config_;

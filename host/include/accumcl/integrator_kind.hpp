@@ -79,6 +79,9 @@ class IntegratorKind {
   // Throws InputError for an option combination the kind cannot render,
   // with the message the user sees. The only place where one is refused.
   virtual void check(const RenderOptions& o, const AccumConfig& frame) const = 0;
+  // Likewise for what the scene holds (a 3D scene where the kind does not
+  // reach meshes); right after check().
+  virtual void check_scene(const Scene&, const RenderOptions&) const {}
   // Bytes of each of its device buffers per frame row.
   virtual std::vector<std::uint64_t> row_bytes(const RenderOptions& o, const AccumConfig& frame) const = 0;
   // Throws InputError when a frame must not be drawn in bands of `rows`

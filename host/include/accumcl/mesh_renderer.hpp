@@ -60,10 +60,13 @@ std::vector<int> mesh_sample_hits(const std::vector<ScreenTriangle>& triangles,
 
 class MeshRenderer final : public PassRenderer {
  public:
-  // As Rasterizer's constructor; a rolling shutter is refused (InputError):
-  // it does not reach 3D scenes yet.
+  // As Rasterizer's constructor. rolling_shutter: the readout time D
+  // (frames): frame row y sees each pass at its time plus D((y + 1/2)/H -
+  // 1/2), H the scene's height: every moving mesh (every mesh, when the
+  // camera moves) goes through the triangle source once per row of the
+  // region and pass, at that row's time, and each row has its own bins.
   MeshRenderer(const Device& device, const Scene& scene, const AccumConfig& config,
-               MeshSceneInfo info, MeshTriangleSource source);
+               MeshSceneInfo info, MeshTriangleSource source, double rolling_shutter = 0);
   ~MeshRenderer() override;
 
   const Scene& scene() const override { return scene_; }
@@ -84,6 +87,7 @@ class MeshRenderer final : public PassRenderer {
   void rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) override;
   void fused_tiles(const FusedBinding& target) override;
   void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) override;
+  void take_stats(RenderStats& stats) override;
 
   // The vertex stage's counts over the passes set last (every pass counts
   // its triangles, shared or not), plus setup's own drops in `degenerate`.
@@ -111,8 +115,10 @@ class MeshRenderer final : public PassRenderer {
   Rect region_;
   MeshSceneInfo info_;
   MeshTriangleSource source_;
+  double rolling_shutter_ = 0;
   std::unique_ptr<Impl> impl_;
   PipelineStats pipeline_;
+  PipelineStats untaken_;  // since the last take_stats
   double vertex_seconds_ = 0, bin_seconds_ = 0;
 };
 

@@ -12,6 +12,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/rect.hpp"
+#include "accumcl/render_stats.hpp"
 #include "accumcl/scene.hpp"
 #include "accumcl/schedule.hpp"
 #include "accumcl/tile_bounds.hpp"
@@ -87,6 +88,11 @@ class PassRenderer {
   // onto what `accum` (an accumulation buffer of the colour format's
   // config) holds: no CLEAR, no RETURN.
   virtual void accumulate_tiles(const TileSet& tiles, const cl::Buffer& accum) = 0;
+
+  // Adds what it counted since the last call beyond pixels (the triangle
+  // pipeline's triangles: RenderStats::triangles and the rest) to `stats`,
+  // and starts counting again. Nothing for the 2D rasterizer.
+  virtual void take_stats(RenderStats&) {}
 };
 
 // The pass renderer for `scene`: buffers of `config`'s formats and size (a

@@ -45,6 +45,12 @@ struct RenderStats {
   double events = 0, event_samples = 0;
   std::int64_t max_events = 0;
   TilePassStats tiles;
+  // 3D scenes: the triangle pipeline's counts, summed over passes and frames
+  // (accumcl/mesh_pipeline.hpp's PipelineStats): triangles drawn, culled by
+  // cull / front_face, wholly outside the view, and skipped as degenerate
+  // (zero area after snapping, or non-finite). A frame in bands counts its
+  // triangles once.
+  std::int64_t triangles = 0, culled_triangles = 0, clipped_triangles = 0, degenerate_triangles = 0;
 
   // Segments per spatial sample, on average (0 without exact integration).
   double mean_events() const { return event_samples > 0 ? events / event_samples : 0.0; }

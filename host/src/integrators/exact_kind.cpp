@@ -27,6 +27,10 @@ class ExactKind final : public IntegratorKind {
                        "--hardware " + to_string(o.hardware) + " (or use --integrate passes)");
     if (o.fused) throw InputError("--integrate exact has no passes to fuse: leave out --fused");
   }
+  void check_scene(const Scene& scene, const RenderOptions&) const override {
+    if (scene.is_3d())
+      throw InputError("exact integration does not reach meshes yet; use --integrate passes");
+  }
   // The frame in double, two event counts per pixel.
   std::vector<std::uint64_t> row_bytes(const RenderOptions&, const AccumConfig& c) const override {
     const std::uint64_t w = static_cast<std::uint64_t>(c.width);

@@ -52,11 +52,13 @@ std::string image_stamp(const Image& img) {
 
 // Whether exact mode's refusal belongs to the scene and the options (and so
 // holds for every later study of them): only its event budget, which a
-// sample's crossings exceed wherever it runs. A refusal of the environment
+// sample's crossings exceed wherever it runs, and the meshes of a 3D scene,
+// which it does not reach (the exact kind's check_scene). A refusal of the environment
 // (a device without fp64, ACCUMCL_MAX_ALLOC_BYTES, the memory there is now)
 // may not hold next time, and is not remembered.
 bool refusal_belongs_to_scene(const std::string& why) {
-  return why.find("crosses a sample too often") != std::string::npos;
+  return why.find("crosses a sample too often") != std::string::npos ||
+         why.find("does not reach meshes") != std::string::npos;
 }
 
 }  // namespace
