@@ -10,10 +10,9 @@
 // into its triangles (the projection window shifted, as accPerspective), so
 // a sample sits at the pixel centre plus its pattern offset only.
 //
-// Bins: the region (the frame, or a band) in bins of 16 px across and
-// `bin_h` rows down from its corner (16: the tiles; 1 with a rolling
-// shutter, whose rows each see their own time), `cols` across and `bin_rows`
-// down; each pass's bins row by row, a row of bins `cols + 1` offsets into
+// Bins: the region (the frame, or a band) in bins of `bin_w` px across and
+// `bin_h` rows down from its corner (bin_h 1 with a rolling shutter, whose
+// rows each see their own time), `cols` across and `bin_rows` down; each pass's bins row by row, a row of bins `cols + 1` offsets into
 // `list`: pass p's triangles of bin (r, c) are tris[list[first[f] ..
 // first[f + 1])], f = (p * bin_rows + r) * (cols + 1) + c, in submission
 // order. pass_info[p]: (unused, unused, weight, t).
@@ -27,17 +26,17 @@
 
 #define MESH_ARGS                                                                             \
   __global const MeshTri *tris, __global const int *list, __global const int *first,         \
-      int bin_rows, int bin_h, int cols, __global const float4 *pass_info, __global const float *pattern, \
+      int bin_rows, int bin_w, int bin_h, int cols, __global const float4 *pass_info, __global const float *pattern, \
       int pattern_size, __global const float *texels, __global const MeshTexture *textures,  \
       float4 background, int width, int height, int origin_x, int origin_y
 
 // Pixel (px, py) of the region in pass p.
 inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
-                         __global const int* first, int bin_rows, int bin_h, int cols,
+                         __global const int* first, int bin_rows, int bin_w, int bin_h, int cols,
                          __global const float* pattern, int pattern_size,
                          __global const float* texels, __global const MeshTexture* textures,
                          float4 background, int origin_x, int origin_y, int p, int px, int py) {
-  const size_t f = ((size_t)p * bin_rows + py / bin_h) * (cols + 1) + px / MESH_TILE;
+  const size_t f = ((size_t)p * bin_rows + py / bin_h) * (cols + 1) + px / bin_w;
   const int b = first[f];
   const int n = first[f + 1] - b;
   MrColor bg;
@@ -51,7 +50,7 @@ inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
 }
 
 #define MESH_PIXEL(p, px, py)                                                                  \
-  mesh_pixel(tris, list, first, bin_rows, bin_h, cols, pattern, pattern_size, texels, textures,        \
+  mesh_pixel(tris, list, first, bin_rows, bin_w, bin_h, cols, pattern, pattern_size, texels, textures,        \
              background, origin_x, origin_y, (p), (px), (py))
 
 // Multi-pass path: pass `pass` into the colour buffer.
@@ -86,25 +85,26 @@ __kernel void mesh_fused_tbuffer(MESH_ARGS, int num_passes, __global color_t* co
 }
 
 // ---- Culling (accumcl/tile_bounds.hpp) ---------------------------------------
-// The listed tiles only: global size (16, 16 * count), local (16, 16); group
-// y is tiles[group]. The bins already hold only what can reach a tile, so a
-// tile's pixels get what the full render gives them.
+// The culling tiles are 16 x 16 px, `tile_cols` across the region (not the
+// bins). The listed tiles only: global size (16, 16 * count), local (16,
+// 16); group y is tiles[group]. The bins already hold only what can reach a
+// pixel, so a tile's pixels get what the full render gives them.
 
 __kernel void mesh_raster_tiles(MESH_ARGS, int pass, __global color_t* color,
-                                __global const int* tiles) {
+                                __global const int* tiles, int tile_cols) {
   const int tile = tiles[get_group_id(1)];
-  const int px = (tile % cols) * MESH_TILE + (int)get_local_id(0);
-  const int py = (tile / cols) * MESH_TILE + (int)get_local_id(1);
+  const int px = (tile % tile_cols) * MESH_TILE + (int)get_local_id(0);
+  const int py = (tile / tile_cols) * MESH_TILE + (int)get_local_id(1);
   if (px >= width || py >= height) return;
   raster_store(color, ((size_t)py * width + px) * CHANNELS, MESH_PIXEL(pass, px, py));
 }
 
 // --samples auto: every pass set ACCUMulated onto what acc holds (no CLEAR, no RETURN).
 __kernel void mesh_accum_tiles(MESH_ARGS, int num_passes, __global acc_t* acc,
-                               __global const int* tiles) {
+                               __global const int* tiles, int tile_cols) {
   const int tile = tiles[get_group_id(1)];
-  const int px = (tile % cols) * MESH_TILE + (int)get_local_id(0);
-  const int py = (tile / cols) * MESH_TILE + (int)get_local_id(1);
+  const int px = (tile % tile_cols) * MESH_TILE + (int)get_local_id(0);
+  const int py = (tile / tile_cols) * MESH_TILE + (int)get_local_id(1);
   if (px >= width || py >= height) return;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   for (int p = 0; p < num_passes; ++p) {
@@ -119,10 +119,10 @@ __kernel void mesh_accum_tiles(MESH_ARGS, int num_passes, __global acc_t* acc,
 // ops on the same values as the full render.
 __kernel void mesh_fused_tiles(MESH_ARGS, int num_passes, __global acc_t* acc,
                                __global color_t* color, float return_scale,
-                               __global const uchar* still) {
+                               __global const uchar* still, int tile_cols) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
-  const int tile = (py / MESH_TILE) * cols + px / MESH_TILE;
+  const int tile = (py / MESH_TILE) * tile_cols + px / MESH_TILE;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   for (int k = 0; k < CHANNELS; ++k) acc_clear(acc, base + k, 0.0f);
   if (still[tile]) {
@@ -142,10 +142,10 @@ __kernel void mesh_fused_tiles(MESH_ARGS, int num_passes, __global acc_t* acc,
 }
 
 __kernel void mesh_fused_tbuffer_tiles(MESH_ARGS, int num_passes, __global color_t* color,
-                                       __global const uchar* still) {
+                                       __global const uchar* still, int tile_cols) {
   const int px = get_global_id(0), py = get_global_id(1);
   if (px >= width || py >= height) return;
-  const int tile = (py / MESH_TILE) * cols + px / MESH_TILE;
+  const int tile = (py / MESH_TILE) * tile_cols + px / MESH_TILE;
   uint sum[4] = {0u, 0u, 0u, 0u};
   if (still[tile]) {
     tbuffer_add(sum, MESH_PIXEL(0, px, py), (uint)num_passes);

@@ -73,8 +73,8 @@ bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t) {
   return true;
 }
 
-MeshTiles mesh_tiles(const Rect& region, int height) {
-  return {(region.width + 15) / 16, (region.height + height - 1) / height, height};
+MeshTiles mesh_tiles(const Rect& region, int width, int height) {
+  return {(region.width + width - 1) / width, (region.height + height - 1) / height, width, height};
 }
 
 namespace {
@@ -89,7 +89,7 @@ bool tile_range(const MeshTri& t, const Rect& region, const MeshTiles& tiles, do
   auto hi = [&](int v, int origin, int size) {
     return std::floor((std::ceil(v / 256.0 - 0.5 + reach) + 1.0 - origin) / size);
   };
-  const double x0 = lo(t.xmin, region.x, 16), x1 = hi(t.xmax, region.x, 16);
+  const double x0 = lo(t.xmin, region.x, tiles.width), x1 = hi(t.xmax, region.x, tiles.width);
   const double y0 = lo(t.ymin, region.y, tiles.height), y1 = hi(t.ymax, region.y, tiles.height);
   if (x1 < 0 || y1 < 0 || x0 >= tiles.cols || y0 >= tiles.rows) return false;
   c0 = static_cast<int>(std::max(x0, 0.0));
@@ -128,6 +128,27 @@ void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, c
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c)
         list[static_cast<std::size_t>(scratch[static_cast<std::size_t>(r * tiles.cols + c)]++)] = i;
+  }
+}
+
+void bin_range(const std::vector<MeshTri>& tris, int begin, int end, const Rect& region,
+               const MeshTiles& tiles, double reach, MeshBins& out) {
+  const auto n = static_cast<std::size_t>(tiles.count());
+  out.first.assign(n + 1, 0);
+  int c0, c1, r0, r1;
+  for (int i = begin; i < end; ++i) {
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) ++out.first[static_cast<std::size_t>(r * tiles.cols + c) + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) out.first[k + 1] += out.first[k];
+  out.list.resize(static_cast<std::size_t>(out.first[n]));
+  std::vector<int> next(out.first.begin(), out.first.end() - 1);
+  for (int i = begin; i < end; ++i) {
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        out.list[static_cast<std::size_t>(next[static_cast<std::size_t>(r * tiles.cols + c)]++)] = i;
   }
 }
 

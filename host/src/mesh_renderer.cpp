@@ -56,6 +56,10 @@ struct MeshRenderer::Impl {
   // Per pass (and region row, with a rolling shutter): its triangles in
   // submission order.
   std::vector<std::vector<int>> order;
+  // Without one: the triangle ranges [first, second) made, and per pass the
+  // ranges it draws, in submission order (a shared range binned once).
+  std::vector<std::pair<int, int>> ranges;
+  std::vector<std::vector<int>> segments;
   std::int64_t frame = 0;
   std::vector<Pass> passes;  // set last
   MeshTiles tiles;                      // the bins' grid (region_'s)
@@ -88,7 +92,6 @@ MeshRenderer::MeshRenderer(const Device& device, const Scene& scene, const Accum
   pack_textures(info_.textures, table, texels);
   m.textures = device.upload(table);
   m.texels = device.upload(texels);
-  m.tiles = mesh_tiles(region_);
   set_pattern({{0.0, 0.0, 1.0}});
   set_passes(0, {});
 }
@@ -142,13 +145,15 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
   m.passes.assign(passes.begin(), passes.end());
   m.host_tris.clear();
   m.order.clear();
+  m.ranges.clear();
+  m.segments.clear();
   pipeline_ = {};
   // A still mesh seen by a still camera gives the same triangles in every
   // pass (and row) with the same jitter and lens offset: made once, shared.
   struct Made {
     bool valid = false;
     double dx = 0, dy = 0, lu = 0, lv = 0;
-    int begin = 0, end = 0;
+    int begin = 0, end = 0, range = 0;
     PipelineStats stats;
     std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
   };
@@ -181,15 +186,18 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
   for (const Pass& p : passes) {
     const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
     const std::size_t base = m.order.size();
-    m.order.resize(base + static_cast<std::size_t>(units));
+    if (rolling) m.order.resize(base + static_cast<std::size_t>(units));
+    std::vector<int>& segments = m.segments.emplace_back();
     for (int k = 0; k < info_.meshes; ++k) {
       Made& c = made[static_cast<std::size_t>(k)];
       const bool shared = !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
       if (shared) {
         if (!(c.valid && c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv)) {
-          c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, {}, {}};
+          c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, 0, {}, {}};
           make(k, view, -1, c.stats);
           c.end = static_cast<int>(m.host_tris.size());
+          c.range = static_cast<int>(m.ranges.size());
+          m.ranges.emplace_back(c.begin, c.end);
           if (rolling) {
             c.rows.assign(static_cast<std::size_t>(units), {});
             for (int i = c.begin; i < c.end; ++i) {
@@ -207,7 +215,7 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
             o.insert(o.end(), c.rows[static_cast<std::size_t>(y)].begin(), c.rows[static_cast<std::size_t>(y)].end());
           }
         } else {
-          for (int i = c.begin; i < c.end; ++i) m.order[base].push_back(i);
+          segments.push_back(c.range);
         }
         continue;
       }
@@ -217,7 +225,8 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
         make(k, view, -1, st);
         add_stats(pipeline_, st);
         add_stats(untaken_, st);
-        for (int i = begin; i < static_cast<int>(m.host_tris.size()); ++i) m.order[base].push_back(i);
+        segments.push_back(static_cast<int>(m.ranges.size()));
+        m.ranges.emplace_back(begin, static_cast<int>(m.host_tris.size()));
         continue;
       }
       // Rolling shutter: each row of the region at its own time, the
@@ -250,23 +259,43 @@ void MeshRenderer::rebin() {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   const bool rolling = rolling_shutter_ != 0;
-  m.tiles = mesh_tiles(region_, rolling ? 1 : 16);
+  m.tiles = mesh_tiles(region_, kMeshBin, rolling ? 1 : kMeshBin);
   std::vector<int> first, list, scratch;
-  first.reserve(static_cast<std::size_t>(m.num_passes) * static_cast<std::size_t>(m.tiles.rows) *
-                static_cast<std::size_t>(m.tiles.cols + 1));
+  const std::size_t per_pass = static_cast<std::size_t>(m.tiles.rows) * static_cast<std::size_t>(m.tiles.cols + 1);
+  first.reserve(static_cast<std::size_t>(m.num_passes) * per_pass);
   if (!rolling) {
-    for (const std::vector<int>& order : m.order)
-      bin_pass(m.host_tris, order, region_, m.tiles, m.reach, first, list, scratch);
+    // Each range binned once; a pass's bin lists its ranges' in order.
+    std::vector<MeshBins> bins(m.ranges.size());
+    for (std::size_t r = 0; r < m.ranges.size(); ++r)
+      bin_range(m.host_tris, m.ranges[r].first, m.ranges[r].second, region_, m.tiles, m.reach, bins[r]);
+    std::size_t total = 0;
+    for (const std::vector<int>& seg : m.segments)
+      for (int r : seg) total += bins[static_cast<std::size_t>(r)].list.size();
+    if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw InputError("the passes' triangle bins exceed 2^31 entries; use fewer passes per launch");
+    list.reserve(total);
+    for (const std::vector<int>& seg : m.segments)
+      for (int row = 0; row < m.tiles.rows; ++row) {
+        for (int col = 0; col < m.tiles.cols; ++col) {
+          first.push_back(static_cast<int>(list.size()));
+          const auto k = static_cast<std::size_t>(row * m.tiles.cols + col);
+          for (int r : seg) {
+            const MeshBins& b = bins[static_cast<std::size_t>(r)];
+            list.insert(list.end(), b.list.begin() + b.first[k], b.list.begin() + b.first[k + 1]);
+          }
+        }
+        first.push_back(static_cast<int>(list.size()));
+      }
   } else {
     // One row of bins per region row, from that row's order.
-    const MeshTiles row{m.tiles.cols, 1, 1};
+    const MeshTiles row{m.tiles.cols, 1, kMeshBin, 1};
     for (std::size_t u = 0; u < m.order.size(); ++u) {
       const int y = static_cast<int>(u % static_cast<std::size_t>(region_.height));
       bin_pass(m.host_tris, m.order[u], Rect{region_.x, region_.y + y, region_.width, 1}, row, m.reach, first,
                list, scratch);
     }
   }
-  if (first.empty()) first.assign(static_cast<std::size_t>(m.tiles.rows) * static_cast<std::size_t>(m.tiles.cols + 1), 0);
+  if (first.empty()) first.assign(per_pass, 0);
   m.bin_entries = static_cast<std::int64_t>(list.size());
   upload_into(device_, m.first, m.first_cap, first);
   upload_into(device_, m.list, m.list_cap, list);
@@ -285,19 +314,20 @@ int MeshRenderer::launch_args(cl::Kernel& k) const {
   k.setArg(1, m.list);
   k.setArg(2, m.first);
   k.setArg(3, static_cast<cl_int>(m.tiles.rows));
-  k.setArg(4, static_cast<cl_int>(m.tiles.height));
-  k.setArg(5, static_cast<cl_int>(m.tiles.cols));
-  k.setArg(6, m.pass_info);
-  k.setArg(7, m.pattern);
-  k.setArg(8, static_cast<cl_int>(m.pattern_size));
-  k.setArg(9, m.texels);
-  k.setArg(10, m.textures);
-  k.setArg(11, bg);
-  k.setArg(12, static_cast<cl_int>(region_.width));
-  k.setArg(13, static_cast<cl_int>(region_.height));
-  k.setArg(14, static_cast<cl_int>(region_.x));
-  k.setArg(15, static_cast<cl_int>(region_.y));
-  return 16;
+  k.setArg(4, static_cast<cl_int>(m.tiles.width));
+  k.setArg(5, static_cast<cl_int>(m.tiles.height));
+  k.setArg(6, static_cast<cl_int>(m.tiles.cols));
+  k.setArg(7, m.pass_info);
+  k.setArg(8, m.pattern);
+  k.setArg(9, static_cast<cl_int>(m.pattern_size));
+  k.setArg(10, m.texels);
+  k.setArg(11, m.textures);
+  k.setArg(12, bg);
+  k.setArg(13, static_cast<cl_int>(region_.width));
+  k.setArg(14, static_cast<cl_int>(region_.height));
+  k.setArg(15, static_cast<cl_int>(region_.x));
+  k.setArg(16, static_cast<cl_int>(region_.y));
+  return 17;
 }
 
 namespace {
@@ -330,7 +360,7 @@ TileBounds MeshRenderer::tile_bounds(std::int64_t frame, std::span<const Pass> p
   TileBounds tb;
   tb.tile_size = 16;
   tb.region = region_;
-  const MeshTiles tiles = mesh_tiles(region_);
+  const MeshTiles tiles = mesh_tiles(region_, 16, 16);
   tb.cols = tiles.cols;
   tb.rows = tiles.rows;
   const auto ntiles = static_cast<std::size_t>(tiles.count());
@@ -340,7 +370,10 @@ TileBounds MeshRenderer::tile_bounds(std::int64_t frame, std::span<const Pass> p
                  p.lv == passes[0].lv;
   // A mesh's box at one pass: the given bounds, or its triangles' box.
   auto box_at = [&](int mesh, const PassView& view) {
-    if (info_.bounds) return info_.bounds(mesh, view);
+    // The given boxes may stop at the frame's edge (mesh_screen_bounds
+    // does): enough while every sample lies inside the frame, so not for a
+    // pattern reaching half a pixel or more.
+    if (info_.bounds && impl_->reach < 0.5) return info_.bounds(mesh, view);
     std::vector<ScreenTriangle> out;
     PipelineStats st;
     source_(mesh, view, out, st);
@@ -441,12 +474,12 @@ TileSet MeshRenderer::active_tiles() const {
 void MeshRenderer::launch_tiles(cl::Kernel& k, int pass_or_count, const TileSet& tiles,
                                 const cl::Buffer& target) {
   if (tiles.count == 0) return;
-  if (tiles.tile_size != 16 || tiles.cols != impl_->tiles.cols)
-    throw std::invalid_argument("MeshRenderer: tiles of another grid than the bins'");
+  if (tiles.tile_size != 16) throw std::invalid_argument("MeshRenderer: tiles of another size than 16");
   int next = launch_args(k);
   k.setArg(next++, static_cast<cl_int>(pass_or_count));
   k.setArg(next++, target);
-  k.setArg(next, *tiles.tiles);
+  k.setArg(next++, *tiles.tiles);
+  k.setArg(next, static_cast<cl_int>(tiles.cols));
   device_.queue().enqueueNDRangeKernel(k, cl::NullRange,
                                        cl::NDRange(16, 16 * static_cast<std::size_t>(tiles.count)),
                                        cl::NDRange(16, 16));
@@ -477,7 +510,8 @@ void MeshRenderer::fused_tiles(const FusedBinding& target) {
   if (accum) k.setArg(next++, *target.accum);
   k.setArg(next++, *target.color);
   if (accum) k.setArg(next++, target.return_scale);
-  k.setArg(next, impl_->still_flags);
+  k.setArg(next++, impl_->still_flags);
+  k.setArg(next, static_cast<cl_int>(impl_->bounds_cols));
   device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
 }
 

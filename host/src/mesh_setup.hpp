@@ -22,13 +22,25 @@ inline constexpr long long kMeshCoordLimit = 1LL << 29;
 // coordinates beyond kMeshCoordLimit.
 bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t);
 
-// A region's bins: 16 px across, `height` rows down (16: the culling
-// tiles; 1: single rows) from its corner.
+// A region's bins: `width` px across, `height` rows down from its corner.
 struct MeshTiles {
-  int cols = 0, rows = 0, height = 16;
+  int cols = 0, rows = 0, width = 16, height = 16;
   int count() const { return cols * rows; }
 };
-MeshTiles mesh_tiles(const Rect& region, int height = 16);
+MeshTiles mesh_tiles(const Rect& region, int width, int height);
+
+// The bins' size: 8 x 8 px (1 row high with a rolling shutter). Measured on
+// the benchmark's sphere (docs/performance.md): 8 x 8 bins cut the
+// per-pixel triangle tests against the 16 x 16 culling tiles.
+inline constexpr int kMeshBin = 8;
+
+// Bins of one set of triangles, offsets local to `list` (count() + 1).
+struct MeshBins {
+  std::vector<int> first, list;
+};
+// `order`'s triangles binned (as bin_pass, offsets from 0, no row ends).
+void bin_range(const std::vector<MeshTri>& tris, int begin, int end, const Rect& region,
+               const MeshTiles& tiles, double reach, MeshBins& out);
 
 // One set of bins appended: per row of bins, cols + 1 offsets into list
 // (absolute) to `first`; to `list` the indices (into tris) of `order`'s

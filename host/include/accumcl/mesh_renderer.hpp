@@ -31,9 +31,11 @@ struct MeshSceneInfo {
   std::vector<bool> moving;  // per mesh: its pose changes with time
   bool camera_moves = false;
   std::vector<const Texture*> textures;  // the table ScreenTriangle::texture indexes
-  // Per mesh and pass: a box (frame pixels) holding every sample the mesh can
-  // cover (mesh_screen_bounds by default); null: the box of the pass's
-  // triangles (which costs a vertex stage run per moving mesh and pass).
+  // Per mesh and pass: a box (frame pixels) holding every sample inside the
+  // frame that the mesh can cover (mesh_screen_bounds by default); null, or
+  // a spatial pattern reaching half a pixel or more (samples outside the
+  // frame): the box of the pass's triangles (a triangle source run per
+  // moving mesh and pass).
   std::function<Box(int mesh, const PassView& view)> bounds;
 };
 
