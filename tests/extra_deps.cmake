@@ -23,3 +23,8 @@ endfunction()
 if(TARGET test_mesa)
   accumcl_use_osmesa(test_mesa)
 endif()
+
+# test_mesh_raster checks the fill rule against llvmpipe's coverage.
+if(TARGET test_mesh_raster)
+  accumcl_use_osmesa(test_mesh_raster)
+endif()

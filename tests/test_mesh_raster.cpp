@@ -13,6 +13,11 @@
 #include <cstring>
 #include <random>
 
+#if ACCUMCL_HAVE_OSMESA
+#include <GL/gl.h>
+#include <GL/osmesa.h>
+#endif
+
 namespace accumcl {
 namespace {
 
@@ -267,6 +272,80 @@ TEST(MeshFillRule, VerticesOneStepApart) {
   // Zero area (three vertices on one line) is skipped.
   const auto line = flat_triangle({{{X, Y}, {X + P, Y + P}, {X + 2 * P, Y + 2 * P}}}, 0.5f, {1, 1, 1, 1});
   EXPECT_EQ(mesh_sample_hits({line}, {{X + P, Y + P}})[0], 0);
+}
+
+// Against Mesa's llvmpipe itself (OSMesa): triangles with vertices on the
+// 1/256-px grid, many on pixel centres and with edges through them, drawn
+// one at a time under glOrtho over a 32 x 32 frame (a power of two, so the
+// viewport transform is exact and no vertex moves): each pixel centre is
+// covered by Mesa exactly where the fill rule (mesh_sample_hits) says.
+TEST(MeshFillRule, CoverageEqualsMesaLlvmpipe) {
+#if ACCUMCL_HAVE_OSMESA
+  constexpr int N = 32;
+  std::vector<unsigned char> fb(N * N * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
+  ASSERT_NE(ctx, nullptr);
+  ASSERT_TRUE(OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, N, N));
+  glViewport(0, 0, N, N);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(0, N, 0, N, -1, 1);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glDisable(GL_DITHER);
+  std::mt19937 rng(99);
+  // Vertex coordinates: pixel centres, plus 0 to 2 steps of 1/256 either way
+  // half of the time.
+  std::uniform_int_distribution<int> cell(2, N - 3), step(-2, 2), coin(0, 1), spread(-6, 6);
+  std::vector<std::array<int, 2>> centres;
+  for (int y = 0; y < N; ++y)
+    for (int x = 0; x < N; ++x) centres.push_back({x * P + P / 2, y * P + P / 2});
+  std::size_t checked = 0, on_edges = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int cx = cell(rng), cy = cell(rng);
+    ScreenTriangle t;
+    for (std::size_t k = 0; k < 3; ++k) {
+      int x = (cx + spread(rng)) * P + P / 2, y = (cy + spread(rng)) * P + P / 2;
+      if (coin(rng)) x += step(rng);
+      if (coin(rng)) y += step(rng);
+      t.v[k] = fixed_vertex(std::clamp(x, 0, N * P), std::clamp(y, 0, N * P));
+    }
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glColor3f(1, 1, 1);
+    glBegin(GL_TRIANGLES);
+    // GL's window y is up: y_gl = N - y.
+    for (const ScreenVertex& v : t.v) glVertex2d(v.x / 256.0, N - v.y / 256.0);
+    glEnd();
+    glFinish();
+    const auto hits = mesh_sample_hits({t}, centres);
+    for (int y = 0; y < N; ++y)
+      for (int x = 0; x < N; ++x) {
+        const bool mesa = fb[static_cast<std::size_t>(((N - 1 - y) * N + x) * 4)] > 127;
+        const bool ours = hits[static_cast<std::size_t>(y * N + x)] == 1;
+        ASSERT_EQ(ours, mesa) << "trial " << trial << ", pixel (" << x << ", " << y << ") of triangle ("
+                              << t.v[0].x << "," << t.v[0].y << ") (" << t.v[1].x << "," << t.v[1].y << ") ("
+                              << t.v[2].x << "," << t.v[2].y << ")";
+        ++checked;
+      }
+    // How many centres lie exactly on an edge of this triangle (the cases the
+    // rule decides).
+    for (const auto& c : centres) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        const ScreenVertex &a = t.v[k], &b = t.v[(k + 1) % 3];
+        const long long e = static_cast<long long>(b.x - a.x) * (c[1] - a.y) -
+                            static_cast<long long>(b.y - a.y) * (c[0] - a.x);
+        const bool within = std::min(a.x, b.x) <= c[0] && c[0] <= std::max(a.x, b.x) &&
+                            std::min(a.y, b.y) <= c[1] && c[1] <= std::max(a.y, b.y);
+        if (e == 0 && within) ++on_edges;
+      }
+    }
+  }
+  OSMesaDestroyContext(ctx);
+  EXPECT_GT(on_edges, 500u) << "samples exactly on edges among " << checked;
+#else
+  GTEST_SKIP() << "built without OSMesa (libosmesa6-dev)";
+#endif
 }
 
 class MeshRasterDepth : public testing::DeviceTest {};
