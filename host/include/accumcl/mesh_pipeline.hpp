@@ -19,7 +19,9 @@ namespace accumcl {
 
 // Window positions are fixed point: 1/256 px (GL_SUBPIXEL_BITS 8, as
 // llvmpipe), origin at the frame's top-left corner, x right, y down; pixel
-// (px, py)'s centre is ((px + 1/2) * 256, (py + 1/2) * 256).
+// (px, py)'s centre is ((px + 1/2) * 256, (py + 1/2) * 256). Triangles are
+// clipped to a guard band so that |x|, |y| <= 2^28 (2^20 px): a difference
+// of two coordinates fits an int32 and an edge function's products an int64.
 inline constexpr int kSubpixelBits = 8;
 inline constexpr int kSubpixelOne = 1 << kSubpixelBits;
 
@@ -48,7 +50,9 @@ struct ScreenVertex {
 
 // A triangle as the rasterizer draws it, in submission order (which decides
 // depth ties: the first drawn wins under GL_LESS). Flat shading has put the
-// provoking (last) vertex's colour on all three.
+// provoking (last) vertex's colour on all three. The vertices keep the
+// submitted order, so either winding reaches the rasterizer (the cull test
+// is done); its snapped area is never zero.
 struct ScreenTriangle {
   std::array<ScreenVertex, 3> v;
   std::int32_t texture = -1;  // index into the pass's texture table; -1: none
@@ -77,7 +81,12 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
 std::vector<const Texture*> texture_table(const World& world);
 
 // A box (frame pixels) holding every pixel that mesh `mesh` can cover at
-// pass `view`; empty when it is wholly outside the view.
+// pass `view`: window points (px, x right, y down) within [x0, x1] x
+// [y0, y1], inside [0, width] x [0, height]; the whole frame when some
+// corner of a primitive's bounding box lies behind the near plane (or
+// past the guard band); empty
+// (x0 > x1) when the mesh is wholly outside the view. Samples' offsets from
+// the pixel centres are the caller's to add.
 Box mesh_screen_bounds(const World& world, int mesh, int width, int height, const PassView& view);
 
 }  // namespace accumcl
