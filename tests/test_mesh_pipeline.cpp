@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -388,7 +389,83 @@ TEST(MeshPipelineLighting, WithoutNormalsTheFaceNormalIsUsed) {
   expect_color(c.color0(), lit_sum(c.material(), c.w.light_model.ambient, l, 1, r, r));
 }
 
+TEST(MeshPipelineLighting, ZeroNormalAndInfiniteAttenuationStayFinite) {
+  // A zero normal: ambient and emission only.
+  LitCase c({0, 0, -3}, {0, 0, 0});
+  Light l;
+  l.position = {0, 0, 1, 0};
+  l.ambient = {0.1, 0.1, 0.1};
+  c.w.lights = {l};
+  expect_color(c.color0(), lit_sum(c.material(), c.w.light_model.ambient, l, 1, 0, 0));
+  // Every attenuation coefficient zero, the light at the vertex: 1/0 times
+  // a zero term in the green channel. Each channel is a number in [0, 1].
+  LitCase d({0, 0, -3}, {0, 0, 1});
+  l.position = {0, 0, -3, 1};
+  l.constant_attenuation = 0;
+  l.ambient = {0.1, 0, 0.1};
+  l.diffuse = {1, 0, 1};
+  l.specular = {0, 0, 0};
+  d.w.lights = {l};
+  for (const float v : d.color0()) {
+    EXPECT_TRUE(std::isfinite(v));
+    EXPECT_GE(v, 0.0f);
+    EXPECT_LE(v, 1.0f);
+  }
+}
+
 // --- shading, culling, clipping, snapping -----------------------------------
+
+TEST(MeshPipeline, TrianglesSharingAClippedEdgeShareItsNewVertex) {
+  // Quads (a, b, c, d) split along a-c, each crossing the near plane on
+  // a-c; the vertex where a-c meets the plane must come out the same from
+  // both triangles (a crack otherwise), whichever way each walks the edge.
+  World w = one_mesh({}, {});
+  auto& d = data_of(w);
+  std::uint32_t seed = 12345;
+  auto next = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) / double(1 << 24);
+  };
+  for (int q = 0; q < 200; ++q) {
+    const auto base = static_cast<std::uint32_t>(d.positions.size());
+    const float x = float(next() * 2 - 1), y = float(next() * 2 - 1);
+    d.positions.push_back({x, y, float(-0.2 - next() * 0.7)});             // a: before near
+    d.positions.push_back({x + 1.3f, y + float(next()), float(-2 - next())});  // b
+    d.positions.push_back({x + float(next()), y + 1.1f, float(-1.5 - next() * 3)});  // c: beyond
+    d.positions.push_back({x - 0.9f, y + float(next()), float(-2 - next())});  // d
+    d.triangles.push_back({base, base + 1, base + 2});  // walks a -> c as c, a
+    d.triangles.push_back({base, base + 2, base + 3});  // walks a -> c
+  }
+  const Stage r = run(w);
+  ASSERT_GT(r.tris.size(), 400u);
+  // Collect the snapped vertices of each quad's pieces by the triangle they
+  // came from: the two triangles of a quad must share exactly the clipped
+  // a-c vertex and c (both in every case here).
+  std::size_t i = 0;
+  int shared_ok = 0;
+  for (int q = 0; q < 200; ++q) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> first, second;
+    for (int k = 0; k < 2; ++k) {
+      auto& set = k == 0 ? first : second;
+      // Each triangle is cut into a quadrilateral (two pieces) or a triangle.
+      const std::size_t pieces = (i + 1 < r.tris.size() && r.tris[i + 1].v[0].x == r.tris[i].v[0].x &&
+                                  r.tris[i + 1].v[0].y == r.tris[i].v[0].y)
+                                     ? 2
+                                     : 1;
+      for (std::size_t p = 0; p < pieces; ++p, ++i)
+        for (const auto& v : r.tris[i].v) set.emplace_back(v.x, v.y);
+    }
+    int common = 0;
+    std::sort(first.begin(), first.end());
+    first.erase(std::unique(first.begin(), first.end()), first.end());
+    std::sort(second.begin(), second.end());
+    second.erase(std::unique(second.begin(), second.end()), second.end());
+    for (const auto& v : first) common += std::binary_search(second.begin(), second.end(), v);
+    shared_ok += common == 2;
+  }
+  EXPECT_EQ(i, r.tris.size());
+  EXPECT_EQ(shared_ok, 200);
+}
 
 TEST(MeshPipeline, UnlitColourTimesVertexColours) {
   World w = one_mesh({{0, 0, -3}, {1, 0, -3}, {0, 1, -3}}, {{0, 1, 2}});
@@ -574,10 +651,11 @@ TEST(MeshPipeline, DegenerateTrianglesAreSkippedAndCounted) {
                       {0, 0, -3}, {1e-5f, 0, -3}, {0, 1e-5f, -3},    // within a step
                       {0, 0, -3}, {nan, 0, -3}, {0, 1, -3},          // NaN
                       {0, 0, -3}, {1, 0, -3}, {0, 1, -3}},           // a good one
-                     {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}, {9, 10, 11}});
+                     {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}, {9, 10, 11},
+                      {9, 10, 12}});  // an index past the positions (the loader refuses it)
   const Stage r = run(w);
-  EXPECT_EQ(r.stats.submitted, 4);
-  EXPECT_EQ(r.stats.degenerate, 3);
+  EXPECT_EQ(r.stats.submitted, 5);
+  EXPECT_EQ(r.stats.degenerate, 4);
   EXPECT_EQ(r.stats.drawn, 1);
   EXPECT_EQ(r.tris.size(), 1u);
 }

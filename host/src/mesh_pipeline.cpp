@@ -351,6 +351,11 @@ void MeshStage::primitive(int p) {
 
 void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
   Workspace& ws = workspace();
+  const std::size_t n = ws.code.size();
+  if (t[0] >= n || t[1] >= n || t[2] >= n) {  // the loader refuses these; never read past
+    ++stats_.degenerate;
+    return;
+  }
   const std::array<int, 3> idx{static_cast<int>(t[0]), static_cast<int>(t[1]),
                                static_cast<int>(t[2])};
   const std::uint32_t c0 = ws.code[idx[0]], c1 = ws.code[idx[1]], c2 = ws.code[idx[2]];
@@ -553,6 +558,7 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
   const Mat4 eye = pass_view(world.camera, view);
   const TextureIndex textures(world);
   reserve_more(out, triangles_of(world.meshes[mesh]));
+  (void)world.meshes.at(static_cast<std::size_t>(mesh));  // std::out_of_range, not a wild read
   MeshStage(world, mesh, width, height, view, projection, eye, textures, out, stats).run();
 }
 
