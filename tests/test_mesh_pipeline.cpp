@@ -198,6 +198,28 @@ TEST(MeshPipeline, LensKeepsTheFocusPlaneAndShiftsOthersByTheThinLensAmount) {
   EXPECT_NEAR(o[1], -ey, 1e-15);
 }
 
+TEST(MeshPipeline, PosesAtThePassTime) {
+  // Orthographic, one unit per pixel: x_w = x + W/2, y_w = H/2 - y.
+  World w = one_mesh({{0, 0, -3}, {8, 0, -3}, {0, 8, -3}}, {{0, 1, 2}});
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kW / 2.0;
+  w.camera.ymag = kH / 2.0;
+  w.meshes[0].motion.velocity = {2, 0, 0};
+  w.meshes[0].motion.acceleration = {0, 4, 0};
+  PassView v;
+  v.time = 1.5;  // x moves by 2 * 1.5 = 3, y by 4 * 1.5^2 / 2 = 4.5
+  Stage r = run(w, v);
+  ASSERT_EQ(r.tris.size(), 1u);
+  EXPECT_EQ(r.tris[0].v[0].x, (kW / 2 + 3) * 256);
+  EXPECT_EQ(r.tris[0].v[0].y, static_cast<std::int32_t>((kH / 2 - 4.5) * 256));
+  // The camera moving the same way cancels it.
+  w.camera.motion = w.meshes[0].motion;
+  r = run(w, v);
+  ASSERT_EQ(r.tris.size(), 1u);
+  EXPECT_EQ(r.tris[0].v[0].x, kW / 2 * 256);
+  EXPECT_EQ(r.tris[0].v[0].y, kH / 2 * 256);
+}
+
 // --- lighting ------------------------------------------------------------
 
 // One lit triangle whose vertex 0 sits at eye point p with normal n (the
@@ -411,6 +433,21 @@ TEST(MeshPipelineLighting, ZeroNormalAndInfiniteAttenuationStayFinite) {
     EXPECT_GE(v, 0.0f);
     EXPECT_LE(v, 1.0f);
   }
+}
+
+TEST(MeshPipelineLighting, FaceNormalPointsOutOfTheFrontFace) {
+  // A counter-clockwise triangle facing the viewer, lit from the viewer's
+  // side: with "ccw" front faces its face normal faces the light (full
+  // diffuse); with "cw" the front is the far side and the normal faces away.
+  LitCase c({0, 0, -3}, {0, 0, 1});
+  data_of(c.w).normals.clear();
+  Light l;
+  l.position = {0, 0, 1, 0};
+  c.w.lights = {l};
+  const Vec3 g = c.w.light_model.ambient;
+  expect_color(c.color0(), lit_sum(c.material(), g, l, 1, 1, 1));
+  c.w.meshes[0].front_face = FrontFace::Cw;
+  expect_color(c.color0(), lit_sum(c.material(), g, l, 1, -1, 0));
 }
 
 // --- shading, culling, clipping, snapping -----------------------------------
