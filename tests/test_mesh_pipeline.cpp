@@ -80,7 +80,7 @@ std::array<double, 2> window_of(const World& w, const PassView& v, double x, dou
 // value is certain.
 void expect_snapped(std::int32_t got, double window) {
   const double s = window * 256;
-  ASSERT_LT(std::fabs(s - std::floor(s) - 0.5), 0.45) << "test point too close to a tie";
+  ASSERT_GT(std::fabs(s - std::floor(s) - 0.5), 0.01) << "test point too close to a tie";
   EXPECT_EQ(got, static_cast<std::int32_t>(std::lround(s))) << "window " << window;
 }
 
@@ -106,6 +106,21 @@ TEST(MeshPipeline, PerspectiveProjectsAsGluPerspective) {
     expect_snapped(r.tris[0].v[k].y, e[1]);
     EXPECT_NEAR(r.tris[0].v[k].z, e[2], 1e-7);
     EXPECT_FLOAT_EQ(r.tris[0].v[k].inv_w, static_cast<float>(-1.0 / double(p[2])));
+  }
+}
+
+TEST(MeshPipeline, InfiniteFarPlaneIsTheLimit) {
+  // glTF's infinite perspective: z_ndc = 1 - 2 near / distance.
+  World w = one_mesh({{0.3f, -0.2f, -2.5f}, {1.7f, 0.4f, -7.25e6f}, {-2.1f, 1.3f, -4.0f}}, {{0, 1, 2}});
+  w.camera.near = 0.5;
+  w.camera.far = std::numeric_limits<double>::infinity();
+  const Stage r = run(w);
+  ASSERT_EQ(r.tris.size(), 1u);
+  const auto& d = data_of(w);
+  for (int k = 0; k < 3; ++k) {
+    const double dist = -double(d.positions[k][2]);
+    EXPECT_NEAR(r.tris[0].v[k].z, (2 - 1.0 / dist) / 2, 1e-7);
+    expect_snapped(r.tris[0].v[k].x, perspective_window(w.camera, d.positions[k][0], 0, -dist)[0]);
   }
 }
 

@@ -162,8 +162,9 @@ Mat4 frustum(double l, double r, double b, double t, double n, double f) {
   m.at(0, 2) = (r + l) / (r - l);
   m.at(1, 1) = 2 * n / (t - b);
   m.at(1, 2) = (t + b) / (t - b);
-  m.at(2, 2) = -(f + n) / (f - n);
-  m.at(2, 3) = -2 * f * n / (f - n);
+  // An infinite far plane (a glTF camera without zfar): the limit f -> inf.
+  m.at(2, 2) = std::isinf(f) ? -1 : -(f + n) / (f - n);
+  m.at(2, 3) = std::isinf(f) ? -2 * n : -2 * f * n / (f - n);
   m.at(3, 2) = -1;
   return m;
 }
