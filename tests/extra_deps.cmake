@@ -23,3 +23,8 @@ endfunction()
 if(TARGET test_mesa)
   accumcl_use_osmesa(test_mesa)
 endif()
+
+# test_mesh_pipeline_mesa checks the vertex stage against Mesa's feedback mode.
+if(TARGET test_mesh_pipeline_mesa)
+  accumcl_use_osmesa(test_mesh_pipeline_mesa)
+endif()
