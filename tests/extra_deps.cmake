@@ -28,3 +28,8 @@ endif()
 if(TARGET test_mesh_raster)
   accumcl_use_osmesa(test_mesh_raster)
 endif()
+
+# test_mesh_pipeline_mesa checks the vertex stage against Mesa's feedback mode.
+if(TARGET test_mesh_pipeline_mesa)
+  accumcl_use_osmesa(test_mesh_pipeline_mesa)
+endif()
