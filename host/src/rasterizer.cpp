@@ -1,6 +1,7 @@
 #include "accumcl/rasterizer.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/mesh_renderer.hpp"
 #include "accumcl/sobol.hpp"
 #include "objects/record_layout.hpp"
 
@@ -133,6 +134,9 @@ TileBounds Rasterizer::tile_bounds(std::int64_t frame, std::span<const Pass> pas
 
 std::unique_ptr<PassRenderer> make_pass_renderer(const Device& device, const Scene& scene,
                                                  const AccumConfig& config, double rolling_shutter) {
+  if (scene.is_3d())
+    return std::make_unique<MeshRenderer>(device, scene, config, mesh_scene_info(scene),
+                                          vertex_stage_source(scene), rolling_shutter);
   return std::make_unique<Rasterizer>(device, scene, config, rolling_shutter);
 }
 
