@@ -25,13 +25,14 @@
 #define MESH_TILE 16
 
 #define MESH_ARGS                                                                             \
-  __global const MeshTri *tris, __global const int *list, __global const int *first,         \
+  __global const MeshTri *tris, __global const MeshAttr *attrs, __global const int *list, __global const int *first,         \
       int bin_rows, int bin_w, int bin_h, int cols, __global const float4 *pass_info, __global const float *pattern, \
       int pattern_size, __global const float *texels, __global const MeshTexture *textures,  \
       float4 background, int width, int height, int origin_x, int origin_y
 
 // Pixel (px, py) of the region in pass p.
-inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
+inline float4 mesh_pixel(__global const MeshTri* tris, __global const MeshAttr* attrs,
+                         __global const int* list,
                          __global const int* first, int bin_rows, int bin_w, int bin_h, int cols,
                          __global const float* pattern, int pattern_size,
                          __global const float* texels, __global const MeshTexture* textures,
@@ -44,13 +45,13 @@ inline float4 mesh_pixel(__global const MeshTri* tris, __global const int* list,
   bg.g = background.y;
   bg.b = background.z;
   bg.a = background.w;
-  const MrColor c = mr_pixel(tris, list + b, n, pattern, pattern_size, texels, textures, bg,
+  const MrColor c = mr_pixel(tris, attrs, list + b, n, pattern, pattern_size, texels, textures, bg,
                              origin_x + px, origin_y + py);
   return (float4)(c.r, c.g, c.b, c.a);
 }
 
 #define MESH_PIXEL(p, px, py)                                                                  \
-  mesh_pixel(tris, list, first, bin_rows, bin_w, bin_h, cols, pattern, pattern_size, texels, textures,        \
+  mesh_pixel(tris, attrs, list, first, bin_rows, bin_w, bin_h, cols, pattern, pattern_size, texels, textures,        \
              background, origin_x, origin_y, (p), (px), (py))
 
 // Multi-pass path: pass `pass` into the colour buffer.

@@ -34,21 +34,25 @@ typedef long mr_long;
 typedef long long mr_long;
 #endif
 
-/* One triangle as the kernels read it (176 bytes; the host static_asserts the
- * layout). */
+/* One triangle as the kernels read it, in two records (88 bytes each; the
+ * host static_asserts the layout): what every sample's test reads, and what
+ * only the winner's colour reads (tris[i] and attrs[i] are one triangle). */
 typedef struct MeshTri {
   mr_long c[3];                   /* edge constants (1/65536 px^2) */
   int a[3], b[3];                 /* edge slopes: E_i = a_i X + b_i Y + c_i */
   int xmin, ymin, xmax, ymax;     /* bounding box of the vertices, 1/256 px */
   float z[3];                     /* window depth */
   float inv_area;                 /* 1 / (float)(twice the area, 1/65536 px^2) */
+  int rule;                       /* bit i: a sample on edge i is inside */
+  int pad;
+} MeshTri;
+
+typedef struct MeshAttr {
   float inv_w[3];                 /* 1 / w_clip */
   int texture;                    /* index into the texture table; -1: none */
   float color[12];                /* RGBA of vertex 0, 1, 2 */
   float uv[6];                    /* u, v of vertex 0, 1, 2 */
-  int rule;                       /* bit i: a sample on edge i is inside */
-  int pad;
-} MeshTri;
+} MeshAttr;
 
 /* A texture of the table: its first texel in the texel buffer (RGBA floats,
  * 4 per texel, row 0 the image's top row), its size and wrap modes (bit 0:
@@ -143,11 +147,11 @@ MR_FN MrColor mr_bilinear(MR_GLOBAL const float* texels, MeshTexture tex, float 
 /* The colour of t at a sample whose edge functions are e: the vertex colours
  * and texture coordinates interpolated perspective-correctly (each weight
  * b_i / w_i over their sum), the colour times the texture (GL_MODULATE). */
-MR_FN MrColor mr_shade(MR_GLOBAL const MeshTri* t, const mr_long* e, MR_GLOBAL const float* texels,
-                       MR_GLOBAL const MeshTexture* textures) {
-  const float p0 = mr_bary(t, e[0]) * t->inv_w[0];
-  const float p1 = mr_bary(t, e[1]) * t->inv_w[1];
-  const float p2 = mr_bary(t, e[2]) * t->inv_w[2];
+MR_FN MrColor mr_shade(MR_GLOBAL const MeshTri* g, MR_GLOBAL const MeshAttr* t, const mr_long* e,
+                       MR_GLOBAL const float* texels, MR_GLOBAL const MeshTexture* textures) {
+  const float p0 = mr_bary(g, e[0]) * t->inv_w[0];
+  const float p1 = mr_bary(g, e[1]) * t->inv_w[1];
+  const float p2 = mr_bary(g, e[2]) * t->inv_w[2];
   const float sum = p0 + p1 + p2;
   const float w0 = p0 / sum, w1 = p1 / sum, w2 = p2 / sum;
   float c[4];
@@ -198,7 +202,8 @@ MR_FN int mr_visible(MR_GLOBAL const MeshTri* tris, MR_GLOBAL const int* list, i
  * pattern (4 floats per sample: dx, dy, weight, unused; px) of each sample's
  * colour, the background where no triangle covers it. list: the triangles
  * binned to the pixel's tile for the pass. */
-MR_FN MrColor mr_pixel(MR_GLOBAL const MeshTri* tris, MR_GLOBAL const int* list, int n,
+MR_FN MrColor mr_pixel(MR_GLOBAL const MeshTri* tris, MR_GLOBAL const MeshAttr* attrs,
+                       MR_GLOBAL const int* list, int n,
                        MR_GLOBAL const float* pattern, int pattern_size,
                        MR_GLOBAL const float* texels, MR_GLOBAL const MeshTexture* textures,
                        MrColor background, int px, int py) {
@@ -210,7 +215,7 @@ MR_FN MrColor mr_pixel(MR_GLOBAL const MeshTri* tris, MR_GLOBAL const int* list,
     const int X = mr_snap(cx + pattern[4 * j]), Y = mr_snap(cy + pattern[4 * j + 1]);
     mr_long e[3];
     const int best = mr_visible(tris, list, n, X, Y, e);
-    const MrColor c = best < 0 ? background : mr_shade(tris + best, e, texels, textures);
+    const MrColor c = best < 0 ? background : mr_shade(tris + best, attrs + best, e, texels, textures);
     sum.r += w * c.r;
     sum.g += w * c.g;
     sum.b += w * c.b;

@@ -15,16 +15,17 @@
 
 namespace accumcl {
 
-static_assert(sizeof(MeshTri) == 176, "MeshTri: the kernels' layout");
+static_assert(sizeof(MeshTri) == 88, "MeshTri: the kernels' layout");
 static_assert(offsetof(MeshTri, a) == 24 && offsetof(MeshTri, xmin) == 48 &&
                   offsetof(MeshTri, z) == 64 && offsetof(MeshTri, inv_area) == 76 &&
-                  offsetof(MeshTri, inv_w) == 80 && offsetof(MeshTri, texture) == 92 &&
-                  offsetof(MeshTri, color) == 96 && offsetof(MeshTri, uv) == 144 &&
-                  offsetof(MeshTri, rule) == 168,
+                  offsetof(MeshTri, rule) == 80,
               "MeshTri: the kernels' layout");
+static_assert(sizeof(MeshAttr) == 88 && offsetof(MeshAttr, texture) == 12 &&
+                  offsetof(MeshAttr, color) == 16 && offsetof(MeshAttr, uv) == 64,
+              "MeshAttr: the kernels' layout");
 static_assert(sizeof(MeshTexture) == 16, "MeshTexture: the kernels' layout");
 
-bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t) {
+bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t, MeshAttr& attr) {
   long long x[3], y[3];
   for (int i = 0; i < 3; ++i) {
     x[i] = s.v[static_cast<std::size_t>(i)].x;
@@ -61,15 +62,16 @@ bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t) {
   t.ymin = static_cast<int>(std::min({Y[0], Y[1], Y[2]}));
   t.ymax = static_cast<int>(std::max({Y[0], Y[1], Y[2]}));
   t.inv_area = 1.0f / static_cast<float>(a2);
+  attr = MeshAttr{};
   for (int i = 0; i < 3; ++i) {
     const ScreenVertex& v = s.v[static_cast<std::size_t>(idx[i])];
     t.z[i] = v.z;
-    t.inv_w[i] = v.inv_w;
-    for (int c = 0; c < 4; ++c) t.color[4 * i + c] = v.color[static_cast<std::size_t>(c)];
-    t.uv[2 * i] = v.uv[0];
-    t.uv[2 * i + 1] = v.uv[1];
+    attr.inv_w[i] = v.inv_w;
+    for (int c = 0; c < 4; ++c) attr.color[4 * i + c] = v.color[static_cast<std::size_t>(c)];
+    attr.uv[2 * i] = v.uv[0];
+    attr.uv[2 * i + 1] = v.uv[1];
   }
-  t.texture = s.texture;
+  attr.texture = s.texture;
   return true;
 }
 
@@ -79,23 +81,27 @@ MeshTiles mesh_tiles(const Rect& region, int width, int height) {
 
 namespace {
 // The tiles [c0, c1] x [r0, r1] a triangle's box can reach; false: none.
-bool tile_range(const MeshTri& t, const Rect& region, const MeshTiles& tiles, double reach, int& c0,
+// floor(a / b) for b > 0.
+long long floor_div(long long a, long long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// The pattern's reach in 1/256 px, rounded up, plus two steps for the snap.
+long long reach_fixed(double reach) { return static_cast<long long>(std::ceil(reach * 256.0)) + 2; }
+
+// The bins [c0, c1] x [r0, r1] a triangle's box can reach; false: none. A
+// sample of pixel p lies within the reach R of p + 1/2: p's samples can meet
+// the box only for p in [floor((min - 128 - R) / 256), floor((max - 128 + R)
+// / 256)], widened by one pixel each way, in integers.
+bool tile_range(const MeshTri& t, const Rect& region, const MeshTiles& tiles, long long R, int& c0,
                 int& c1, int& r0, int& r1) {
-  // A sample of pixel p lies within reach (+ its 1/256 px snap) of p + 1/2:
-  // one pixel more on each side is ample.
-  auto lo = [&](int v, int origin, int size) {
-    return std::floor((std::floor(v / 256.0 - 0.5 - reach) - 1.0 - origin) / size);
-  };
-  auto hi = [&](int v, int origin, int size) {
-    return std::floor((std::ceil(v / 256.0 - 0.5 + reach) + 1.0 - origin) / size);
-  };
-  const double x0 = lo(t.xmin, region.x, tiles.width), x1 = hi(t.xmax, region.x, tiles.width);
-  const double y0 = lo(t.ymin, region.y, tiles.height), y1 = hi(t.ymax, region.y, tiles.height);
+  const long long px0 = floor_div(t.xmin - 128 - R, 256) - 1, px1 = floor_div(t.xmax - 128 + R, 256) + 1;
+  const long long py0 = floor_div(t.ymin - 128 - R, 256) - 1, py1 = floor_div(t.ymax - 128 + R, 256) + 1;
+  const long long x0 = floor_div(px0 - region.x, tiles.width), x1 = floor_div(px1 - region.x, tiles.width);
+  const long long y0 = floor_div(py0 - region.y, tiles.height), y1 = floor_div(py1 - region.y, tiles.height);
   if (x1 < 0 || y1 < 0 || x0 >= tiles.cols || y0 >= tiles.rows) return false;
-  c0 = static_cast<int>(std::max(x0, 0.0));
-  c1 = static_cast<int>(std::min(x1, tiles.cols - 1.0));
-  r0 = static_cast<int>(std::max(y0, 0.0));
-  r1 = static_cast<int>(std::min(y1, tiles.rows - 1.0));
+  c0 = static_cast<int>(std::max(x0, 0LL));
+  c1 = static_cast<int>(std::min<long long>(x1, tiles.cols - 1));
+  r0 = static_cast<int>(std::max(y0, 0LL));
+  r1 = static_cast<int>(std::min<long long>(y1, tiles.rows - 1));
   return true;
 }
 }  // namespace
@@ -105,9 +111,10 @@ void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, c
               std::vector<int>& scratch) {
   const auto n = static_cast<std::size_t>(tiles.count());
   scratch.assign(n, 0);
+  const long long R = reach_fixed(reach);
   int c0, c1, r0, r1;
   for (int i : order) {
-    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, R, c0, c1, r0, r1)) continue;
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) ++scratch[static_cast<std::size_t>(r * tiles.cols + c)];
   }
@@ -124,7 +131,7 @@ void bin_pass(const std::vector<MeshTri>& tris, const std::vector<int>& order, c
   }
   list.resize(static_cast<std::size_t>(next));
   for (int i : order) {
-    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, R, c0, c1, r0, r1)) continue;
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c)
         list[static_cast<std::size_t>(scratch[static_cast<std::size_t>(r * tiles.cols + c)]++)] = i;
@@ -135,9 +142,10 @@ void bin_range(const std::vector<MeshTri>& tris, int begin, int end, const Rect&
                const MeshTiles& tiles, double reach, MeshBins& out) {
   const auto n = static_cast<std::size_t>(tiles.count());
   out.first.assign(n + 1, 0);
+  const long long R = reach_fixed(reach);
   int c0, c1, r0, r1;
   for (int i = begin; i < end; ++i) {
-    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, R, c0, c1, r0, r1)) continue;
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) ++out.first[static_cast<std::size_t>(r * tiles.cols + c) + 1];
   }
@@ -145,7 +153,7 @@ void bin_range(const std::vector<MeshTri>& tris, int begin, int end, const Rect&
   out.list.resize(static_cast<std::size_t>(out.first[n]));
   std::vector<int> next(out.first.begin(), out.first.end() - 1);
   for (int i = begin; i < end; ++i) {
-    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, reach, c0, c1, r0, r1)) continue;
+    if (!tile_range(tris[static_cast<std::size_t>(i)], region, tiles, R, c0, c1, r0, r1)) continue;
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c)
         out.list[static_cast<std::size_t>(next[static_cast<std::size_t>(r * tiles.cols + c)]++)] = i;
@@ -174,9 +182,14 @@ std::vector<std::array<float, 4>> mesh_reference_pass(
     const std::vector<SpatialSample>& pattern, const std::array<float, 3>& background,
     const Rect& region) {
   std::vector<MeshTri> tris;
+  std::vector<MeshAttr> attrs;
   for (const ScreenTriangle& s : triangles) {
     MeshTri t;
-    if (make_mesh_tri(s, t)) tris.push_back(t);
+    MeshAttr a;
+    if (make_mesh_tri(s, t, a)) {
+      tris.push_back(t);
+      attrs.push_back(a);
+    }
   }
   std::vector<int> list(tris.size());
   for (std::size_t i = 0; i < list.size(); ++i) list[i] = static_cast<int>(i);
@@ -192,7 +205,7 @@ std::vector<std::array<float, 4>> mesh_reference_pass(
                                         static_cast<std::size_t>(region.height));
   for (int y = 0; y < region.height; ++y)
     for (int x = 0; x < region.width; ++x) {
-      const MrColor c = mr_pixel(tris.data(), list.data(), static_cast<int>(list.size()), pat.data(),
+      const MrColor c = mr_pixel(tris.data(), attrs.data(), list.data(), static_cast<int>(list.size()), pat.data(),
                                  static_cast<int>(pattern.size()), texels.data(), table.data(), bg,
                                  region.x + x, region.y + y);
       out[static_cast<std::size_t>(y) * static_cast<std::size_t>(region.width) + static_cast<std::size_t>(x)] =
@@ -206,7 +219,8 @@ std::vector<int> mesh_sample_hits(const std::vector<ScreenTriangle>& triangles,
   std::vector<MeshTri> tris;
   for (const ScreenTriangle& s : triangles) {
     MeshTri t;
-    if (make_mesh_tri(s, t)) tris.push_back(t);
+    MeshAttr a;
+    if (make_mesh_tri(s, t, a)) tris.push_back(t);
   }
   std::vector<int> hits;
   hits.reserve(samples.size());

@@ -46,13 +46,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct MeshRenderer::Impl {
   cl::Program program;
   cl::Kernel raster, fused, fused_tbuffer, raster_tiles, fused_tiles, fused_tbuffer_tiles, accum_tiles;
-  cl::Buffer tris, list, first, pass_info, pattern, texels, textures, still_flags, still, active;
-  std::size_t tris_cap = 0, list_cap = 0, first_cap = 0, info_cap = 0, flags_cap = 0, still_cap = 0,
+  cl::Buffer tris, attrs, list, first, pass_info, pattern, texels, textures, still_flags, still, active;
+  std::size_t tris_cap = 0, attrs_cap = 0, list_cap = 0, first_cap = 0, info_cap = 0, flags_cap = 0, still_cap = 0,
               active_cap = 0;
   int pattern_size = 0;
   double reach = 0;
   int num_passes = 0;
   std::vector<MeshTri> host_tris;
+  std::vector<MeshAttr> host_attrs;
   // Per pass (and region row, with a rolling shutter): its triangles in
   // submission order.
   std::vector<std::vector<int>> order;
@@ -144,6 +145,7 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
   m.frame = frame;
   m.passes.assign(passes.begin(), passes.end());
   m.host_tris.clear();
+  m.host_attrs.clear();
   m.order.clear();
   m.ranges.clear();
   m.segments.clear();
@@ -173,11 +175,13 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
     source_(k, view, out, st);
     for (const ScreenTriangle& s : out) {
       MeshTri t;
-      if (!make_mesh_tri(s, t)) {
+      MeshAttr a;
+      if (!make_mesh_tri(s, t, a)) {
         ++st.degenerate;
         --st.drawn;
       } else if (row < 0 || (t.ymin <= row_hi(row) && t.ymax >= row_lo(row))) {
         m.host_tris.push_back(t);
+        m.host_attrs.push_back(a);
       }
     }
     if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
@@ -250,6 +254,7 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
   }
   m.num_passes = static_cast<int>(passes.size());
   upload_into(device_, m.tris, m.tris_cap, m.host_tris);
+  upload_into(device_, m.attrs, m.attrs_cap, m.host_attrs);
   upload_into(device_, m.pass_info, m.info_cap, pass_info);
   vertex_seconds_ = seconds_since(t0);
   rebin();
@@ -311,30 +316,36 @@ int MeshRenderer::launch_args(cl::Kernel& k) const {
   const Impl& m = *impl_;
   const cl_float4 bg{{scene_.background[0], scene_.background[1], scene_.background[2], 1.0f}};
   k.setArg(0, m.tris);
-  k.setArg(1, m.list);
-  k.setArg(2, m.first);
-  k.setArg(3, static_cast<cl_int>(m.tiles.rows));
-  k.setArg(4, static_cast<cl_int>(m.tiles.width));
-  k.setArg(5, static_cast<cl_int>(m.tiles.height));
-  k.setArg(6, static_cast<cl_int>(m.tiles.cols));
-  k.setArg(7, m.pass_info);
-  k.setArg(8, m.pattern);
-  k.setArg(9, static_cast<cl_int>(m.pattern_size));
-  k.setArg(10, m.texels);
-  k.setArg(11, m.textures);
-  k.setArg(12, bg);
-  k.setArg(13, static_cast<cl_int>(region_.width));
-  k.setArg(14, static_cast<cl_int>(region_.height));
-  k.setArg(15, static_cast<cl_int>(region_.x));
-  k.setArg(16, static_cast<cl_int>(region_.y));
-  return 17;
+  k.setArg(1, m.attrs);
+  k.setArg(2, m.list);
+  k.setArg(3, m.first);
+  k.setArg(4, static_cast<cl_int>(m.tiles.rows));
+  k.setArg(5, static_cast<cl_int>(m.tiles.width));
+  k.setArg(6, static_cast<cl_int>(m.tiles.height));
+  k.setArg(7, static_cast<cl_int>(m.tiles.cols));
+  k.setArg(8, m.pass_info);
+  k.setArg(9, m.pattern);
+  k.setArg(10, static_cast<cl_int>(m.pattern_size));
+  k.setArg(11, m.texels);
+  k.setArg(12, m.textures);
+  k.setArg(13, bg);
+  k.setArg(14, static_cast<cl_int>(region_.width));
+  k.setArg(15, static_cast<cl_int>(region_.height));
+  k.setArg(16, static_cast<cl_int>(region_.x));
+  k.setArg(17, static_cast<cl_int>(region_.y));
+  return 18;
 }
 
 namespace {
-// Over the buffers' whole size whatever the region, as the 2D rasterizer's.
-cl::NDRange global_range(const AccumConfig& c) {
-  return cl::NDRange(static_cast<std::size_t>(c.width), static_cast<std::size_t>(c.height));
+// Over the buffers' whole size whatever the region, as the 2D rasterizer's,
+// rounded up to whole work-groups of `g` x `g` px: one bin (g = kMeshBin)
+// or one culling tile (16) a work-group, so that a group's work-items walk
+// one list (PoCL runs a group's work-items in lockstep, vectorised).
+cl::NDRange global_range(const AccumConfig& c, int g) {
+  const auto up = [g](int v) { return static_cast<std::size_t>((v + g - 1) / g * g); };
+  return cl::NDRange(up(c.width), up(c.height));
 }
+cl::NDRange local_range(int g) { return cl::NDRange(static_cast<std::size_t>(g), static_cast<std::size_t>(g)); }
 }  // namespace
 
 void MeshRenderer::rasterize(int pass, const cl::Buffer& color) {
@@ -342,7 +353,8 @@ void MeshRenderer::rasterize(int pass, const cl::Buffer& color) {
   const int next = launch_args(impl_->raster);
   impl_->raster.setArg(next, static_cast<cl_int>(pass));
   impl_->raster.setArg(next + 1, color);
-  device_.queue().enqueueNDRangeKernel(impl_->raster, cl::NullRange, global_range(config_));
+  device_.queue().enqueueNDRangeKernel(impl_->raster, cl::NullRange, global_range(config_, kMeshBin),
+                                       local_range(kMeshBin));
 }
 
 void MeshRenderer::fused(const FusedBinding& target) {
@@ -353,7 +365,7 @@ void MeshRenderer::fused(const FusedBinding& target) {
   if (accum) k.setArg(next++, *target.accum);
   k.setArg(next++, *target.color);
   if (accum) k.setArg(next, target.return_scale);
-  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_, kMeshBin), local_range(kMeshBin));
 }
 
 TileBounds MeshRenderer::tile_bounds(std::int64_t frame, std::span<const Pass> passes) const {
@@ -512,7 +524,7 @@ void MeshRenderer::fused_tiles(const FusedBinding& target) {
   if (accum) k.setArg(next++, target.return_scale);
   k.setArg(next++, impl_->still_flags);
   k.setArg(next, static_cast<cl_int>(impl_->bounds_cols));
-  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_));
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_, 16), local_range(16));
 }
 
 }  // namespace accumcl

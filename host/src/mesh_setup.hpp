@@ -17,10 +17,10 @@ namespace accumcl {
 // so that every edge function fits in 64 bits.
 inline constexpr long long kMeshCoordLimit = 1LL << 29;
 
-// t set up from s (positive orientation: vertices 1 and 2 swapped where s
-// had the other). False, t untouched, for a triangle of zero area or
-// coordinates beyond kMeshCoordLimit.
-bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t);
+// t and its attributes a set up from s (positive orientation: vertices 1
+// and 2 swapped where s had the other). False, t and a untouched, for a
+// triangle of zero area or coordinates beyond kMeshCoordLimit.
+bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t, MeshAttr& a);
 
 // A region's bins: `width` px across, `height` rows down from its corner.
 struct MeshTiles {

@@ -7,14 +7,22 @@
 // vertex stage would hand them over (its cost is not in these figures):
 //
 // - spinning: the sphere turns 0.01 turns per frame, so every pass has its
-//   own 100k triangles;
+//   own 100k triangles (made before timing, on both sides);
 // - still: the sphere still, a small triangle moving in front of it; culled
 //   (still tiles drawn once) and --full.
 //
-// Counters: ms per pass (the frame's wall time / 16, host stages included),
-// the host's share in set_passes (setup) and binning, triangles and samples
-// per second, bytes per triangle on the device (its record and its bin
-// entries).
+// Counters: ms per pass (the frame's best wall time / 16, host stages
+// included), the host's share in set_passes (setup) and binning, triangles
+// and samples per second, bytes per triangle on the device (its record and
+// its bin entries).
+//
+// Beside them, in the same run (so under the same machine load), Mesa's
+// llvmpipe through OSMesa draws the same triangles (glOrtho in window
+// coordinates, GL_LESS depth, smooth colours) and glAccum-s the 16 passes
+// (GL_ACCUM 1/16 each, GL_RETURN 1) into an RGBA8 frame with a 16-bit
+// accumulation buffer: BM_Llvmpipe_Spinning redraws the spinning sphere,
+// BM_Llvmpipe_Still the still one with the moving triangle (llvmpipe redraws
+// everything every pass either way).
 #include "accumcl/accum_buffer.hpp"
 #include "accumcl/integrator.hpp"
 #include "accumcl/mesh_renderer.hpp"
@@ -22,8 +30,14 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <memory>
+
+#if ACCUMCL_HAVE_OSMESA
+#include <GL/gl.h>
+#include <GL/osmesa.h>
+#endif
 
 namespace {
 
@@ -88,10 +102,16 @@ void run(benchmark::State& state, bool spinning, bool cull) {
   info.meshes = 2;
   info.moving = {spinning, true};
   static const std::vector<ScreenTriangle> still = sphere(0);
+  // The spinning sphere of each pass, made before timing (as llvmpipe's).
+  static const auto spun = [] {
+    std::map<double, std::vector<ScreenTriangle>> m;
+    for (const Pass& p : passes()) m[p.t] = sphere(0.01 * p.t);
+    return m;
+  }();
   auto source = [spinning](int mesh, const PassView& v, std::vector<ScreenTriangle>& out, PipelineStats& st) {
     if (mesh == 0) {
       if (spinning) {
-        const auto s = sphere(0.01 * v.time);
+        const auto& s = spun.at(v.time);
         out.insert(out.end(), s.begin(), s.end());
       } else {
         out.insert(out.end(), still.begin(), still.end());
@@ -132,6 +152,76 @@ void run(benchmark::State& state, bool spinning, bool cull) {
   state.counters["device_bytes_per_tri"] =
       (176.0 * double(mr->triangles_stored()) + 4.0 * double(mr->bin_entries())) / tris;
 }
+
+#if ACCUMCL_HAVE_OSMESA
+void draw_gl(const std::vector<ScreenTriangle>& tris) {
+  glBegin(GL_TRIANGLES);
+  for (const ScreenTriangle& t : tris)
+    for (const ScreenVertex& v : t.v) {
+      glColor4f(v.color[0], v.color[1], v.color[2], v.color[3]);
+      // Window coordinates; glOrtho's z maps -z_eye, depth = (z + 1) / 2.
+      glVertex3d(v.x / 256.0, kH - v.y / 256.0, 1.0 - 2.0 * v.z);
+    }
+  glEnd();
+}
+
+void llvmpipe(benchmark::State& state, bool spinning) {
+  std::vector<unsigned char> frame(static_cast<std::size_t>(kW) * kH * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 16, nullptr);
+  if (!ctx || !OSMesaMakeCurrent(ctx, frame.data(), GL_UNSIGNED_BYTE, kW, kH)) {
+    state.SkipWithError("no OSMesa context with depth and a 16-bit accumulation buffer");
+    return;
+  }
+  glViewport(0, 0, kW, kH);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(0, kW, 0, kH, -1, 1);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glShadeModel(GL_SMOOTH);
+  glDisable(GL_DITHER);
+  // The passes' triangles made before timing (the vertex stage is not timed
+  // on either side).
+  std::vector<std::vector<ScreenTriangle>> per_pass;
+  for (const Pass& p : passes()) {
+    per_pass.push_back(sphere(spinning ? 0.01 * p.t : 0));
+    if (!spinning) {
+      const double ox = 300 + 200 * p.t;
+      ScreenTriangle t;
+      t.v[0].x = static_cast<std::int32_t>(ox * 256), t.v[0].y = 300 * 256;
+      t.v[1].x = static_cast<std::int32_t>((ox + 40) * 256), t.v[1].y = 320 * 256;
+      t.v[2].x = static_cast<std::int32_t>((ox + 10) * 256), t.v[2].y = 350 * 256;
+      for (auto& q : t.v) q.z = 0.1f, q.color = {1, 1, 0, 1};
+      per_pass.back().push_back(t);
+    }
+  }
+  double best = 1e30;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    glClearAccum(0, 0, 0, 0);
+    glClear(GL_ACCUM_BUFFER_BIT);
+    for (const auto& tris : per_pass) {
+      glClearColor(0, 0, 0, 1);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      draw_gl(tris);
+      glAccum(GL_ACCUM, 1.0f / kPasses);
+    }
+    glAccum(GL_RETURN, 1.0f);
+    glFinish();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::min(best, s);
+    state.SetIterationTime(s);
+  }
+  state.counters["ms_per_pass"] = 1e3 * best / kPasses;
+  OSMesaDestroyContext(ctx);
+}
+void BM_Llvmpipe_Spinning(benchmark::State& s) { llvmpipe(s, true); }
+void BM_Llvmpipe_Still(benchmark::State& s) { llvmpipe(s, false); }
+BENCHMARK(BM_Llvmpipe_Spinning)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Llvmpipe_Still)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+#endif
 
 void BM_Spinning(benchmark::State& s) { run(s, true, true); }
 void BM_StillCulled(benchmark::State& s) { run(s, false, true); }

@@ -16,3 +16,9 @@ if(TARGET bench_resample)
   target_compile_definitions(bench_resample PRIVATE
     ACCUMCL_OIIO_FLOOR_PATH="$<TARGET_FILE:bench_resample_oiio_floor>")
 endif()
+
+# bench_mesh_raster times llvmpipe (OSMesa) drawing the same triangles and
+# glAccum-ing the same passes in the same run.
+if(TARGET bench_mesh_raster)
+  accumcl_use_osmesa(bench_mesh_raster)
+endif()
