@@ -44,7 +44,7 @@ typedef struct MeshTri {
   float z[3];                     /* window depth */
   float inv_area;                 /* 1 / (float)(twice the area, 1/65536 px^2) */
   int rule;                       /* bit i: a sample on edge i is inside */
-  int pad;
+  float zmin;                     /* the least of z[], for the early depth reject */
 } MeshTri;
 
 typedef struct MeshAttr {
@@ -185,6 +185,11 @@ MR_FN int mr_visible(MR_GLOBAL const MeshTri* tris, MR_GLOBAL const int* list, i
   mr_long f[3];
   for (int k = 0; k < n; ++k) {
     MR_GLOBAL const MeshTri* t = tris + list[k];
+    /* A triangle whose vertices all lie at or beyond the depth so far cannot
+     * pass: inside it every b_i >= 0 and their float sum is 1 within a few
+     * ulp, so its z is at least zmin - 2^-20; 2^-16 of margin keeps the
+     * reject exact (the same winner as without it). */
+    if (t->zmin - 0x1p-16f >= depth) continue;
     if (!mr_inside(t, X, Y, f)) continue;
     const float z = mr_depth(t, f);
     if (z < depth) {

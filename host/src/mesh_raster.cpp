@@ -18,7 +18,7 @@ namespace accumcl {
 static_assert(sizeof(MeshTri) == 88, "MeshTri: the kernels' layout");
 static_assert(offsetof(MeshTri, a) == 24 && offsetof(MeshTri, xmin) == 48 &&
                   offsetof(MeshTri, z) == 64 && offsetof(MeshTri, inv_area) == 76 &&
-                  offsetof(MeshTri, rule) == 80,
+                  offsetof(MeshTri, rule) == 80 && offsetof(MeshTri, zmin) == 84,
               "MeshTri: the kernels' layout");
 static_assert(sizeof(MeshAttr) == 88 && offsetof(MeshAttr, texture) == 12 &&
                   offsetof(MeshAttr, color) == 16 && offsetof(MeshAttr, uv) == 64,
@@ -72,6 +72,7 @@ bool make_mesh_tri(const ScreenTriangle& s, MeshTri& t, MeshAttr& attr) {
     attr.uv[2 * i + 1] = v.uv[1];
   }
   attr.texture = s.texture;
+  t.zmin = std::min({t.z[0], t.z[1], t.z[2]});
   return true;
 }
 
