@@ -411,6 +411,84 @@ TEST(MeshPipelineMesa, DirectionalSpotLight) {
   std::printf("directional spot: %d triangles, largest colour difference %.3g\n", diff.triangles, diff.color);
 }
 
+// A crumpled sheet: vertices shared by triangles facing either way, so a
+// vertex may need its front colour, its back colour or both (two-sided
+// lighting), each lit once. Every triangle is compared with Mesa's in
+// submission order.
+TEST(MeshPipelineMesa, CrumpledSheetSharedVertices) {
+  MesaFeedback mesa;
+  if (!mesa.ok()) GTEST_SKIP() << "no OSMesa context";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const bool two_side : {false, true})
+    for (const Shading shading : {Shading::Smooth, Shading::Flat}) {
+      World w = random_world(rng, true, false);
+      w.camera.position = {0, 0, 8};
+      w.camera.target = {0, 0, 0};
+      w.camera.near = 1;
+      w.camera.yfov = 60;
+      w.light_model.two_side = two_side;
+      MeshObject& m = w.meshes[0];
+      m.shading = shading;
+      m.cull = FaceCull::None;
+      m.scale = {1, 1, 1};
+      auto d = std::make_shared<MeshData>();
+      constexpr int kN = 9;
+      for (int y = 0; y < kN; ++y)
+        for (int x = 0; x < kN; ++x) {
+          d->positions.push_back({float(x * 0.4 - 1.6 + 0.15 * u(rng)), float(y * 0.4 - 1.6 + 0.15 * u(rng)),
+                                  float(0.8 * u(rng))});
+          d->normals.push_back({float(0.5 * u(rng)), float(0.5 * u(rng)), 1});
+        }
+      for (std::uint32_t y = 0; y + 1 < kN; ++y)
+        for (std::uint32_t x = 0; x + 1 < kN; ++x) {
+          const std::uint32_t i = y * kN + x;
+          d->triangles.push_back({i, i + 1, i + kN + 1});
+          // Every other one wound the other way: back-facing.
+          if ((x + y) % 2) d->triangles.push_back({i, i + kN, i + kN + 1});
+          else d->triangles.push_back({i, i + kN + 1, i + kN});
+        }
+      m.primitives[0].data = d;
+      std::vector<ScreenTriangle> ours;
+      PipelineStats stats;
+      const PassView v = random_pass(rng);
+      vertex_stage(w, kW, kH, v, ours, stats);
+      const auto theirs = mesa.draw(w, v);
+      ASSERT_EQ(stats.drawn, static_cast<std::int64_t>(d->triangles.size() - stats.degenerate));
+      ASSERT_EQ(ours.size(), theirs.size());
+      double worst = 0;
+      for (std::size_t t = 0; t < ours.size(); ++t) {
+        ASSERT_EQ(theirs[t].size(), 3u);
+        const auto& fb = theirs[t];
+        for (int k = 0; k < 3; ++k) {
+          // Our corner k at Mesa's corner nearest it; flat: Mesa's last.
+          const ScreenVertex& o = ours[t].v[k];
+          int near_k = 0;
+          for (int j = 1; j < 3; ++j)
+            if (std::hypot(fb[j].x - o.x / 256.0, fb[j].y - o.y / 256.0) <
+                std::hypot(fb[near_k].x - o.x / 256.0, fb[near_k].y - o.y / 256.0))
+              near_k = j;
+          EXPECT_LE(std::hypot(fb[near_k].x - o.x / 256.0, fb[near_k].y - o.y / 256.0), 0.003);
+          int ref = near_k;
+          if (shading == Shading::Flat) {
+            ref = 0;  // Mesa's vertex at our last corner
+            const ScreenVertex& last = ours[t].v[2];
+            for (int j = 1; j < 3; ++j)
+              if (std::hypot(fb[j].x - last.x / 256.0, fb[j].y - last.y / 256.0) <
+                  std::hypot(fb[ref].x - last.x / 256.0, fb[ref].y - last.y / 256.0))
+                ref = j;
+          }
+          for (int c = 0; c < 4; ++c) {
+            worst = std::max(worst, std::fabs(o.color[c] - fb[ref].color[c]));
+            EXPECT_LE(std::fabs(o.color[c] - fb[ref].color[c]), 1e-4) << "triangle " << t << " corner " << k;
+          }
+        }
+      }
+      std::printf("sheet (two_side %d, flat %d): %zu triangles, largest colour difference %.3g\n", two_side,
+                  shading == Shading::Flat, ours.size(), worst);
+    }
+}
+
 TEST(MeshPipelineMesa, UnlitPerspectiveFeedbackMatches) { run_random(false, false, 300, 2e-6); }
 TEST(MeshPipelineMesa, UnlitOrthographicFeedbackMatches) { run_random(false, true, 300, 2e-6); }
 TEST(MeshPipelineMesa, LitPerspectiveFeedbackMatches) { run_random(true, false, 300, 1e-4); }

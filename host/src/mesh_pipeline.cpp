@@ -186,7 +186,12 @@ struct Workspace {
   std::vector<std::uint32_t> code;
   std::vector<WindowVertex> window;
   std::vector<Color> front, back;
-  std::vector<Vec3> eye;  // lit without normals: for the per-corner lighting
+  // Lit primitives: eye-space positions and (with normals) unit normals;
+  // a vertex is lit when a triangle that is drawn first needs it (bit 0:
+  // front colour done, bit 1: back colour done), so vertices only culled
+  // or clipped triangles use are never lit.
+  std::vector<Vec3> eye, normal;
+  std::vector<std::uint8_t> done;
 };
 
 Workspace& workspace() {
@@ -241,6 +246,13 @@ class MeshStage {
  private:
   void primitive(int p);
   void triangle(const std::array<std::uint32_t, 3>& t);
+  // The corners' colours of the sides wanted (flat: the provoking vertex's
+  // on every corner).
+  struct Corners {
+    std::array<Color, 3> face_front, face_back;  // lit with the face normal
+    std::array<const Color*, 3> front, back;
+  };
+  void corner_colors(const std::array<int, 3>& idx, bool want_front, bool want_back, Corners& c);
   void clipped_triangle(const std::array<int, 3>& idx, const std::array<const Color*, 3>& front,
                         const std::array<const Color*, 3>& back, std::uint32_t planes);
   bool cull(bool front) const {
@@ -305,7 +317,11 @@ void MeshStage::primitive(int p) {
   two_side_ = prim.lit && world_.light_model.two_side;
   face_lit_ = prim.lit && d.normals.size() != n;
   if (two_side_) ws.back.resize(n);
-  if (face_lit_) ws.eye.resize(n);
+  if (prim.lit) {
+    ws.eye.resize(n);
+    ws.done.assign(n, 0);
+    if (!face_lit_) ws.normal.resize(n);
+  }
   if (prim.lit) lighting_ = detail::prepare_lighting(world_, prim.material, view_);
   const auto nm = normal_matrix(mv);
   const bool has_colors = d.colors.size() == n;
@@ -330,20 +346,12 @@ void MeshStage::primitive(int p) {
     const Vec3 e{mv.at(0, 0) * px + mv.at(0, 1) * py + mv.at(0, 2) * pz + mv.at(0, 3),
                  mv.at(1, 0) * px + mv.at(1, 1) * py + mv.at(1, 2) * pz + mv.at(1, 3),
                  mv.at(2, 0) * px + mv.at(2, 1) * py + mv.at(2, 2) * pz + mv.at(2, 3)};
-    if (face_lit_) {
-      ws.eye[i] = e;
-      continue;
-    }
+    ws.eye[i] = e;
+    if (face_lit_) continue;
     const auto& on = d.normals[i];
-    const Vec3 ne = normalized({nm[0] * on[0] + nm[1] * on[1] + nm[2] * on[2],
-                                nm[3] * on[0] + nm[4] * on[1] + nm[5] * on[2],
-                                nm[6] * on[0] + nm[7] * on[1] + nm[8] * on[2]});
-    const auto f = detail::light_vertex(lighting_, e, ne);
-    ws.front[i] = {f[0], f[1], f[2], 1};
-    if (two_side_) {
-      const auto b = detail::light_vertex(lighting_, e, {-ne[0], -ne[1], -ne[2]});
-      ws.back[i] = {b[0], b[1], b[2], 1};
-    }
+    ws.normal[i] = normalized({nm[0] * on[0] + nm[1] * on[1] + nm[2] * on[2],
+                               nm[3] * on[0] + nm[4] * on[1] + nm[5] * on[2],
+                               nm[6] * on[0] + nm[7] * on[1] + nm[8] * on[2]});
   }
 
   stats_.submitted += static_cast<std::int64_t>(d.triangles.size());
@@ -368,39 +376,11 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
     ++stats_.clipped;
     return;
   }
-  const bool flat = object_.shading == Shading::Flat;
-
-  // Colours of the corners: per vertex, or lit here with the face normal.
-  std::array<Color, 3> face_front, face_back;
-  std::array<const Color*, 3> front, back;
-  if (face_lit_) {
-    const Vec3& e0 = ws.eye[idx[0]];
-    Vec3 n = normalized(cross(sub(ws.eye[idx[1]], e0), sub(ws.eye[idx[2]], e0)));
-    if (object_.front_face == FrontFace::Cw) n = {-n[0], -n[1], -n[2]};
-    for (int k = 0; k < 3; ++k) {
-      if (flat && k < 2) continue;  // only the provoking vertex's colour is used
-      const auto f = detail::light_vertex(lighting_, ws.eye[idx[k]], n);
-      face_front[k] = {f[0], f[1], f[2], 1};
-      if (two_side_) {
-        const auto b = detail::light_vertex(lighting_, ws.eye[idx[k]], {-n[0], -n[1], -n[2]});
-        face_back[k] = {b[0], b[1], b[2], 1};
-      }
-    }
-    for (int k = 0; k < 3; ++k) {
-      front[k] = &face_front[flat ? 2 : k];
-      back[k] = &face_back[flat ? 2 : k];
-    }
-  } else {
-    for (int k = 0; k < 3; ++k) {
-      const int j = idx[flat ? 2 : k];
-      front[k] = &ws.front[j];
-      back[k] = two_side_ ? &ws.back[j] : &ws.front[j];
-    }
-  }
-
   const std::uint32_t planes = (c0 | c1 | c2) & kClipPlanes;
+  Corners corners;
   if (planes != 0) {
-    clipped_triangle(idx, front, back, planes);
+    corner_colors(idx, true, two_side_, corners);
+    clipped_triangle(idx, corners.front, corners.back, planes);
     return;
   }
   const WindowVertex& w0 = ws.window[idx[0]];
@@ -416,7 +396,9 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
     ++stats_.culled;
     return;
   }
-  const auto& colors = two_side_ && !is_front ? back : front;
+  const bool use_back = two_side_ && !is_front;
+  corner_colors(idx, !use_back, use_back, corners);
+  const auto& colors = use_back ? corners.back : corners.front;
   std::array<ScreenVertex, 3> v{w0.s, w1.s, w2.s};
   const bool has_uv = data_->uvs.size() == data_->positions.size();
   for (int k = 0; k < 3; ++k) {
@@ -424,6 +406,51 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
     if (has_uv) v[k].uv = data_->uvs[idx[k]];
   }
   if (!emit(v[0], v[1], v[2], facing)) ++stats_.degenerate;
+}
+
+void MeshStage::corner_colors(const std::array<int, 3>& idx, bool want_front, bool want_back,
+                              Corners& c) {
+  Workspace& ws = workspace();
+  const bool flat = object_.shading == Shading::Flat;
+  if (face_lit_) {
+    const Vec3& e0 = ws.eye[idx[0]];
+    Vec3 n = normalized(cross(sub(ws.eye[idx[1]], e0), sub(ws.eye[idx[2]], e0)));
+    if (object_.front_face == FrontFace::Cw) n = {-n[0], -n[1], -n[2]};
+    for (int k = flat ? 2 : 0; k < 3; ++k) {  // flat: only the provoking vertex's colour is used
+      if (want_front) {
+        const auto f = detail::light_vertex(lighting_, ws.eye[idx[k]], n);
+        c.face_front[k] = {f[0], f[1], f[2], 1};
+      }
+      if (want_back) {
+        const auto b = detail::light_vertex(lighting_, ws.eye[idx[k]], {-n[0], -n[1], -n[2]});
+        c.face_back[k] = {b[0], b[1], b[2], 1};
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      c.front[k] = &c.face_front[flat ? 2 : k];
+      c.back[k] = two_side_ ? &c.face_back[flat ? 2 : k] : c.front[k];
+    }
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int j = idx[flat ? 2 : k];
+    if (prim_->lit) {
+      std::uint8_t& done = ws.done[j];
+      const Vec3& ne = ws.normal[j];
+      if (want_front && !(done & 1)) {
+        const auto f = detail::light_vertex(lighting_, ws.eye[j], ne);
+        ws.front[j] = {f[0], f[1], f[2], 1};
+        done |= 1;
+      }
+      if (want_back && !(done & 2)) {
+        const auto b = detail::light_vertex(lighting_, ws.eye[j], {-ne[0], -ne[1], -ne[2]});
+        ws.back[j] = {b[0], b[1], b[2], 1};
+        done |= 2;
+      }
+    }
+    c.front[k] = &ws.front[j];
+    c.back[k] = two_side_ ? &ws.back[j] : &ws.front[j];
+  }
 }
 
 // Sutherland-Hodgman against the planes a vertex is outside of, in clip
