@@ -235,6 +235,32 @@ TEST(MeshPipeline, PosesAtThePassTime) {
   EXPECT_EQ(r.tris[0].v[0].y, kH / 2 * 256);
 }
 
+TEST(MeshPipeline, EachPrimitiveTakesItsOwnNodesPlace) {
+  // Two glTF primitives on two nodes (translated by (3, 0, 0) and, under a
+  // parent translated by (0, 5, 0), by (0, 2, 0)); orthographic, one unit
+  // per pixel.
+  World w = one_mesh({{0, 0, -3}, {8, 0, -3}, {0, 8, -3}}, {{0, 1, 2}});
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kW / 2.0;
+  w.camera.ymag = kH / 2.0;
+  auto nodes = std::make_shared<std::vector<GltfNode>>(3);
+  (*nodes)[0].translation = {3, 0, 0};
+  (*nodes)[1].translation = {0, 5, 0};
+  (*nodes)[2].translation = {0, 2, 0};
+  (*nodes)[2].parent = 1;
+  MeshObject& m = w.meshes[0];
+  m.nodes = nodes;
+  m.primitives.push_back(m.primitives[0]);
+  m.primitives[0].node = 0;
+  m.primitives[1].node = 2;
+  const Stage r = run(w);
+  ASSERT_EQ(r.tris.size(), 2u);
+  EXPECT_EQ(r.tris[0].v[0].x, (kW / 2 + 3) * 256);
+  EXPECT_EQ(r.tris[0].v[0].y, kH / 2 * 256);
+  EXPECT_EQ(r.tris[1].v[0].x, kW / 2 * 256);
+  EXPECT_EQ(r.tris[1].v[0].y, (kH / 2 - 7) * 256);
+}
+
 // --- lighting ------------------------------------------------------------
 
 // One lit triangle whose vertex 0 sits at eye point p with normal n (the
