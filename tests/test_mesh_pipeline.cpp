@@ -600,6 +600,30 @@ TEST(MeshPipeline, CullingFollowsFrontFaceAndCullFace) {
   }
 }
 
+TEST(MeshPipeline, FacingIsTheSnappedTriangles) {
+  // Orthographic, one unit per pixel (GL's y up). In 1/256-px steps:
+  // A (0, 0), B (1000, 0.6), C (500, 0.4) is counter-clockwise (C lies 0.1
+  // above AB), but snapped, B (1000, 1) and C (500, 0) make it clockwise:
+  // the rasterizer draws a back face.
+  const float s = 1.0f / 256;
+  World w = one_mesh({{0, 0, -2}, {1000 * s, 0.6f * s, -2}, {500 * s, 0.4f * s, -2}}, {{0, 1, 2}});
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = 32;
+  w.camera.ymag = 32;
+  Stage r = run(w, {}, 64, 64);
+  ASSERT_EQ(r.tris.size(), 1u);
+  EXPECT_EQ(r.tris[0].v[1].y, 32 * 256 - 1);  // B snapped up one step (y down here)
+  EXPECT_EQ(r.tris[0].v[2].y, 32 * 256);      // C snapped down onto the line y = 0
+  w.meshes[0].cull = FaceCull::Back;
+  r = run(w, {}, 64, 64);
+  EXPECT_TRUE(r.tris.empty());
+  EXPECT_EQ(r.stats.culled, 1);
+  EXPECT_EQ(r.stats.degenerate, 0);
+  w.meshes[0].cull = FaceCull::Front;
+  r = run(w, {}, 64, 64);
+  EXPECT_EQ(r.tris.size(), 1u);
+}
+
 TEST(MeshPipeline, NearPlaneClipYieldsTheCutPolygon) {
   // In the plane y = -1: A (z = -0.5) is in front of the near plane (n = 1),
   // B and C behind... of it, at z = -3. Edges AB and AC cross z = -1 at

@@ -93,8 +93,7 @@ struct Planes {
   }
 };
 
-// A vertex in window space: the snapped position and, for the facing test,
-// the unsnapped one.
+// A vertex in window space: the snapped position and the unsnapped one.
 struct WindowVertex {
   double xw, yw;
   ScreenVertex s;
@@ -119,9 +118,6 @@ void to_window(double x, double y, double z, double w, int width, int height, Wi
 // Twice the signed area in GL's window orientation (y up): our y points
 // down, so the image's cross product changes sign. Positive: counter-
 // clockwise as GL sees it.
-double gl_area(double x0, double y0, double x1, double y1, double x2, double y2) {
-  return -((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0));
-}
 std::int64_t gl_area(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
   const std::int64_t ex = std::int64_t{b.x} - a.x, ey = std::int64_t{b.y} - a.y;
   const std::int64_t fx = std::int64_t{c.x} - a.x, fy = std::int64_t{c.y} - a.y;
@@ -264,18 +260,13 @@ class MeshStage {
     }
     return false;
   }
-  // Emits triangle (a, b, c) with the given facing, colours of `side`
-  // (already flat where shading is flat); false when its snapped area is
-  // zero or of the other sign (degenerate).
-  bool emit(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double facing) {
-    const std::int64_t area = gl_area(a, b, c);
-    if (area == 0 || (area > 0) != (facing > 0)) return false;
+  // Emits triangle (a, b, c), its colours set.
+  void emit(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
     ScreenTriangle& t = out_.emplace_back();
     t.v = {a, b, c};
     t.texture = texture_;
     t.mesh = mesh_;
     ++stats_.drawn;
-    return true;
   }
 
   const World& world_;
@@ -386,12 +377,13 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
   const WindowVertex& w0 = ws.window[idx[0]];
   const WindowVertex& w1 = ws.window[idx[1]];
   const WindowVertex& w2 = ws.window[idx[2]];
-  const double facing = gl_area(w0.xw, w0.yw, w1.xw, w1.yw, w2.xw, w2.yw);
-  if (!(facing != 0)) {
+  // The facing of the triangle the rasterizer draws: its snapped area.
+  const std::int64_t area = gl_area(w0.s, w1.s, w2.s);
+  if (area == 0) {
     ++stats_.degenerate;
     return;
   }
-  const bool is_front = (facing > 0) == (object_.front_face == FrontFace::Ccw);
+  const bool is_front = (area > 0) == (object_.front_face == FrontFace::Ccw);
   if (cull(is_front)) {
     ++stats_.culled;
     return;
@@ -405,7 +397,7 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
     v[k].color = *colors[k];
     if (has_uv) v[k].uv = data_->uvs[idx[k]];
   }
-  if (!emit(v[0], v[1], v[2], facing)) ++stats_.degenerate;
+  emit(v[0], v[1], v[2]);
 }
 
 void MeshStage::corner_colors(const std::array<int, 3>& idx, bool want_front, bool want_back,
@@ -509,30 +501,34 @@ void MeshStage::clipped_triangle(const std::array<int, 3>& idx,
   }
   const ClipVertex* poly = buf[cur];
   WindowVertex win[kMax];
-  double facing = 0;
-  for (int i = 0; i < count; ++i)
-    to_window(poly[i].x, poly[i].y, poly[i].z, poly[i].w, width_, height_, win[i]);
-  for (int i = 1; i + 1 < count; ++i)
-    facing += gl_area(win[0].xw, win[0].yw, win[i].xw, win[i].yw, win[i + 1].xw, win[i + 1].yw);
-  if (!(facing != 0) || !std::isfinite(facing)) {
-    ++stats_.degenerate;
-    return;
-  }
-  const bool is_front = (facing > 0) == (object_.front_face == FrontFace::Ccw);
-  if (cull(is_front)) {
-    ++stats_.culled;
-    return;
-  }
-  const bool use_back = two_side_ && !is_front;
-  const bool flat = object_.shading == Shading::Flat;
   for (int i = 0; i < count; ++i) {
-    // Flat: the original triangle's last vertex's colour on every piece.
-    win[i].s.color = flat ? (use_back ? *back[2] : *front[2]) : (use_back ? poly[i].back : poly[i].front);
+    to_window(poly[i].x, poly[i].y, poly[i].z, poly[i].w, width_, height_, win[i]);
     win[i].s.uv = poly[i].uv;
   }
-  bool any = false;
-  for (int i = 1; i + 1 < count; ++i) any |= emit(win[0].s, win[i].s, win[i + 1].s, facing);
-  if (!any) ++stats_.degenerate;
+  // Each piece as the rasterizer draws it: faced, culled and coloured by
+  // its own snapped area.
+  const bool flat = object_.shading == Shading::Flat;
+  int drawn = 0, culled = 0;
+  for (int i = 1; i + 1 < count; ++i) {
+    std::array<ScreenVertex, 3> v{win[0].s, win[i].s, win[i + 1].s};
+    const std::int64_t area = gl_area(v[0], v[1], v[2]);
+    if (area == 0) continue;
+    const bool is_front = (area > 0) == (object_.front_face == FrontFace::Ccw);
+    if (cull(is_front)) {
+      ++culled;
+      continue;
+    }
+    const bool use_back = two_side_ && !is_front;
+    const int corner[3] = {0, i, i + 1};
+    for (int k = 0; k < 3; ++k) {
+      // Flat: the original triangle's last vertex's colour on every piece.
+      const ClipVertex& c = poly[corner[k]];
+      v[k].color = flat ? (use_back ? *back[2] : *front[2]) : (use_back ? c.back : c.front);
+    }
+    emit(v[0], v[1], v[2]);
+    ++drawn;
+  }
+  if (drawn == 0) ++(culled > 0 ? stats_.culled : stats_.degenerate);
 }
 
 }  // namespace
