@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -487,6 +488,70 @@ TEST(MeshPipelineMesa, CrumpledSheetSharedVertices) {
       std::printf("sheet (two_side %d, flat %d): %zu triangles, largest colour difference %.3g\n", two_side,
                   shading == Shading::Flat, ours.size(), worst);
     }
+}
+
+// A sliver that snapping turns over: counter-clockwise as given (in
+// 1/256-px steps, A (1024, 2688), B (5024, 2688.6), C (3024, 2688.4): C lies
+// 0.1 step above AB), clockwise once B and C are snapped, with eight pixel
+// centres on its snapped bottom edge (row 10). llvmpipe draws it as the
+// back face it has become; so must the vertex stage keep it, or cull it.
+TEST(MeshPipelineMesa, TurnedOverSliverIsFacedAsSnapped) {
+  constexpr int kS = 64;
+  std::vector<std::uint8_t> frame(kS * kS * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!ctx || !OSMesaMakeCurrent(ctx, frame.data(), GL_UNSIGNED_BYTE, kS, kS)) {
+    if (ctx) OSMesaDestroyContext(ctx);
+    GTEST_SKIP() << "no OSMesa context";
+  }
+  const double s = 1.0 / 256;
+  const double p[3][2] = {{1024 * s, 2688 * s}, {5024 * s, 2688.6 * s}, {3024 * s, 2688.4 * s}};
+  // Ours: an orthographic camera of one unit per pixel with the window's
+  // origin at the bottom-left corner, as glOrtho(0, 64, 0, 64) (GL's y up).
+  World w;
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kS / 2.0;
+  w.camera.ymag = kS / 2.0;
+  w.camera.near = 0.5;
+  w.camera.far = 2;
+  auto d = std::make_shared<MeshData>();
+  for (const auto& q : p) d->positions.push_back({float(q[0] - kS / 2.0), float(q[1] - kS / 2.0), -1});
+  d->triangles = {{0, 1, 2}};
+  MeshObject m;
+  Primitive prim;
+  prim.data = d;
+  m.primitives.push_back(prim);
+  w.meshes.push_back(m);
+  for (const FaceCull cull : {FaceCull::None, FaceCull::Back, FaceCull::Front}) {
+    std::fill(frame.begin(), frame.end(), 0);
+    glViewport(0, 0, kS, kS);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glOrtho(0, kS, 0, kS, -1, 1);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    if (cull == FaceCull::None) {
+      glDisable(GL_CULL_FACE);
+    } else {
+      glEnable(GL_CULL_FACE);
+      glCullFace(cull == FaceCull::Back ? GL_BACK : GL_FRONT);
+    }
+    glColor3f(1, 1, 1);
+    glBegin(GL_TRIANGLES);
+    for (const auto& q : p) glVertex2d(q[0], q[1]);
+    glEnd();
+    glFinish();
+    int lit = 0;
+    for (int i = 0; i < kS * kS; ++i) lit += frame[i * 4] > 0;
+    w.meshes[0].cull = cull;
+    std::vector<ScreenTriangle> ours;
+    PipelineStats stats;
+    vertex_stage(w, kS, kS, {}, ours, stats);
+    EXPECT_EQ(!ours.empty(), lit > 0) << "cull " << static_cast<int>(cull) << ": Mesa drew " << lit << " pixels";
+    EXPECT_EQ(lit, cull == FaceCull::Back ? 0 : 8);  // the premise: the sliver covers 8 pixel centres
+  }
+  OSMesaDestroyContext(ctx);
 }
 
 TEST(MeshPipelineMesa, UnlitPerspectiveFeedbackMatches) { run_random(false, false, 300, 2e-6); }
