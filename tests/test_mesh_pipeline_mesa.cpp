@@ -554,6 +554,61 @@ TEST(MeshPipelineMesa, TurnedOverSliverIsFacedAsSnapped) {
   OSMesaDestroyContext(ctx);
 }
 
+// Snapping at exact halves of a step, against llvmpipe's coverage: a
+// rectangle's left edge at x = 2688.5 steps (10.5 px + 1/512) covers pixel
+// column 10 (centre 2688) exactly when it snaps to 2688 (a sample on a left
+// edge is inside); half to even gives 2688, half up 2689.
+TEST(MeshPipelineMesa, SnappingTiesAsLlvmpipe) {
+  constexpr int kS = 64;
+  std::vector<std::uint8_t> frame(kS * kS * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!ctx || !OSMesaMakeCurrent(ctx, frame.data(), GL_UNSIGNED_BYTE, kS, kS)) {
+    if (ctx) OSMesaDestroyContext(ctx);
+    GTEST_SKIP() << "no OSMesa context";
+  }
+  World w;
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kS / 2.0;
+  w.camera.ymag = kS / 2.0;
+  w.camera.near = 0.5;
+  w.camera.far = 2;
+  MeshObject m;
+  m.primitives.emplace_back();
+  w.meshes.push_back(m);
+  for (const double steps : {2687.5, 2688.5, 2689.5, 2688.25, 2688.75}) {
+    const double x = steps / 256;
+    glViewport(0, 0, kS, kS);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glOrtho(0, kS, 0, kS, -1, 1);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glDisable(GL_CULL_FACE);
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glColor3f(1, 1, 1);
+    glBegin(GL_TRIANGLES);
+    glVertex2d(x, 2);
+    glVertex2d(40, 2);
+    glVertex2d(x, 30);
+    glEnd();
+    glFinish();
+    bool drawn = false;
+    for (int y = 0; y < kS; ++y) drawn |= frame[(y * kS + 10) * 4] > 0;
+    auto d = std::make_shared<MeshData>();
+    d->positions = {{float(x - kS / 2.0), 2 - kS / 2.0f, -1}, {40 - kS / 2.0f, 2 - kS / 2.0f, -1},
+                    {float(x - kS / 2.0), 30 - kS / 2.0f, -1}};
+    d->triangles = {{0, 1, 2}};
+    w.meshes[0].primitives[0].data = d;
+    std::vector<ScreenTriangle> ours;
+    PipelineStats stats;
+    vertex_stage(w, kS, kS, {}, ours, stats);
+    ASSERT_EQ(ours.size(), 1u);
+    EXPECT_EQ(ours[0].v[0].x <= 2688, drawn) << "edge at " << steps << " steps: ours snapped to " << ours[0].v[0].x;
+  }
+  OSMesaDestroyContext(ctx);
+}
+
 TEST(MeshPipelineMesa, UnlitPerspectiveFeedbackMatches) { run_random(false, false, 300, 2e-6); }
 TEST(MeshPipelineMesa, UnlitOrthographicFeedbackMatches) { run_random(false, true, 300, 2e-6); }
 TEST(MeshPipelineMesa, LitPerspectiveFeedbackMatches) { run_random(true, false, 300, 1e-4); }
