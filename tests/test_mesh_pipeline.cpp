@@ -793,7 +793,7 @@ TEST(MeshPipeline, TextureTableInOrderFirstMet) {
   EXPECT_EQ(one[0].mesh, 1);
 }
 
-TEST(MeshPipeline, ScreenBoundsHoldEveryVertexAndFallBackToTheFrame) {
+TEST(MeshPipeline, ScreenBoundsHoldEveryVertexAndAreUnboundedBehindTheEye) {
   World w = one_mesh({{0.3f, -0.2f, -2.5f}, {1.7f, 0.4f, -7.25f}, {-2.1f, 1.3f, -4.0f}}, {{0, 1, 2}});
   w.camera.yfov = 60;
   PassView v;
@@ -808,17 +808,50 @@ TEST(MeshPipeline, ScreenBoundsHoldEveryVertexAndFallBackToTheFrame) {
     EXPECT_LE(p.y / 256.0, b.y1);
   }
   EXPECT_LT(b.x1 - b.x0, kW);  // and it is not the whole frame
-  // A vertex behind the near plane: the whole frame.
+  // A vertex behind the near plane: unbounded.
   data_of(w).positions[2] = {0, 0, 1};
-  const Box all = mesh_screen_bounds(w, 0, kW, kH, v);
-  EXPECT_EQ(all.x0, 0);
-  EXPECT_EQ(all.y0, 0);
-  EXPECT_EQ(all.x1, kW);
-  EXPECT_EQ(all.y1, kH);
-  // Wholly to the left of the view: empty.
+  EXPECT_TRUE(mesh_screen_bounds(w, 0, kW, kH, v).unbounded);
+  // Wholly to the left of the view: empty once the samples' reach is
+  // given; without it, the box, left of the frame.
   data_of(w).positions = {{-50, 0, -3}, {-49, 0, -3}, {-50, 1, -3}};
+  const Box left = mesh_screen_bounds(w, 0, kW, kH, v);
+  EXPECT_FALSE(left.unbounded);
+  EXPECT_LT(left.x1, 0);
+  EXPECT_LE(left.x0, left.x1);
+  v.reach = 1;
   const Box none = mesh_screen_bounds(w, 0, kW, kH, v);
   EXPECT_GT(none.x0, none.x1);
+}
+
+TEST(MeshPipeline, TrianglesWithinTheSamplesReachOfTheFrameAreKept) {
+  // Orthographic, one unit per pixel: a triangle 0.1 to 0.8 px left of the
+  // frame can be seen by samples reaching 1 px out, not by ones at the
+  // pixel centres (reach 0).
+  World w = one_mesh({{-kW / 2.0f - 0.8f, 0, -2}, {-kW / 2.0f - 0.1f, 0, -2}, {-kW / 2.0f - 0.8f, 5, -2}},
+                     {{0, 1, 2}});
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kW / 2.0;
+  w.camera.ymag = kH / 2.0;
+  PassView v;  // reach infinite: kept
+  EXPECT_EQ(run(w, v).tris.size(), 1u);
+  v.reach = 1;
+  EXPECT_EQ(run(w, v).tris.size(), 1u);
+  EXPECT_LE(mesh_screen_bounds(w, 0, kW, kH, v).x0, -0.8 + 1e-9);
+  v.reach = 0.05;
+  const Stage r = run(w, v);
+  EXPECT_TRUE(r.tris.empty());
+  EXPECT_EQ(r.stats.clipped, 1);
+  // Below and right of the frame alike.
+  data_of(w).positions = {{0, -kH / 2.0f - 0.5f, -2}, {5, -kH / 2.0f - 0.5f, -2}, {0, -kH / 2.0f - 0.2f, -2}};
+  v.reach = 0.6;
+  EXPECT_EQ(run(w, v).tris.size(), 1u);
+  v.reach = 0.1;
+  EXPECT_TRUE(run(w, v).tris.empty());
+  data_of(w).positions = {{kW / 2.0f + 0.3f, 0, -2}, {kW / 2.0f + 0.9f, 0, -2}, {kW / 2.0f + 0.3f, 5, -2}};
+  v.reach = 0.4;
+  EXPECT_EQ(run(w, v).tris.size(), 1u);
+  v.reach = 0.2;
+  EXPECT_TRUE(run(w, v).tris.empty());
 }
 
 }  // namespace

@@ -33,10 +33,11 @@ enum : std::uint32_t {
   kGuardR = 1u << 3,  // x_w > kGuard
   kGuardT = 1u << 4,  // y_w < -kGuard (y down)
   kGuardB = 1u << 5,  // y_w > kGuard
-  kLeft = 1u << 6,    // x < -w
-  kRight = 1u << 7,   // x > w
-  kBottom = 1u << 8,  // y < -w (GL's bottom: the image's bottom)
-  kTop = 1u << 9,     // y > w
+  // Beyond the frame by more than the pass's reach (PassView::reach):
+  kLeft = 1u << 6,    // x_w < -reach
+  kRight = 1u << 7,   // x_w > width + reach
+  kBottom = 1u << 8,  // y_w > height + reach (the image's bottom)
+  kTop = 1u << 9,     // y_w < -reach
   kNonFinite = 1u << 10,
 };
 constexpr std::uint32_t kClipPlanes = kNear | kFar | kGuardL | kGuardR | kGuardT | kGuardB;
@@ -55,8 +56,15 @@ struct ClipVertex {
 // order, for a window of width W and height H.
 struct Planes {
   double gl_x, gr_x, gt_y, gb_y;  // the guard planes' coefficients of w
+  bool reach_finite;
+  double view_x, view_y;  // |x| <= view_x w, |y| <= view_y w: the frame and its reach
 
-  explicit Planes(int width, int height) {
+  Planes(int width, int height, double reach) {
+    // One snapping step more: a vertex that close may snap onto a sample.
+    reach_finite = std::isfinite(reach);
+    const double r = reach_finite ? std::max(reach, 0.0) + 1.0 / kSubpixelOne : 0;
+    view_x = 1 + 2 * r / width;
+    view_y = 1 + 2 * r / height;
     // x_w = (x/w + 1) / 2 * W >= -G  <=>  x + (2G/W + 1) w >= 0, and so on.
     gl_x = 2 * kGuard / width + 1;
     gr_x = 2 * kGuard / width - 1;
@@ -85,10 +93,12 @@ struct Planes {
     if (gr_x * w - x < 0) c |= kGuardR;
     if (gt_y * w - y < 0) c |= kGuardT;
     if (y - gb_y * w < 0) c |= kGuardB;
-    if (x < -w) c |= kLeft;
-    if (x > w) c |= kRight;
-    if (y < -w) c |= kBottom;
-    if (y > w) c |= kTop;
+    if (reach_finite) {
+      if (x < -view_x * w) c |= kLeft;
+      if (x > view_x * w) c |= kRight;
+      if (y < -view_y * w) c |= kBottom;
+      if (y > view_y * w) c |= kTop;
+    }
     return c;
   }
 };
@@ -233,7 +243,7 @@ class MeshStage {
             std::vector<ScreenTriangle>& out, PipelineStats& stats)
       : world_(world), object_(world.meshes[mesh]), mesh_(mesh), width_(width),
         height_(height), time_(view.time), projection_(projection), view_(eye),
-        textures_(textures), planes_(width, height), out_(out), stats_(stats) {}
+        textures_(textures), planes_(width, height, view.reach), out_(out), stats_(stats) {}
 
   void run() {
     for (std::size_t p = 0; p < object_.primitives.size(); ++p) primitive(static_cast<int>(p));
@@ -581,21 +591,21 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
   const Mat4 projection = pass_projection(world.camera, width, height, view);
   const Mat4 eye = pass_view(world.camera, view);
   const TextureIndex textures(world);
-  reserve_more(out, triangles_of(world.meshes[mesh]));
-  (void)world.meshes.at(static_cast<std::size_t>(mesh));  // std::out_of_range, not a wild read
+  // std::out_of_range for a bad index, not a wild read.
+  reserve_more(out, triangles_of(world.meshes.at(static_cast<std::size_t>(mesh))));
   MeshStage(world, mesh, width, height, view, projection, eye, textures, out, stats).run();
 }
 
 std::vector<const Texture*> texture_table(const World& world) { return TextureIndex(world).table; }
 
 Box mesh_screen_bounds(const World& world, int mesh, int width, int height, const PassView& view) {
-  const Box whole{0, 0, static_cast<double>(width), static_cast<double>(height)};
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Box unbounded{-kInf, -kInf, kInf, kInf, true};
   const Box empty{0, 0, -1, -1};
   const Mat4 projection = pass_projection(world.camera, width, height, view);
   const Mat4 eye = pass_view(world.camera, view);
   const MeshObject& object = world.meshes[mesh];
-  const Planes planes(width, height);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Planes planes(width, height, view.reach);
   double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
   for (std::size_t p = 0; p < object.primitives.size(); ++p) {
     const Primitive& prim = object.primitives[p];
@@ -608,19 +618,19 @@ Box mesh_screen_bounds(const World& world, int mesh, int width, int height, cons
       }
     const Mat4 pmv = projection * eye * object.model_at(static_cast<int>(p), view.time, world.fps);
     std::uint32_t all = ~0u;
-    bool whole_frame = false;  // a corner behind the near plane (or past the guard band)
+    bool anywhere = false;  // a corner behind the near plane (or past the guard band)
     WindowVertex corner[8];
     for (int c = 0; c < 8; ++c) {
       const Vec4 v{(c & 1) ? hi[0] : lo[0], (c & 2) ? hi[1] : lo[1], (c & 4) ? hi[2] : lo[2], 1};
       const Vec4 q = pmv * v;
       const std::uint32_t code = planes.outcode(q[0], q[1], q[2], q[3]);
-      if (code & kNonFinite) return whole;
+      if (code & kNonFinite) return unbounded;
       all &= code;
-      if (code & (kNear | kGuardL | kGuardR | kGuardT | kGuardB)) whole_frame = true;
+      if (code & (kNear | kGuardL | kGuardR | kGuardT | kGuardB)) anywhere = true;
       else to_window(q[0], q[1], q[2], q[3], width, height, corner[c]);
     }
     if (all & kOutside) continue;  // this primitive is wholly outside
-    if (whole_frame) return whole;
+    if (anywhere) return unbounded;
     for (const WindowVertex& c : corner) {
       x0 = std::min(x0, c.xw);
       x1 = std::max(x1, c.xw);
@@ -631,10 +641,7 @@ Box mesh_screen_bounds(const World& world, int mesh, int width, int height, cons
   if (x0 > x1) return empty;
   // Snapping moves a vertex by at most half a step: one step of margin.
   constexpr double margin = 1.0 / kSubpixelOne;
-  Box b{std::max(0.0, x0 - margin), std::max(0.0, y0 - margin),
-        std::min(static_cast<double>(width), x1 + margin), std::min(static_cast<double>(height), y1 + margin)};
-  if (b.x0 > b.x1 || b.y0 > b.y1) return empty;
-  return b;
+  return Box{x0 - margin, y0 - margin, x1 + margin, y1 + margin};
 }
 
 }  // namespace accumcl

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace accumcl {
@@ -30,6 +31,12 @@ struct PassView {
   double time = 0;       // absolute frames (frame + Pass::t)
   double dx = 0, dy = 0;  // the sample point moves dx px right, dy px down
   double lu = 0, lv = 0;  // lens offset on the unit disk
+  // How far (px) outside the frame the pass's samples reach: they lie in
+  // [-reach, width + reach] x [-reach, height + reach] (for a spatial
+  // pattern, its largest offset from the pixel centre less 1/2). Triangles
+  // wholly beyond that are dropped; infinite: none is dropped for lying off
+  // the frame, only past the guard band (below).
+  double reach = std::numeric_limits<double>::infinity();
 };
 
 // The projection of pass `view` for a width x height frame: gluPerspective /
@@ -80,13 +87,13 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
 // The table of textures vertex_stage's indices refer to.
 std::vector<const Texture*> texture_table(const World& world);
 
-// A box (frame pixels) holding every pixel that mesh `mesh` can cover at
+// A box (frame pixels) holding every point that mesh `mesh` can cover at
 // pass `view`: window points (px, x right, y down) within [x0, x1] x
-// [y0, y1], inside [0, width] x [0, height]; the whole frame when some
-// corner of a primitive's bounding box lies behind the near plane (or
-// past the guard band); empty
-// (x0 > x1) when the mesh is wholly outside the view. Samples' offsets from
-// the pixel centres are the caller's to add.
+// [y0, y1] (not cut to the frame); unbounded when some corner of a
+// primitive's bounding box lies behind the near plane (or past the guard
+// band); empty (x0 > x1) when the mesh lies wholly beyond the frame by
+// more than view.reach. Samples' offsets from the pixel centres are the
+// caller's to add.
 Box mesh_screen_bounds(const World& world, int mesh, int width, int height, const PassView& view);
 
 }  // namespace accumcl
