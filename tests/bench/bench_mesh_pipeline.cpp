@@ -38,7 +38,7 @@ std::shared_ptr<MeshData> sphere(int stacks, int slices) {
   return d;
 }
 
-World sphere_world(bool lit, int lights) {
+World sphere_world(bool lit, int lights, FaceCull cull = FaceCull::Back) {
   World w;
   w.camera.yfov = 45;
   w.camera.near = 1;
@@ -55,7 +55,7 @@ World sphere_world(bool lit, int lights) {
   }
   MeshObject m;
   m.name = "sphere";
-  m.cull = FaceCull::Back;
+  m.cull = cull;
   m.motion.angular_velocity = 0.01;
   Primitive p;
   p.data = sphere(201, 250);
@@ -94,10 +94,15 @@ void run_passes(benchmark::State& state, const World& w) {
 void BM_VertexStageUnlit(benchmark::State& state) { run_passes(state, sphere_world(false, 0)); }
 void BM_VertexStageLitOneLight(benchmark::State& state) { run_passes(state, sphere_world(true, 1)); }
 void BM_VertexStageLitTwoLights(benchmark::State& state) { run_passes(state, sphere_world(true, 2)); }
+// Nothing culled: every triangle facing the camera or not is lit and emitted.
+void BM_VertexStageLitOneLightNoCull(benchmark::State& state) {
+  run_passes(state, sphere_world(true, 1, FaceCull::None));
+}
 
 BENCHMARK(BM_VertexStageUnlit)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_VertexStageLitOneLight)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_VertexStageLitTwoLights)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_VertexStageLitOneLightNoCull)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 
 }  // namespace
 }  // namespace accumcl
