@@ -159,8 +159,10 @@ TEST(Scene, ErrorsNameThePathAndTheExpectation) {
             "s.json: width x height = 900000000 pixels is too large (at most "
             "268435456)");
   EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "objects": [], "fps": 24})"),
-            "s.json: fps: unknown key (expected one of: width, height, frames, background, "
-            "objects)");
+            "s.json: fps: only in a 3D scene (one with a \"camera\" key)");
+  EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "objects": [], "speed": 24})"),
+            "s.json: speed: unknown key (expected one of: width, height, frames, background, "
+            "objects, camera, light_model, lights, fps)");
   EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "frames": [0, 1e300], "objects": []})"),
             "s.json: frames[1]: expected an integer of at most 2^53, got 1e+300");
   EXPECT_EQ(error_of(R"({"width": 4, "height": 4, "frames": [5, 2], "objects": []})"),

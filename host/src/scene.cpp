@@ -4,6 +4,8 @@
 
 #include "accumcl/error.hpp"
 #include "accumcl/frames.hpp"
+#include "scene_node.hpp"
+#include "world/scene_world.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,118 +25,7 @@ namespace accumcl {
 namespace {
 
 using json = nlohmann::json;
-
-// A JSON value and the path that reached it, for error messages.
-class Node {
- public:
-  Node(const json& value, std::string path) : value_(value), path_(std::move(path)) {}
-
-  const json& value() const { return value_; }
-  const std::string& path() const { return path_; }
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(path_.empty() ? what : path_ + ": " + what);
-  }
-
-  std::string child_path(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-
-  void expect_object() const {
-    if (!value_.is_object()) fail("expected an object");
-  }
-
-  // Every key must be one of `allowed` ("comment" is always allowed).
-  void check_keys(std::initializer_list<const char*> allowed) const {
-    check_keys(std::span<const char* const>(allowed.begin(), allowed.size()));
-  }
-  void check_keys(std::span<const char* const> allowed) const {
-    expect_object();
-    std::set<std::string> ok(allowed.begin(), allowed.end());
-    ok.insert("comment");
-    for (auto it = value_.begin(); it != value_.end(); ++it)
-      if (!ok.count(it.key())) {
-        std::string list;
-        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-        Node(value_, child_path(it.key())).fail("unknown key (expected one of: " + list + ")");
-      }
-  }
-
-  bool has(const char* key) const { return value_.contains(key); }
-  Node at(const char* key) const {
-    if (!value_.contains(key)) Node(value_, child_path(key)).fail("missing (required)");
-    return Node(value_.at(key), child_path(key));
-  }
-
-  double number() const {
-    if (!value_.is_number()) fail("expected a number");
-    const double v = value_.get<double>();
-    if (!std::isfinite(v)) fail("expected a finite number");
-    return v;
-  }
-  double positive() const {
-    const double v = number();
-    if (!(v > 0)) fail("expected a positive number, got " + value_.dump());
-    return v;
-  }
-  double non_negative() const {
-    const double v = number();
-    if (v < 0) fail("expected a non-negative number, got " + value_.dump());
-    return v;
-  }
-  std::int64_t integer() const {
-    constexpr double kLimit = 9007199254740992.0;  // 2^53: beyond, no scene value makes sense
-    if (value_.is_number_unsigned() && value_.get<std::uint64_t>() > std::uint64_t(kLimit))
-      fail("expected an integer of at most 2^53, got " + value_.dump());
-    if (value_.is_number_integer()) return value_.get<std::int64_t>();
-    if (!value_.is_number_float()) fail("expected an integer");
-    const double v = value_.get<double>();
-    if (!(std::fabs(v) <= kLimit)) fail("expected an integer of at most 2^53, got " + value_.dump());
-    if (std::floor(v) != v) fail("expected an integer");
-    return static_cast<std::int64_t>(v);
-  }
-  std::string string() const {
-    if (!value_.is_string()) fail("expected a string");
-    return value_.get<std::string>();
-  }
-  Vec2 vec2() const {
-    if (!value_.is_array() || value_.size() != 2 || !value_[0].is_number() ||
-        !value_[1].is_number())
-      fail("expected an array of 2 numbers");
-    const Vec2 v{value_[0].get<double>(), value_[1].get<double>()};
-    if (!std::isfinite(v.x) || !std::isfinite(v.y)) fail("expected an array of 2 finite numbers");
-    return v;
-  }
-  // A colour: a number (grey) or an array of 1 or 3 numbers.
-  std::array<float, 3> color() const {
-    const char* what = "expected a number or an array of 1 or 3 numbers";
-    std::vector<double> c;
-    if (value_.is_number()) {
-      c.push_back(value_.get<double>());
-    } else if (value_.is_array() && (value_.size() == 1 || value_.size() == 3)) {
-      for (const json& e : value_) {
-        if (!e.is_number()) fail(what);
-        c.push_back(e.get<double>());
-      }
-    } else {
-      fail(what);
-    }
-    for (double v : c)
-      if (!std::isfinite(v)) fail("expected finite colour values");
-    // Colours are float on the device: 1e300 would become inf there (and inf
-    // pixels in the image), so the float range is the bound.
-    for (double v : c)
-      if (std::abs(v) > std::numeric_limits<float>::max())
-        fail("colour value " + json(v).dump() +
-             " is beyond float range (at most about 3.4e38 in magnitude)");
-    if (c.size() == 1) return {float(c[0]), float(c[0]), float(c[0])};
-    return {float(c[0]), float(c[1]), float(c[2])};
-  }
-
- private:
-  const json& value_;
-  std::string path_;
-};
+using scene_json::Node;
 
 Motion parse_motion(const Node& n) {
   n.check_keys({"velocity", "acceleration", "angular_velocity", "angular_acceleration"});
@@ -221,6 +112,7 @@ SceneObject parse_object(const Node& n, const std::string& base_dir) {
   n.expect_object();
   const std::string type = n.at("type").string();
   SceneObject o;
+  if (type == "mesh") n.at("type").fail("a mesh is drawn in a 3D scene only: give the scene a \"camera\" key");
   if (!parse_shape(type, n, base_dir, o))
     n.at("type").fail("unknown object type \"" + type + "\" (expected " + type_names() + ")");
   // Common keys: color, angle (degrees), motion.
@@ -327,7 +219,7 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
   }
   try {
     const Node root(doc, "");
-    root.check_keys({"width", "height", "frames", "background", "objects"});
+    root.check_keys({"width", "height", "frames", "background", "objects", "camera", "light_model", "lights", "fps"});
     Scene s;
     s.width = side_of(root.at("width"));
     s.height = side_of(root.at("height"));
@@ -349,6 +241,14 @@ Scene parse_scene(const std::string& text, const std::string& base_dir, const st
       if (s.last_frame < s.first_frame) f.fail("expected first <= last");
     }
     if (root.has("background")) s.background = root.at("background").color();
+    // A 3D scene: camera, lights and meshes (host/src/world/scene_world.cpp).
+    if (root.has("camera")) {
+      s.world = parse_world(root, base_dir);
+      s.channels = 3;
+      return s;
+    }
+    for (const char* key : kWorldKeys)
+      if (root.has(key)) root.at(key).fail("only in a 3D scene (one with a \"camera\" key)");
     const Node objs = root.at("objects");
     if (!objs.value().is_array()) objs.fail("expected an array of objects");
     for (std::size_t i = 0; i < objs.value().size(); ++i)

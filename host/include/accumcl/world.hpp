@@ -130,6 +130,13 @@ struct Light {
   double quadratic_attenuation = 0;
 };
 inline constexpr int kMaxLights = 8;  // GL_MAX_LIGHTS of the era
+// A scene's bounds (docs/reliability.md, "3D scenes"): the device's memory is
+// not known when the scene loads, so the triangles (summed over every mesh
+// and every glTF node that draws one) are bounded by a constant: 2^24, about
+// 2.7 GB at some 164 bytes a triangle (mesh data of about 36 bytes, a pass's
+// 128-byte ScreenTriangle); a texture's texels by 2^26 (1 GiB of float RGBA).
+inline constexpr std::int64_t kMaxWorldTriangles = std::int64_t{1} << 24;
+inline constexpr std::int64_t kMaxTextureTexels = std::int64_t{1} << 26;
 
 struct LightModel {
   Vec3 ambient{0.2, 0.2, 0.2};
