@@ -321,7 +321,10 @@ std::shared_ptr<const Texture> read_texture(const Reader& r, int index, const st
     s = wrap_of(r, sampler.wrapS, sw + ".wrapS");
     w = wrap_of(r, sampler.wrapT, sw + ".wrapT");
   }
-  if (image.image.empty() || image.width < 1 || image.height < 1) r.fail(image_where, "no decoded pixels");
+  if (image.image.empty() || image.width < 1 || image.height < 1)
+    r.fail(image_where, image.uri.empty() || image.uri.rfind("data:", 0) == 0
+                            ? std::string("cannot read its image")
+                            : "cannot read its image \"" + echo(image.uri) + "\"");
   const std::size_t need = std::size_t(image.width) * std::size_t(image.height) * std::size_t(std::max(image.component, 0)) *
                            std::size_t(std::max(image.bits, 0) / 8);
   if (image.image.size() < need) r.fail(image_where, "fewer decoded bytes than its size holds");
@@ -429,7 +432,12 @@ tinygltf::Model parse_file(const std::string& path, const std::string& name) {
   } catch (const std::exception& e) {
     throw InputError(name + ": not a glTF file (" + first_line(e.what()) + ")");
   }
-  if (!ok || !err.empty()) throw InputError(name + ": " + first_line(err.empty() ? "cannot read the file" : err));
+  if (!ok || !err.empty()) {
+    std::string why = first_line(err.empty() ? "cannot read the file" : err);
+    // nlohmann-json's "[json.exception.out_of_range.406] number overflow ...": the words only.
+    if (why.rfind("[json.exception", 0) == 0 && why.find("] ") != std::string::npos) why = why.substr(why.find("] ") + 2);
+    throw InputError(name + ": " + why);
+  }
   for (const std::string& ext : model.extensionsRequired)
     if (ext != "KHR_materials_unlit")
       throw InputError(name + ": extensionsRequired: " + echo(ext) + " is not supported");

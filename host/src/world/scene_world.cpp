@@ -458,8 +458,9 @@ Mat4 rest_world(const std::vector<GltfNode>& nodes, int i) {
 
 // "camera": {"gltf": ...}: the named (or first) camera of the meshes' files,
 // placed by its node and its mesh object at rest.
-void resolve_gltf_camera(Camera& c, const Node& n, const std::string& want, const World& world,
-                         const std::vector<CameraSource>& cameras) {
+// Returns "FILE: camera \"NAME\"" for messages about its values.
+std::string resolve_gltf_camera(Camera& c, const Node& n, const std::string& want, const World& world,
+                                const std::vector<CameraSource>& cameras) {
   const CameraSource* found = nullptr;
   for (const CameraSource& s : cameras)
     if (want.empty() || s.camera.name == want || s.camera.node_name == want) {
@@ -497,6 +498,7 @@ void resolve_gltf_camera(Camera& c, const Node& n, const std::string& want, cons
   if (!(std::abs(dot(cross(x, y), z)) > 1e-12))
     g.fail(found->file + ": camera \"" + found->camera.name + "\": its node's matrix is singular");
   c.camera_to_world = to_world;
+  return found->file + ": camera \"" + found->camera.name + "\"";
 }
 
 }  // namespace
@@ -537,8 +539,7 @@ std::shared_ptr<const World> parse_world(const Node& root, const std::string& ba
   }
   std::string from_file;
   if (spec.gltf) {
-    resolve_gltf_camera(spec.camera, cam, *spec.gltf, *world, cameras);
-    from_file = "the glTF camera";
+    from_file = resolve_gltf_camera(spec.camera, cam, *spec.gltf, *world, cameras);
   }
   check_camera(spec.camera, cam, from_file);
   world->camera = spec.camera;
