@@ -166,6 +166,13 @@ TEST(WorldScene, DefaultsAreWorldHpps) {
   EXPECT_EQ(o.world->camera.near, -1);
 }
 
+TEST(WorldScene, AlwaysThreeChannels) {
+  // Lit colours are not known until the pass: a 3D scene is RGB even with a grey background and white meshes.
+  const Scene s = parse_scene(scene3d("{}", R"(, "background": 0.5)"));
+  EXPECT_EQ(s.channels, 3);
+  EXPECT_EQ(required_channels(s), 3);
+}
+
 TEST(WorldScene, LitWithLightsInGlsDefaultMaterial) {
   const Scene s = parse_scene(scene3d("{}", R"(, "lights": [{}])"));
   const Primitive& p = s.world->meshes[0].primitives[0];

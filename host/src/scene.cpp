@@ -140,6 +140,7 @@ const char* SceneObject::type_name() const {
 }
 
 int required_channels(const Scene& scene) {
+  if (scene.is_3d()) return 3;  // lit colours are known only in the pass
   auto grey = [](const std::array<float, 3>& c) { return c[0] == c[1] && c[1] == c[2]; };
   bool colour = !grey(scene.background);
   for (const SceneObject& o : scene.objects)

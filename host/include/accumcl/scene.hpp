@@ -69,7 +69,7 @@ Scene load_scene(const std::string& path);
 Scene parse_scene(const std::string& text, const std::string& base_dir = ".",
                   const std::string& name = "scene");
 
-// Recomputes Scene::channels from its colours and images.
+// Recomputes Scene::channels from its colours and images (3 for a 3D scene).
 int required_channels(const Scene& scene);
 
 }  // namespace accumcl
