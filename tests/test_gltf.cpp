@@ -418,6 +418,8 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
        "m.gltf: accessors[0]: 100 elements from byte 0 run past its bufferView's 36 bytes"},
       {"position of 2 numbers", [](Gltf& g) { g.doc["accessors"][0]["type"] = "VEC2"; },
        "m.gltf: accessors[0]: an accessor of the wrong type for meshes[0].primitives[0].attributes.POSITION (VEC2)"},
+      {"colours not normalized", [](Gltf& g) { g.doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = g.accessor(std::vector<std::uint8_t>{255, 0, 0, 0, 255, 0, 0, 0, 255}, kUByte, "VEC3", 3); },
+       "m.gltf: meshes[0].primitives[0].attributes.COLOR_0: componentType 5121 not normalized (expected FLOAT, or normalized UNSIGNED_BYTE or UNSIGNED_SHORT)"},
       {"sparse", [](Gltf& g) { g.doc["accessors"][0]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", 1}, {"componentType", kUShort}}}, {"values", {{"bufferView", 0}}}}; },
        "m.gltf: accessors[0]: sparse accessors are not supported"},
       {"float indices", [](Gltf& g) { g.doc["meshes"][0]["primitives"][0]["indices"] = g.scalars({0, 1, 2}); },

@@ -251,7 +251,19 @@ std::shared_ptr<const MeshData> read_geometry(const Reader& r, const tinygltf::P
     for (std::size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) d.normals[i][std::size_t(k)] = float(v.v[3 * i + std::size_t(k)]);
   }
+  // Colours and texture coordinates: float, or normalised unsigned integers (glTF 3.7.2.1).
+  auto float_or_normalized = [&](int a, const std::string& key) {
+    const tinygltf::Accessor& acc = r.item(r.model().accessors, a, "accessor", where + ".attributes." + key);
+    const bool ok = acc.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                    (acc.normalized && (acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                        acc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    if (!ok)
+      r.fail(where + ".attributes." + key, "componentType " + std::to_string(acc.componentType) +
+                                               (acc.normalized ? "" : " not normalized") +
+                                               " (expected FLOAT, or normalized UNSIGNED_BYTE or UNSIGNED_SHORT)");
+  };
   if (const int a = attribute("COLOR_0"); a >= 0) {
+    float_or_normalized(a, "COLOR_0");
     const auto v = r.read(a, where + ".attributes.COLOR_0", {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4});
     same_count(v, "COLOR_0");
     d.colors.resize(n);
@@ -262,6 +274,7 @@ std::shared_ptr<const MeshData> read_geometry(const Reader& r, const tinygltf::P
   }
   const std::string uv_key = "TEXCOORD_" + std::to_string(uv_set);
   if (const int a = attribute(uv_key); a >= 0) {
+    float_or_normalized(a, uv_key);
     const auto v = r.read(a, where + ".attributes." + uv_key, {TINYGLTF_TYPE_VEC2});
     same_count(v, uv_key);
     d.uvs.resize(n);
