@@ -33,10 +33,11 @@ enum : std::uint32_t {
   kGuardR = 1u << 3,  // x_w > kGuard
   kGuardT = 1u << 4,  // y_w < -kGuard (y down)
   kGuardB = 1u << 5,  // y_w > kGuard
-  kLeft = 1u << 6,    // x < -w
-  kRight = 1u << 7,   // x > w
-  kBottom = 1u << 8,  // y < -w (GL's bottom: the image's bottom)
-  kTop = 1u << 9,     // y > w
+  // Beyond the frame by more than the pass's reach (PassView::reach):
+  kLeft = 1u << 6,    // x_w < -reach
+  kRight = 1u << 7,   // x_w > width + reach
+  kBottom = 1u << 8,  // y_w > height + reach (the image's bottom)
+  kTop = 1u << 9,     // y_w < -reach
   kNonFinite = 1u << 10,
 };
 constexpr std::uint32_t kClipPlanes = kNear | kFar | kGuardL | kGuardR | kGuardT | kGuardB;
@@ -55,8 +56,15 @@ struct ClipVertex {
 // order, for a window of width W and height H.
 struct Planes {
   double gl_x, gr_x, gt_y, gb_y;  // the guard planes' coefficients of w
+  bool reach_finite;
+  double view_x, view_y;  // |x| <= view_x w, |y| <= view_y w: the frame and its reach
 
-  explicit Planes(int width, int height) {
+  Planes(int width, int height, double reach) {
+    // One snapping step more: a vertex that close may snap onto a sample.
+    reach_finite = std::isfinite(reach);
+    const double r = reach_finite ? std::max(reach, 0.0) + 1.0 / kSubpixelOne : 0;
+    view_x = 1 + 2 * r / width;
+    view_y = 1 + 2 * r / height;
     // x_w = (x/w + 1) / 2 * W >= -G  <=>  x + (2G/W + 1) w >= 0, and so on.
     gl_x = 2 * kGuard / width + 1;
     gr_x = 2 * kGuard / width - 1;
@@ -85,16 +93,17 @@ struct Planes {
     if (gr_x * w - x < 0) c |= kGuardR;
     if (gt_y * w - y < 0) c |= kGuardT;
     if (y - gb_y * w < 0) c |= kGuardB;
-    if (x < -w) c |= kLeft;
-    if (x > w) c |= kRight;
-    if (y < -w) c |= kBottom;
-    if (y > w) c |= kTop;
+    if (reach_finite) {
+      if (x < -view_x * w) c |= kLeft;
+      if (x > view_x * w) c |= kRight;
+      if (y < -view_y * w) c |= kBottom;
+      if (y > view_y * w) c |= kTop;
+    }
     return c;
   }
 };
 
-// A vertex in window space: the snapped position and, for the facing test,
-// the unsnapped one.
+// A vertex in window space: the snapped position and the unsnapped one.
 struct WindowVertex {
   double xw, yw;
   ScreenVertex s;
@@ -119,9 +128,6 @@ void to_window(double x, double y, double z, double w, int width, int height, Wi
 // Twice the signed area in GL's window orientation (y up): our y points
 // down, so the image's cross product changes sign. Positive: counter-
 // clockwise as GL sees it.
-double gl_area(double x0, double y0, double x1, double y1, double x2, double y2) {
-  return -((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0));
-}
 std::int64_t gl_area(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
   const std::int64_t ex = std::int64_t{b.x} - a.x, ey = std::int64_t{b.y} - a.y;
   const std::int64_t fx = std::int64_t{c.x} - a.x, fy = std::int64_t{c.y} - a.y;
@@ -186,7 +192,12 @@ struct Workspace {
   std::vector<std::uint32_t> code;
   std::vector<WindowVertex> window;
   std::vector<Color> front, back;
-  std::vector<Vec3> eye;  // lit without normals: for the per-corner lighting
+  // Lit primitives: eye-space positions and (with normals) unit normals;
+  // a vertex is lit when a triangle that is drawn first needs it (bit 0:
+  // front colour done, bit 1: back colour done), so vertices only culled
+  // or clipped triangles use are never lit.
+  std::vector<Vec3> eye, normal;
+  std::vector<std::uint8_t> done;
 };
 
 Workspace& workspace() {
@@ -232,7 +243,7 @@ class MeshStage {
             std::vector<ScreenTriangle>& out, PipelineStats& stats)
       : world_(world), object_(world.meshes[mesh]), mesh_(mesh), width_(width),
         height_(height), time_(view.time), projection_(projection), view_(eye),
-        textures_(textures), planes_(width, height), out_(out), stats_(stats) {}
+        textures_(textures), planes_(width, height, view.reach), out_(out), stats_(stats) {}
 
   void run() {
     for (std::size_t p = 0; p < object_.primitives.size(); ++p) primitive(static_cast<int>(p));
@@ -241,6 +252,13 @@ class MeshStage {
  private:
   void primitive(int p);
   void triangle(const std::array<std::uint32_t, 3>& t);
+  // The corners' colours of the sides wanted (flat: the provoking vertex's
+  // on every corner).
+  struct Corners {
+    std::array<Color, 3> face_front, face_back;  // lit with the face normal
+    std::array<const Color*, 3> front, back;
+  };
+  void corner_colors(const std::array<int, 3>& idx, bool want_front, bool want_back, Corners& c);
   void clipped_triangle(const std::array<int, 3>& idx, const std::array<const Color*, 3>& front,
                         const std::array<const Color*, 3>& back, std::uint32_t planes);
   bool cull(bool front) const {
@@ -252,18 +270,13 @@ class MeshStage {
     }
     return false;
   }
-  // Emits triangle (a, b, c) with the given facing, colours of `side`
-  // (already flat where shading is flat); false when its snapped area is
-  // zero or of the other sign (degenerate).
-  bool emit(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, double facing) {
-    const std::int64_t area = gl_area(a, b, c);
-    if (area == 0 || (area > 0) != (facing > 0)) return false;
+  // Emits triangle (a, b, c), its colours set.
+  void emit(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c) {
     ScreenTriangle& t = out_.emplace_back();
     t.v = {a, b, c};
     t.texture = texture_;
     t.mesh = mesh_;
     ++stats_.drawn;
-    return true;
   }
 
   const World& world_;
@@ -305,7 +318,11 @@ void MeshStage::primitive(int p) {
   two_side_ = prim.lit && world_.light_model.two_side;
   face_lit_ = prim.lit && d.normals.size() != n;
   if (two_side_) ws.back.resize(n);
-  if (face_lit_) ws.eye.resize(n);
+  if (prim.lit) {
+    ws.eye.resize(n);
+    ws.done.assign(n, 0);
+    if (!face_lit_) ws.normal.resize(n);
+  }
   if (prim.lit) lighting_ = detail::prepare_lighting(world_, prim.material, view_);
   const auto nm = normal_matrix(mv);
   const bool has_colors = d.colors.size() == n;
@@ -330,20 +347,12 @@ void MeshStage::primitive(int p) {
     const Vec3 e{mv.at(0, 0) * px + mv.at(0, 1) * py + mv.at(0, 2) * pz + mv.at(0, 3),
                  mv.at(1, 0) * px + mv.at(1, 1) * py + mv.at(1, 2) * pz + mv.at(1, 3),
                  mv.at(2, 0) * px + mv.at(2, 1) * py + mv.at(2, 2) * pz + mv.at(2, 3)};
-    if (face_lit_) {
-      ws.eye[i] = e;
-      continue;
-    }
+    ws.eye[i] = e;
+    if (face_lit_) continue;
     const auto& on = d.normals[i];
-    const Vec3 ne = normalized({nm[0] * on[0] + nm[1] * on[1] + nm[2] * on[2],
-                                nm[3] * on[0] + nm[4] * on[1] + nm[5] * on[2],
-                                nm[6] * on[0] + nm[7] * on[1] + nm[8] * on[2]});
-    const auto f = detail::light_vertex(lighting_, e, ne);
-    ws.front[i] = {f[0], f[1], f[2], 1};
-    if (two_side_) {
-      const auto b = detail::light_vertex(lighting_, e, {-ne[0], -ne[1], -ne[2]});
-      ws.back[i] = {b[0], b[1], b[2], 1};
-    }
+    ws.normal[i] = normalized({nm[0] * on[0] + nm[1] * on[1] + nm[2] * on[2],
+                               nm[3] * on[0] + nm[4] * on[1] + nm[5] * on[2],
+                               nm[6] * on[0] + nm[7] * on[1] + nm[8] * on[2]});
   }
 
   stats_.submitted += static_cast<std::int64_t>(d.triangles.size());
@@ -368,62 +377,82 @@ void MeshStage::triangle(const std::array<std::uint32_t, 3>& t) {
     ++stats_.clipped;
     return;
   }
-  const bool flat = object_.shading == Shading::Flat;
-
-  // Colours of the corners: per vertex, or lit here with the face normal.
-  std::array<Color, 3> face_front, face_back;
-  std::array<const Color*, 3> front, back;
-  if (face_lit_) {
-    const Vec3& e0 = ws.eye[idx[0]];
-    Vec3 n = normalized(cross(sub(ws.eye[idx[1]], e0), sub(ws.eye[idx[2]], e0)));
-    if (object_.front_face == FrontFace::Cw) n = {-n[0], -n[1], -n[2]};
-    for (int k = 0; k < 3; ++k) {
-      if (flat && k < 2) continue;  // only the provoking vertex's colour is used
-      const auto f = detail::light_vertex(lighting_, ws.eye[idx[k]], n);
-      face_front[k] = {f[0], f[1], f[2], 1};
-      if (two_side_) {
-        const auto b = detail::light_vertex(lighting_, ws.eye[idx[k]], {-n[0], -n[1], -n[2]});
-        face_back[k] = {b[0], b[1], b[2], 1};
-      }
-    }
-    for (int k = 0; k < 3; ++k) {
-      front[k] = &face_front[flat ? 2 : k];
-      back[k] = &face_back[flat ? 2 : k];
-    }
-  } else {
-    for (int k = 0; k < 3; ++k) {
-      const int j = idx[flat ? 2 : k];
-      front[k] = &ws.front[j];
-      back[k] = two_side_ ? &ws.back[j] : &ws.front[j];
-    }
-  }
-
   const std::uint32_t planes = (c0 | c1 | c2) & kClipPlanes;
+  Corners corners;
   if (planes != 0) {
-    clipped_triangle(idx, front, back, planes);
+    corner_colors(idx, true, two_side_, corners);
+    clipped_triangle(idx, corners.front, corners.back, planes);
     return;
   }
   const WindowVertex& w0 = ws.window[idx[0]];
   const WindowVertex& w1 = ws.window[idx[1]];
   const WindowVertex& w2 = ws.window[idx[2]];
-  const double facing = gl_area(w0.xw, w0.yw, w1.xw, w1.yw, w2.xw, w2.yw);
-  if (!(facing != 0)) {
+  // The facing of the triangle the rasterizer draws: its snapped area.
+  const std::int64_t area = gl_area(w0.s, w1.s, w2.s);
+  if (area == 0) {
     ++stats_.degenerate;
     return;
   }
-  const bool is_front = (facing > 0) == (object_.front_face == FrontFace::Ccw);
+  const bool is_front = (area > 0) == (object_.front_face == FrontFace::Ccw);
   if (cull(is_front)) {
     ++stats_.culled;
     return;
   }
-  const auto& colors = two_side_ && !is_front ? back : front;
+  const bool use_back = two_side_ && !is_front;
+  corner_colors(idx, !use_back, use_back, corners);
+  const auto& colors = use_back ? corners.back : corners.front;
   std::array<ScreenVertex, 3> v{w0.s, w1.s, w2.s};
   const bool has_uv = data_->uvs.size() == data_->positions.size();
   for (int k = 0; k < 3; ++k) {
     v[k].color = *colors[k];
     if (has_uv) v[k].uv = data_->uvs[idx[k]];
   }
-  if (!emit(v[0], v[1], v[2], facing)) ++stats_.degenerate;
+  emit(v[0], v[1], v[2]);
+}
+
+void MeshStage::corner_colors(const std::array<int, 3>& idx, bool want_front, bool want_back,
+                              Corners& c) {
+  Workspace& ws = workspace();
+  const bool flat = object_.shading == Shading::Flat;
+  if (face_lit_) {
+    const Vec3& e0 = ws.eye[idx[0]];
+    Vec3 n = normalized(cross(sub(ws.eye[idx[1]], e0), sub(ws.eye[idx[2]], e0)));
+    if (object_.front_face == FrontFace::Cw) n = {-n[0], -n[1], -n[2]};
+    for (int k = flat ? 2 : 0; k < 3; ++k) {  // flat: only the provoking vertex's colour is used
+      if (want_front) {
+        const auto f = detail::light_vertex(lighting_, ws.eye[idx[k]], n);
+        c.face_front[k] = {f[0], f[1], f[2], 1};
+      }
+      if (want_back) {
+        const auto b = detail::light_vertex(lighting_, ws.eye[idx[k]], {-n[0], -n[1], -n[2]});
+        c.face_back[k] = {b[0], b[1], b[2], 1};
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      c.front[k] = &c.face_front[flat ? 2 : k];
+      c.back[k] = two_side_ ? &c.face_back[flat ? 2 : k] : c.front[k];
+    }
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int j = idx[flat ? 2 : k];
+    if (prim_->lit) {
+      std::uint8_t& done = ws.done[j];
+      const Vec3& ne = ws.normal[j];
+      if (want_front && !(done & 1)) {
+        const auto f = detail::light_vertex(lighting_, ws.eye[j], ne);
+        ws.front[j] = {f[0], f[1], f[2], 1};
+        done |= 1;
+      }
+      if (want_back && !(done & 2)) {
+        const auto b = detail::light_vertex(lighting_, ws.eye[j], {-ne[0], -ne[1], -ne[2]});
+        ws.back[j] = {b[0], b[1], b[2], 1};
+        done |= 2;
+      }
+    }
+    c.front[k] = &ws.front[j];
+    c.back[k] = two_side_ ? &ws.back[j] : &ws.front[j];
+  }
 }
 
 // Sutherland-Hodgman against the planes a vertex is outside of, in clip
@@ -482,30 +511,34 @@ void MeshStage::clipped_triangle(const std::array<int, 3>& idx,
   }
   const ClipVertex* poly = buf[cur];
   WindowVertex win[kMax];
-  double facing = 0;
-  for (int i = 0; i < count; ++i)
-    to_window(poly[i].x, poly[i].y, poly[i].z, poly[i].w, width_, height_, win[i]);
-  for (int i = 1; i + 1 < count; ++i)
-    facing += gl_area(win[0].xw, win[0].yw, win[i].xw, win[i].yw, win[i + 1].xw, win[i + 1].yw);
-  if (!(facing != 0) || !std::isfinite(facing)) {
-    ++stats_.degenerate;
-    return;
-  }
-  const bool is_front = (facing > 0) == (object_.front_face == FrontFace::Ccw);
-  if (cull(is_front)) {
-    ++stats_.culled;
-    return;
-  }
-  const bool use_back = two_side_ && !is_front;
-  const bool flat = object_.shading == Shading::Flat;
   for (int i = 0; i < count; ++i) {
-    // Flat: the original triangle's last vertex's colour on every piece.
-    win[i].s.color = flat ? (use_back ? *back[2] : *front[2]) : (use_back ? poly[i].back : poly[i].front);
+    to_window(poly[i].x, poly[i].y, poly[i].z, poly[i].w, width_, height_, win[i]);
     win[i].s.uv = poly[i].uv;
   }
-  bool any = false;
-  for (int i = 1; i + 1 < count; ++i) any |= emit(win[0].s, win[i].s, win[i + 1].s, facing);
-  if (!any) ++stats_.degenerate;
+  // Each piece as the rasterizer draws it: faced, culled and coloured by
+  // its own snapped area.
+  const bool flat = object_.shading == Shading::Flat;
+  int drawn = 0, culled = 0;
+  for (int i = 1; i + 1 < count; ++i) {
+    std::array<ScreenVertex, 3> v{win[0].s, win[i].s, win[i + 1].s};
+    const std::int64_t area = gl_area(v[0], v[1], v[2]);
+    if (area == 0) continue;
+    const bool is_front = (area > 0) == (object_.front_face == FrontFace::Ccw);
+    if (cull(is_front)) {
+      ++culled;
+      continue;
+    }
+    const bool use_back = two_side_ && !is_front;
+    const int corner[3] = {0, i, i + 1};
+    for (int k = 0; k < 3; ++k) {
+      // Flat: the original triangle's last vertex's colour on every piece.
+      const ClipVertex& c = poly[corner[k]];
+      v[k].color = flat ? (use_back ? *back[2] : *front[2]) : (use_back ? c.back : c.front);
+    }
+    emit(v[0], v[1], v[2]);
+    ++drawn;
+  }
+  if (drawn == 0) ++(culled > 0 ? stats_.culled : stats_.degenerate);
 }
 
 }  // namespace
@@ -558,21 +591,21 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
   const Mat4 projection = pass_projection(world.camera, width, height, view);
   const Mat4 eye = pass_view(world.camera, view);
   const TextureIndex textures(world);
-  reserve_more(out, triangles_of(world.meshes[mesh]));
-  (void)world.meshes.at(static_cast<std::size_t>(mesh));  // std::out_of_range, not a wild read
+  // std::out_of_range for a bad index, not a wild read.
+  reserve_more(out, triangles_of(world.meshes.at(static_cast<std::size_t>(mesh))));
   MeshStage(world, mesh, width, height, view, projection, eye, textures, out, stats).run();
 }
 
 std::vector<const Texture*> texture_table(const World& world) { return TextureIndex(world).table; }
 
 Box mesh_screen_bounds(const World& world, int mesh, int width, int height, const PassView& view) {
-  const Box whole{0, 0, static_cast<double>(width), static_cast<double>(height)};
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Box unbounded{-kInf, -kInf, kInf, kInf, true};
   const Box empty{0, 0, -1, -1};
   const Mat4 projection = pass_projection(world.camera, width, height, view);
   const Mat4 eye = pass_view(world.camera, view);
   const MeshObject& object = world.meshes[mesh];
-  const Planes planes(width, height);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const Planes planes(width, height, view.reach);
   double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
   for (std::size_t p = 0; p < object.primitives.size(); ++p) {
     const Primitive& prim = object.primitives[p];
@@ -585,19 +618,19 @@ Box mesh_screen_bounds(const World& world, int mesh, int width, int height, cons
       }
     const Mat4 pmv = projection * eye * object.model_at(static_cast<int>(p), view.time, world.fps);
     std::uint32_t all = ~0u;
-    bool whole_frame = false;  // a corner behind the near plane (or past the guard band)
+    bool anywhere = false;  // a corner behind the near plane (or past the guard band)
     WindowVertex corner[8];
     for (int c = 0; c < 8; ++c) {
       const Vec4 v{(c & 1) ? hi[0] : lo[0], (c & 2) ? hi[1] : lo[1], (c & 4) ? hi[2] : lo[2], 1};
       const Vec4 q = pmv * v;
       const std::uint32_t code = planes.outcode(q[0], q[1], q[2], q[3]);
-      if (code & kNonFinite) return whole;
+      if (code & kNonFinite) return unbounded;
       all &= code;
-      if (code & (kNear | kGuardL | kGuardR | kGuardT | kGuardB)) whole_frame = true;
+      if (code & (kNear | kGuardL | kGuardR | kGuardT | kGuardB)) anywhere = true;
       else to_window(q[0], q[1], q[2], q[3], width, height, corner[c]);
     }
     if (all & kOutside) continue;  // this primitive is wholly outside
-    if (whole_frame) return whole;
+    if (anywhere) return unbounded;
     for (const WindowVertex& c : corner) {
       x0 = std::min(x0, c.xw);
       x1 = std::max(x1, c.xw);
@@ -608,10 +641,7 @@ Box mesh_screen_bounds(const World& world, int mesh, int width, int height, cons
   if (x0 > x1) return empty;
   // Snapping moves a vertex by at most half a step: one step of margin.
   constexpr double margin = 1.0 / kSubpixelOne;
-  Box b{std::max(0.0, x0 - margin), std::max(0.0, y0 - margin),
-        std::min(static_cast<double>(width), x1 + margin), std::min(static_cast<double>(height), y1 + margin)};
-  if (b.x0 > b.x1 || b.y0 > b.y1) return empty;
-  return b;
+  return Box{x0 - margin, y0 - margin, x1 + margin, y1 + margin};
 }
 
 }  // namespace accumcl
