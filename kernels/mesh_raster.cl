@@ -87,15 +87,23 @@ __kernel void mesh_fused_tbuffer(MESH_ARGS, int num_passes, __global color_t* co
 
 // ---- Culling (accumcl/tile_bounds.hpp) ---------------------------------------
 // The culling tiles are 16 x 16 px, `tile_cols` across the region (not the
-// bins). The listed tiles only: global size (16, 16 * count), local (16,
-// 16); group y is tiles[group]. The bins already hold only what can reach a
-// pixel, so a tile's pixels get what the full render gives them.
+// bins). The listed tiles only: global size (8, 32 * count), local (8, 8),
+// a tile in four groups of one bin each: group y is quarter (y % 4) of tile
+// tiles[y / 4]. The bins already hold only what can reach a pixel, so a
+// tile's pixels get what the full render gives them.
+
+// Pixel (px, py) of the region that work-item belongs to in a tile list launch.
+inline int2 mesh_tile_pixel(__global const int* tiles, int tile_cols) {
+  const int g = (int)get_group_id(1);
+  const int tile = tiles[g / 4], q = g % 4;
+  return (int2)((tile % tile_cols) * MESH_TILE + (q % 2) * 8 + (int)get_local_id(0),
+                (tile / tile_cols) * MESH_TILE + (q / 2) * 8 + (int)get_local_id(1));
+}
 
 __kernel void mesh_raster_tiles(MESH_ARGS, int pass, __global color_t* color,
                                 __global const int* tiles, int tile_cols) {
-  const int tile = tiles[get_group_id(1)];
-  const int px = (tile % tile_cols) * MESH_TILE + (int)get_local_id(0);
-  const int py = (tile / tile_cols) * MESH_TILE + (int)get_local_id(1);
+  const int2 pix = mesh_tile_pixel(tiles, tile_cols);
+  const int px = pix.x, py = pix.y;
   if (px >= width || py >= height) return;
   raster_store(color, ((size_t)py * width + px) * CHANNELS, MESH_PIXEL(pass, px, py));
 }
@@ -103,9 +111,8 @@ __kernel void mesh_raster_tiles(MESH_ARGS, int pass, __global color_t* color,
 // --samples auto: every pass set ACCUMulated onto what acc holds (no CLEAR, no RETURN).
 __kernel void mesh_accum_tiles(MESH_ARGS, int num_passes, __global acc_t* acc,
                                __global const int* tiles, int tile_cols) {
-  const int tile = tiles[get_group_id(1)];
-  const int px = (tile % tile_cols) * MESH_TILE + (int)get_local_id(0);
-  const int py = (tile / tile_cols) * MESH_TILE + (int)get_local_id(1);
+  const int2 pix = mesh_tile_pixel(tiles, tile_cols);
+  const int px = pix.x, py = pix.y;
   if (px >= width || py >= height) return;
   const size_t base = ((size_t)py * width + px) * CHANNELS;
   for (int p = 0; p < num_passes; ++p) {

@@ -61,6 +61,23 @@ struct MeshRenderer::Impl {
   // ranges it draws, in submission order (a shared range binned once).
   std::vector<std::pair<int, int>> ranges;
   std::vector<std::vector<int>> segments;
+  // A still mesh's triangles (shared by the passes with its offset).
+  struct Made {
+    bool valid = false;
+    double dx = 0, dy = 0, lu = 0, lv = 0;
+    int begin = 0, end = 0, range = 0;
+    PipelineStats stats;
+    std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
+  };
+  // Kept from call to call (no rolling shutter): the still meshes at the
+  // first pass's offset, triangles [0, prefix_end), ranges [0,
+  // prefix_ranges), the triangles on the device, their bins for bins_region
+  // and bins_reach.
+  std::vector<Made> kept;
+  std::size_t prefix_end = 0, prefix_ranges = 0, device_prefix = 0;
+  std::vector<MeshBins> prefix_bins;
+  Rect bins_region;
+  double bins_reach = -1;
   std::int64_t frame = 0;
   std::vector<Pass> passes;  // set last
   MeshTiles tiles;                      // the bins' grid (region_'s)
@@ -144,21 +161,12 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
   const auto t0 = std::chrono::steady_clock::now();
   m.frame = frame;
   m.passes.assign(passes.begin(), passes.end());
-  m.host_tris.clear();
-  m.host_attrs.clear();
   m.order.clear();
-  m.ranges.clear();
   m.segments.clear();
   pipeline_ = {};
   // A still mesh seen by a still camera gives the same triangles in every
   // pass (and row) with the same jitter and lens offset: made once, shared.
-  struct Made {
-    bool valid = false;
-    double dx = 0, dy = 0, lu = 0, lv = 0;
-    int begin = 0, end = 0, range = 0;
-    PipelineStats stats;
-    std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
-  };
+  using Made = Impl::Made;
   const bool rolling = rolling_shutter_ != 0;
   const int units = rolling ? region_.height : 1;  // orders per pass
   std::vector<Made> made(static_cast<std::size_t>(info_.meshes));
@@ -187,6 +195,45 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
     if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
       throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
   };
+  // Without a rolling shutter, the still meshes at the first pass's jitter
+  // and lens offset stay from one call to the next (frames, chunks of
+  // passes): they lead the triangles, on the host and the device, with
+  // their bins, and are made again only when that offset changes.
+  bool keep = !rolling && !passes.empty() && static_cast<int>(m.kept.size()) == info_.meshes;
+  for (int k = 0; keep && k < info_.meshes; ++k) {
+    const Made& c = m.kept[static_cast<std::size_t>(k)];
+    const Pass& p = passes[0];
+    if (!info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)])
+      keep = c.valid && c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv;
+  }
+  if (!keep) {
+    m.host_tris.clear();
+    m.host_attrs.clear();
+    m.ranges.clear();
+    m.kept.assign(static_cast<std::size_t>(info_.meshes), Made{});
+    m.device_prefix = 0;
+    m.prefix_bins.clear();
+    if (!rolling && !passes.empty()) {
+      const Pass& p = passes[0];
+      const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
+      for (int k = 0; k < info_.meshes; ++k) {
+        if (info_.camera_moves || info_.moving[static_cast<std::size_t>(k)]) continue;
+        Made& c = m.kept[static_cast<std::size_t>(k)];
+        c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, 0, {}, {}};
+        make(k, view, -1, c.stats);
+        c.end = static_cast<int>(m.host_tris.size());
+        c.range = static_cast<int>(m.ranges.size());
+        m.ranges.emplace_back(c.begin, c.end);
+      }
+    }
+    m.prefix_end = m.host_tris.size();
+    m.prefix_ranges = m.ranges.size();
+  } else {
+    m.host_tris.resize(m.prefix_end);
+    m.host_attrs.resize(m.prefix_end);
+    m.ranges.resize(m.prefix_ranges);
+  }
+  made = m.kept;
   for (const Pass& p : passes) {
     const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
     const std::size_t base = m.order.size();
@@ -253,8 +300,19 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
                                    static_cast<float>(p.weight), static_cast<float>(p.t)}});
   }
   m.num_passes = static_cast<int>(passes.size());
-  upload_into(device_, m.tris, m.tris_cap, m.host_tris);
-  upload_into(device_, m.attrs, m.attrs_cap, m.host_attrs);
+  // The kept prefix is on the device already when the buffers did not grow.
+  const std::size_t tri_bytes = std::max<std::size_t>(m.host_tris.size() * sizeof(MeshTri), 16);
+  if (tri_bytes > m.tris_cap || m.device_prefix != m.prefix_end) {
+    upload_into(device_, m.tris, m.tris_cap, m.host_tris);
+    upload_into(device_, m.attrs, m.attrs_cap, m.host_attrs);
+    m.device_prefix = m.prefix_end;
+  } else if (m.host_tris.size() > m.prefix_end) {
+    const std::size_t n = m.host_tris.size() - m.prefix_end;
+    device_.queue().enqueueWriteBuffer(m.tris, CL_TRUE, m.prefix_end * sizeof(MeshTri), n * sizeof(MeshTri),
+                                       m.host_tris.data() + m.prefix_end);
+    device_.queue().enqueueWriteBuffer(m.attrs, CL_TRUE, m.prefix_end * sizeof(MeshAttr), n * sizeof(MeshAttr),
+                                       m.host_attrs.data() + m.prefix_end);
+  }
   upload_into(device_, m.pass_info, m.info_cap, pass_info);
   vertex_seconds_ = seconds_since(t0);
   rebin();
@@ -270,12 +328,25 @@ void MeshRenderer::rebin() {
   first.reserve(static_cast<std::size_t>(m.num_passes) * per_pass);
   if (!rolling) {
     // Each range binned once; a pass's bin lists its ranges' in order.
+    // The kept ranges' bins stay while the region and the reach do.
+    const bool same = m.prefix_bins.size() == m.prefix_ranges && m.bins_region.x == region_.x &&
+                      m.bins_region.y == region_.y && m.bins_region.width == region_.width &&
+                      m.bins_region.height == region_.height && m.bins_reach == m.reach;
+    if (!same) {
+      m.prefix_bins.assign(m.prefix_ranges, MeshBins{});
+      for (std::size_t r = 0; r < m.prefix_ranges; ++r)
+        bin_range(m.host_tris, m.ranges[r].first, m.ranges[r].second, region_, m.tiles, m.reach, m.prefix_bins[r]);
+      m.bins_region = region_;
+      m.bins_reach = m.reach;
+    }
     std::vector<MeshBins> bins(m.ranges.size());
     for (std::size_t r = 0; r < m.ranges.size(); ++r)
-      bin_range(m.host_tris, m.ranges[r].first, m.ranges[r].second, region_, m.tiles, m.reach, bins[r]);
+      if (r >= m.prefix_ranges)
+        bin_range(m.host_tris, m.ranges[r].first, m.ranges[r].second, region_, m.tiles, m.reach, bins[r]);
+    auto bins_of = [&](std::size_t r) -> const MeshBins& { return r < m.prefix_ranges ? m.prefix_bins[r] : bins[r]; };
     std::size_t total = 0;
     for (const std::vector<int>& seg : m.segments)
-      for (int r : seg) total += bins[static_cast<std::size_t>(r)].list.size();
+      for (int r : seg) total += bins_of(static_cast<std::size_t>(r)).list.size();
     if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw InputError("the passes' triangle bins exceed 2^31 entries; use fewer passes per launch");
     list.reserve(total);
@@ -285,7 +356,7 @@ void MeshRenderer::rebin() {
           first.push_back(static_cast<int>(list.size()));
           const auto k = static_cast<std::size_t>(row * m.tiles.cols + col);
           for (int r : seg) {
-            const MeshBins& b = bins[static_cast<std::size_t>(r)];
+            const MeshBins& b = bins_of(static_cast<std::size_t>(r));
             list.insert(list.end(), b.list.begin() + b.first[k], b.list.begin() + b.first[k + 1]);
           }
         }
@@ -492,9 +563,11 @@ void MeshRenderer::launch_tiles(cl::Kernel& k, int pass_or_count, const TileSet&
   k.setArg(next++, target);
   k.setArg(next++, *tiles.tiles);
   k.setArg(next, static_cast<cl_int>(tiles.cols));
+  // A tile in four work-groups of one 8 x 8 bin each (kernels/mesh_raster.cl).
+  static_assert(kMeshBin == 8, "mesh_tile_pixel's quarters are the bins");
   device_.queue().enqueueNDRangeKernel(k, cl::NullRange,
-                                       cl::NDRange(16, 16 * static_cast<std::size_t>(tiles.count)),
-                                       cl::NDRange(16, 16));
+                                       cl::NDRange(8, 32 * static_cast<std::size_t>(tiles.count)),
+                                       cl::NDRange(8, 8));
 }
 
 void MeshRenderer::rasterize_tiles(int pass, const TileSet& tiles, const cl::Buffer& color) {
@@ -524,7 +597,7 @@ void MeshRenderer::fused_tiles(const FusedBinding& target) {
   if (accum) k.setArg(next++, target.return_scale);
   k.setArg(next++, impl_->still_flags);
   k.setArg(next, static_cast<cl_int>(impl_->bounds_cols));
-  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_, 16), local_range(16));
+  device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(config_, kMeshBin), local_range(kMeshBin));
 }
 
 }  // namespace accumcl
