@@ -94,16 +94,29 @@ class MeshRendererPaths : public testing::DeviceTest {
 };
 
 TEST_F(MeshRendererPaths, CulledBandsFusedAndSplitEqualTheFullMultiPassFrame) {
+  // One spatial sample (reach 0: the tiles from mesh_screen_bounds) and two
+  // of the default filter (reach past half a pixel: from the triangles).
+  for (int spatial : {1, 2})
   for (bool camera_moves : {false, true})
     for (double rolling : {0.0, 0.5}) {
       RenderOptions base = options();
+      base.spatial_samples = spatial;
       base.rolling_shutter = rolling;
       RenderOptions full = base;
       full.cull = false;
       const Image want = render(full, camera_moves);
-      const std::string what = std::string(camera_moves ? "camera moving" : "camera still") +
+      const std::string what = std::to_string(spatial) + " spatial, " +
+                               std::string(camera_moves ? "camera moving" : "camera still") +
                                (rolling != 0 ? ", rolling shutter" : "");
-      EXPECT_EQ(differing(render(base, camera_moves), want), 0u) << "culled, " << what;
+      {
+        Renderer culled(device(), mesh_scene(camera_moves), base);
+        EXPECT_EQ(differing(culled.render(1), want), 0u) << "culled, " << what;
+        // With the camera still and no rolling shutter, the plane's tiles
+        // away from the mover are still: drawn once.
+        const RenderStats st = culled.integrator().last_stats();
+        if (!camera_moves && rolling == 0) EXPECT_LT(st.pixel_passes, std::int64_t{kW} * kH * 8) << what;
+        else EXPECT_EQ(st.pixel_passes, std::int64_t{kW} * kH * 8) << what;
+      }
       RenderOptions fused = base;
       fused.fused = true;
       EXPECT_EQ(differing(render(fused, camera_moves), want), 0u) << "fused, " << what;
