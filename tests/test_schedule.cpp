@@ -4,12 +4,15 @@
 // filters.
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/random.hpp"
 #include "accumcl/schedule.hpp"
+#include "accumcl/sobol.hpp"
 #include "cli_runner.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -601,6 +604,324 @@ TEST(ScheduleWithFilters, AMillionGaussianImportanceSamples) {
   EXPECT_LT(seconds, 10.0);  // linear; see AMillionSamplesInBoundedTimeAndMemory
 }
 
+// --- the lens (3D scenes whose camera has an aperture) -----------------------
+
+constexpr double kPi = std::numbers::pi;
+
+// The concentric map's inverse, from its definition (accumcl/schedule.hpp):
+// the radius is the square's max(|a|, |b|), and within each octant of the
+// disk the angle is linear in b/a (or a/b). Returns (u, v).
+std::array<double, 2> square_of_disk(double x, double y) {
+  const double rho = std::hypot(x, y);
+  if (rho == 0) return {0.5, 0.5};
+  double theta = std::atan2(y, x);
+  if (theta < -kPi / 4) theta += 2 * kPi;  // into [-pi/4, 7pi/4)
+  double a, b;
+  if (theta < kPi / 4) {  // r = a > 0, phi = theta
+    a = rho;
+    b = a * theta / (kPi / 4);
+  } else if (theta < 3 * kPi / 4) {  // r = b > 0, phi = theta
+    b = rho;
+    a = b * (kPi / 2 - theta) / (kPi / 4);
+  } else if (theta < 5 * kPi / 4) {  // r = a < 0, phi = theta - pi
+    a = -rho;
+    b = a * (theta - kPi) / (kPi / 4);
+  } else {  // r = b < 0, phi = theta - pi
+    b = -rho;
+    a = b * (kPi / 2 - (theta - kPi)) / (kPi / 4);
+  }
+  return {(a + 1) / 2, (b + 1) / 2};
+}
+
+// The ranks of the radical inverses phi_b(0 .. n-1), by brute force.
+std::vector<std::uint32_t> radical_ranks(std::uint32_t n, unsigned base) {
+  std::vector<double> phi(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    double f = 1.0 / base, r = 0;
+    for (std::uint32_t k = i; k > 0; k /= base, f /= base) r += (k % base) * f;
+    phi[i] = r;
+  }
+  std::vector<std::uint32_t> rank(n);
+  for (std::uint32_t i = 0; i < n; ++i)
+    rank[i] = static_cast<std::uint32_t>(std::count_if(phi.begin(), phi.end(), [&](double p) { return p < phi[i]; }));
+  return rank;
+}
+
+ScheduleOptions lens_opts(std::int64_t n, Weighting w, PointSet p, bool joint) {
+  ScheduleOptions o = opts(n, w, p);
+  o.seed = 11;
+  o.joint = joint;
+  o.spatial = parse_filter("gaussian:sigma=0.7");
+  o.lens = true;
+  return o;
+}
+
+TEST(ScheduleLens, TheMapTakesSquareRingsOntoDiskRingsAndEdgesOntoTheCircle) {
+  // Its fixed points of the definition: centre, edge midpoints, corners.
+  const auto c = concentric_disk(0.5, 0.5);
+  EXPECT_EQ(c[0], 0.0);
+  EXPECT_EQ(c[1], 0.0);
+  const double cases[][4] = {{1, 0.5, 1, 0}, {0.5, 1, 0, 1}, {0, 0.5, -1, 0}, {0.5, 0, 0, -1},
+                             {1, 1, std::sqrt(0.5), std::sqrt(0.5)}, {0, 0, -std::sqrt(0.5), -std::sqrt(0.5)}};
+  for (const auto& k : cases) {
+    const auto p = concentric_disk(k[0], k[1]);
+    EXPECT_NEAR(p[0], k[2], 1e-15) << k[0] << "," << k[1];
+    EXPECT_NEAR(p[1], k[3], 1e-15) << k[0] << "," << k[1];
+  }
+  // Everywhere: radius max(|a|, |b|), and the inverse of the definition gives (u, v) back.
+  for (int i = 0; i < 1000; ++i) {
+    const double u = std::fmod(0.1234567 + i * 0.6180339887498949, 1.0);
+    const double v = std::fmod(0.7654321 + i * 0.7548776662466927, 1.0);
+    const auto p = concentric_disk(u, v);
+    EXPECT_NEAR(std::hypot(p[0], p[1]), std::max(std::fabs(2 * u - 1), std::fabs(2 * v - 1)), 1e-15);
+    const auto back = square_of_disk(p[0], p[1]);
+    EXPECT_NEAR(back[0], u, 1e-13);
+    EXPECT_NEAR(back[1], v, 1e-13);
+  }
+}
+
+// Area preservation: the centres of a 256 x 256 grid of the square, mapped,
+// fill rings of radii j/4 and 8 sectors (offset by pi/8 so that no centre
+// lies on a sector's edge) in exact proportion to their areas: the ring of
+// radii j/4 and (j+1)/4 is the image of a square ring of the grid's cells.
+TEST(ScheduleLens, TheMapOfAStratifiedGridIsAreaPreserving) {
+  const int k = 256, rings = 4, sectors = 8;
+  std::vector<std::int64_t> exact(rings * sectors), equal(8 * sectors);
+  auto sector = [&](double x, double y) {
+    double th = std::atan2(y, x) - kPi / 8;
+    if (th < 0) th += 2 * kPi;
+    return std::min(sectors - 1, static_cast<int>(th / (2 * kPi / sectors)));
+  };
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      const auto p = concentric_disk((i + 0.5) / k, (j + 0.5) / k);
+      const double r = std::hypot(p[0], p[1]);
+      ASSERT_LE(r, 1.0);
+      ++exact[std::min(rings - 1, static_cast<int>(r * rings)) * sectors + sector(p[0], p[1])];
+      ++equal[std::min(7, static_cast<int>(r * r * 8)) * sectors + sector(p[0], p[1])];
+    }
+  for (int ring = 0; ring < rings; ++ring)
+    for (int s = 0; s < sectors; ++s) {
+      // (area of the ring / pi) / sectors of the k^2 points.
+      const std::int64_t want = std::int64_t{k} * k * ((ring + 1) * (ring + 1) - ring * ring) / (rings * rings * sectors);
+      EXPECT_EQ(exact[ring * sectors + s], want) << "ring " << ring << " sector " << s;
+    }
+  // Eight rings of equal area: equal counts, k^2/64 = 1024 each, up to the
+  // grid's cells that the two circles of a ring cut in its sector (a circle of
+  // radius rho is the square ring of half-side rho, which crosses rho k / 2
+  // cells in each eighth): the discretisation, not the map.
+  for (int ring = 0; ring < 8; ++ring) {
+    const double bound = (std::sqrt(ring / 8.0) + std::sqrt((ring + 1) / 8.0)) * k / 2;
+    for (int s = 0; s < sectors; ++s) {
+      EXPECT_LE(std::abs(equal[ring * sectors + s] - 1024), bound) << "ring " << ring << " sector " << s;
+      EXPECT_LE(std::abs(equal[ring * sectors + s] - equal[ring * sectors]), 1) << "ring " << ring;  // 8-fold symmetry
+    }
+  }
+}
+
+TEST(ScheduleLens, LensPointsLieInTheUnitDisk) {
+  const Triangle tri(1);
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+    for (bool joint : {false, true})
+      for (Weighting w : {Weighting::Weighted, Weighting::Importance}) {
+        const Schedule s = make_schedule(tri, lens_opts(333, w, p, joint), 4);
+        double most = 0;
+        bool off_centre = false;
+        for (const Pass& q : s.passes) {
+          most = std::max(most, q.lu * q.lu + q.lv * q.lv);
+          off_centre = off_centre || q.lu != 0 || q.lv != 0;
+        }
+        EXPECT_LE(most, 1 + 4e-16) << to_string(p) << " joint " << joint;
+        EXPECT_GT(most, 0.9) << to_string(p) << " joint " << joint;  // the whole disk, not a dot
+        EXPECT_TRUE(off_centre);
+      }
+}
+
+// The lens takes the last two dimensions: t (and x, y) and the weights are
+// those drawn without it, bit for bit, for every point set, weighting,
+// normalisation and scramble; without it lu = lv = 0.
+TEST(ScheduleLens, TheLensLeavesTheOtherCoordinatesAsTheyWere) {
+  const auto lobed = std::make_shared<Lobed>();
+  for (PointSet p : {PointSet::Grid, PointSet::Jitter, PointSet::Random, PointSet::Sobol})
+    for (bool joint : {false, true})
+      for (Weighting w : {Weighting::Weighted, Weighting::Importance})
+        for (Normalize nz : {Normalize::Sum, Normalize::Exact})
+          for (Scramble sc : {Scramble::Owen, Scramble::DigitalShift}) {
+            ScheduleOptions with = lens_opts(64, w, p, joint);
+            with.normalize = nz;
+            with.scramble = sc;
+            with.spatial = lobed;
+            ScheduleOptions without = with;
+            without.lens = false;
+            const Schedule a = make_schedule(Triangle(1.5), without, 9), b = make_schedule(Triangle(1.5), with, 9);
+            ASSERT_EQ(a.passes.size(), b.passes.size());
+            for (std::size_t i = 0; i < a.passes.size(); ++i) {
+              EXPECT_EQ(a.passes[i].t, b.passes[i].t);
+              EXPECT_EQ(a.passes[i].weight, b.passes[i].weight);
+              EXPECT_EQ(a.passes[i].dx, b.passes[i].dx);
+              EXPECT_EQ(a.passes[i].dy, b.passes[i].dy);
+              EXPECT_EQ(a.passes[i].lu, 0.0);
+              EXPECT_EQ(a.passes[i].lv, 0.0);
+            }
+          }
+}
+
+// Every coordinate from the keys docs/schedules.md gives: random t from
+// counter 0, x, y from 1, 2, the lens from 1, 2 (no --joint) or 5, 6
+// (--joint); Sobol' point dimension d scrambled by the key of
+// (seed, frame, pass 0xffffffff, dimension d). A box filter keeps the
+// arithmetic exact: t = -1/2 + u.
+TEST(ScheduleLens, CoordinatesComeFromTheDocumentedCounters) {
+  const auto box = parse_filter("box");
+  const auto spatial = parse_filter("box:width=2");  // dx = -1 + 2u
+  const std::uint64_t seed = 21;
+  const std::int64_t frame = -4;
+  for (bool joint : {false, true}) {
+    ScheduleOptions o = lens_opts(40, Weighting::Weighted, PointSet::Random, joint);
+    o.seed = seed;
+    o.spatial = spatial;
+    const Schedule s = make_schedule(*box, o, frame);
+    const std::uint32_t lens0 = joint ? 5 : 1;
+    for (std::uint32_t i = 0; i < 40; ++i) {
+      const Pass& p = s.passes[i];
+      EXPECT_NEAR(p.t, -0.5 + uniform01(seed, frame, i, 0), 1e-15);
+      if (joint) {
+        EXPECT_NEAR(p.dx, -1 + 2 * uniform01(seed, frame, i, 1), 1e-15);
+        EXPECT_NEAR(p.dy, -1 + 2 * uniform01(seed, frame, i, 2), 1e-15);
+      }
+      const auto uv = square_of_disk(p.lu, p.lv);
+      EXPECT_NEAR(uv[0], uniform01(seed, frame, i, lens0), 1e-12) << "joint " << joint << " pass " << i;
+      EXPECT_NEAR(uv[1], uniform01(seed, frame, i, lens0 + 1), 1e-12) << "joint " << joint << " pass " << i;
+    }
+    o.points = PointSet::Sobol;
+    const Schedule q = make_schedule(*box, o, frame);
+    auto key = [&](std::uint32_t d) {
+      const auto w = philox_words(seed, frame, 0xffffffffu, d);
+      return (std::uint64_t{w[1]} << 32) | w[0];
+    };
+    const int l0 = joint ? 3 : 1;
+    for (std::uint32_t i = 0; i < 40; ++i) {
+      const Pass& p = q.passes[i];
+      EXPECT_NEAR(p.t, -0.5 + sobol_owen(i, 0, key(0)), 1e-15);
+      const auto uv = square_of_disk(p.lu, p.lv);
+      EXPECT_NEAR(uv[0], sobol_owen(i, l0, key(l0)), 1e-12) << "joint " << joint << " pass " << i;
+      EXPECT_NEAR(uv[1], sobol_owen(i, l0 + 1, key(l0 + 1)), 1e-12) << "joint " << joint << " pass " << i;
+    }
+  }
+}
+
+// grid: each lens axis takes every midpoint (k + 1/2)/N once, in the order of
+// the radical inverses in bases 2, 3 (without --joint, as x, y would) or 5, 7
+// (with it); jitter: a Latin hypercube, one point in each of the N strata of
+// each lens axis.
+TEST(ScheduleLens, GridAndJitterStratifyEachLensAxis) {
+  const Triangle tri(1);
+  const std::uint32_t n = 30;
+  for (bool joint : {false, true}) {
+    const Schedule g = make_schedule(tri, lens_opts(n, Weighting::Weighted, PointSet::Grid, joint), 0);
+    const auto ru = radical_ranks(n, joint ? 5 : 2), rv = radical_ranks(n, joint ? 7 : 3);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const auto uv = square_of_disk(g.passes[i].lu, g.passes[i].lv);
+      EXPECT_NEAR(uv[0], (ru[i] + 0.5) / n, 1e-12) << "joint " << joint << " pass " << i;
+      EXPECT_NEAR(uv[1], (rv[i] + 0.5) / n, 1e-12) << "joint " << joint << " pass " << i;
+    }
+    for (std::int64_t frame : {0, 1, 2}) {
+      const Schedule j = make_schedule(tri, lens_opts(n, Weighting::Weighted, PointSet::Jitter, joint), frame);
+      std::vector<int> hits_u(n), hits_v(n);
+      for (const Pass& p : j.passes) {
+        const auto uv = square_of_disk(p.lu, p.lv);
+        ++hits_u[std::min<std::uint32_t>(n - 1, static_cast<std::uint32_t>(uv[0] * n))];
+        ++hits_v[std::min<std::uint32_t>(n - 1, static_cast<std::uint32_t>(uv[1] * n))];
+      }
+      for (std::uint32_t k = 0; k < n; ++k) {
+        EXPECT_EQ(hits_u[k], 1) << "joint " << joint << " frame " << frame << " stratum " << k;
+        EXPECT_EQ(hits_v[k], 1) << "joint " << joint << " frame " << frame << " stratum " << k;
+      }
+    }
+  }
+}
+
+// --joint with the lens: one 5D Sobol' point per pass. Each of its five
+// one-dimensional projections is a (0, 1)-sequence, so N = 4096 points put
+// exactly 64 in each of 64 equal strata of t, x, y, u and v; on the disk the
+// lens is uniform (r^2 and the angle in 16 bins each within 4 sigma of N/16).
+TEST(ScheduleLens, JointFiveDimensionalDrawHasUniformMarginals) {
+  const auto box = parse_filter("box");
+  const int n = 4096, bins = 64;
+  ScheduleOptions o = lens_opts(n, Weighting::Importance, PointSet::Sobol, true);
+  o.spatial = parse_filter("box:width=2");
+  const Schedule s = make_schedule(*box, o, 7);
+  std::vector<std::array<int, 5>> hits(bins, std::array<int, 5>{});
+  std::vector<int> r2(16), angle(16);
+  for (const Pass& p : s.passes) {
+    const auto uv = square_of_disk(p.lu, p.lv);
+    const double u[5] = {p.t + 0.5, (p.dx + 1) / 2, (p.dy + 1) / 2, uv[0], uv[1]};
+    for (int d = 0; d < 5; ++d) ++hits[std::min(bins - 1, static_cast<int>(u[d] * bins))][d];
+    ++r2[std::min(15, static_cast<int>((p.lu * p.lu + p.lv * p.lv) * 16))];
+    ++angle[std::min(15, static_cast<int>((std::atan2(p.lv, p.lu) + kPi) / (2 * kPi) * 16))];
+    EXPECT_EQ(p.weight, 1.0 / n);
+  }
+  for (int b = 0; b < bins; ++b)
+    for (int d = 0; d < 5; ++d) EXPECT_EQ(hits[b][d], n / bins) << "dimension " << d << " bin " << b;
+  const double sigma = std::sqrt(n * (1.0 / 16) * (15.0 / 16));
+  for (int b = 0; b < 16; ++b) {
+    EXPECT_LE(std::fabs(r2[b] - n / 16.0), 4 * sigma) << "r^2 bin " << b;
+    EXPECT_LE(std::fabs(angle[b] - n / 16.0), 4 * sigma) << "angle bin " << b;
+  }
+  // And not one point copied into two dimensions: the lens is not x, y.
+  int same = 0;
+  for (const Pass& p : s.passes) same += square_of_disk(p.lu, p.lv)[0] == (p.dx + 1) / 2;
+  EXPECT_EQ(same, 0);
+}
+
+// The comb with a lens: depth of field without motion blur, N passes at the
+// one instant (the shutter offset), each through its own point of the lens.
+TEST(ScheduleLens, TheCombWithALensIsNPassesAtOneInstant) {
+  const auto comb = parse_filter("comb");
+  ScheduleOptions o = lens_opts(8, Weighting::Weighted, PointSet::Grid, false);
+  o.shutter_offset = 0.25;
+  for (Normalize nz : {Normalize::Sum, Normalize::Exact}) {
+    o.normalize = nz;
+    const Schedule s = make_schedule(*comb, o, 0);
+    ASSERT_EQ(s.passes.size(), 8u);
+    EXPECT_TRUE(s.notes.empty());
+    for (std::size_t i = 0; i < 8; ++i) {
+      EXPECT_EQ(s.passes[i].t, 0.25);
+      EXPECT_EQ(s.passes[i].weight, 1.0 / 8);
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_FALSE(s.passes[i].lu == s.passes[j].lu && s.passes[i].lv == s.passes[j].lv);
+    }
+  }
+  o.lens = false;
+  EXPECT_EQ(make_schedule(*comb, o, 0).passes.size(), 1u);
+}
+
+TEST(ScheduleLens, ATableIsReturnedAsItIsInEveryFrame) {
+  auto table = std::make_shared<std::vector<Pass>>(
+      std::vector<Pass>{{-0.25, 0.5, 0.125, -0.375, 0, 0}, {0.25, 0.5, -0.125, 0.375, 0, 0}});
+  ScheduleOptions o = opts(99, Weighting::Importance, PointSet::Random);
+  o.table = table;
+  for (std::int64_t frame : {0, 5, -7}) {
+    const Schedule s = make_schedule(*parse_filter("gaussian"), o, frame);
+    ASSERT_EQ(s.passes.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(s.passes[i].t, (*table)[i].t);
+      EXPECT_EQ(s.passes[i].weight, (*table)[i].weight);
+      EXPECT_EQ(s.passes[i].dx, (*table)[i].dx);
+      EXPECT_EQ(s.passes[i].dy, (*table)[i].dy);
+    }
+    EXPECT_TRUE(s.notes.empty());
+  }
+  // A lens the table does not use, and lens columns the scene does not use, get a note.
+  o.lens = true;
+  ASSERT_EQ(make_schedule(*parse_filter("box"), o, 0).notes.size(), 1u);
+  (*table)[1].lu = 0.5;
+  o.lens = false;
+  const Schedule unused = make_schedule(*parse_filter("box"), o, 0);
+  ASSERT_EQ(unused.notes.size(), 1u);
+  EXPECT_NE(unused.notes[0].find("lu, lv are unused"), std::string::npos);
+}
+
 // --- the command ------------------------------------------------------------
 
 std::vector<std::vector<double>> parse_csv(const std::string& out, std::string* header) {
@@ -681,6 +1002,37 @@ TEST(ScheduleCli, TakesDecimalSamplesAndNegativeFrames) {
   ScheduleOptions o = opts(1000, Weighting::Weighted, PointSet::Random);
   const Schedule s = make_schedule(*parse_filter("box"), o, -3);
   EXPECT_EQ(rows[999][1], s.passes[999].t);
+}
+
+TEST(ScheduleCli, LensPrintsTheLuLvColumns) {
+  const auto r = run_cli("schedule --filter gaussian --samples 9 --points sobol --seed 4 --frame 3 --joint --lens");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string header;
+  const auto rows = parse_csv(r.out, &header);
+  EXPECT_EQ(header, "index,t,weight,dx,dy,lu,lv");
+  ScheduleOptions o = opts(9, Weighting::Weighted, PointSet::Sobol);
+  o.seed = 4;
+  o.joint = true;
+  o.spatial = parse_filter(kDefaultSpatialFilter);
+  o.lens = true;
+  const Schedule s = make_schedule(*parse_filter("gaussian"), o, 3);
+  ASSERT_EQ(rows.size(), 9u);
+  for (int i = 0; i < 9; ++i) {
+    ASSERT_EQ(rows[i].size(), 7u);
+    EXPECT_EQ(rows[i][1], s.passes[i].t);
+    EXPECT_EQ(rows[i][3], s.passes[i].dx);
+    EXPECT_EQ(rows[i][5], s.passes[i].lu);
+    EXPECT_EQ(rows[i][6], s.passes[i].lv);
+    EXPECT_LE(rows[i][5] * rows[i][5] + rows[i][6] * rows[i][6], 1 + 4e-16);
+  }
+  // Without --lens the columns stay the five they were, and t, weight, dx, dy
+  // are the same numbers.
+  const auto plain = run_cli("schedule --filter gaussian --samples 9 --points sobol --seed 4 --frame 3 --joint");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const auto five = parse_csv(plain.out, &header);
+  EXPECT_EQ(header, "index,t,weight,dx,dy");
+  for (int i = 0; i < 9; ++i)
+    for (int c = 0; c < 5; ++c) EXPECT_EQ(five[i][c], rows[i][c]) << "row " << i << " column " << c;
 }
 
 TEST(ScheduleCli, CombIsOnePassWithANote) {

@@ -240,7 +240,7 @@ Subcommand setup(CLI::App& root) {
       ->type_name("PATTERN");
   app->add_option("--frames", a->frames, "Frames to render, FIRST-LAST or FRAME (default: the scene's)")
       ->type_name("A-B");
-  a->schedule = std::make_unique<ScheduleArgs>(*app, ScheduleArgs::Defaults{"box", 16, true});
+  a->schedule = std::make_unique<ScheduleArgs>(*app, ScheduleArgs::Defaults{"box", 16, true, true});
   app->add_option("--max-samples", a->max_samples,
                   "With --samples auto: the most passes a tile takes (2 to 2^20); where it binds, stderr says so")
       ->type_name("N")

@@ -1,4 +1,4 @@
-// accumcl schedule: the passes (t, weight, dx, dy) of one frame, as CSV.
+// accumcl schedule: the passes (t, weight, dx, dy[, lu, lv]) of one frame, as CSV.
 #include "command.hpp"
 #include "schedule_options.hpp"
 
@@ -21,22 +21,19 @@ Subcommand setup(CLI::App& root) {
   app->add_option("--frame", *frame, "Output frame whose schedule is printed (random draws depend on it)")
       ->type_name("K")
       ->capture_default_str();
-  return {app, [args, frame] {
-            const ScheduleSetup s = args->resolve();
+  auto lens = std::make_shared<bool>(false);
+  app->add_flag("--lens", *lens,
+                "Draw a lens offset (lu, lv) on the unit disk for each pass, as a 3D scene whose camera "
+                "has an aperture gets, and print the lu,lv columns");
+  return {app, [args, frame, lens] {
+            ScheduleSetup s = args->resolve();
+            s.options.lens = *lens;
             const std::int64_t k = parse_integer_option("--frame", *frame, -kMaxFrameNumber,
                                                         kMaxFrameNumber);
             const Schedule schedule = make_schedule(*s.filter, s.options, k);
             for (const std::string& n : s.notes) note(n);
             for (const std::string& n : schedule.notes) note(n);
-            std::string out = "index,t,weight,dx,dy\n";
-            out.reserve(out.size() + schedule.passes.size() * 96);
-            char line[160];
-            for (std::size_t i = 0; i < schedule.passes.size(); ++i) {
-              const Pass& p = schedule.passes[i];
-              const int len = std::snprintf(line, sizeof line, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, p.t,
-                                            p.weight, p.dx, p.dy);
-              out.append(line, static_cast<std::size_t>(len));
-            }
+            const std::string out = schedule_csv(schedule, *lens);
             if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0)
               throw IoError("schedule: could not write to standard output");
             return 0;

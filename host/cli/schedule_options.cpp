@@ -62,6 +62,7 @@ std::uint64_t parse_seed(const std::string& value) {
 }  // namespace
 
 ScheduleArgs::ScheduleArgs(CLI::App& app, Defaults defaults) {
+  app_ = &app;
   filter_ = defaults.filter;
   if (defaults.samples > 0) samples_ = std::to_string(defaults.samples);
   auto* filter = app.add_option("--filter", filter_, "Temporal filter NAME[:key=value,...] (see accumcl filters)")
@@ -94,11 +95,24 @@ ScheduleArgs::ScheduleArgs(CLI::App& app, Defaults defaults) {
       ->type_name("S")
       ->capture_default_str();
   app.add_option("--shutter-offset", shutter_offset_, "Frames added to every sample time")->type_name("FRAMES")->capture_default_str();
+  if (defaults.schedule_file)
+    app.add_option("--schedule", table_path_,
+                   "CSV of passes (index,t,weight,dx,dy[,lu,lv], as accumcl schedule prints) drawn in every "
+                   "frame instead of a generated schedule (docs/render.md)")
+        ->type_name("FILE");
 }
 
 ScheduleSetup ScheduleArgs::resolve() const {
   ScheduleSetup s;
   std::string note;
+  const bool table = app_->get_option_no_throw("--schedule") && app_->count("--schedule") > 0;
+  // A table gives the passes: the options that say how to draw them are refused.
+  if (table)
+    for (const char* drawn : {"--filter", "--samples", "--weighting", "--points", "--seed", "--normalize",
+                              "--scramble", "--shutter-offset"})
+      if (app_->count(drawn) > 0)
+        throw InputError(std::string(drawn) + ": --schedule " + echo(table_path_) +
+                         " gives the passes; leave out the options that draw them");
   s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
   if (!note.empty()) s.notes.push_back(note);
   // The pass count, set once: --samples auto's kind sets its own (the most
@@ -125,6 +139,11 @@ ScheduleSetup ScheduleArgs::resolve() const {
     throw InputError("--spatial-samples: --joint gives each pass its own spatial offset and point-samples; "
                      "leave --spatial-samples at 1");
   s.options.shutter_offset = parse_shutter_offset(shutter_offset_);
+  if (table) {
+    s.options.table = std::make_shared<const std::vector<Pass>>(load_schedule_csv(table_path_));
+    s.options.samples = static_cast<std::int64_t>(s.options.table->size());
+    s.auto_samples.reset();
+  }
   return s;
 }
 

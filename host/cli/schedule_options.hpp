@@ -1,7 +1,8 @@
 // The schedule options shared by every command that renders or prints a
 // schedule (`schedule`, `render`, ...): --filter, --samples, --weighting,
 // --points, --seed, --normalize, --scramble, --joint, --spatial,
-// --spatial-samples, --shutter-offset.
+// --spatial-samples, --shutter-offset; and, where Defaults::schedule_file
+// asks for it, --schedule FILE (a table of passes, load_schedule_csv).
 //
 // Usage, in a subcommand's setup:
 //   auto args = std::make_shared<ScheduleArgs>(*app, ScheduleArgs::Defaults{"gaussian", 16});
@@ -43,6 +44,7 @@ class ScheduleArgs {
     std::string filter;        // empty: --filter is required
     std::int64_t samples = 0;  // 0: --samples is required
     bool samples_auto = false;  // --samples also takes auto[:TOL] (render)
+    bool schedule_file = false;  // --schedule FILE replays a table of passes (render)
   };
 
   // Adds the options to `app`.
@@ -58,9 +60,11 @@ class ScheduleArgs {
   std::string filter_, samples_, weighting_ = "weighted", points_ = "grid", seed_ = "0",
       normalize_ = "sum", scramble_ = "owen", spatial_ = kDefaultSpatialFilter, spatial_samples_ = "1",
       shutter_offset_ = "0";
+  std::string table_path_;  // --schedule FILE
   bool joint_ = false;
   bool samples_auto_ = false;
   const CLI::Option* samples_option_ = nullptr;
+  const CLI::App* app_ = nullptr;
 };
 
 // Helpers for commands' own numeric options, with the same messages: an

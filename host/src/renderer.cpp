@@ -121,10 +121,13 @@ std::string to_string(const Hardware& h) {
 namespace {
 
 // The options as the renderer uses them: the comb when no filter is given,
-// the spatial filter's default, and what the kind decides itself.
-RenderOptions resolved(RenderOptions o) {
+// the spatial filter's default, a lens in the schedule where the scene's
+// camera has an aperture (the one place that decides it, for render and
+// study alike), and what the kind decides itself.
+RenderOptions resolved(RenderOptions o, const Scene& scene) {
   if (!o.filter) o.filter = parse_filter("comb");
   if (!o.schedule.spatial) o.schedule.spatial = parse_filter(kDefaultSpatialFilter);
+  o.schedule.lens = scene.world && scene.world->camera.aperture > 0;
   integrator_kind_of(o).resolve(o);
   return o;
 }
@@ -139,7 +142,7 @@ std::vector<SpatialSample> pattern_of(const IntegratorKind& kind, const RenderOp
 
 Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
     : device_(device),
-      options_(resolved(std::move(options))),
+      options_(resolved(std::move(options), scene)),
       kind_(&integrator_kind_of(options_)),
       config_(make_config(scene, options_)),
       pattern_(pattern_of(*kind_, options_)),
@@ -151,6 +154,10 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
   if (!(std::abs(options_.rolling_shutter) <= kMaxRollingShutter))  // also NaN and inf
     throw InputError("--rolling-shutter must be a finite number of frames, at most " +
                      std::to_string(static_cast<int>(kMaxRollingShutter)) + " either way");
+  if (options_.schedule.table && (!kind_->has_passes() || options_.auto_samples))
+    throw InputError("--schedule: a table of passes is drawn by --integrate passes with a fixed --samples; --integrate " +
+                     to_string(options_.integrate) + (options_.auto_samples ? " with --samples auto" : "") +
+                     " does not draw it");
   kind_->check(options_, config_);
   const int rows = plan_rows(device, config_, kind_->row_bytes(options_, config_), max_alloc);
   kind_->check_bands(config_, rows);
