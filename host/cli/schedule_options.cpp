@@ -111,7 +111,7 @@ ScheduleSetup ScheduleArgs::resolve() const {
     for (const char* drawn : {"--filter", "--samples", "--weighting", "--points", "--seed", "--normalize",
                               "--scramble", "--shutter-offset"})
       if (app_->count(drawn) > 0)
-        throw InputError(std::string(drawn) + ": --schedule " + echo(table_path_) +
+        throw InputError(std::string(drawn) + ": --schedule " + table_path_ +
                          " gives the passes; leave out the options that draw them");
   s.filter = with_option("--filter", [&] { return parse_filter(filter_, &note); });
   if (!note.empty()) s.notes.push_back(note);
