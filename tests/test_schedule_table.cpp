@@ -258,6 +258,9 @@ TEST_F(ScheduleTableCli, BadFilesAndConflictingOptionsExitTwoWithOneLine) {
     const std::string name = std::string(opt).substr(0, std::string(opt).find(' '));
     EXPECT_EQ(r.err.rfind("accumcl: " + name + ": --schedule " + good + " gives the passes", 0), 0u) << r.err;
   }
+  const auto empty = run_cli("render '" + scene + "' --frames 0 --schedule '' --out '" + out + "'");
+  EXPECT_EQ(empty.status, 2) << empty.err;
+  EXPECT_EQ(empty.err, "accumcl: --schedule: expected the name of a CSV file, got ''\n");
   const auto exact = run_cli(base + "--integrate exact");
   EXPECT_EQ(exact.status, 2) << exact.err;
   EXPECT_EQ(lines(exact.err), 1) << exact.err;

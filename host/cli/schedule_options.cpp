@@ -140,6 +140,7 @@ ScheduleSetup ScheduleArgs::resolve() const {
                      "leave --spatial-samples at 1");
   s.options.shutter_offset = parse_shutter_offset(shutter_offset_);
   if (table) {
+    if (table_path_.empty()) throw InputError("--schedule: expected the name of a CSV file, got ''");
     s.options.table = std::make_shared<const std::vector<Pass>>(load_schedule_csv(table_path_));
     s.options.samples = static_cast<std::int64_t>(s.options.table->size());
     s.auto_samples.reset();
