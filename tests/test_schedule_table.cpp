@@ -237,7 +237,7 @@ TEST_F(ScheduleTableCli, TheSamePassesInEveryFrame) {
   EXPECT_EQ(table.render(0).pixels, random.render(0).pixels);  // the frame it was printed for
 }
 
-TEST_F(ScheduleTableCli, BadFilesAndConflictingOptionsExitTwoWithOneLine) {
+TEST_F(ScheduleTableCli, BadFilesExitTwoWithOneLine) {
   const std::string dir = temp_dir("schedule_table_cli_bad");
   const std::string scene = write_file(dir, "fence.json", kFence);
   const std::string out = dir + "/never.exr";
@@ -248,6 +248,12 @@ TEST_F(ScheduleTableCli, BadFilesAndConflictingOptionsExitTwoWithOneLine) {
     EXPECT_EQ(r.err, "accumcl: " + path + ": " + b.message + "\n") << b.name;
     EXPECT_EQ(lines(r.err), 1) << b.name;
   }
+}
+
+TEST_F(ScheduleTableCli, OptionsThatConflictWithAFileExitTwoWithOneLine) {
+  const std::string dir = temp_dir("schedule_table_cli_conflicts");
+  const std::string scene = write_file(dir, "fence.json", kFence);
+  const std::string out = dir + "/never.exr";
   const std::string good = write_file(dir, "good.csv", "index,t,weight,dx,dy\n0,-0.25,0.5,0,0\n1,0.25,0.5,0,0\n");
   const std::string base = "render '" + scene + "' --frames 0 --schedule '" + good + "' --out '" + out + "' ";
   for (const char* opt : {"--samples 4", "--filter gaussian", "--weighting importance", "--points sobol", "--seed 3",
