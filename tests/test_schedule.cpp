@@ -766,7 +766,8 @@ TEST(ScheduleLens, TheLensLeavesTheOtherCoordinatesAsTheyWere) {
           }
 }
 
-// Every coordinate from the keys docs/schedules.md gives: random t from
+// Every coordinate from the keys docs/schedules.md gives, with the lens and
+// without it (then lu = lv = 0 and the rest as before): random t from
 // counter 0, x, y from 1, 2, the lens from 1, 2 (no --joint) or 5, 6
 // (--joint); Sobol' point dimension d scrambled by the key of
 // (seed, frame, pass 0xffffffff, dimension d). A box filter keeps the
@@ -776,10 +777,12 @@ TEST(ScheduleLens, CoordinatesComeFromTheDocumentedCounters) {
   const auto spatial = parse_filter("box:width=2");  // dx = -1 + 2u
   const std::uint64_t seed = 21;
   const std::int64_t frame = -4;
+  for (bool lens : {false, true})
   for (bool joint : {false, true}) {
     ScheduleOptions o = lens_opts(40, Weighting::Weighted, PointSet::Random, joint);
     o.seed = seed;
     o.spatial = spatial;
+    o.lens = lens;
     const Schedule s = make_schedule(*box, o, frame);
     const std::uint32_t lens0 = joint ? 5 : 1;
     for (std::uint32_t i = 0; i < 40; ++i) {
@@ -788,6 +791,11 @@ TEST(ScheduleLens, CoordinatesComeFromTheDocumentedCounters) {
       if (joint) {
         EXPECT_NEAR(p.dx, -1 + 2 * uniform01(seed, frame, i, 1), 1e-15);
         EXPECT_NEAR(p.dy, -1 + 2 * uniform01(seed, frame, i, 2), 1e-15);
+      }
+      if (!lens) {
+        EXPECT_EQ(p.lu, 0.0);
+        EXPECT_EQ(p.lv, 0.0);
+        continue;
       }
       const auto uv = square_of_disk(p.lu, p.lv);
       EXPECT_NEAR(uv[0], uniform01(seed, frame, i, lens0), 1e-12) << "joint " << joint << " pass " << i;
@@ -803,6 +811,15 @@ TEST(ScheduleLens, CoordinatesComeFromTheDocumentedCounters) {
     for (std::uint32_t i = 0; i < 40; ++i) {
       const Pass& p = q.passes[i];
       EXPECT_NEAR(p.t, -0.5 + sobol_owen(i, 0, key(0)), 1e-15);
+      if (joint) {
+        EXPECT_NEAR(p.dx, -1 + 2 * sobol_owen(i, 1, key(1)), 1e-15);
+        EXPECT_NEAR(p.dy, -1 + 2 * sobol_owen(i, 2, key(2)), 1e-15);
+      }
+      if (!lens) {
+        EXPECT_EQ(p.lu, 0.0);
+        EXPECT_EQ(p.lv, 0.0);
+        continue;
+      }
       const auto uv = square_of_disk(p.lu, p.lv);
       EXPECT_NEAR(uv[0], sobol_owen(i, l0, key(l0)), 1e-12) << "joint " << joint << " pass " << i;
       EXPECT_NEAR(uv[1], sobol_owen(i, l0 + 1, key(l0 + 1)), 1e-12) << "joint " << joint << " pass " << i;
