@@ -13,13 +13,16 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace accumcl {
 
 // Window positions are fixed point: 1/256 px (GL_SUBPIXEL_BITS 8, as
 // llvmpipe), origin at the frame's top-left corner, x right, y down; pixel
-// (px, py)'s centre is ((px + 1/2) * 256, (py + 1/2) * 256).
+// (px, py)'s centre is ((px + 1/2) * 256, (py + 1/2) * 256). Triangles are
+// clipped to a guard band so that |x|, |y| <= 2^28 (2^20 px): a difference
+// of two coordinates fits an int32 and an edge function's products an int64.
 inline constexpr int kSubpixelBits = 8;
 inline constexpr int kSubpixelOne = 1 << kSubpixelBits;
 
@@ -28,6 +31,12 @@ struct PassView {
   double time = 0;       // absolute frames (frame + Pass::t)
   double dx = 0, dy = 0;  // the sample point moves dx px right, dy px down
   double lu = 0, lv = 0;  // lens offset on the unit disk
+  // How far (px) outside the frame the pass's samples reach: they lie in
+  // [-reach, width + reach] x [-reach, height + reach] (for a spatial
+  // pattern, its largest offset from the pixel centre less 1/2). Triangles
+  // wholly beyond that are dropped; infinite: none is dropped for lying off
+  // the frame, only past the guard band (below).
+  double reach = std::numeric_limits<double>::infinity();
 };
 
 // The projection of pass `view` for a width x height frame: gluPerspective /
@@ -48,7 +57,9 @@ struct ScreenVertex {
 
 // A triangle as the rasterizer draws it, in submission order (which decides
 // depth ties: the first drawn wins under GL_LESS). Flat shading has put the
-// provoking (last) vertex's colour on all three.
+// provoking (last) vertex's colour on all three. The vertices keep the
+// submitted order, so either winding reaches the rasterizer (the cull test
+// is done); its snapped area is never zero.
 struct ScreenTriangle {
   std::array<ScreenVertex, 3> v;
   std::int32_t texture = -1;  // index into the pass's texture table; -1: none
@@ -76,8 +87,13 @@ void vertex_stage_mesh(const World& world, int mesh, int width, int height, cons
 // The table of textures vertex_stage's indices refer to.
 std::vector<const Texture*> texture_table(const World& world);
 
-// A box (frame pixels) holding every pixel that mesh `mesh` can cover at
-// pass `view`; empty when it is wholly outside the view.
+// A box (frame pixels) holding every point that mesh `mesh` can cover at
+// pass `view`: window points (px, x right, y down) within [x0, x1] x
+// [y0, y1] (not cut to the frame); unbounded when some corner of a
+// primitive's bounding box lies behind the near plane (or past the guard
+// band); empty (x0 > x1) when the mesh lies wholly beyond the frame by
+// more than view.reach. Samples' offsets from the pixel centres are the
+// caller's to add.
 Box mesh_screen_bounds(const World& world, int mesh, int width, int height, const PassView& view);
 
 }  // namespace accumcl
