@@ -309,6 +309,16 @@ TEST_F(ScheduleTableCli, TheRendererDrawsALensWhereTheCameraHasAnAperture) {
   o.schedule.lens = true;  // the renderer decides, not the caller
   scene.world = nullptr;
   EXPECT_EQ(lens_of(scene), 0);
+  // A 3D scene file's camera.
+  const std::string dir = temp_dir("schedule_table_lens");
+  auto camera = [&](const std::string& aperture) {
+    return write_file(dir, "c" + aperture + ".json",
+                      R"({"width": 8, "height": 8, "camera": {"yfov": 45, "near": 1, "far": 10, "target": [0, 0, -5],)"
+                      R"( "aperture": )" + aperture + R"(, "focus": 5}, "objects": [{"type": "mesh",)"
+                      R"( "positions": [[0, 0, -5], [1, 0, -5], [0, 1, -5]], "indices": [[0, 1, 2]]}]})");
+  };
+  EXPECT_EQ(lens_of(load_scene(camera("0.3"))), 16);
+  EXPECT_EQ(lens_of(load_scene(camera("0"))), 0);
 }
 
 }  // namespace
