@@ -67,7 +67,7 @@ inline double rolling_shutter_shift(double readout, int y, int height) {
   return readout * ((static_cast<double>(y) + 0.5) / static_cast<double>(height) - 0.5);
 }
 
-// The largest --samples accepted (N passes take 32 bytes each).
+// The largest --samples accepted (N passes take 48 bytes each).
 inline constexpr std::int64_t kMaxSamples = 10'000'000;
 
 struct Schedule {
