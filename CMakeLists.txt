@@ -16,6 +16,9 @@ option(ACCUMCL_FUZZ "Build the libFuzzer targets (clang), everything with ASan +
 # ranks of mpirun/srun when an MPI is found; without one the command is the
 # same, single-process, and refuses --mpi.
 option(ACCUMCL_MPI "Build MPI support when an MPI library is found" ON)
+# The Python package `import accumcl` (python/, docs/python.md): pybind11 and
+# Python's headers (pybind11-dev, python3-dev). The default preset turns it on.
+option(ACCUMCL_PYTHON "Build the Python extension module (python/)" OFF)
 
 include(GNUInstallDirs)
 
@@ -152,4 +155,8 @@ endif()
 
 if(ACCUMCL_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+if(ACCUMCL_PYTHON)
+  add_subdirectory(python)
 endif()
