@@ -78,8 +78,9 @@ Image from_array(const py::handle& array, const std::string& what, int width, in
   if (h < 1 || w < 1 || c < 1 || h > 1 << 30 || w > 1 << 30 || c > 1 << 30)
     throw InputError(what + ": shape " + shape_text() + " holds no image");
   if ((width >= 0 && w != width) || (height >= 0 && h != height) || (channels >= 0 && c != channels))
-    throw InputError(what + ": shape " + shape_text() + ", the buffer is (" + std::to_string(height) + ", " +
-                     std::to_string(width) + ", " + std::to_string(channels) + ")");
+    throw InputError(what + ": shape " + shape_text() + ", expected (" + std::to_string(height) + ", " +
+                     std::to_string(width) + ", " + (channels >= 0 ? std::to_string(channels) : "channels") +
+                     "): (height, width, channels)");
   Image image(static_cast<int>(w), static_cast<int>(h), static_cast<int>(c));
   std::memcpy(image.pixels.data(), a.data(), image.pixels.size() * sizeof(float));
   return image;
