@@ -1,0 +1,116 @@
+"""Long calls release the GIL, and Ctrl-C (SIGINT) stops them with KeyboardInterrupt: between the frames
+of render_frames, and between the 4096-pass chunks of one long frame."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+import accumcl
+from conftest import BUILD
+
+TINY = {"width": 16, "height": 16, "frames": [0, 100000],
+        "objects": [{"type": "fence", "period": 4, "duty": 0.5, "motion": {"velocity": [1, 0]}}]}
+
+
+def start(code):
+    env = dict(os.environ, PYTHONPATH=str(BUILD / "python"))
+    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def interrupt_when(p, marker):
+    """Waits for a line starting with `marker` on p's stdout, sends SIGINT; returns (stdout lines, stderr)."""
+    lines = []
+    for line in p.stdout:
+        lines.append(line.strip())
+        if line.startswith(marker):
+            time.sleep(0.5)
+            p.send_signal(signal.SIGINT)
+            break
+    t0 = time.monotonic()
+    out, err = p.communicate(timeout=60)
+    lines += out.split()
+    return lines, err, time.monotonic() - t0
+
+
+def test_ctrl_c_between_frames():
+    p = start(f"""
+        import accumcl, sys
+        n = 0
+        try:
+            for k, img in accumcl.render_frames(accumcl.Scene.from_dict({TINY!r}), samples=64, spatial_samples=4):
+                n += 1
+                if n == 3:
+                    print("rendering", flush=True)
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt", n)
+            sys.exit(3)
+        print("finished")
+        """)
+    lines, err, seconds = interrupt_when(p, "rendering")
+    assert p.returncode == 3, err
+    assert "KeyboardInterrupt" in lines and "finished" not in lines
+    assert seconds < 10
+
+
+def test_ctrl_c_within_a_long_frame():
+    # 300000 passes: 74 chunks of 4096. The progress callback is a C builtin (dict.__setitem__),
+    # which runs no bytecode and so no Python signal handler: only the module's own check between
+    # chunks can stop the frame. The interrupt lands inside it, which then never completes (the
+    # final progress(total, total) is never made).
+    p = start(f"""
+        import accumcl, sys
+        seen = {{}}
+        scene = accumcl.Scene.from_dict({TINY!r})
+        accumcl.render(scene, samples=8, spatial_samples=1)  # kernels built before the marker
+        print("rendering", flush=True)
+        try:
+            accumcl.render(scene, samples=300000, spatial_samples=1, progress=seen.__setitem__)
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt", max(seen), 300000 in seen)
+            sys.exit(3)
+        print("finished")
+        """)
+    lines, err, seconds = interrupt_when(p, "rendering")
+    assert p.returncode == 3, err
+    i = lines.index("KeyboardInterrupt")
+    # Stopped inside the frame: sent half a second into a frame of several seconds, the
+    # interrupt comes before its last chunks (one check after the frame would see them all).
+    assert 0 < int(lines[i + 1]) < 250000 and lines[i + 2] == "False", lines
+    assert seconds < 10
+
+
+def test_the_gil_is_released_during_a_render(device):
+    scene = accumcl.Scene.from_dict(TINY)
+    accumcl.render(scene, samples=8, spatial_samples=1, device=device)  # kernels built, outside the count
+    ticks, stop = [], threading.Event()
+
+    def spin():
+        n = 0
+        while not stop.is_set():
+            n += 1
+            if n % 1000 == 0:
+                ticks.append(time.monotonic())
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        time.sleep(0.05)
+        t0 = time.monotonic()
+        accumcl.render(scene, samples=40000, spatial_samples=1, device=device)
+        t1 = time.monotonic()
+    finally:
+        stop.set()
+        t.join()
+    # The thread's progress while the render ran, leaving out its first and last 50 ms (Python
+    # switches threads every 5 ms when the GIL is asked for): holding the GIL, the render would
+    # leave the thread no bytecode at all inside one C++ call; released, it counts throughout.
+    assert t1 - t0 > 0.3
+    inside = [x for x in ticks if t0 + 0.05 < x < t1 - 0.05]
+    assert len(inside) > 20, (len(inside), t1 - t0)
