@@ -76,16 +76,17 @@ class Renderer:
              hardware="accum", color="fp32", accum="fp32", overflow="wrap", channels=None,
              full=False, rolling_shutter=0.0, max_samples=4096, device=None)
 
-    Each keyword is the command's option of the same name (underscores for dashes), with
-    its default; None (the default of most) leaves it to the command's default, which can
-    depend on other options as the command's does: samples="auto[:TOL]" takes sobol points,
-    importance weighting and an fp64 buffer unless they are given, and spatial_samples is 1
-    with joint=True. filter and spatial take a spec or a Filter; samples an int or
-    "auto[:TOL]"; hardware "accum" or "tbuffer:M"; integrate "passes" or "exact" (the
-    N = infinity limit). The kernels are built once (per device) when it is made.
+    Each keyword is the command's option of the same name (underscores for dashes), with its
+    default. None (the default of most) is "not given": the command's default shown above,
+    which can depend on other options as the command's does: samples="auto[:TOL]" takes sobol
+    points, importance weighting and an fp64 buffer unless they are given, spatial_samples is 1
+    with joint=True, and integrate="exact" notes the options it ignores only when given.
+    filter and spatial take a spec or a Filter; samples an int or "auto[:TOL]"; hardware
+    "accum" or "tbuffer:M"; integrate "passes" or "exact" (the N = infinity limit). The
+    kernels are built (once per device and options) when it is made.
     """
 
-    def __init__(self, scene, *, filter="box", samples=16, weighting=None, points=None, seed=None,
+    def __init__(self, scene, *, filter="box", samples=None, weighting=None, points=None, seed=None,
                  normalize=None, scramble=None, joint=False, spatial=None, spatial_samples=None,
                  shutter_offset=None, integrate="passes", fused=False, hardware="accum", color=None,
                  accum=None, overflow=None, channels=None, full=False, rolling_shutter=None,
@@ -329,3 +330,7 @@ def _from_dict(d, base_dir=".", name="scene"):
 
 _from_dict.__doc__ = _core_from_dict.__doc__
 Scene.from_dict = staticmethod(_from_dict)
+
+for _c in (AccumBuffer, Device, DeviceError, Filter, InputError, Note, Scene, TBuffer):
+    _c.__module__ = "accumcl"
+del _c
