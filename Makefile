@@ -43,8 +43,21 @@ configure: deps
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
+# After ctest, the Python package's pytest suite (tests/python/, docs/python.md)
+# with Debian's interpreter, where the preset builds the package (the default
+# preset does: ACCUMCL_PYTHON=ON; the asan one does not, a module with ASan needs
+# the runtime preloaded into Python). ACCUMCL_PIP_TEST=1 adds the test that
+# `pip install .` works in a fresh virtual environment (minutes; .ci/run sets it).
+PYTHON     ?= /usr/bin/python3
+BUILD_DIR_default = build
 test: build
 	ctest --preset $(PRESET) -j $(JOBS)
+	@if [ -n "$(BUILD_DIR_$(PRESET))" ] && [ -d "$(BUILD_DIR_$(PRESET))/python/accumcl" ]; then \
+	  echo "make test: the Python suite (tests/python/)"; \
+	  ACCUMCL_BUILD_DIR=$(BUILD_DIR_$(PRESET)) $(PYTHON) -m pytest -q tests/python; \
+	else \
+	  echo "make test: preset $(PRESET) builds no Python package: tests/python/ not run"; \
+	fi
 
 demo: build
 	./examples/demo.sh build
@@ -66,4 +79,4 @@ fuzz: deps
 	./tests/fuzz/run_fuzzers.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:
-	rm -rf build build-asan build-fuzz
+	rm -rf build build-asan build-fuzz build-wheel
