@@ -45,11 +45,15 @@ Device device_of(const py::handle& device) {
     const std::string text = py::str(device);
     index = static_cast<int>(parse_count("device", text, 0, 2147483647, "a device index"));
   }
-  std::lock_guard<std::mutex> lock(*mutex);
-  if (const auto it = opened->find(index); it != opened->end()) return it->second;
-  Device d = without_gil([&] { return Device::open(index); });
-  opened->emplace(index, d);
-  return d;
+  // The lock is taken without the GIL: a thread that waits for it holding
+  // the GIL would stop the one opening the device from taking the GIL back.
+  return without_gil([&] {
+    std::lock_guard<std::mutex> lock(*mutex);
+    if (const auto it = opened->find(index); it != opened->end()) return it->second;
+    Device d = Device::open(index);
+    opened->emplace(index, d);
+    return d;
+  });
 }
 
 py::array_t<float> to_array(const Image& image) {
