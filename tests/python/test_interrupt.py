@@ -24,13 +24,14 @@ def start(code):
                             stderr=subprocess.PIPE, text=True)
 
 
-def interrupt_when(p, marker):
-    """Waits for a line starting with `marker` on p's stdout, sends SIGINT; returns (stdout lines, stderr)."""
+def interrupt_when(p, marker, wait=0.5):
+    """Waits for a line starting with `marker` on p's stdout, then `wait` seconds, sends SIGINT;
+    returns (stdout words, stderr, seconds from SIGINT to exit)."""
     lines = []
     for line in p.stdout:
-        lines.append(line.strip())
+        lines += line.split()
         if line.startswith(marker):
-            time.sleep(0.5)
+            time.sleep(wait)
             p.send_signal(signal.SIGINT)
             break
     t0 = time.monotonic()
@@ -62,14 +63,19 @@ def test_ctrl_c_between_frames():
 def test_ctrl_c_within_a_long_frame():
     # 300000 passes: 74 chunks of 4096. The progress callback is a C builtin (dict.__setitem__),
     # which runs no bytecode and so no Python signal handler: only the module's own check between
-    # chunks can stop the frame. The interrupt lands inside it, which then never completes (the
-    # final progress(total, total) is never made).
+    # chunks can stop the frame. A watcher thread (it runs while the render has released the GIL)
+    # says when the third chunk has begun; the interrupt sent then must stop the frame within a
+    # few chunks, and the frame never completes (no final progress(total, total)).
     p = start(f"""
-        import accumcl, sys
+        import accumcl, sys, threading, time
         seen = {{}}
         scene = accumcl.Scene.from_dict({TINY!r})
-        accumcl.render(scene, samples=8, spatial_samples=1)  # kernels built before the marker
-        print("rendering", flush=True)
+        accumcl.render(scene, samples=8, spatial_samples=1)  # kernels built before
+        def watch():
+            while len(seen) < 3:
+                time.sleep(0.001)
+            print("passes", max(seen), flush=True)
+        threading.Thread(target=watch, daemon=True).start()
         try:
             accumcl.render(scene, samples=300000, spatial_samples=1, progress=seen.__setitem__)
         except KeyboardInterrupt:
@@ -77,12 +83,13 @@ def test_ctrl_c_within_a_long_frame():
             sys.exit(3)
         print("finished")
         """)
-    lines, err, seconds = interrupt_when(p, "rendering")
+    lines, err, seconds = interrupt_when(p, "passes", wait=0)
     assert p.returncode == 3, err
+    marker = int(lines[lines.index("passes") + 1])
     i = lines.index("KeyboardInterrupt")
-    # Stopped inside the frame: sent half a second into a frame of several seconds, the
-    # interrupt comes before its last chunks (one check after the frame would see them all).
-    assert 0 < int(lines[i + 1]) < 250000 and lines[i + 2] == "False", lines
+    # Stopped inside the frame, a few chunks after the interrupt (one check after the frame
+    # would have seen every chunk: 299008).
+    assert marker <= int(lines[i + 1]) <= marker + 8 * 4096 and lines[i + 2] == "False", lines
     assert seconds < 10
 
 
