@@ -59,15 +59,16 @@ def python_ops(buf, seq, ims):
 
 
 @pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: "-".join(f.values()))
-@pytest.mark.parametrize("seq", range(len(SEQUENCES)))
-def test_ops_equal_the_command(cli, images, device, fmt, seq):
+def test_ops_equal_the_command(cli, images, device, fmt):
+    # The three sequences one after the other (each begins with CLEAR or LOAD), in one command.
     d, ims = images
+    ops = [op for seq in SEQUENCES for op in seq]
     words, outs = [], []
-    for k, (op, v, i) in enumerate(SEQUENCES[seq]):
+    for k, (op, v, i) in enumerate(ops):
         if op in ("load", "accum"):
             words.append(f"{op}:{v!r}:{ims[i][1]}")
         elif op == "return":
-            out = d / f"out-{seq}-{'-'.join(fmt.values())}-{k}.exr"
+            out = d / f"out-{'-'.join(fmt.values())}-{k}.exr"
             outs.append(out)
             words.append(f"return:{v!r}:{out}")
         else:
@@ -75,8 +76,8 @@ def test_ops_equal_the_command(cli, images, device, fmt, seq):
     opts = [w for k, v in fmt.items() for w in ("--" + k, v)]
     cli("accum", *opts, "--channels", "4", *words)
     buf = accumcl.AccumBuffer(W, H, 4, device=device, **fmt)
-    got = python_ops(buf, SEQUENCES[seq], ims)
-    assert len(got) == len(outs)
+    got = python_ops(buf, ops, ims)
+    assert len(got) == len(outs) == 4
     for g, o in zip(got, outs):
         ref = accumcl.read_image(str(o))
         assert g.shape == (H, W, 4) and g.dtype == np.float32
