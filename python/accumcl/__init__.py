@@ -202,11 +202,16 @@ class StudyRows(list):
 
 
 _INTEGER_COLUMNS = {"frame", "samples", "seed", "spatial_samples"}
+# Text whatever it looks like (a reference key or check of 16 decimal digits stays text).
+_TEXT_COLUMNS = {"scene", "filter", "weighting", "points", "hardware", "accum", "reference", "path",
+                 "reference_key", "check"}
 
 
 def _typed(column, text):
     if text == "":
         return None
+    if column in _TEXT_COLUMNS:
+        return text
     if column in _INTEGER_COLUMNS:
         return int(text)
     try:

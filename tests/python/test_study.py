@@ -24,6 +24,9 @@ def typed(column, text):
     """A CSV field as the rows give it: None when empty, int for counts, float for numbers, else text."""
     if text == "":
         return None
+    if column in ("scene", "filter", "weighting", "points", "hardware", "accum", "reference", "path",
+                  "reference_key", "check"):
+        return text
     if column in ("frame", "samples", "seed", "spatial_samples"):
         return int(text)
     try:
