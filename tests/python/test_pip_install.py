@@ -32,5 +32,5 @@ def test_pip_install_then_import(tmp_path):
     p = subprocess.run([str(venv / "bin" / "python"), "-c", code], capture_output=True, text=True, cwd=tmp_path,
                        timeout=300, env=env)
     assert p.returncode == 0, p.stderr
-    where, shape = p.stdout.split()
-    assert where.startswith(str(venv)) and shape == "(256,256,1)"
+    where, shape = p.stdout.splitlines()
+    assert where.startswith(str(venv)) and shape == "(256, 256, 1)"
