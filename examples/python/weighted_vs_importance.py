@@ -5,6 +5,7 @@ draw the times from |h| and weight them equally (what a T-buffer can do). The st
 each against the exact integral. Usage:
     python weighted_vs_importance.py [OUT.png] [--quick]
 """
+import pathlib
 import sys
 
 import matplotlib.pyplot as plt
@@ -14,7 +15,7 @@ import accumcl
 
 out = next((a for a in sys.argv[1:] if a.endswith(".png")), "weighted_vs_importance.png")
 quick = "--quick" in sys.argv
-scene = __file__.rsplit("/", 2)[0] + "/picket_fence.json"
+scene = str(pathlib.Path(__file__).resolve().parents[1] / "picket_fence.json")
 samples = [1, 2, 4] if quick else [1, 2, 4, 8, 16, 32, 64, 128]
 rows = accumcl.study(scene, frames=1, filters=["gaussian", "catmull-rom"], weightings=["weighted", "importance"],
                      points=["grid", "jitter"], samples=samples, hardware="accum", seeds=1 if quick else 3,

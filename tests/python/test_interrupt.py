@@ -1,6 +1,7 @@
 """Long calls release the GIL, and Ctrl-C (SIGINT) stops them with KeyboardInterrupt: between the frames
 of render_frames, and between the 4096-pass chunks of one long frame."""
 
+import csv
 import os
 import signal
 import subprocess
@@ -12,7 +13,7 @@ import time
 import pytest
 
 import accumcl
-from conftest import BUILD
+from conftest import BUILD, EXAMPLES
 
 TINY = {"width": 16, "height": 16, "frames": [0, 100000],
         "objects": [{"type": "fence", "period": 4, "duty": 0.5, "motion": {"velocity": [1, 0]}}]}
@@ -121,3 +122,36 @@ def test_the_gil_is_released_during_a_render(device):
     assert t1 - t0 > 0.3
     inside = [x for x in ticks if t0 + 0.05 < x < t1 - 0.05]
     assert len(inside) > 20, (len(inside), t1 - t0)
+
+
+def test_ctrl_c_between_the_runs_of_a_study(tmp_path):
+    # As above, with a C builtin for progress (called after each run) and a watcher thread: the
+    # interrupt stops the sweep, and results.csv holds whole lines only (each with its check).
+    out = tmp_path / "study"
+    p = start(f"""
+        import accumcl, sys, threading, time
+        seen = {{}}
+        def watch():
+            while len(seen) < 3:
+                time.sleep(0.001)
+            print("runs", len(seen), flush=True)
+        threading.Thread(target=watch, daemon=True).start()
+        try:
+            accumcl.study({str(EXAMPLES / "picket_fence.json")!r}, {str(out)!r}, frames=1,
+                          filters="box,gaussian,triangle,mitchell", points="grid,jitter,random,sobol",
+                          samples="1,2,4,8,16,32,64", hardware="accum", seeds=1, repeats=1,
+                          progress=seen.__setitem__)
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt", len(seen))
+            sys.exit(3)
+        print("finished")
+        """)
+    lines, err, seconds = interrupt_when(p, "runs", wait=0)
+    assert p.returncode == 3, err
+    runs = int(lines[lines.index("KeyboardInterrupt") + 1])
+    assert runs < 4 * 2 * 4 * 7  # 224 runs in the sweep
+    assert seconds < 10
+    with open(out / "results.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0][-1] == "check" and len(rows) >= 2
+    assert all(len(r) == len(rows[0]) and len(r[-1]) == 16 for r in rows[1:])
