@@ -6,8 +6,9 @@
 // nested point set. Global size (T, T * count), local (T, T); group y is
 // tiles[group], as raster_tiles.
 //
-// Build: after raster.cl in Rasterizer::kernel_files() (raster_pixel_tile,
-// fused_accum and the accumulation format's arithmetic come from there).
+// Build: after raster.cl in Rasterizer::kernel_files() (raster_pixel_tile
+// comes from there, fused_accum from raster_store.cl, the accumulation
+// format's arithmetic from accum_ops.cl).
 #pragma OPENCL FP_CONTRACT OFF
 
 __kernel void raster_accum_tiles(__global const ObjectRecord* records, int num_objects,

@@ -78,7 +78,9 @@ class MeshRenderer final : public PassRenderer {
   void set_pattern(const std::vector<SpatialSample>& pattern) override;
   // Runs the triangle source per pass and mesh (a still mesh's triangles are
   // made once and shared by every pass with the same jitter and lens offset
-  // when the camera is still), sets them up and bins them.
+  // when the camera is still; those at the first pass's offset are kept,
+  // with their device copy and bins, for the next call), sets them up and
+  // bins them (8 x 8 px bins; one row high with a rolling shutter).
   void set_passes(std::int64_t frame, std::span<const Pass> passes) override;
   void rasterize(int pass, const cl::Buffer& color) override;
   void fused(const FusedBinding& target) override;
