@@ -2,6 +2,7 @@
 // (mesh_reference_pass: kernels/mesh_raster.h over every triangle, no bins),
 // and the fill rule, depth test and interpolation against their definitions.
 #include "accumcl/accum_buffer.hpp"
+#include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
 #include "accumcl/mesh_renderer.hpp"
 #include "device_fixture.hpp"
@@ -434,6 +435,19 @@ TEST_F(MeshRasterDepth, TextureIsBilinearWithRepeatAndClamp) {
         EXPECT_NEAR(img.at(x, y, 0), channel((x + 0.5) / 4), 1e-6) << x << "," << y;
         EXPECT_NEAR(img.at(x, y, 1), channel((y + 0.5) / 4), 1e-6) << x << "," << y;
       }
+  }
+}
+
+// A texture whose size and texels disagree (an empty one) is refused with
+// its path, not read past or divided by zero.
+TEST(MeshTextures, AnEmptyTextureIsRefusedByName) {
+  Texture t;
+  t.path = "empty.png";
+  try {
+    (void)mesh_reference_pass({}, {&t}, {{0, 0, 1}}, {0, 0, 0}, Rect{0, 0, 2, 2});
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "empty.png: a texture of 0 x 0 texels with 0 stored");
   }
 }
 

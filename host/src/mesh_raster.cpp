@@ -7,9 +7,13 @@
 
 #include <math.h>
 
+#include "accumcl/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
+#include <string>
 
 #include "mesh_setup.hpp"
 
@@ -166,6 +170,12 @@ void pack_textures(const std::vector<const Texture*>& textures, std::vector<Mesh
   table.clear();
   texels.clear();
   for (const Texture* t : textures) {
+    if (t->width < 1 || t->height < 1 ||
+        t->texels.size() != static_cast<std::size_t>(t->width) * static_cast<std::size_t>(t->height))
+      throw InputError(t->path + ": a texture of " + std::to_string(t->width) + " x " + std::to_string(t->height) +
+                       " texels with " + std::to_string(t->texels.size()) + " stored");
+    if (texels.size() / 4 + t->texels.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw InputError(t->path + ": the scene's textures hold more than 2^31 texels");
     MeshTexture m{};
     m.offset = static_cast<int>(texels.size() / 4);
     m.width = t->width;
