@@ -17,21 +17,16 @@
 // top-left pixel is (origin_x, origin_y); out, events_sum and events_max hold
 // that rectangle, indexed from its corner, and every sample is placed (and
 // every row's shutter time taken) in frame coordinates, as untiled.
-__kernel void exact_render(__global const ExactObject* objects, int num_objects,
-                           __global const double* points, __global const float* texels,
-                           double bg_r, double bg_g, double bg_b, __global const double* pattern,
-                           int pattern_size, __global const double* knots,
-                           __global const double* coeffs, int pieces, double centre,
-                           double t0, double t1, double rolling, int width, int height, int origin_x,
-                           int origin_y, int frame_height, long budget,
-                           __global double* out, __global int* events_sum,
-                           __global int* events_max, __global int* overflow) {
-  const int lx = get_global_id(0), ly = get_global_id(1);
-  if (lx >= width || ly >= height) return;
-  /* A sample has run out of budget: the frame is refused, so the pixels
-   * not yet begun are skipped (their outputs are never read). */
-  if (*(volatile __global int*)overflow) return;
-  const int px = origin_x + lx, py = origin_y + ly;
+// Pixel (px, py) of the frame into entry `i` of out (CHANNELS values),
+// events_sum and events_max: the arithmetic every kernel below shares.
+inline void exact_one(__global const ExactObject* objects, int num_objects,
+                      __global const double* points, __global const float* texels,
+                      double bg_r, double bg_g, double bg_b, __global const double* pattern,
+                      int pattern_size, __global const double* knots,
+                      __global const double* coeffs, int pieces, double centre, double t0,
+                      double t1, double rolling, int px, int py, int frame_height, long budget,
+                      size_t i, __global double* out, __global int* events_sum,
+                      __global int* events_max, __global int* overflow) {
   ExactData data;
   data.points = points;
   data.texels = texels;
@@ -49,9 +44,46 @@ __kernel void exact_render(__global const ExactObject* objects, int num_objects,
   const ExactRgb sum = exact_pixel(objects, num_objects, data, bg, &F, centre, t0, t1, px, py,
                                    pattern, pattern_size, budget, &count);
   if (count.overflow) atomic_max(overflow, count.overflow);
-  const size_t pix = (size_t)ly * width + lx;
   const double c[3] = {sum.r, sum.g, sum.b};
-  for (int k = 0; k < CHANNELS; ++k) out[pix * CHANNELS + k] = k < 3 ? c[k] : 1.0;
-  events_sum[pix] = (int)count.events;
-  events_max[pix] = (int)count.most;
+  for (int k = 0; k < CHANNELS; ++k) out[i * CHANNELS + k] = k < 3 ? c[k] : 1.0;
+  events_sum[i] = (int)count.events;
+  events_max[i] = (int)count.most;
+}
+
+__kernel void exact_render(__global const ExactObject* objects, int num_objects,
+                           __global const double* points, __global const float* texels,
+                           double bg_r, double bg_g, double bg_b, __global const double* pattern,
+                           int pattern_size, __global const double* knots,
+                           __global const double* coeffs, int pieces, double centre,
+                           double t0, double t1, double rolling, int width, int height, int origin_x,
+                           int origin_y, int frame_height, long budget,
+                           __global double* out, __global int* events_sum,
+                           __global int* events_max, __global int* overflow) {
+  const int lx = get_global_id(0), ly = get_global_id(1);
+  if (lx >= width || ly >= height) return;
+  /* A sample has run out of budget: the frame is refused, so the pixels
+   * not yet begun are skipped (their outputs are never read). */
+  if (*(volatile __global int*)overflow) return;
+  exact_one(objects, num_objects, points, texels, bg_r, bg_g, bg_b, pattern, pattern_size, knots,
+            coeffs, pieces, centre, t0, t1, rolling, origin_x + lx, origin_y + ly, frame_height,
+            budget, (size_t)ly * width + lx, out, events_sum, events_max, overflow);
+}
+
+// The same for a list of frame pixels (--samples auto's exact tiles and its
+// probes): work-item i integrates pixels[i] (frame coordinates) into entry i.
+__kernel void exact_render_list(__global const ExactObject* objects, int num_objects,
+                                __global const double* points, __global const float* texels,
+                                double bg_r, double bg_g, double bg_b,
+                                __global const double* pattern, int pattern_size,
+                                __global const double* knots, __global const double* coeffs,
+                                int pieces, double centre, double t0, double t1, double rolling,
+                                __global const int2* pixels, int count, int frame_height,
+                                long budget, __global double* out, __global int* events_sum,
+                                __global int* events_max, __global int* overflow) {
+  const int i = get_global_id(0);
+  if (i >= count) return;
+  if (*(volatile __global int*)overflow) return;
+  exact_one(objects, num_objects, points, texels, bg_r, bg_g, bg_b, pattern, pattern_size, knots,
+            coeffs, pieces, centre, t0, t1, rolling, pixels[i].x, pixels[i].y, frame_height,
+            budget, (size_t)i, out, events_sum, events_max, overflow);
 }

@@ -54,14 +54,16 @@ TEST(AutoSamples, LevelsDoubleFromSixteenToTheCap) {
   EXPECT_EQ(refinement_levels(1), (std::vector<std::int64_t>{1}));
 }
 
-RenderOptions auto_options(const char* filter, double tol, std::int64_t max) {
+// exact = false: every tile by passes (the pass refinement alone, as where
+// exact integration does not apply).
+RenderOptions auto_options(const char* filter, double tol, std::int64_t max, bool exact = false) {
   RenderOptions o;
   o.filter = parse_filter(filter);
   o.schedule.points = PointSet::Sobol;
   o.schedule.weighting = Weighting::Importance;
   o.schedule.seed = 3;
   o.accum.accum = AccumFormat::Fp64;
-  o.auto_samples = AutoSamples{tol, max};
+  o.auto_samples = AutoSamples{tol, max, exact};
   return o;
 }
 
@@ -155,7 +157,7 @@ TEST_F(SamplesAuto, CappedTilesEqualTheFixedScheduleOfTheirPasses) {
 // With a rolling shutter of readout time D, both renders read the rows out alike.
 void expect_within_tolerance(Device& device, const Scene& scene, const char* filter, std::int64_t frame,
                              double tol, const char* what, double rolling_shutter = 0) {
-  RenderOptions o = auto_options(filter, tol, 4096);
+  RenderOptions o = auto_options(filter, tol, 4096, /*exact*/ false);
   o.rolling_shutter = rolling_shutter;
   Renderer r(device, scene, o);
   const Image got = r.render(frame);
@@ -165,6 +167,28 @@ void expect_within_tolerance(Device& device, const Scene& scene, const char* fil
   EXPECT_EQ(t.capped_tiles, 0) << what;
   EXPECT_GT(t.max, kFirstPasses) << what;  // it did refine
   EXPECT_LT(t.max, 4096) << what;
+}
+
+// With exact integration at hand (what the command does by default).
+TilePassStats expect_within_tolerance_choosing(Device& device, const Scene& scene, const char* filter,
+                                               std::int64_t frame, double tol, const std::string& what,
+                                               int spatial_samples = 4, double rolling_shutter = 0) {
+  RenderOptions o = auto_options(filter, tol, 4096, /*exact*/ true);
+  o.spatial_samples = spatial_samples;
+  o.rolling_shutter = rolling_shutter;
+  Renderer r(device, scene, o);
+  const Image got = r.render(frame);
+  RenderOptions e;
+  e.filter = parse_filter(filter);
+  e.integrate = Integrate::Exact;
+  e.spatial_samples = spatial_samples;
+  e.rolling_shutter = rolling_shutter;
+  const std::vector<double> d = pixel_errors(got, Renderer(device, scene, e).render(frame));
+  const TilePassStats t = r.integrator().last_stats().tiles;
+  EXPECT_GE(share_within(d, tol), 0.99) << what << ": max error " << *std::max_element(d.begin(), d.end())
+                                        << ", tiles exact " << t.exact_tiles << ", passes " << t.pass_tiles;
+  EXPECT_EQ(t.exact_tiles + t.pass_tiles + t.still_tiles, t.tiles) << what;
+  return t;
 }
 
 TEST_F(SamplesAuto, FenceWithinToleranceOfExact) {
@@ -189,6 +213,95 @@ TEST_F(SamplesAuto, RollingShutterWithinToleranceOfExact) {
   const std::vector<double> moved = pixel_errors(exact_render(device(), scene, "box", 0, 1.0),
                                                  exact_render(device(), scene, "box", 0));
   EXPECT_LT(share_within(moved, kDefaultTolerance), 0.9);
+}
+
+// The scenes of the --samples auto benchmark (tests/bench/bench_samples_auto.cpp,
+// at a quarter of its size) and the point-sampled fence at 3 slats per
+// frame, with tiles choosing between exact integration and passes: at
+// least 99% of the pixels within TOL of exact, at 1/64, 1/512 and 1/4096.
+TEST_F(SamplesAuto, ChoosingTilesWithinToleranceOfExact) {
+  Motion accel;
+  accel.acceleration = {16, 0};
+  SceneObject fence = testing::fence(16, 0.5, {0, 0}, accel);
+  fence.color = {0.9f, 0.9f, 0.9f};
+  Motion turn;
+  turn.angular_velocity = 0.1125;
+  SceneObject wheel = testing::wheel({32, 32}, 28, 8, 3, 3, 4, turn);
+  struct Case {
+    std::string name;
+    Scene scene;
+    std::int64_t frame;
+    int spatial;
+  };
+  const std::vector<Case> cases = {
+      {"fence", testing::scene(128, 16, {fence}, {0.1f, 0.1f, 0.1f}), 3, 4},
+      {"star", testing::scene(64, 64, {testing::star({32, 32}, 30, 36, testing::velocity(12, 0))}), 0, 4},
+      {"wheel", testing::scene(64, 64, {wheel}, {0.05f, 0.05f, 0.05f}), 5, 4},
+      {"mixed", testing::scene(128, 64,
+                               {testing::star({32, 32}, 20, 24, testing::velocity(2, 0)),
+                                testing::star({95, 32}, 12, 24, testing::velocity(24, 0)),
+                                testing::polygon({64.3, 10.2}, {{-10, -5}, {10, -4}, {0, 6}})},
+                               {0.1f, 0.1f, 0.1f}),
+       0, 4},
+      // Point-sampled (one spatial sample), 3 slats per frame: 48 px/frame
+      // over a period of 16 px.
+      {"point-sampled fence", testing::scene(128, 16, {testing::fence(16, 0.5, {0, 0}, testing::velocity(48, 0))},
+                                             {0.1f, 0.1f, 0.1f}),
+       0, 1},
+  };
+  for (const Case& c : cases)
+    for (double tol : {1.0 / 64, 1.0 / 512, 1.0 / 4096})
+      expect_within_tolerance_choosing(device(), c.scene, "box", c.frame, tol,
+                                       c.name + " at TOL " + std::to_string(tol), c.spatial);
+}
+
+// The tiles that choose exact integration hold --integrate exact's pixels
+// bit for bit; a still tile still costs one pass; the choice is per tile.
+TEST_F(SamplesAuto, ExactTilesEqualExactIntegrationAndStillTilesTakeOnePass) {
+  const Scene scene = testing::scene(
+      96, 48, {testing::star({24, 24}, 14, 9, testing::velocity(6, 0)), testing::polygon({80, 24}, {{-8, -8}, {9, -5}, {0, 10}})},
+      {0.2f, 0.1f, 0.05f});
+  Renderer r(device(), scene, auto_options("gaussian", kDefaultTolerance, 4096, true));
+  const Image got = r.render(0);
+  RenderOptions e;
+  e.filter = parse_filter("gaussian");
+  e.integrate = Integrate::Exact;
+  const Image exact = Renderer(device(), scene, e).render(0);
+  const AdaptiveIntegrator* a = r.adaptive();
+  ASSERT_NE(a, nullptr);
+  ASSERT_TRUE(a->has_exact());
+  const std::vector<TileChoice>& choice = a->tile_choices();
+  const int cols = 96 / kTileSize;
+  int exact_tiles = 0, still_tiles = 0;
+  for (std::size_t k = 0; k < choice.size(); ++k) {
+    const int x0 = int(k) % cols * kTileSize, y0 = int(k) / cols * kTileSize;
+    if (choice[k] == TileChoice::Exact) {
+      ++exact_tiles;
+      for (int y = y0; y < y0 + kTileSize; ++y)
+        for (int x = x0; x < x0 + kTileSize; ++x)
+          for (int c = 0; c < got.channels; ++c) ASSERT_EQ(got.at(x, y, c), exact.at(x, y, c)) << x << ", " << y;
+    } else if (choice[k] == TileChoice::Still) {
+      ++still_tiles;
+      EXPECT_EQ(a->tile_passes()[k], 1);
+    }
+  }
+  EXPECT_GT(exact_tiles, 0);
+  EXPECT_GT(still_tiles, 0);  // the polygon's tiles and the far corner
+  EXPECT_EQ(choice[5], TileChoice::Still);  // x 80..95, y 0..15: the still polygon only
+  const TilePassStats t = r.integrator().last_stats().tiles;
+  EXPECT_EQ(t.exact_tiles, exact_tiles);
+  EXPECT_EQ(t.still_tiles, still_tiles);
+  EXPECT_GT(r.integrator().last_stats().mean_events(), 0.0);
+}
+
+// Where integrating exactly costs more than passes (a fine fence sweeping
+// many slats across each sample) at a loose tolerance, tiles take passes.
+TEST_F(SamplesAuto, ManyEventsPerSampleTakePasses) {
+  const Scene scene = testing::scene(64, 16, {testing::fence(4, 0.5, {0, 0}, testing::velocity(96, 0))},
+                                     {0.1f, 0.1f, 0.1f});
+  const TilePassStats t =
+      expect_within_tolerance_choosing(device(), scene, "gaussian", 0, 1.0 / 16, "fine fence at 1/16");
+  EXPECT_GT(t.pass_tiles, 0);
 }
 
 // Two stars, one at 2 px/frame and one at 24: the fast one's tiles take more
@@ -296,17 +409,21 @@ TEST_F(SamplesAuto, CommandSaysWhereTheCapBindsAndWritesThePassImage) {
   const std::string dir = temp_dir("samples_auto_cli");
   const std::string scene = write_scene(dir, kMoving);
   // Unbound: no cap line; the summary gives the passes per tile.
-  auto r = run_cli("render '" + scene + "' --out '" + dir + "/a.####.exr' --samples auto:1/64 --frames 0");
+  auto r = run_cli("render '" + scene + "' --out '" + dir + "/a.####.exr' --samples auto:1/64 --frames 0 "
+                   "--integrate passes");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("--max-samples"), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("passes per tile 1 min"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0.0% exact"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("passes (1 min"), std::string::npos) << r.out;
   // Bound at 16 passes.
-  r = run_cli("render '" + scene + "' --out '" + dir + "/f.####.exr' --samples auto --max-samples 16 --verbose");
+  r = run_cli("render '" + scene + "' --out '" + dir + "/f.####.exr' --samples auto --max-samples 16 --verbose "
+              "--integrate passes");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("--max-samples 16 binds in 2 of 2 frames"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("within x 0-"), std::string::npos) << r.err;  // where: the star's tiles
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.out.find("16 max over 8 tiles"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("of 8 tiles per frame"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("16 max)"), std::string::npos) << r.out;
   const Image passes = read_image(dir + "/f.0001.passes.exr");
   ASSERT_EQ(passes.width, 64);
   ASSERT_EQ(passes.height, 32);
@@ -314,6 +431,25 @@ TEST_F(SamplesAuto, CommandSaysWhereTheCapBindsAndWritesThePassImage) {
   EXPECT_EQ(passes.at(63, 0, 0), 1.0f);   // the top right corner: no star reaches it
   EXPECT_EQ(passes.at(20, 16, 0), 16.0f);  // the star's centre tile, capped
   for (float v : passes.pixels) EXPECT_TRUE(v == 1.0f || v == 16.0f) << v;
+  // The choice map: 0 still, 1 passes (every moving tile here: --integrate passes).
+  const Image choice = read_image(dir + "/f.0001.choice.exr");
+  EXPECT_EQ(choice.at(63, 0, 0), 0.0f);
+  EXPECT_EQ(choice.at(20, 16, 0), 1.0f);
+}
+
+// By default tiles choose: the star's tiles are integrated exactly (2 in
+// the map), and the summary says how many took which.
+TEST_F(SamplesAuto, CommandShowsTheChoicePerTile) {
+  const std::string dir = temp_dir("samples_auto_choice");
+  const std::string scene = write_scene(dir, kMoving);
+  const auto r = run_cli("render '" + scene + "' --out '" + dir + "/f.####.exr' --samples auto --frames 0 --verbose");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("% exact ("), std::string::npos) << r.out;
+  const Image choice = read_image(dir + "/f.0000.choice.exr");
+  EXPECT_EQ(choice.at(63, 0, 0), 0.0f);
+  EXPECT_EQ(choice.at(20, 16, 0), 2.0f);
+  const Image passes = read_image(dir + "/f.0000.passes.exr");
+  EXPECT_EQ(passes.at(20, 16, 0), 0.0f);  // no passes where exact
 }
 
 }  // namespace

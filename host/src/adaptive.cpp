@@ -65,13 +65,15 @@ std::vector<std::int64_t> refinement_levels(std::int64_t max) {
 }
 
 AdaptiveIntegrator::AdaptiveIntegrator(std::unique_ptr<PassRenderer> rasterizer, std::unique_ptr<AccumBuffer> buffer,
-                                       ScheduleOf schedule, AutoSamples samples)
+                                       ScheduleOf schedule, AutoSamples samples,
+                                       std::unique_ptr<ExactIntegrator> exact)
     : own_rasterizer_(std::move(rasterizer)),
       own_buffer_(std::move(buffer)),
       rasterizer_(*own_rasterizer_),
       buffer_(*own_buffer_),
       schedule_(std::move(schedule)),
-      samples_(samples) {
+      samples_(samples),
+      exact_(std::move(exact)) {
   const AccumConfig& c = buffer_.config();
   if (c.accum != AccumFormat::Fp64 || c.color != ColorFormat::Fp32)
     throw std::invalid_argument("AdaptiveIntegrator: needs fp64 accumulation of an fp32 colour buffer");
@@ -129,12 +131,99 @@ void AdaptiveIntegrator::draw_still(std::int64_t frame, const Pass& first, const
   }
 }
 
+// The cheap look: exact integration at a few pixels of each active tile,
+// whose events per sample price the tile's exact integration. Tiles whose
+// exact cost is below what the first error estimate takes in passes are
+// returned (to be integrated exactly) and leave `active`.
+std::vector<std::int32_t> AdaptiveIntegrator::probe(std::int64_t frame, const TileBounds& b,
+                                                    std::vector<std::int32_t>& active) {
+  probe_pixels_.clear();
+  probe_first_.assign(tile_passes_.size() + 1, 0);
+  exact_cost_.assign(tile_passes_.size(), 0.0);
+  if (!exact_ || active.empty()) return {};
+  std::vector<std::int32_t> count(tile_passes_.size(), 0);
+  for (std::int32_t k : active) {
+    const Rect r = b.rect(k);
+    // Quarter points of the tile, without repeats in a narrow edge tile.
+    const int xs[2] = {r.x + r.width / 4, r.x + (3 * r.width) / 4};
+    const int ys[2] = {r.y + r.height / 4, r.y + (3 * r.height) / 4};
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        if ((i == 1 && xs[1] == xs[0]) || (j == 1 && ys[1] == ys[0])) continue;
+        probe_pixels_.push_back({xs[i], ys[j]});
+        ++count[static_cast<std::size_t>(k)];
+      }
+  }
+  for (std::size_t k = 0; k < count.size(); ++k) probe_first_[k + 1] = probe_first_[k] + count[k];
+  // probe_pixels_ was filled in `active` order, which is ascending.
+  const ExactPixels pr = exact_->render_pixels(frame, probe_pixels_);
+  probe_values_ = pr.values;
+  const double samples = double(exact_->pattern_size());
+  const std::vector<std::int64_t> levels = refinement_levels(samples_.max_samples);
+  const double first_estimate = double(levels.size() > 1 ? levels[1] : levels.back());
+  std::vector<std::int32_t> exact, passes;
+  for (std::int32_t k : active) {
+    double most = 0;
+    for (std::int32_t i = probe_first_[static_cast<std::size_t>(k)]; i < probe_first_[static_cast<std::size_t>(k) + 1]; ++i)
+      most = std::max(most, double(pr.events[static_cast<std::size_t>(i)]) / samples);
+    const double cost = kExactPassesPerEvent * (1.0 + most);
+    exact_cost_[static_cast<std::size_t>(k)] = cost;
+    (cost <= first_estimate ? exact : passes).push_back(k);
+  }
+  active = std::move(passes);
+  return exact;
+}
+
+// The largest difference between tile k's estimate (acc / wn) and the exact
+// values at its probe pixels; 0 without probes.
+double AdaptiveIntegrator::probe_error(std::int32_t k, const std::vector<double>& acc, double wn) const {
+  if (probe_first_.empty()) return 0;
+  const std::size_t width = static_cast<std::size_t>(rasterizer_.scene().width);
+  const std::size_t channels = static_cast<std::size_t>(rasterizer_.channels());
+  double err = 0;
+  for (std::int32_t i = probe_first_[static_cast<std::size_t>(k)]; i < probe_first_[static_cast<std::size_t>(k) + 1]; ++i) {
+    const auto& p = probe_pixels_[static_cast<std::size_t>(i)];
+    const std::size_t e = (std::size_t(p[1]) * width + std::size_t(p[0])) * channels;
+    for (std::size_t c = 0; c < channels; ++c)
+      err = std::max(err, std::fabs(acc[e + c] / wn - probe_values_[std::size_t(i) * channels + c]));
+  }
+  return err;
+}
+
+// The tiles that chose exact integration, into acc (weight 1).
+void AdaptiveIntegrator::integrate_exact(std::int64_t frame, const TileBounds& b,
+                                         const std::vector<std::int32_t>& tiles, std::vector<double>& acc,
+                                         std::vector<double>& weight) {
+  if (tiles.empty()) return;
+  std::vector<std::array<int, 2>> pixels;
+  for (std::int32_t k : tiles) {
+    const Rect r = b.rect(k);
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) pixels.push_back({x, y});
+    tile_choice_[static_cast<std::size_t>(k)] = TileChoice::Exact;
+    weight[static_cast<std::size_t>(k)] = 1.0;
+  }
+  const ExactPixels ex = exact_->render_pixels(frame, pixels);
+  const std::size_t width = static_cast<std::size_t>(rasterizer_.scene().width);
+  const std::size_t channels = static_cast<std::size_t>(rasterizer_.channels());
+  double events = 0;
+  for (std::size_t i = 0; i < pixels.size(); ++i) {
+    const std::size_t e = (std::size_t(pixels[i][1]) * width + std::size_t(pixels[i][0])) * channels;
+    for (std::size_t c = 0; c < channels; ++c) acc[e + c] = ex.values[i * channels + c];
+    events += ex.events[i];
+  }
+  stats_.events += events;
+  stats_.event_samples += double(pixels.size()) * double(exact_->pattern_size());
+  stats_.max_events = std::max(stats_.max_events, exact_->exact_stats().max_events);
+}
+
 // The rounds: every active tile draws the next passes, and those whose
 // estimate has settled (or that reached the last level) stop. Returns the
 // accumulation buffer as the last round left it (empty when no round ran).
 std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<const Pass> passes,
                                                const std::vector<double>& W, const TileBounds& b,
-                                               std::vector<std::int32_t> active, std::vector<double>& weight) {
+                                               std::vector<std::int32_t> active, std::vector<double>& weight,
+                                               std::vector<std::int32_t>& to_exact) {
   const Scene& scene = rasterizer_.scene();
   const double tol = samples_.tolerance;
   std::vector<double> acc;
@@ -170,10 +259,20 @@ std::vector<double> AdaptiveIntegrator::refine(std::int64_t frame, std::span<con
         // error of a step's estimate falls like 1/N.
         err = std::max(diff, before / 2);
         before = diff;
+        // Nor does a tile stop whose estimate misses the probes' exact values.
+        err = std::max(err, probe_error(k, acc, wn));
       } else {
         before = std::numeric_limits<double>::infinity();
       }
-      if (err <= tol || last) {
+      // With exact integration at hand: a tile whose remaining passes,
+      // predicted from its error falling as 1/N, cost more than integrating
+      // it exactly, switches (and a tile that would be capped does).
+      const double remaining = std::isfinite(err) ? double(end) * (err / tol - 1.0) : 0.0;
+      if (exact_ && !(err <= tol) &&
+          (last || remaining > exact_cost_[static_cast<std::size_t>(k)])) {
+        to_exact.push_back(k);
+        tile_passes_[static_cast<std::size_t>(k)] = end;  // drawn before it switched
+      } else if (err <= tol || last) {
         tile_passes_[static_cast<std::size_t>(k)] = end;
         weight[static_cast<std::size_t>(k)] = wn;
         if (!(err <= tol)) count_capped(k, b);
@@ -210,14 +309,19 @@ void AdaptiveIntegrator::finish_frame(const std::vector<double>& acc, const std:
   for (std::size_t k = 0; k < ntiles; ++k) {
     const double w = weight[k];
     for_elements(b, static_cast<std::int32_t>(k), [&](std::size_t e) { image_.pixels[e] = static_cast<float>(acc[e] / w); });
+    const TileChoice c = tile_choice_[k];
+    (c == TileChoice::Exact ? ts.exact_tiles : c == TileChoice::Still ? ts.still_tiles : ts.pass_tiles) += 1;
+    // Passes drawn count, also those of a tile that then switched to exact.
     const std::int64_t p = tile_passes_[k];
     pixel_passes += b.pixels(static_cast<int>(k)) * p;
+    if (c == TileChoice::Exact) continue;
     total += p;
     ts.min = std::min(ts.min, p);
     ts.max = std::max(ts.max, p);
   }
-  if (ntiles == 0) ts.min = 0;
-  ts.mean = ntiles ? double(total) / double(ntiles) : 0.0;
+  const std::int64_t drawn = ts.pass_tiles + ts.still_tiles;
+  if (drawn == 0) ts.min = 0;
+  ts.mean = drawn ? double(total) / double(drawn) : 0.0;
   stats_.passes = ts.max;
   stats_.pixel_passes = pixel_passes;
 }
@@ -240,13 +344,18 @@ void AdaptiveIntegrator::enqueue(std::int64_t frame) {
     active.clear();
   }
   buffer_.clear(0.0f);
-  draw_still(frame, passes[0], still, weight);
+  tile_choice_.assign(ntiles, TileChoice::Still);
+  for (std::int32_t k : active) tile_choice_[static_cast<std::size_t>(k)] = TileChoice::Passes;
   stats_ = {};
   stats_.frames = 1;
   stats_.tiles.tiles = static_cast<int>(ntiles);
   stats_.tiles.frames = ntiles > 0;
-  std::vector<double> acc = refine(frame, passes, W, b, std::move(active), weight);
+  stats_.tiles.passes_only = exact_ ? 0 : 1;
+  draw_still(frame, passes[0], still, weight);
+  std::vector<std::int32_t> to_exact = probe(frame, b, active);
+  std::vector<double> acc = refine(frame, passes, W, b, std::move(active), weight, to_exact);
   if (acc.empty()) acc = buffer_.download_accum();
+  integrate_exact(frame, b, to_exact, acc, weight);
   finish_frame(acc, weight, b);
 }
 
@@ -255,6 +364,17 @@ void AdaptiveIntegrator::set_region(const Rect& region) {
   if (region.x != 0 || region.y != 0 || region.width != scene.width || region.height != scene.height)
     throw std::invalid_argument("AdaptiveIntegrator: renders whole frames only");
   rasterizer_.set_region(region);
+}
+
+Image AdaptiveIntegrator::tile_choice_image() const {
+  const Scene& scene = rasterizer_.scene();
+  Image img(scene.width, scene.height, 1);
+  for (int y = 0; y < scene.height; ++y)
+    for (int x = 0; x < scene.width; ++x) {
+      const std::size_t k = static_cast<std::size_t>((y / kTileSize) * cols_ + x / kTileSize);
+      img.at(x, y, 0) = k < tile_choice_.size() ? static_cast<float>(tile_choice_[k]) : 0.0f;
+    }
+  return img;
 }
 
 Image AdaptiveIntegrator::tile_pass_image() const {

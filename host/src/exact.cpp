@@ -325,16 +325,21 @@ ExactIntegrator::ExactIntegrator(const Device& device, const Scene& scene,
   for (const SceneObject& o : scene.objects) type_names_.push_back(o.type_name());
 }
 
-void ExactIntegrator::enqueue(std::int64_t frame) {
-  if (frame != packed_frame_) {
-    // The objects' state at the frame; their points and texels stay as
-    // they are, on the host and on the device.
-    scene_.objects = pack_exact_scene(source_, frame).objects;
-    packed_frame_ = frame;
-    device_.queue().enqueueWriteBuffer(objects_, CL_TRUE, 0,
-                                       scene_.objects.size() * sizeof(ExactObject),
-                                       scene_.objects.data());
-  }
+void ExactIntegrator::pack_frame(std::int64_t frame) {
+  if (frame == packed_frame_) return;
+  // The objects' state at the frame; their points and texels stay as they
+  // are, on the host and on the device.
+  scene_.objects = pack_exact_scene(source_, frame).objects;
+  packed_frame_ = frame;
+  device_.queue().enqueueWriteBuffer(objects_, CL_TRUE, 0,
+                                     scene_.objects.size() * sizeof(ExactObject),
+                                     scene_.objects.data());
+}
+
+// The frame's window, after the host's probe; then the arguments both
+// kernels share, up to the rolling shutter's D (the next is argument a).
+int ExactIntegrator::set_scene_args(cl::Kernel& k, std::int64_t frame) {
+  pack_frame(frame);
   const Window w = window_of(*filter_, {frame, offset_});
   const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};
   if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))
@@ -342,20 +347,49 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   const cl_int zero = 0;
   device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
   int a = 0;
-  kernel_.setArg(a++, objects_);
-  kernel_.setArg(a++, static_cast<cl_int>(num_objects_));
-  kernel_.setArg(a++, points_);
-  kernel_.setArg(a++, texels_);
-  for (double b : background_) kernel_.setArg(a++, b);
-  kernel_.setArg(a++, pattern_);
-  kernel_.setArg(a++, static_cast<cl_int>(pattern_size_));
-  kernel_.setArg(a++, knots_);
-  kernel_.setArg(a++, coeffs_);
-  kernel_.setArg(a++, static_cast<cl_int>(cdf_pieces_));
-  kernel_.setArg(a++, w.centre);
-  kernel_.setArg(a++, w.t0);
-  kernel_.setArg(a++, w.t1);
-  kernel_.setArg(a++, rolling_);
+  k.setArg(a++, objects_);
+  k.setArg(a++, static_cast<cl_int>(num_objects_));
+  k.setArg(a++, points_);
+  k.setArg(a++, texels_);
+  for (double b : background_) k.setArg(a++, b);
+  k.setArg(a++, pattern_);
+  k.setArg(a++, static_cast<cl_int>(pattern_size_));
+  k.setArg(a++, knots_);
+  k.setArg(a++, coeffs_);
+  k.setArg(a++, static_cast<cl_int>(cdf_pieces_));
+  k.setArg(a++, w.centre);
+  k.setArg(a++, w.t0);
+  k.setArg(a++, w.t1);
+  k.setArg(a++, rolling_);
+  return a;
+}
+
+// The event counts of the first `n` entries, into stats_; refuses the
+// frame where a sample ran out of budget.
+void ExactIntegrator::read_events(const cl::Buffer& sum_buf, const cl::Buffer& max_buf, std::size_t n,
+                                  std::vector<cl_int>& sum, std::vector<cl_int>& most) {
+  sum.resize(n);
+  most.resize(n);
+  cl_int overflow = 0;
+  if (n > 0) {
+    device_.queue().enqueueReadBuffer(sum_buf, CL_TRUE, 0, n * sizeof(cl_int), sum.data());
+    device_.queue().enqueueReadBuffer(max_buf, CL_TRUE, 0, n * sizeof(cl_int), most.data());
+  }
+  device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
+  if (overflow)
+    throw InputError(overflow_message(scene_, overflow, type_names_[std::size_t(overflow - 1)]));
+  double total = 0;
+  stats_.max_events = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    total += sum[i];
+    stats_.max_events = std::max<std::int64_t>(stats_.max_events, most[i]);
+  }
+  stats_.mean_events = total / std::max<double>(1.0, double(n) * pattern_size_);
+  stats_.overflow_object = 0;
+}
+
+void ExactIntegrator::enqueue(std::int64_t frame) {
+  int a = set_scene_args(kernel_, frame);
   kernel_.setArg(a++, static_cast<cl_int>(region_.width));
   kernel_.setArg(a++, static_cast<cl_int>(region_.height));
   kernel_.setArg(a++, static_cast<cl_int>(region_.x));
@@ -373,22 +407,46 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
                                                    static_cast<std::size_t>(rows_)));
   // The region's pixels (the buffers' first ones; a shorter last band
   // leaves the rest of them as they were).
-  const std::size_t pixels = static_cast<std::size_t>(region_.width) * region_.height;
-  std::vector<cl_int> sum(pixels), most(pixels);
-  cl_int overflow = 0;
-  device_.queue().enqueueReadBuffer(events_sum_, CL_TRUE, 0, pixels * sizeof(cl_int), sum.data());
-  device_.queue().enqueueReadBuffer(events_max_, CL_TRUE, 0, pixels * sizeof(cl_int), most.data());
-  device_.queue().enqueueReadBuffer(overflow_, CL_TRUE, 0, sizeof overflow, &overflow);
-  if (overflow)
-    throw InputError(overflow_message(scene_, overflow, type_names_[std::size_t(overflow - 1)]));
-  double total = 0;
-  stats_.max_events = 0;
-  for (std::size_t i = 0; i < pixels; ++i) {
-    total += sum[i];
-    stats_.max_events = std::max<std::int64_t>(stats_.max_events, most[i]);
+  std::vector<cl_int> sum, most;
+  read_events(events_sum_, events_max_, static_cast<std::size_t>(region_.width) * region_.height, sum, most);
+}
+
+ExactPixels ExactIntegrator::render_pixels(std::int64_t frame, std::span<const std::array<int, 2>> pixels) {
+  ExactPixels r;
+  const std::size_t n = pixels.size();
+  if (n == 0) return r;
+  for (const auto& p : pixels)
+    if (p[0] < 0 || p[0] >= width_ || p[1] < 0 || p[1] >= height_)
+      throw std::invalid_argument("ExactIntegrator::render_pixels: a pixel outside the frame");
+  if (!list_kernel_()) list_kernel_ = cl::Kernel(program_, "exact_render_list");
+  if (n > list_capacity_) {
+    // Whole lists of 64 work-items; the kernel skips the entries past n.
+    list_capacity_ = (n + 63) / 64 * 64;
+    list_pixels_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, list_capacity_ * sizeof(cl_int2));
+    list_out_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
+                           list_capacity_ * std::size_t(channels_) * sizeof(double));
+    list_sum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
+    list_max_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
   }
-  stats_.mean_events = total / std::max<double>(1.0, double(pixels) * pattern_size_);
-  stats_.overflow_object = 0;
+  std::vector<cl_int2> xy(n);
+  for (std::size_t i = 0; i < n; ++i) xy[i] = {{pixels[i][0], pixels[i][1]}};
+  device_.queue().enqueueWriteBuffer(list_pixels_, CL_TRUE, 0, n * sizeof(cl_int2), xy.data());
+  int a = set_scene_args(list_kernel_, frame);
+  list_kernel_.setArg(a++, list_pixels_);
+  list_kernel_.setArg(a++, static_cast<cl_int>(n));
+  list_kernel_.setArg(a++, static_cast<cl_int>(height_));
+  list_kernel_.setArg(a++, static_cast<cl_long>(kExactBudget));
+  list_kernel_.setArg(a++, list_out_);
+  list_kernel_.setArg(a++, list_sum_);
+  list_kernel_.setArg(a++, list_max_);
+  list_kernel_.setArg(a++, overflow_);
+  device_.queue().enqueueNDRangeKernel(list_kernel_, cl::NullRange,
+                                       cl::NDRange((n + 63) / 64 * 64), cl::NDRange(64));
+  r.values.resize(n * std::size_t(channels_));
+  device_.queue().enqueueReadBuffer(list_out_, CL_TRUE, 0, r.values.size() * sizeof(double), r.values.data());
+  std::vector<cl_int> most;
+  read_events(list_sum_, list_max_, n, r.events, most);
+  return r;
 }
 
 void ExactIntegrator::set_region(const Rect& r) {

@@ -31,6 +31,10 @@ void TilePassStats::merge(const TilePassStats& o) {
   capped_pixels += o.capped_pixels;
   capped_frames += o.capped_frames;
   capped.add(o.capped);
+  exact_tiles += o.exact_tiles;
+  pass_tiles += o.pass_tiles;
+  still_tiles += o.still_tiles;
+  passes_only += o.passes_only;
 }
 
 void RenderStats::merge(const RenderStats& o) {

@@ -56,7 +56,33 @@ struct Case {
 // moving 24 px/frame, one moving 2 px/frame and a still polygon (off the
 // pixel grid: an edge through sample points is decided differently by the
 // fp32 raster test and the exact integrator's double one).
+// "photo": what a tile's own choice is for, in 256 x 128: a still
+// photograph filling the frame (an image of smooth gradients and fine
+// detail, the plate of a composite), a star moving 2 px/frame over its top
+// right and a fast fence of eight slats (polygons, 40 px/frame) over its
+// bottom.
+Scene photo_scene() {
+  Image photo(256, 128, 3);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 256; ++x) {
+      const double fine = 0.5 + 0.5 * std::sin(0.9 * x) * std::cos(0.7 * y);
+      photo.at(x, y, 0) = float(0.2 + 0.6 * x / 255.0);
+      photo.at(x, y, 1) = float(0.3 + 0.4 * fine);
+      photo.at(x, y, 2) = float(0.8 - 0.6 * y / 127.0);
+    }
+  std::vector<SceneObject> objects{testing::sprite({128, 64}, photo),
+                                   testing::star({212, 32}, 18, 24, testing::velocity(2, 0))};
+  for (int k = 0; k < 8; ++k) {
+    SceneObject slat = testing::polygon({16.0 + 32 * k, 112}, {{-6, -12}, {6, -12}, {6, 12}, {-6, 12}},
+                                        testing::velocity(40, 0));
+    slat.color = {0.9f, 0.9f, 0.9f};
+    objects.push_back(slat);
+  }
+  return testing::scene(256, 128, objects, {0.1f, 0.1f, 0.1f});
+}
+
 Case make_case(const std::string& name) {
+  if (name == "photo") return {photo_scene(), 0};
   if (name == "mixed")
     return {testing::scene(256, 128,
                            {testing::star({64, 64}, 40, 24, testing::velocity(2, 0)),
@@ -113,6 +139,10 @@ void run(benchmark::State& state, const std::string& name) {
   ex.integrate = Integrate::Exact;
   const Image exact = Renderer(device(), c.scene, ex).render(c.frame);
 
+  RenderOptions eo = base();
+  eo.integrate = Integrate::Exact;
+  Renderer exact_renderer(device(), c.scene, eo);
+
   RenderOptions ao = base();
   ao.schedule.points = PointSet::Sobol;
   ao.schedule.weighting = Weighting::Importance;
@@ -144,19 +174,29 @@ void run(benchmark::State& state, const std::string& name) {
   by_p99->render(c.frame);
   by_max->render(c.frame);
   by_p99_fused->render(c.frame);
-  double t_auto = 1e30, t_p99 = 1e30, t_max = 1e30, t_p99_fused = 1e30;
+  exact_renderer.render(c.frame);
+  double t_auto = 1e30, t_p99 = 1e30, t_max = 1e30, t_p99_fused = 1e30, t_exact = 1e30;
   int turn = 0;
   for (auto _ : state) {
-    for (int k = 0; k < 4; ++k) {
-      switch ((turn + k) % 4) {
+    for (int k = 0; k < 5; ++k) {
+      switch ((turn + k) % 5) {
         case 0: t_auto = std::min(t_auto, seconds_of(adaptive, c.frame)); break;
         case 1: t_p99 = std::min(t_p99, seconds_of(*by_p99, c.frame)); break;
         case 2: t_p99_fused = std::min(t_p99_fused, seconds_of(*by_p99_fused, c.frame)); break;
+        case 3: t_exact = std::min(t_exact, seconds_of(exact_renderer, c.frame)); break;
         default: t_max = std::min(t_max, seconds_of(*by_max, c.frame)); break;
       }
     }
     ++turn;
   }
+  // The best single choice: exact integration, or the fused fixed N of the
+  // same 99th-percentile error where one up to 4096 reaches it.
+  const double t_best = n_p99 ? std::min(t_exact, t_p99_fused) : t_exact;
+  state.counters["exact_ms"] = t_exact * 1e3;
+  state.counters["auto_tiles_exact"] = double(tiles.exact_tiles);
+  state.counters["auto_tiles_passes"] = double(tiles.pass_tiles);
+  state.counters["auto_tiles_still"] = double(tiles.still_tiles);
+  state.counters["speedup_best"] = t_best / t_auto;
   state.counters["auto_ms"] = t_auto * 1e3;
   state.counters["auto_err_max"] = ea.max;
   state.counters["auto_err_p99"] = ea.p99;
@@ -174,7 +214,7 @@ void run(benchmark::State& state, const std::string& name) {
 }
 
 const bool registered = [] {
-  for (const char* scene : {"fence", "star", "wheel", "mixed"}) {
+  for (const char* scene : {"fence", "star", "wheel", "mixed", "photo"}) {
     auto* b = benchmark::RegisterBenchmark(scene, [=](benchmark::State& s) { run(s, scene); });
     b->UseRealTime()->Unit(benchmark::kSecond)->Iterations(2);
   }

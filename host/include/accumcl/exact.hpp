@@ -18,8 +18,10 @@
 #include "accumcl/rect.hpp"
 #include "accumcl/scene.hpp"
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <optional>
 #include <vector>
 
@@ -51,6 +53,14 @@ struct ExactStats {
   std::int64_t max_events = 0;
   // 1 + index of an object whose crossing search ran out of budget; 0 if none.
   int overflow_object = 0;
+};
+
+// Pixels integrated one by one (ExactIntegrator::render_pixels): their
+// values, `channels` each in the order asked, and the segments summed over
+// each one's spatial samples.
+struct ExactPixels {
+  std::vector<double> values;
+  std::vector<cl_int> events;
 };
 
 // The C++ reference: every pixel's samples of `pattern`, in double,
@@ -89,7 +99,12 @@ class ExactIntegrator final : public Integrator {
   // The last frame (its region) in double (width*rows*channels, the region
   // first, row-major), and its statistics.
   std::vector<double> download_exact() const;
+  // Frame `frame` at the listed frame pixels only (x, y), whatever the
+  // region (--samples auto's exact tiles and probes); exact_stats() then
+  // covers them. std::invalid_argument for a pixel outside the frame.
+  ExactPixels render_pixels(std::int64_t frame, std::span<const std::array<int, 2>> pixels);
   const ExactStats& exact_stats() const { return stats_; }
+  int pattern_size() const { return pattern_size_; }
 
   static std::vector<std::string> kernel_files();
 
@@ -117,6 +132,14 @@ class ExactIntegrator final : public Integrator {
       events_max_, overflow_;
   ExactStats stats_;
   std::vector<const char*> type_names_;  // of the objects, for messages
+  // render_pixels' kernel and buffers, made on first use.
+  cl::Kernel list_kernel_;
+  cl::Buffer list_pixels_, list_out_, list_sum_, list_max_;
+  std::size_t list_capacity_ = 0;
+  void pack_frame(std::int64_t frame);
+  int set_scene_args(cl::Kernel& k, std::int64_t frame);
+  void read_events(const cl::Buffer& sum_buf, const cl::Buffer& max_buf, std::size_t n,
+                   std::vector<cl_int>& sum, std::vector<cl_int>& most);
 };
 
 }  // namespace accumcl

@@ -26,6 +26,11 @@ struct TilePassStats {
   // frames that had any, and the box that holds them all.
   std::int64_t capped_tiles = 0, capped_pixels = 0, capped_frames = 0;
   PixelBox capped;
+  // --samples auto's choice, tiles summed over frames: integrated exactly,
+  // refined by passes, drawn once (still); min, max and mean above are the
+  // passes of the tiles that took passes (still ones included).
+  std::int64_t exact_tiles = 0, pass_tiles = 0, still_tiles = 0;
+  std::int64_t passes_only = 0;  // frames without exact integration at hand
   void merge(const TilePassStats& o);
 };
 

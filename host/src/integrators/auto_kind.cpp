@@ -4,6 +4,7 @@
 // give no nested points have no meaning in it.
 #include "accumcl/adaptive.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/exact.hpp"
 #include "accumcl/integrator_kind.hpp"
 #include "accumcl/render_options.hpp"
 
@@ -25,6 +26,8 @@ class AutoKind final : public IntegratorKind {
     if (!given("--points")) o.schedule.points = PointSet::Sobol;
     if (!given("--weighting")) o.schedule.weighting = Weighting::Importance;
     if (!given("--accum")) o.accum.accum = AccumFormat::Fp64;
+    // --integrate passes, said with --samples auto: every tile by passes.
+    if (given("--integrate") && o.integrate == Integrate::Passes) o.auto_samples->exact = false;
   }
   // The schedule holds the most passes a tile may take.
   void resolve(RenderOptions& o) const override {
@@ -51,8 +54,13 @@ class AutoKind final : public IntegratorKind {
       throw InputError("--samples auto normalises each tile by its own passes' weights: leave out --normalize " +
                        to_string(o.schedule.normalize));
   }
+  // The passes' buffers, and exact integration's lists (at most every
+  // pixel: its coordinates, values in double and two event counts).
   std::vector<std::uint64_t> row_bytes(const RenderOptions& o, const AccumConfig& c) const override {
-    return pass_row_bytes(o, c);
+    std::vector<std::uint64_t> rows = pass_row_bytes(o, c);
+    const std::uint64_t w = static_cast<std::uint64_t>(c.width);
+    rows.insert(rows.end(), {w * 8, w * c.channels * sizeof(double), w * 4, w * 4});
+    return rows;
   }
   void check_bands(const AccumConfig& c, int rows) const override {
     if (rows < c.height)
@@ -67,24 +75,38 @@ class AutoKind final : public IntegratorKind {
   std::unique_ptr<Integrator> create(const IntegratorSetup& s) const override {
     auto rasterizer = make_pass_renderer(s.device, s.scene, s.band, s.options.rolling_shutter);
     rasterizer->set_pattern(s.pattern);
+    // Exact integration for the tiles that choose it, where it applies: a
+    // 2D scene (meshes have none yet) on a device with double precision.
+    std::unique_ptr<ExactIntegrator> exact;
+    if (s.options.auto_samples->exact && s.device.info().fp64 && !s.scene.is_3d())
+      exact = std::make_unique<ExactIntegrator>(s.device, s.scene, s.options.filter, s.pattern,
+                                                s.options.schedule.shutter_offset, s.band.channels,
+                                                s.options.rolling_shutter, /*rows: its frame buffers unused*/ 1);
     return std::make_unique<AdaptiveIntegrator>(std::move(rasterizer), std::make_unique<AccumBuffer>(s.device, s.band),
-                                                s.schedule, *s.options.auto_samples);
+                                                s.schedule, *s.options.auto_samples, std::move(exact));
   }
-  std::vector<std::string> side_images() const override { return {"passes"}; }
+  std::vector<std::string> side_images() const override { return {"passes", "choice"}; }
   SummaryParts summary(const RenderStats& st, const RenderOptions& o, const AccumConfig& c,
                        std::size_t spp) const override {
     const TilePassStats& t = st.tiles;
     const long long max_samples = o.auto_samples->max_samples;
     const double frames = double(std::max<std::int64_t>(st.frames, 1));
     SummaryParts p;
-    p.inside = printf_text("--samples auto:%.3g, passes per tile %lld min, %.1f mean, %lld max over %lld tiles",
-                           o.auto_samples->tolerance, static_cast<long long>(t.min), t.mean,
-                           static_cast<long long>(t.max), static_cast<long long>(t.tiles));
+    const double all = double(std::max<std::int64_t>(t.exact_tiles + t.pass_tiles + t.still_tiles, 1));
+    p.inside = printf_text("--samples auto:%.3g, of %lld tiles per frame %.1f%% exact (%.1f events per sample), "
+                           "%.1f%% passes (%lld min, %.1f mean, %lld max), %.1f%% still",
+                           o.auto_samples->tolerance, static_cast<long long>(t.tiles),
+                           100.0 * double(t.exact_tiles) / all, st.mean_events(),
+                           100.0 * double(t.pass_tiles) / all, static_cast<long long>(t.min), t.mean,
+                           static_cast<long long>(t.max), 100.0 * double(t.still_tiles) / all);
     p.rates = printf_text("rasterized %.3g samples per frame (%.3g%% of --samples %lld)",
                           double(st.pixel_passes) * double(spp) / frames,
                           100.0 * double(st.pixel_passes) /
                               std::max(double(c.width) * c.height * double(max_samples) * double(st.frames), 1.0),
                           max_samples);
+    if (t.passes_only > 0 && o.auto_samples->exact)
+      p.notes.push_back("--samples auto: exact integration does not apply here (a 3D scene, or a device "
+                        "without double precision): every moving tile refined by passes");
     if (t.capped_tiles > 0) {
       const double tiles = double(t.tiles) * frames;
       const double pixels = double(c.width) * c.height * frames;
