@@ -124,7 +124,8 @@ for scene in "$ex/picket_fence.json:3" "$ex/star.json:0" "$ex/wagon_wheel.json:5
   # (The mixed scene's Gaussian takes 20 s exactly: its triangle is below.)
   [ "$name" = mixed ] ||
     add "$name.exact.gaussian" "" "$common --integrate exact --filter gaussian --spatial-samples 1"
-  add "$name.auto" "" "$common --samples auto:1/64 --max-samples 32 --spatial-samples 4 --filter gaussian"
+  add "$name.auto" "" "$common --samples auto:1/64 --max-samples 32 --spatial-samples 4 --filter gaussian --integrate passes"
+  add "$name.auto.choose" "" "$common --samples auto:1/64 --max-samples 32 --spatial-samples 4 --filter gaussian"
   add "$name.rolling.multi" "" "$common --samples 8 --spatial-samples 4 --filter gaussian --rolling-shutter 1"
 done
 
@@ -160,16 +161,18 @@ for s in "mixed|$mixed --filter gaussian" "rs|$rolling"; do
   same "$n.rs.snorm16.unorm8.multi" "$n.rs.snorm16.unorm8.fused"
   add "$n.rs.tbuffer" "" "$c --samples 4 --spatial-samples 4 --weighting importance --hardware tbuffer:4 $rs"
   add "$n.rs.joint" "" "$c --samples 8 --joint --points random --seed 5 $rs"
-  add "$n.rs.auto" "" "$c --samples auto:1/64 --max-samples 32 --spatial-samples 4 $rs"
+  add "$n.rs.auto" "" "$c --samples auto:1/64 --max-samples 32 --spatial-samples 4 $rs --integrate passes"
+  add "$n.rs.auto.choose" "" "$c --samples auto:1/64 --max-samples 32 --spatial-samples 4 $rs"
   add "$n.rs.exact" "" "$c --integrate exact --spatial-samples 1 $rs"
   add "$n.rs.full" "" "$c --samples 8 --spatial-samples 4 $rs --full"
   same "$n.rs.multi" "$n.rs.full"
 done
 add mixed.exact.triangle "" "$mixed --integrate exact --filter triangle --spatial-samples 1"
 add mixed.exact.s4 "" "$mixed --integrate exact --filter box:width=0.5 --spatial-samples 4"
-add mixed.auto.default "" "$mixed --samples auto --max-samples 64 --spatial-samples 4 --filter gaussian"
+add mixed.auto.default "" "$mixed --samples auto --max-samples 64 --spatial-samples 4 --filter gaussian --integrate passes"
+add mixed.auto.default.choose "" "$mixed --samples auto --max-samples 64 --spatial-samples 4 --filter gaussian"
 # (--samples auto accumulates in fp64 from an fp32 colour buffer only.)
-add mixed.auto.sobol "" "$mixed --samples auto:1/64 --max-samples 32 --spatial-samples 4 --filter triangle --points sobol --weighting importance"
+add mixed.auto.sobol "" "$mixed --samples auto:1/64 --max-samples 32 --spatial-samples 4 --filter triangle --points sobol --weighting importance --integrate passes"
 add mixed.auto.joint "" "$mixed --samples auto:1/64 --max-samples 32 --filter box --joint --seed 7"
 add mixed.full "" "$mixed --samples 8 --spatial-samples 4 --filter gaussian --weighting importance --points sobol --accum fp32 --full"
 same mixed.fp32.multi mixed.full

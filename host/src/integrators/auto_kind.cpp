@@ -16,6 +16,10 @@ namespace accumcl {
 
 namespace {
 
+bool exact_applies(const RenderOptions& o, const Device& device, const Scene& scene) {
+  return o.auto_samples->exact && !o.schedule.joint && device.info().fp64 && !scene.is_3d();
+}
+
 class AutoKind final : public IntegratorKind {
  public:
   std::string name() const override { return "auto"; }
@@ -76,9 +80,11 @@ class AutoKind final : public IntegratorKind {
     auto rasterizer = make_pass_renderer(s.device, s.scene, s.band, s.options.rolling_shutter);
     rasterizer->set_pattern(s.pattern);
     // Exact integration for the tiles that choose it, where it applies: a
-    // 2D scene (meshes have none yet) on a device with double precision.
+    // 2D scene (meshes have none yet) on a device with double precision,
+    // and a spatial pattern it integrates too (--joint's passes each carry
+    // their own offset instead).
     std::unique_ptr<ExactIntegrator> exact;
-    if (s.options.auto_samples->exact && s.device.info().fp64 && !s.scene.is_3d())
+    if (exact_applies(s.options, s.device, s.scene))
       exact = std::make_unique<ExactIntegrator>(s.device, s.scene, s.options.filter, s.pattern,
                                                 s.options.schedule.shutter_offset, s.band.channels,
                                                 s.options.rolling_shutter, /*rows: its frame buffers unused*/ 1);
@@ -105,8 +111,11 @@ class AutoKind final : public IntegratorKind {
                               std::max(double(c.width) * c.height * double(max_samples) * double(st.frames), 1.0),
                           max_samples);
     if (t.passes_only > 0 && o.auto_samples->exact)
-      p.notes.push_back("--samples auto: exact integration does not apply here (a 3D scene, or a device "
-                        "without double precision): every moving tile refined by passes");
+      p.notes.push_back(o.schedule.joint
+                            ? "--samples auto: with --joint each pass has its own spatial offset, which exact "
+                              "integration does not take: every moving tile refined by passes"
+                            : "--samples auto: exact integration does not apply here (a 3D scene, or a device "
+                              "without double precision): every moving tile refined by passes");
     if (t.capped_tiles > 0) {
       const double tiles = double(t.tiles) * frames;
       const double pixels = double(c.width) * c.height * frames;
