@@ -87,3 +87,32 @@ __kernel void exact_render_list(__global const ExactObject* objects, int num_obj
             coeffs, pieces, centre, t0, t1, rolling, pixels[i].x, pixels[i].y, frame_height,
             budget, (size_t)i, out, events_sum, events_max, overflow);
 }
+
+// The same over whole tiles (--samples auto's exact tiles): work-group g of
+// T x T work-items integrates tile tiles[g] (tile k's top-left pixel is
+// ((k % cols) T, (k / cols) T)) into entries g T^2 + ly T + lx; pixels past
+// the frame's edge are skipped.
+__kernel void exact_render_tiles(__global const ExactObject* objects, int num_objects,
+                                 __global const double* points, __global const float* texels,
+                                 double bg_r, double bg_g, double bg_b,
+                                 __global const double* pattern, int pattern_size,
+                                 __global const double* knots, __global const double* coeffs,
+                                 int pieces, double centre, double t0, double t1, double rolling,
+                                 __global const int* tiles, int cols, int width, int frame_height,
+                                 long budget, __global double* out, __global int* events_sum,
+                                 __global int* events_max, __global int* overflow) {
+  const int T = (int)get_local_size(0);
+  const int g = (int)get_group_id(1), lx = (int)get_local_id(0), ly = (int)get_local_id(1);
+  const int tile = tiles[g];
+  const int px = (tile % cols) * T + lx, py = (tile / cols) * T + ly;
+  const size_t i = ((size_t)g * T + ly) * T + lx;
+  if (px >= width || py >= frame_height) {
+    events_sum[i] = 0;
+    events_max[i] = 0;
+    return;
+  }
+  if (*(volatile __global int*)overflow) return;
+  exact_one(objects, num_objects, points, texels, bg_r, bg_g, bg_b, pattern, pattern_size, knots,
+            coeffs, pieces, centre, t0, t1, rolling, px, py, frame_height, budget, i, out,
+            events_sum, events_max, overflow);
+}

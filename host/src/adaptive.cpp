@@ -195,25 +195,28 @@ void AdaptiveIntegrator::integrate_exact(std::int64_t frame, const TileBounds& b
                                          const std::vector<std::int32_t>& tiles, std::vector<double>& acc,
                                          std::vector<double>& weight) {
   if (tiles.empty()) return;
-  std::vector<std::array<int, 2>> pixels;
-  for (std::int32_t k : tiles) {
-    const Rect r = b.rect(k);
-    for (int y = r.y; y < r.y + r.height; ++y)
-      for (int x = r.x; x < r.x + r.width; ++x) pixels.push_back({x, y});
-    tile_choice_[static_cast<std::size_t>(k)] = TileChoice::Exact;
-    weight[static_cast<std::size_t>(k)] = 1.0;
-  }
-  const ExactPixels ex = exact_->render_pixels(frame, pixels);
+  const ExactPixels ex = exact_->render_tiles(frame, tiles, b.tile_size, b.cols);
   const std::size_t width = static_cast<std::size_t>(rasterizer_.scene().width);
   const std::size_t channels = static_cast<std::size_t>(rasterizer_.channels());
-  double events = 0;
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const std::size_t e = (std::size_t(pixels[i][1]) * width + std::size_t(pixels[i][0])) * channels;
-    for (std::size_t c = 0; c < channels; ++c) acc[e + c] = ex.values[i * channels + c];
-    events += ex.events[i];
+  const std::size_t ts = static_cast<std::size_t>(b.tile_size);
+  double events = 0, samples = 0;
+  for (std::size_t g = 0; g < tiles.size(); ++g) {
+    const std::int32_t k = tiles[g];
+    tile_choice_[static_cast<std::size_t>(k)] = TileChoice::Exact;
+    weight[static_cast<std::size_t>(k)] = 1.0;
+    const Rect r = b.rect(k);
+    const int x0 = (k % b.cols) * b.tile_size, y0 = (k / b.cols) * b.tile_size;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const std::size_t i = (g * ts + std::size_t(y - y0)) * ts + std::size_t(x - x0);
+        const std::size_t e = (std::size_t(y) * width + std::size_t(x)) * channels;
+        for (std::size_t c = 0; c < channels; ++c) acc[e + c] = ex.values[i * channels + c];
+        events += ex.events[i];
+      }
+    samples += double(r.width) * r.height;
   }
   stats_.events += events;
-  stats_.event_samples += double(pixels.size()) * double(exact_->pattern_size());
+  stats_.event_samples += samples * double(exact_->pattern_size());
   stats_.max_events = std::max(stats_.max_events, exact_->exact_stats().max_events);
 }
 

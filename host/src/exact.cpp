@@ -411,23 +411,36 @@ void ExactIntegrator::enqueue(std::int64_t frame) {
   read_events(events_sum_, events_max_, static_cast<std::size_t>(region_.width) * region_.height, sum, most);
 }
 
-ExactPixels ExactIntegrator::render_pixels(std::int64_t frame, std::span<const std::array<int, 2>> pixels) {
+// render_pixels' and render_tiles' buffers, grown to n entries (whole
+// groups of 64 work-items; the kernels skip the entries past n).
+void ExactIntegrator::reserve_list(std::size_t n) {
+  if (n <= list_capacity_) return;
+  list_capacity_ = (n + 255) / 256 * 256;
+  list_pixels_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, list_capacity_ * sizeof(cl_int2));
+  list_out_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
+                         list_capacity_ * std::size_t(channels_) * sizeof(double));
+  list_sum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
+  list_max_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
+}
+
+// The values and event counts of the first n entries of the list buffers.
+ExactPixels ExactIntegrator::read_list(std::size_t n) {
   ExactPixels r;
+  r.values.resize(n * std::size_t(channels_));
+  device_.queue().enqueueReadBuffer(list_out_, CL_TRUE, 0, r.values.size() * sizeof(double), r.values.data());
+  std::vector<cl_int> most;
+  read_events(list_sum_, list_max_, n, r.events, most);
+  return r;
+}
+
+ExactPixels ExactIntegrator::render_pixels(std::int64_t frame, std::span<const std::array<int, 2>> pixels) {
   const std::size_t n = pixels.size();
-  if (n == 0) return r;
+  if (n == 0) return {};
   for (const auto& p : pixels)
     if (p[0] < 0 || p[0] >= width_ || p[1] < 0 || p[1] >= height_)
       throw std::invalid_argument("ExactIntegrator::render_pixels: a pixel outside the frame");
   if (!list_kernel_()) list_kernel_ = cl::Kernel(program_, "exact_render_list");
-  if (n > list_capacity_) {
-    // Whole lists of 64 work-items; the kernel skips the entries past n.
-    list_capacity_ = (n + 63) / 64 * 64;
-    list_pixels_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, list_capacity_ * sizeof(cl_int2));
-    list_out_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE,
-                           list_capacity_ * std::size_t(channels_) * sizeof(double));
-    list_sum_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
-    list_max_ = cl::Buffer(device_.context(), CL_MEM_READ_WRITE, list_capacity_ * sizeof(cl_int));
-  }
+  reserve_list(n);
   std::vector<cl_int2> xy(n);
   for (std::size_t i = 0; i < n; ++i) xy[i] = {{pixels[i][0], pixels[i][1]}};
   device_.queue().enqueueWriteBuffer(list_pixels_, CL_TRUE, 0, n * sizeof(cl_int2), xy.data());
@@ -442,11 +455,32 @@ ExactPixels ExactIntegrator::render_pixels(std::int64_t frame, std::span<const s
   list_kernel_.setArg(a++, overflow_);
   device_.queue().enqueueNDRangeKernel(list_kernel_, cl::NullRange,
                                        cl::NDRange((n + 63) / 64 * 64), cl::NDRange(64));
-  r.values.resize(n * std::size_t(channels_));
-  device_.queue().enqueueReadBuffer(list_out_, CL_TRUE, 0, r.values.size() * sizeof(double), r.values.data());
-  std::vector<cl_int> most;
-  read_events(list_sum_, list_max_, n, r.events, most);
-  return r;
+  return read_list(n);
+}
+
+ExactPixels ExactIntegrator::render_tiles(std::int64_t frame, std::span<const std::int32_t> tiles,
+                                          int tile_size, int cols) {
+  if (tiles.empty()) return {};
+  const std::size_t per = std::size_t(tile_size) * std::size_t(tile_size);
+  const std::size_t n = tiles.size() * per;
+  if (!tile_kernel_()) tile_kernel_ = cl::Kernel(program_, "exact_render_tiles");
+  reserve_list(n);
+  // The tile numbers go where render_pixels puts its coordinates.
+  device_.queue().enqueueWriteBuffer(list_pixels_, CL_TRUE, 0, tiles.size() * sizeof(std::int32_t), tiles.data());
+  int a = set_scene_args(tile_kernel_, frame);
+  tile_kernel_.setArg(a++, list_pixels_);
+  tile_kernel_.setArg(a++, static_cast<cl_int>(cols));
+  tile_kernel_.setArg(a++, static_cast<cl_int>(width_));
+  tile_kernel_.setArg(a++, static_cast<cl_int>(height_));
+  tile_kernel_.setArg(a++, static_cast<cl_long>(kExactBudget));
+  tile_kernel_.setArg(a++, list_out_);
+  tile_kernel_.setArg(a++, list_sum_);
+  tile_kernel_.setArg(a++, list_max_);
+  tile_kernel_.setArg(a++, overflow_);
+  device_.queue().enqueueNDRangeKernel(
+      tile_kernel_, cl::NullRange, cl::NDRange(std::size_t(tile_size), std::size_t(tile_size) * tiles.size()),
+      cl::NDRange(std::size_t(tile_size), std::size_t(tile_size)));
+  return read_list(n);
 }
 
 void ExactIntegrator::set_region(const Rect& r) {

@@ -103,6 +103,11 @@ class ExactIntegrator final : public Integrator {
   // region (--samples auto's exact tiles and probes); exact_stats() then
   // covers them. std::invalid_argument for a pixel outside the frame.
   ExactPixels render_pixels(std::int64_t frame, std::span<const std::array<int, 2>> pixels);
+  // The same over whole tiles of tile_size px (tile k's top-left pixel is
+  // ((k % cols) tile_size, (k / cols) tile_size)): tile_size^2 entries per
+  // tile in the order given, row-major within a tile; an entry past the
+  // frame's edge holds no value (its events 0).
+  ExactPixels render_tiles(std::int64_t frame, std::span<const std::int32_t> tiles, int tile_size, int cols);
   const ExactStats& exact_stats() const { return stats_; }
   int pattern_size() const { return pattern_size_; }
 
@@ -133,10 +138,12 @@ class ExactIntegrator final : public Integrator {
   ExactStats stats_;
   std::vector<const char*> type_names_;  // of the objects, for messages
   // render_pixels' kernel and buffers, made on first use.
-  cl::Kernel list_kernel_;
+  cl::Kernel list_kernel_, tile_kernel_;
   cl::Buffer list_pixels_, list_out_, list_sum_, list_max_;
   std::size_t list_capacity_ = 0;
   void pack_frame(std::int64_t frame);
+  void reserve_list(std::size_t n);
+  ExactPixels read_list(std::size_t n);
   int set_scene_args(cl::Kernel& k, std::int64_t frame);
   void read_events(const cl::Buffer& sum_buf, const cl::Buffer& max_buf, std::size_t n,
                    std::vector<cl_int>& sum, std::vector<cl_int>& most);
