@@ -131,6 +131,17 @@ void AdaptiveIntegrator::draw_still(std::int64_t frame, const Pass& first, const
   }
 }
 
+// The passes a tile of `segments` segments per sample is predicted to need
+// for TOL: the colour of a sample jumps segments - 1 times over the frame's
+// window, by up to one colour unit, and N stratified passes miss each jump's
+// time by up to 1/N of its weight with signs that do not line up, an error of
+// about sqrt(segments - 1) / N; at least the first estimate's passes, at
+// most the cap.
+double predicted_passes(double segments, double tol, double first_estimate, double cap) {
+  const double n = std::sqrt(std::max(segments - 1.0, 0.0)) / tol;
+  return std::clamp(n, first_estimate, std::max(first_estimate, cap));
+}
+
 // The cheap look: exact integration at a few pixels of each active tile,
 // whose events per sample price the tile's exact integration. Tiles whose
 // exact cost is below what the first error estimate takes in passes are
@@ -168,7 +179,8 @@ std::vector<std::int32_t> AdaptiveIntegrator::probe(std::int64_t frame, const Ti
       most = std::max(most, double(pr.events[static_cast<std::size_t>(i)]) / samples);
     const double cost = kExactPassesPerEvent * (1.0 + most);
     exact_cost_[static_cast<std::size_t>(k)] = cost;
-    (cost <= first_estimate ? exact : passes).push_back(k);
+    (cost <= predicted_passes(most, samples_.tolerance, first_estimate, double(samples_.max_samples)) ? exact : passes)
+        .push_back(k);
   }
   active = std::move(passes);
   return exact;

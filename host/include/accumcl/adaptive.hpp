@@ -23,8 +23,9 @@
 // integration at kProbePixels of its pixels, whose events per sample E
 // predict what integrating the tile exactly costs, about
 // kExactPassesPerEvent * (1 + E) passes' worth (measured: docs/render.md,
-// "--samples auto"). A tile whose exact cost is below the kFirstPasses * 2
-// passes that the first error estimate alone takes is integrated exactly.
+// "--samples auto"). A tile whose exact cost is at most the passes TOL is
+// predicted to take (sqrt(E - 1) / TOL, at least the kFirstPasses * 2 of the
+// first error estimate, at most the cap) is integrated exactly.
 // The others refine by passes as above, with two more rules: a tile stops
 // only when its estimate at the probe pixels is also within TOL of their
 // exact values (a point set whose N and 2N passes agree on a wrong value,
