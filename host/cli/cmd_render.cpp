@@ -9,6 +9,7 @@
 
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
+#include "accumcl/frame_writer.hpp"
 #include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator_kind.hpp"
@@ -17,6 +18,7 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,6 +43,7 @@ struct RenderJob {
   std::string out;       // --out as given
   bool numbered = false;  // --out has a frame-number placeholder
   WriteOptions write;
+  int write_threads = 1;
   distributed::Split split = distributed::Split::Frames;
   std::vector<std::string> notes;  // about the options, printed before the device opens
 
@@ -54,7 +57,10 @@ struct RenderArgs {
   std::string transfer = "linear";
   std::string integrate = "passes";
   std::string rolling = "0";
-  std::string exr_compression = "zip";
+  std::string exr_compression = kDefaultExrCompression;
+  std::string png_level = std::to_string(kDefaultPngLevel);
+  std::string write_threads = "0";
+  bool exr_half = false;
   std::string split = "frames";
   std::string max_samples = std::to_string(kDefaultMaxSamples);
   bool fused = false;
@@ -85,7 +91,30 @@ WriteOptions RenderArgs::resolve_write() const {
   else throw InputError("--transfer " + transfer + ": expected linear or srgb");
   check_exr_compression(exr_compression);
   w.exr_compression = exr_compression;
+  w.png_level = static_cast<int>(parse_integer_option("--png-level", png_level, 0, 9));
+  w.exr_half = exr_half;
   return w;
+}
+
+// --exr-half writes what an 8-bit colour buffer RETURNs, values k/255 that
+// each read back to the same k from a half float; any other frame would be
+// rounded to half's 11 bits, so it is refused.
+// The extension of --out's names, lower-case.
+std::string out_extension(const RenderJob& job) {
+  std::string ext = std::filesystem::path(job.path(job.frames.first)).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+void check_exr_half(const RenderJob& job) {
+  if (out_extension(job) != ".exr")
+    throw InputError("--exr-half: --out " + job.out + " is not an EXR file (half floats are an EXR layout)");
+  if (!integrator_kind_of(job.options).has_passes())
+    throw InputError("--exr-half: --integrate " + integrator_kind_of(job.options).name() +
+                     " computes float frames, which half floats would round; it is for --color unorm8");
+  if (job.options.accum.color != ColorFormat::Unorm8)
+    throw InputError("--exr-half: the colour buffer is fp32, whose frames half floats would round; it is for "
+                     "--color unorm8, whose 8-bit values each read back the same");
 }
 
 void RenderArgs::resolve_output(RenderJob& job) const {
@@ -144,6 +173,11 @@ RenderJob RenderArgs::resolve() const {
   if (verbose && kind.side_images().empty())
     job.notes.push_back("--verbose: only --samples auto has more to write (the passes per tile)");
   job.split = distributed::parse_split(split);
+  if (exr_half) check_exr_half(job);
+  job.write_threads = frame_writer_threads(
+      static_cast<int>(parse_integer_option("--write-threads", write_threads, 0, kMaxFrameWriterThreads)));
+  if (given("--png-level") && out_extension(job) != ".png")
+    job.notes.push_back("--png-level: --out " + out + " is not a PNG file: the level is not used");
   for (const std::string& n : kind.option_notes([&](const std::string& opt) { return given(opt); }, sched.notes))
     job.notes.push_back(n);
   return job;
@@ -151,16 +185,24 @@ RenderJob RenderArgs::resolve() const {
 
 // Where the frames go: the files (and, with --verbose, what the kind writes
 // beside each), --skip-existing's test, and the progress bar.
-FrameSink frame_sink(const RenderArgs& a, const RenderJob& job, const Renderer& renderer,
+// The frames go to `writer`, which encodes and writes them while the next
+// ones render (accumcl/frame_writer.hpp).
+FrameSink frame_sink(const RenderArgs& a, const RenderJob& job, const Renderer& renderer, FrameWriter& writer,
                      std::chrono::steady_clock::time_point t0) {
   FrameSink sink;
   const std::vector<std::string> sides = a.verbose ? renderer.kind().side_images() : std::vector<std::string>{};
-  sink.store = [&job, &renderer, sides](std::int64_t k, Image&& img) {
-    write_image(job.path(k), img, job.write);
+  sink.writer = &writer;
+  sink.store = [&job, &renderer, &writer, sides](std::int64_t k, Image&& img) {
+    std::vector<FrameWriter::File> files;
+    files.push_back({job.path(k), std::move(img), job.write});
+    // What the kind writes beside the frame, taken now: it is the last frame's.
     const std::vector<Image> images = sides.empty() ? std::vector<Image>{} : renderer.integrator().side_images();
+    WriteOptions side = job.write;
+    side.exr_half = false;  // counts, not colours
     for (std::size_t i = 0; i < sides.size() && i < images.size(); ++i)
-      write_image(std::filesystem::path(job.path(k)).replace_extension("." + sides[i] + ".exr").string(),
-                  images[i], job.write);
+      files.push_back({std::filesystem::path(job.path(k)).replace_extension("." + sides[i] + ".exr").string(),
+                       images[i], side});
+    writer.push(std::move(files));
   };
   if (a.skip_existing) {
     const AccumConfig& c = renderer.config();
@@ -187,7 +229,15 @@ FrameSink frame_sink(const RenderArgs& a, const RenderJob& job, const Renderer& 
   return sink;
 }
 
-// The summary: the kind's notes, then one line with its parts.
+// Where the time went: rendering, and writing beside it (its wait is what
+// the rendering waited for the writer).
+std::string time_split(const RenderStats& s, bool one_process) {
+  return printf_text("time: rendering %.2f s, writing %.2f s (beside the rendering; it waited %.2f s for the writer)",
+                     s.render_seconds, s.write_seconds, s.write_wait_seconds) +
+         (one_process ? "" : ", summed over the ranks");
+}
+
+// The summary: the kind's notes, then its line, the time split and the output.
 void print_summary(const RenderArgs& a, const RenderJob& job, const Renderer& renderer, const RenderStats& stats) {
   const SummaryParts parts = renderer.kind().summary(stats, renderer.options(), renderer.config(),
                                                      renderer.spatial_pattern().size());
@@ -203,6 +253,7 @@ void print_summary(const RenderArgs& a, const RenderJob& job, const Renderer& re
             << parts.inside << printf_text(", %zu spatial sample%s per pixel) in %.2f s", spp,
                                            plural(static_cast<std::int64_t>(spp)), stats.seconds)
             << mpi::ranks_text() << ": " << parts.rates << "\n"
+            << time_split(stats, mpi::ranks_text().empty()) << "\n"
             << "output: " << (job.frames.first == job.frames.last ? job.path(job.frames.first) : job.out) << "\n";
 }
 
@@ -223,8 +274,13 @@ int run(const RenderArgs& a) {
       for (const std::string& m : weight_warnings(renderer.config().accum, w)) warn(m);
     }
   }
+  // The writer's queue: as many frames as kFrameWriterBytes holds, beside
+  // the one being rendered.
+  const AccumConfig& c = renderer.config();
+  const std::uint64_t frame_bytes = static_cast<std::uint64_t>(c.width) * c.height * c.channels * sizeof(float);
+  FrameWriter writer(job.write_threads, frame_writer_in_flight(frame_bytes, job.write_threads));
   const auto t0 = std::chrono::steady_clock::now();
-  const FrameSink sink = frame_sink(a, job, renderer, t0);
+  const FrameSink sink = frame_sink(a, job, renderer, writer, t0);
   const RenderStats stats = distributed::render_frames(renderer, job.frames, sink, job.split);
   print_summary(a, job, renderer, stats);
   return 0;
@@ -278,7 +334,16 @@ Subcommand setup(CLI::App& root) {
   app->add_flag("--skip-existing", a->skip_existing,
                 "Leave out the frames whose file is already there and reads back whole (resume an interrupted render)");
   app->add_option("--exr-compression", a->exr_compression,
-                  "Compression of EXR outputs: none rle zips zip piz (all lossless)")
+                  "Compression of EXR outputs: none rle zips zip piz (all lossless; docs/performance.md)")
+      ->capture_default_str();
+  app->add_flag("--exr-half", a->exr_half,
+                "EXR channels as half floats, for --color unorm8: each 8-bit value reads back the same");
+  app->add_option("--png-level", a->png_level, "zlib level of PNG outputs, 0 (none) to 9 (smallest); all lossless")
+      ->type_name("0-9")
+      ->capture_default_str();
+  app->add_option("--write-threads", a->write_threads,
+                  "Threads that encode frames while the next ones render (0: half the hardware's, 1 to 4)")
+      ->type_name("N")
       ->capture_default_str();
   app->add_option("--transfer", a->transfer, "Transfer curve of 8-bit outputs: linear or srgb")
       ->type_name("linear|srgb")

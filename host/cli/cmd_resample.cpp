@@ -9,6 +9,7 @@
 #include "accumcl/device.hpp"
 #include "accumcl/error.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frame_writer.hpp"
 #include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/resample.hpp"
@@ -72,44 +73,14 @@ struct Work {
   std::vector<OutputPlan> plans;
 };
 
-// Writes the output frames on one background thread, so that PNG/EXR encoding
-// overlaps the next frame's decoding and mixing. At most kInFlight frames are
-// waiting or being written; a failed write is rethrown by the first push()
-// after it, or by finish(), and the frames queued behind it are not written
-// (the outputs on disk stay the ones before the failure, in order).
-class FrameWriter {
- public:
-  static constexpr std::size_t kInFlight = 3;
-  FrameWriter(std::string pattern, WriteOptions options)
-      : pattern_(std::move(pattern)), options_(std::move(options)), queue_(1, kInFlight) {}
-  void push(std::int64_t frame, Image&& image) {
-    // Takes the writes that are done (rethrowing a failure at once) and, when
-    // kInFlight are still going, waits for the oldest.
-    const auto t0 = std::chrono::steady_clock::now();
-    while (queue_.full() || queue_.ready()) queue_.next();
-    wait_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    queue_.submit([this, frame, image = std::move(image)] {
-      if (failed_) return;  // one thread: an earlier write failed, this one is dropped
-      try {
-        write_image(frame_path(pattern_, frame), image, options_);
-      } catch (...) {
-        failed_ = true;
-        throw;
-      }
-    });
-  }
-  // Waits for every write; rethrows the first that failed.
-  void finish() { queue_.finish(); }
-  // Time push() waited for the writer (its queue full).
-  double wait_seconds() const { return wait_seconds_; }
-
- private:
-  const std::string pattern_;
-  const WriteOptions options_;
-  std::atomic<bool> failed_{false};
-  double wait_seconds_ = 0;
-  WorkQueue<void> queue_;  // last: destroyed before what its tasks use
-};
+// The output frames are written by a FrameWriter (accumcl/frame_writer.hpp),
+// so that PNG/EXR encoding overlaps the next frame's decoding and mixing: at
+// most kWriteInFlight frames waiting or being written, on the writer threads
+// the hardware gives (frame_writer_threads); a failed write is rethrown by
+// the first push() after it, or by finish(), and the frames queued behind it
+// are not written (the outputs on disk stay the ones before the failure, in
+// order).
+constexpr std::size_t kWriteInFlight = 3;
 
 void check_output_pattern(const std::string& pattern) {
   if (!has_frame_placeholder(pattern))
@@ -143,7 +114,9 @@ Settings resolve(const Options& o) {
   p.allow_missing = o.allow_missing;
   p.shutter_offset = parse_shutter_offset(o.shutter_offset);
   s.accum = with_option("--accum", [&] { return parse_accum_format(o.accum); });
-  s.write.png_compression = static_cast<int>(parse_integer_option("--png-compression", o.png_compression, 0, 9));
+  // 0: OpenImageIO's own level, 6, as before --png-level had a level 0 of its own.
+  const int png = static_cast<int>(parse_integer_option("--png-compression", o.png_compression, 0, 9));
+  s.write.png_level = png == 0 ? 6 : png;
   check_exr_compression(o.exr_compression);
   s.write.exr_compression = o.exr_compression;
   if (!o.threads.empty())
@@ -308,7 +281,7 @@ int run(const Options& o) {
   std::optional<Device> device;
   session.step([&] { device.emplace(opener->get()); });
   const bool tty = show && ::isatty(STDERR_FILENO);
-  FrameWriter writer(o.out, s.write);
+  FrameWriter writer(frame_writer_threads(0), kWriteInFlight);
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -321,7 +294,9 @@ int run(const Options& o) {
   run.files = o.in;
   run.pattern = o.in;
   run.store = [&](std::int64_t frame, Image&& image) {
-    writer.push(frame, std::move(image));
+    std::vector<FrameWriter::File> files;
+    files.push_back({frame_path(o.out, frame), std::move(image), s.write});
+    writer.push(std::move(files));
     session.agree(nullptr);  // one process: nothing to agree on
     ++agreed;
   };

@@ -52,6 +52,9 @@ RenderStats by_frames(Renderer& renderer, const FrameRange& range, const FrameSi
   FrameSink one;
   one.store = sink.store;
   one.skip = sink.skip;
+  // Each frame's write is finished within its round (render_frames waits
+  // for the writer), so that a failed write stops every rank within a frame.
+  one.writer = sink.writer;
   // No per-pass progress: rank 0 reports whole frames, round by round.
   RenderStats mine;
   const std::int64_t rounds = total / ranks + (total % ranks != 0);
@@ -81,17 +84,32 @@ RenderStats by_passes(Renderer& renderer, const FrameRange& range, const FrameSi
     const std::int64_t k = range.first + i;
     std::vector<std::uint8_t> part;
     s.step([&] {
+      const auto r0 = std::chrono::steady_clock::now();
       part = renderer.accumulate_part(k, s.rank(), s.size());
       RenderStats block = renderer.integrator().last_stats();
       block.frames = 0;  // rank 0 counts the frame when it stores it
+      block.render_seconds = since(r0);
       mine.merge(block);
     });
     const std::vector<std::vector<std::uint8_t>> parts = s.gather(part);
     s.step([&] {
       if (!s.root()) return;
-      sink.store(k, renderer.return_parts(parts));
+      const auto r0 = std::chrono::steady_clock::now();
+      Image frame = renderer.return_parts(parts);
+      mine.render_seconds += since(r0);
+      sink.store(k, std::move(frame));
+      // Under MPI the frame's write ends within its step, so that a failed
+      // write stops every rank within a frame; one process overlaps them.
+      if (sink.writer && s.active()) sink.writer->finish();
       ++mine.frames;
     });
+  }
+  s.step([&] {
+    if (sink.writer) sink.writer->finish();
+  });
+  if (sink.writer) {
+    mine.write_seconds = sink.writer->busy_seconds();
+    mine.write_wait_seconds = sink.writer->wait_seconds();
   }
   if (s.root() && sink.progress) sink.progress(total, total);
   return job_stats(s, mine, since(t0));

@@ -271,14 +271,9 @@ void make_writable_directory(const std::string& dir, const std::string& name) {
 
 namespace {
 
-// The encoders write through a FILE* of write_image's own where the format
-// takes an I/O proxy (PNG, EXR): OpenImageIO's PNG writer does not report a
-// failed write (a full disk left a truncated PNG under the final name, and
-// exit status 0), and a stdio buffer's last bytes fail only when flushed.
-// This proxy keeps the first failed write's errno. A JPEG is encoded into
-// memory and then written: libjpeg's error on a failed write ends the
-// process (exit 1, "Output file write error --- out of disk space?", the
-// temporary file left behind), so it must never see one.
+// The encoded bytes are written through a FILE* of write_encoded's own: a
+// stdio buffer's last bytes fail only when flushed, so this proxy keeps the
+// first failed write's errno and close_checked the flush's and the close's.
 class CheckedFile final : public OIIO::Filesystem::IOFile {
  public:
   explicit CheckedFile(FILE* f) : IOFile(f, Write) {}
@@ -309,80 +304,142 @@ int close_checked(FILE* file, const CheckedFile& proxy) {
 
 }  // namespace
 
-void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+namespace {
+
+// What write_image refuses before encoding: an unknown extension, an empty
+// or inconsistent image, a NaN.
+void check_writable(const std::string& path, const Image& image) {
   check_image_extension(path);
-  const std::string ext = lower_extension(path);
-  const bool eight = is_8bit_ext(ext);
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
       image.pixels.size() != static_cast<std::size_t>(image.width) * image.height * image.channels)
     throw IoError(path + ": refusing to write an empty or inconsistent image");
   for (float v : image.pixels)
     if (std::isnan(v)) throw IoError(path + ": refusing to write an image that holds NaN");
+}
 
+// The file's layout: 8-bit for the 8-bit formats, else float (half for an
+// .exr with exr_half), and each encoder's settings.
+OIIO::ImageSpec file_spec(const std::string& ext, const Image& image, const WriteOptions& options) {
+  const bool eight = is_8bit_ext(ext);
+  const bool half = ext == ".exr" && options.exr_half;
+  OIIO::ImageSpec spec(image.width, image.height, image.channels,
+                       eight ? OIIO::TypeDesc::UINT8 : half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  if (ext == ".exr")
+    spec.attribute("compression",
+                   options.exr_compression.empty() ? std::string(kDefaultExrCompression) : options.exr_compression);
+  // The pixels are written as given; PNG would otherwise un-premultiply them.
+  if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (ext == ".png") spec.attribute("png:compressionLevel", std::clamp(options.png_level, 0, 9));
+  return spec;
+}
+
+// Opens `out` on `target` and writes the pixels: quantised to 8 bits (after
+// the transfer curve) for an 8-bit format, else the floats as given. The
+// error, empty when all went well.
+std::string encode_into(OIIO::ImageOutput& out, const std::string& target, const std::string& ext,
+                        const Image& image, const WriteOptions& options) {
+  const OIIO::ImageSpec spec = file_spec(ext, image, options);
+  bool ok = out.open(target, spec);
+  if (ok) {
+    if (is_8bit_ext(ext)) {
+      std::vector<std::uint8_t> q(image.pixels.size());
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        float v = image.pixels[i];
+        // Alpha (4th channel) is never transfer-encoded.
+        const bool alpha = image.channels == 4 && i % 4 == 3;
+        if (options.transfer == Transfer::Srgb && !alpha) v = srgb_encode(std::clamp(v, 0.0f, 1.0f));
+        q[i] = quantize_unorm8(v);
+      }
+      ok = out.write_image(OIIO::TypeDesc::UINT8, q.data());
+    } else {
+      ok = out.write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+    }
+  }
+  std::string err = ok ? "" : one_line(out.geterror());
+  if (!out.close() && ok) err = one_line(out.geterror());
+  return err.empty() && !ok ? "unknown error" : err;
+}
+
+std::unique_ptr<OIIO::ImageOutput> create_output(const std::string& path, const std::string& name) {
+  auto out = OIIO::ImageOutput::create(name);
+  if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
+  return out;
+}
+
+template <class I>
+EncodedImage encode(const std::string& path, I&& image, const WriteOptions& options) {
+  check_writable(path, image);
+  const std::string ext = lower_extension(path);
+  EncodedImage e;
+  e.path = path;
+  e.options = options;
+  auto out = create_output(path, path);
+  // Encoded into memory where the format takes an I/O proxy (PNG, EXR,
+  // JPEG): the bytes are then written by write_encoded, checked write by
+  // write. OpenImageIO's PNG writer does not report a failed write (a full
+  // disk once left a truncated PNG under the final name, and exit status
+  // 0), and libjpeg's error on a failed write ends the process (exit 1,
+  // "Output file write error --- out of disk space?", the temporary file left
+  // behind): neither sees a file.
+  if ((ext == ".png" || ext == ".exr" || ext == ".jpg" || ext == ".jpeg") && out->supports("ioproxy")) {
+    // Room for the raw pixels and a header: one allocation for an
+    // uncompressed file, no copies as the vector grows.
+    e.bytes.reserve(image.pixels.size() * (is_8bit_ext(ext) ? 1 : options.exr_half ? 2 : 4) + 4096);
+    OIIO::Filesystem::IOVecOutput memory(e.bytes);
+    out->set_ioproxy(&memory);
+    // The name only picks the format: the bytes go to `memory`.
+    const std::string err = encode_into(*out, path, ext, image, options);
+    out.reset();  // its destructor may still write into `memory`
+    if (!err.empty()) throw IoError(path + ": write failed (" + err + ")");
+    e.in_memory = true;
+  } else {
+    e.image = std::forward<I>(image);
+  }
+  return e;
+}
+
+}  // namespace
+
+EncodedImage encode_image(const std::string& path, const Image& image, const WriteOptions& options) {
+  return encode(path, image, options);
+}
+
+EncodedImage encode_image(const std::string& path, Image&& image, const WriteOptions& options) {
+  return encode(path, std::move(image), options);
+}
+
+void write_encoded(const EncodedImage& e) {
+  const std::string& path = e.path;
+  // A format encoded here that takes an I/O proxy (TIFF) writes through a
+  // checked FILE* too, as the bytes of one encoded in memory are.
+  bool out_takes_proxy = false;
+  if (!e.in_memory) out_takes_proxy = create_output(path, path)->supports("ioproxy");
   write_file_atomically(path, [&](const std::string& tmp) {
-    // Both outlive `out`, whose destructor may still write.
-    std::unique_ptr<CheckedFile> proxy;
-    std::unique_ptr<OIIO::Filesystem::IOVecOutput> memory;
     FILE* file = nullptr;
-    auto open_file = [&] {
+    if (e.in_memory || out_takes_proxy) {
       file = std::fopen(tmp.c_str(), "wb");
       if (!file) throw IoError(path + ": write failed (cannot create " + tmp + ": " + std::strerror(errno) + ")");
-      proxy = std::make_unique<CheckedFile>(file);
-    };
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw IoError(path + ": no writer for this format (" + one_line(OIIO::geterror()) + ")");
-    if (out->supports("ioproxy")) {
-      if (ext == ".jpg" || ext == ".jpeg") {
-        memory = std::make_unique<OIIO::Filesystem::IOVecOutput>();
-        out->set_ioproxy(memory.get());
-      } else {
-        open_file();
-        out->set_ioproxy(proxy.get());
-      }
     }
-    OIIO::ImageSpec spec(image.width, image.height, image.channels,
-                         eight ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-    if (ext == ".exr")
-      spec.attribute("compression", options.exr_compression.empty() ? "zip" : options.exr_compression);
-    // The pixels are written as given; PNG would otherwise un-premultiply them.
-    if (eight) spec.attribute("oiio:UnassociatedAlpha", 1);
-    if (ext == ".png" && options.png_compression > 0)
-      spec.attribute("png:compressionLevel", std::clamp(options.png_compression, 1, 9));
-    bool ok = out->open(tmp, spec);
-    if (ok) {
-      if (eight) {
-        std::vector<std::uint8_t> q(image.pixels.size());
-        for (std::size_t i = 0; i < q.size(); ++i) {
-          float v = image.pixels[i];
-          // Alpha (4th channel) is never transfer-encoded.
-          const bool alpha = image.channels == 4 && i % 4 == 3;
-          if (options.transfer == Transfer::Srgb && !alpha) v = srgb_encode(std::clamp(v, 0.0f, 1.0f));
-          q[i] = quantize_unorm8(v);
-        }
-        ok = out->write_image(OIIO::TypeDesc::UINT8, q.data());
-      } else {
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-      }
-    }
-    std::string err = ok ? "" : one_line(out->geterror());
-    if (!out->close() && ok) {
-      ok = false;
-      err = one_line(out->geterror());
-    }
-    if (memory && ok) {
-      open_file();
-      const std::vector<unsigned char>& bytes = memory->buffer();
-      proxy->write(bytes.data(), bytes.size());
+    std::optional<CheckedFile> proxy;  // outlives `out`, whose destructor may still write
+    if (file) proxy.emplace(file);
+    std::string err;
+    if (e.in_memory) {
+      proxy->write(e.bytes.data(), e.bytes.size());
+    } else {
+      auto out = create_output(path, tmp);
+      if (proxy) out->set_ioproxy(&*proxy);
+      err = encode_into(*out, tmp, lower_extension(path), e.image, e.options);
     }
     if (file) {
-      const int e = close_checked(file, *proxy);
-      if (ok && e != 0) {
-        ok = false;
-        err = std::strerror(e);
-      }
+      const int ce = close_checked(file, *proxy);
+      if (err.empty() && ce != 0) err = std::strerror(ce);
     }
-    if (!ok) throw IoError(path + ": write failed (" + err + ")");
+    if (!err.empty()) throw IoError(path + ": write failed (" + err + ")");
   });
+}
+
+void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+  write_encoded(encode_image(path, image, options));
 }
 
 namespace {

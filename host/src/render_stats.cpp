@@ -41,6 +41,9 @@ void RenderStats::merge(const RenderStats& o) {
   events += o.events;
   event_samples += o.event_samples;
   max_events = std::max(max_events, o.max_events);
+  render_seconds += o.render_seconds;
+  write_seconds += o.write_seconds;
+  write_wait_seconds += o.write_wait_seconds;
   tiles.merge(o.tiles);
 }
 

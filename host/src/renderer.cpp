@@ -186,6 +186,12 @@ void Renderer::finish() const {
   device_.queue().finish();
 }
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
 RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink) {
   RenderStats stats;
   if (range.last < range.first) return stats;
@@ -203,18 +209,44 @@ RenderStats render_frames(Renderer& renderer, const FrameRange& range, const Fra
       if (set) r.set_pass_progress({});
     }
   } unset{renderer, bool(sink.passes)};
-  for (; i < total; ++i) {
-    if (sink.progress) sink.progress(i, total);
-    const std::int64_t k = range.first + i;
-    if (sink.skip && sink.skip(k)) {
-      ++stats.skipped;
-      continue;
+  FrameWriter* const writer = sink.writer;
+  const double busy0 = writer ? writer->busy_seconds() : 0, wait0 = writer ? writer->wait_seconds() : 0;
+  try {
+    for (; i < total; ++i) {
+      if (sink.progress) sink.progress(i, total);
+      const std::int64_t k = range.first + i;
+      if (sink.skip && sink.skip(k)) {
+        ++stats.skipped;
+        continue;
+      }
+      const auto r0 = std::chrono::steady_clock::now();
+      Image img = renderer.render(k);
+      stats.render_seconds += seconds_since(r0);
+      stats.merge(renderer.integrator().last_stats());
+      const auto s0 = std::chrono::steady_clock::now();
+      sink.store(k, std::move(img));
+      if (!writer) {
+        stats.write_seconds += seconds_since(s0);
+        stats.write_wait_seconds += seconds_since(s0);
+      }
     }
-    Image img = renderer.render(k);
-    stats.merge(renderer.integrator().last_stats());
-    sink.store(k, std::move(img));
+    if (writer) writer->finish();
+  } catch (...) {
+    // The frames rendered before the failure are still written; the failure
+    // is what the caller sees.
+    if (writer) {
+      try {
+        writer->finish();
+      } catch (...) {
+      }
+    }
+    throw;
   }
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (writer) {
+    stats.write_seconds = writer->busy_seconds() - busy0;
+    stats.write_wait_seconds = writer->wait_seconds() - wait0;
+  }
+  stats.seconds = seconds_since(t0);
   if (sink.progress) sink.progress(total, total);
   return stats;
 }

@@ -31,15 +31,23 @@ struct Image {
 
 enum class Transfer { Linear, Srgb };
 
+// The defaults of the encoders, chosen by measurement (docs/performance.md,
+// "Writing frames"): lossless both, the cheapest that keeps files small.
+inline constexpr const char* kDefaultExrCompression = "zip";
+inline constexpr int kDefaultPngLevel = 2;
+
 struct WriteOptions {
   Transfer transfer = Transfer::Linear;  // applied before 8/16-bit quantisation only
-  // zlib level 1 (fastest) to 9 (smallest) for PNG; 0 keeps OpenImageIO's
-  // default (6, adaptive filters: about 6x slower than 1 at 1024^2, files
-  // about 20% smaller). Lossless either way.
-  int png_compression = 0;
+  // zlib level of PNG files, 0 (stored, no compression) to 9 (smallest),
+  // with OpenImageIO's adaptive row filters; lossless at every level.
+  int png_level = kDefaultPngLevel;
   // OpenEXR compression of .exr files ("none", "rle", "zips", "zip", "piz",
-  // any OpenImageIO accepts); empty keeps "zip".
+  // any OpenImageIO accepts); empty keeps kDefaultExrCompression.
   std::string exr_compression;
+  // .exr channels as half floats (11 significant bits) instead of float:
+  // for frames of 8-bit values k/255 (a --color unorm8 render), each of which
+  // reads back to the same k (quantize_unorm8); other values are rounded.
+  bool exr_half = false;
 };
 
 // Throws InputError("--exr-compression: unknown compression ...") unless
@@ -72,6 +80,24 @@ ImageSpec read_image_into(const std::string& path,
 // is left under `path`. Throws IoError on failure, InputError for an unknown
 // extension.
 void write_image(const std::string& path, const Image& image, const WriteOptions& options = {});
+
+// write_image in two steps, for writers that encode on other threads
+// (accumcl/frame_writer.hpp): encode_image checks the image and encodes it
+// into memory, and may run on several threads at once; write_encoded writes
+// the bytes under their path as write_image does (a temporary name, then
+// renamed). A format OpenImageIO cannot encode into memory (TIFF, PNM) keeps
+// the image, and write_encoded encodes it into the temporary file.
+// write_image(p, i, o) is write_encoded(encode_image(p, i, o)).
+struct EncodedImage {
+  std::string path;
+  std::vector<unsigned char> bytes;  // the file, when encoded in memory
+  Image image;                       // else the image, to encode at write time
+  WriteOptions options;
+  bool in_memory = false;
+};
+EncodedImage encode_image(const std::string& path, const Image& image, const WriteOptions& options = {});
+EncodedImage encode_image(const std::string& path, Image&& image, const WriteOptions& options = {});
+void write_encoded(const EncodedImage& encoded);
 
 // True when `path` holds an image that reads back whole, width x height with
 // `channels` channels: what --skip-existing (render, resample) takes for a

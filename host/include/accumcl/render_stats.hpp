@@ -40,6 +40,13 @@ struct RenderStats {
   // Wall time, set by whoever timed the work (merge() leaves it alone: parts
   // may have run one after another or side by side).
   double seconds = 0;
+  // Where the time went: rendering (Renderer::render, summed over frames),
+  // writing the files (encoding and writing, summed over frames: beside the
+  // rendering where a FrameWriter overlaps them, several frames at once with
+  // several writer threads), and how long the rendering waited for the
+  // writer (its queue full, the last frames). merge() adds each up (over
+  // frames, and over the ranks of an MPI job).
+  double render_seconds = 0, write_seconds = 0, write_wait_seconds = 0;
   // Exact integration: segments summed over the spatial samples integrated,
   // those samples, and the most segments of one sample.
   double events = 0, event_samples = 0;

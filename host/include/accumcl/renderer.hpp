@@ -18,6 +18,7 @@
 #include "accumcl/adaptive.hpp"
 #include "accumcl/device.hpp"
 #include "accumcl/filter.hpp"
+#include "accumcl/frame_writer.hpp"
 #include "accumcl/frames.hpp"
 #include "accumcl/image_io.hpp"
 #include "accumcl/integrator.hpp"
@@ -111,7 +112,12 @@ class Renderer {
 // Where render_frames sends its frames.
 struct FrameSink {
   // Receives frame k (in order, on the calling thread); may throw to stop.
+  // A sink that writes in the background pushes the frame to `writer`.
   std::function<void(std::int64_t, Image&&)> store;
+  // The writer store() pushes to, if any (accumcl/frame_writer.hpp):
+  // render_frames waits for it before it returns, also when a frame fails
+  // (the frames rendered before are written), and reports its times.
+  FrameWriter* writer = nullptr;
   // Called before each frame and at the end with (done, total); may be empty.
   std::function<void(std::int64_t, std::int64_t)> progress;
   // True for a frame not to render (already on disk: --skip-existing); may be empty.
@@ -123,6 +129,9 @@ struct FrameSink {
 
 // Renders frames range.first..range.last in order into `sink`: the frame loop
 // of `accumcl render`, for any driver (the command, a study, MPI ranks).
+// The stats' times: seconds the whole loop, render_seconds in
+// Renderer::render, write_seconds and write_wait_seconds the writer's (the
+// time in store() for a sink without one).
 RenderStats render_frames(Renderer& renderer, const FrameRange& range, const FrameSink& sink);
 
 }  // namespace accumcl
