@@ -78,6 +78,8 @@ TEST(CountCli, EveryCountOptionAndVariableRefusesTheSameInputs) {
       {"--channels", "accum clear:0 --channels "},
       {"--threads", resample + "--threads "},
       {"--png-compression", resample + "--png-compression "},
+      {"--png-level", render + "--png-level "},
+      {"--write-threads", render + "--write-threads "},
       {"--samples", "filters --filter box --csv --samples "},
       {"--samples", study + "--samples "},
       {"--seeds", study + "--seeds "},

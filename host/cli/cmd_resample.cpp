@@ -44,7 +44,7 @@ struct Options {
   std::string shutter_offset = "0";
   std::string threads;  // empty: from the hardware
   std::string png_compression = "2";
-  std::string exr_compression = "zip";
+  std::string exr_compression = kDefaultExrCompression;
   bool allow_missing = false;
   bool skip_existing = false;
   bool quiet = false;

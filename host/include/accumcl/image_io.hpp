@@ -33,7 +33,7 @@ enum class Transfer { Linear, Srgb };
 
 // The defaults of the encoders, chosen by measurement (docs/performance.md,
 // "Writing frames"): lossless both, the cheapest that keeps files small.
-inline constexpr const char* kDefaultExrCompression = "zip";
+inline constexpr const char* kDefaultExrCompression = "piz";
 inline constexpr int kDefaultPngLevel = 2;
 
 struct WriteOptions {
