@@ -15,7 +15,7 @@
 #    --exr-compression none and to the PNG default, and the bytes of the
 #    frames. BASELINE_CLI=/path/to/accumcl adds that binary's default EXR
 #    and PNG outputs (an older build) to the rounds; SKIP_ENCODE=1 leaves
-#    part 1 out.
+#    part 1 out; ONLY="default|none|png default" runs only those commands.
 # The load average is printed at the start and the end.
 set -eu
 build=${1:-build}
@@ -85,18 +85,28 @@ run() {  # name binary ext options...
 # One warm-up run (PoCL's kernel cache, the page cache), then the rounds.
 run warm-up "$cli" exr
 : >"$times"
+# Round r starts at the (r+1)-th command, so that no command is always the
+# one after the warm-up or after the same neighbour. ONLY="name|name"
+# keeps those commands (a quicker run for the targets: ONLY="default|none|png default").
+if [ -n "${ONLY:-}" ]; then
+  configs=$(echo "$configs" | awk -F'|' -v only="$ONLY" 'BEGIN { n = split(only, k, "|"); for (i = 1; i <= n; i++) keep[k[i]] = 1 } keep[$1]')
+fi
+count=$(echo "$configs" | wc -l)
 r=0
 while [ $r -lt "$rounds" ]; do
-  echo "$configs" | while IFS='|' read -r name bin opts; do
-    # shellcheck disable=SC2086
-    run "$name" "$bin" $opts
-  done
+  shift_by=$((r % count))
+  { echo "$configs" | tail -n +$((shift_by + 1)); [ $shift_by -gt 0 ] && echo "$configs" | head -n $shift_by; } |
+    while IFS='|' read -r name bin opts; do
+      # shellcheck disable=SC2086
+      run "$name" "$bin" $opts
+    done
   r=$((r + 1))
 done
 echo
 echo "## End to end: $frames frames of examples/sprite_1080p.json at 32 passes into $dir, $rounds rounds"
 echo
-python3 - "$times" <<'EOF'
+echo "$configs" | cut -d'|' -f1 >"$dir/order.txt"
+python3 - "$times" "$dir/order.txt" <<'EOF'
 import sys, statistics
 rows = {}
 order = []
@@ -106,6 +116,7 @@ for line in open(sys.argv[1]):
         rows[name] = []
         order.append(name)
     rows[name].append((float(wall), int(size)))
+order = [l.strip() for l in open(sys.argv[2]) if l.strip() in rows]
 med = {n: statistics.median(w for w, _ in rows[n]) for n in order}
 print("| output | wall s (min) | wall s (median) | / none | / png default | MB of frames |")
 print("| --- | --- | --- | --- | --- | --- |")
