@@ -125,7 +125,7 @@ struct ResampleJob {
 ResampleJob resample_job(const std::string& in, const std::string& out, const py::dict& options) {
   std::string in_rate, out_rate, filter, edges = "renormalize", normalize = "sum", accum = "fp32", in_frames,
                                          out_frames, shutter_offset = "0", threads, png_compression = "2",
-                                         exr_compression = "zip";
+                                         exr_compression = kDefaultExrCompression;
   bool allow_missing = false;
   CLI::App app;
   app.add_option("--in-rate", in_rate);
@@ -159,7 +159,9 @@ ResampleJob resample_job(const std::string& in, const std::string& out, const py
   p.allow_missing = allow_missing;
   p.shutter_offset = cli::parse_shutter_offset(shutter_offset);
   j.accum = with_option("--accum", [&] { return parse_accum_format(accum); });
-  j.write.png_compression = static_cast<int>(parse_integer_option("--png-compression", png_compression, 0, 9));
+  // As the command: 0 is OpenImageIO's own level, 6.
+  const int png = static_cast<int>(parse_integer_option("--png-compression", png_compression, 0, 9));
+  j.write.png_level = png == 0 ? 6 : png;
   check_exr_compression(exr_compression);
   j.write.exr_compression = exr_compression;
   if (!threads.empty())
