@@ -42,6 +42,8 @@ find_package(TinyGLTF REQUIRED)
 find_package(tinyobjloader REQUIRED)
 # libspng: resample's PNG decoder (its hot path); OpenImageIO reads everything else.
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+# OpenEXR's own API (Debian libopenexr-dev): resample's EXR decoder.
+pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 if(ACCUMCL_MPI)
   # Only the C API is used (from C++): no C++ bindings.
   set(MPI_CXX_SKIP_MPICXX ON)
@@ -110,7 +112,7 @@ target_compile_definitions(accumcl PUBLIC
 target_link_libraries(accumcl
   PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
   PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB TinyGLTF::TinyGLTF
-          tinyobjloader::tinyobjloader PkgConfig::SPNG)
+          tinyobjloader::tinyobjloader PkgConfig::SPNG PkgConfig::OPENEXR)
 
 # --- the command ------------------------------------------------------------
 file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/*.cpp)

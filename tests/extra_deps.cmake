@@ -23,3 +23,9 @@ endfunction()
 if(TARGET test_mesa)
   accumcl_use_osmesa(test_mesa)
 endif()
+
+# test_image_decode writes its EXR corpus (half and float, tiled, every
+# compression) through OpenEXR's own API.
+if(TARGET test_image_decode)
+  target_link_libraries(test_image_decode PRIVATE PkgConfig::OPENEXR)
+endif()

@@ -1,6 +1,7 @@
 #include "accumcl/image_io.hpp"
 
 #include "accumcl/error.hpp"
+#include "image_decode.hpp"
 #include "accumcl/output_file.hpp"
 
 #include <zlib.h>
@@ -72,22 +73,21 @@ bool is_8bit_ext(const std::string& ext) {
 // wrong, or empty; empty too for a file that is not a PNG (by its
 // signature), whatever its name. A file written wrong with valid CRCs (bad
 // compressed data from a broken encoder) is still libpng's to find.
-std::string png_damage(const std::string& path, bool pixels) {
-  std::ifstream in(path, std::ios::binary);
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (!in || ec) return "";  // OpenImageIO says what is wrong
+// The check over bytes that `read(at, n, dst)` gives (false past the end or
+// on a read error), of a file of `size` bytes: the file on disk, or a whole
+// file read into memory (read_image_into's PNG path, which checks and then
+// decodes the same bytes).
+template <class Read>
+std::string png_damage_of(std::uintmax_t size, Read&& read, bool pixels) {
   static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   unsigned char signature[8];
-  if (!in.read(reinterpret_cast<char*>(signature), 8) || !std::equal(signature, signature + 8, kSignature))
-    return "";
+  if (!read(0, 8, signature) || !std::equal(signature, signature + 8, kSignature)) return "";
   std::uintmax_t at = 8;
   std::string last = "the signature";
   std::vector<unsigned char> data;
   while (at + 8 <= size) {
     unsigned char head[8];
-    in.seekg(static_cast<std::streamoff>(at));
-    if (!in.read(reinterpret_cast<char*>(head), 8)) return "";
+    if (!read(at, 8, head)) return "";
     const std::uintmax_t length = (std::uintmax_t(head[0]) << 24) | (std::uintmax_t(head[1]) << 16) |
                                   (std::uintmax_t(head[2]) << 8) | std::uintmax_t(head[3]);
     std::string type;
@@ -98,7 +98,7 @@ std::string png_damage(const std::string& path, bool pixels) {
     if (!pixels && type == "IDAT") return "";
     if (std::isupper(head[4])) {
       data.resize(static_cast<std::size_t>(length) + 4);
-      if (!in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(data.size()))) return "";
+      if (!read(at + 8, data.size(), data.data())) return "";
       uLong crc = crc32(0L, head + 4, 4);
       crc = crc32_z(crc, data.data(), static_cast<z_size_t>(length));
       const unsigned char* c = data.data() + length;
@@ -113,6 +113,32 @@ std::string png_damage(const std::string& path, bool pixels) {
   }
   return "truncated PNG: the file ends after " + last + " at byte " + std::to_string(size) +
          ", before its IEND chunk";
+}
+
+std::string png_damage(const std::string& path, bool pixels) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!in || ec) return "";  // OpenImageIO says what is wrong
+  return png_damage_of(
+      size,
+      [&](std::uintmax_t at, std::size_t n, unsigned char* dst) {
+        in.seekg(static_cast<std::streamoff>(at));
+        return static_cast<bool>(in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(n)));
+      },
+      pixels);
+}
+
+// The same check over a whole file in memory.
+std::string png_damage(const std::vector<unsigned char>& file, bool pixels) {
+  return png_damage_of(
+      file.size(),
+      [&](std::uintmax_t at, std::size_t n, unsigned char* dst) {
+        if (at > file.size() || n > file.size() - at) return false;
+        std::memcpy(dst, file.data() + at, n);
+        return true;
+      },
+      pixels);
 }
 
 // For the readers below, before OpenImageIO opens the file: refuses a
@@ -139,6 +165,9 @@ float srgb_encode(float x) {
 ImageSpec read_image_spec(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path + ": no such file");
   check_not_damaged(path, false);
+  // A PNG's header through libspng: what OpenImageIO reports, without its
+  // open (resample reads every input frame's header before it starts).
+  if (const std::optional<ImageSpec> png = detail::png_spec(path)) return *png;
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path + ": cannot read image (" + one_line(OIIO::geterror()) + ")");
   const OIIO::ImageSpec& s = in->spec();
@@ -192,16 +221,64 @@ bool image_complete(const std::string& path, int width, int height, int channels
   }
 }
 
+namespace {
+
+// The file's first bytes (up to 8), and the whole file where it is a PNG by
+// its signature (into `whole`): false where it cannot be read (OpenImageIO
+// then says why).
+bool read_head(const std::string& path, unsigned char (&head)[8], std::size_t& got, std::vector<unsigned char>& whole) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) return false;
+  got = std::fread(head, 1, 8, f.get());
+  whole.clear();
+  if (!detail::is_png_signature(head, got)) return true;
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec || size < 8) return false;
+  whole.resize(static_cast<std::size_t>(size));
+  std::memcpy(whole.data(), head, 8);
+  const std::size_t rest = std::fread(whole.data() + 8, 1, whole.size() - 8, f.get());
+  whole.resize(8 + rest);  // a file that shrank meanwhile reads as truncated
+  return true;
+}
+
+}  // namespace
+
+void set_exr_decode_threads(int threads) {
+  threads = std::max(threads, 0);
+  // OpenImageIO sets OpenEXR's pool to its own "exr_threads" whenever it
+  // opens an EXR file (-1 there is none, 0 one per hardware thread): both agree.
+  OIIO::attribute("exr_threads", threads == 0 ? -1 : threads);
+  detail::set_exr_threads(threads);
+}
+
 ImageSpec read_image_into(const std::string& path,
-                          const std::function<void*(const ImageSpec&, std::size_t)>& dest) {
+                          const std::function<void*(const ImageSpec&, std::size_t)>& dest, ImageDecoder via) {
   // EXR through OpenEXR's core C library (OpenEXR >= 3.1; OpenImageIO calls it
   // experimental and leaves it off by default): the same pixels, bit for bit,
   // on every EXR layout checked (float/half, 1-4 channels, scanline/tiled,
   // zip/piz/rle), for about 25% less CPU per 1024^2 float frame
   // (docs/performance.md, "Resample"). A process-wide setting, made once.
+  // (Used where decode_exr leaves a file to OpenImageIO.)
   static std::once_flag core_once;
   std::call_once(core_once, [] { OIIO::attribute("openexr:core", 1); });
   if (!fs::exists(path)) throw InputError(path + ": no such file");
+  if (via == ImageDecoder::Fastest) {
+    // PNG through libspng, EXR through OpenEXR (image_decode.hpp), each the
+    // pixels OpenImageIO gives; what they leave goes on to OpenImageIO.
+    thread_local std::vector<unsigned char> whole;
+    unsigned char head[8];
+    std::size_t got = 0;
+    if (read_head(path, head, got, whole)) {
+      if (!whole.empty()) {
+        if (const std::string why = png_damage(whole, true); !why.empty())
+          throw InputError(path + ": cannot read pixels (" + why + ")");
+        if (const auto s = detail::decode_png(path, whole.data(), whole.size(), dest)) return *s;
+      } else if (got >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01) {
+        if (const auto s = detail::decode_exr(path, dest)) return *s;
+      }
+    }
+  }
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // as read_image
   check_not_damaged(path, true);

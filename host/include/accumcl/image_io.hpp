@@ -62,8 +62,19 @@ ImageSpec read_image_spec(const std::string& path);
 // bytes, interleaved): 8-bit unsigned files as their stored values k (bits 8,
 // is_float false: to be read as k/255, as read_image converts them), every
 // other file as the floats read_image gives. Returns the spec it passed.
+// Fastest: PNG files through libspng, EXR files through OpenEXR's own API,
+// the same pixels as OpenImageIO's read bit for bit, everything else (and
+// what those two leave: other EXR channel layouts, a file they refuse)
+// through OpenImageIO, which may then call dest a second time.
+// OpenImageIO: every file through OpenImageIO (for comparisons).
+enum class ImageDecoder { Fastest, OpenImageIO };
 ImageSpec read_image_into(const std::string& path,
-                          const std::function<void*(const ImageSpec&, std::size_t)>& dest);
+                          const std::function<void*(const ImageSpec&, std::size_t)>& dest,
+                          ImageDecoder via = ImageDecoder::Fastest);
+// The threads of OpenEXR's pool for EXR reads (0: each file decoded in the
+// calling thread only), for OpenImageIO's reads too. Process-wide; without a
+// call, OpenImageIO's default (one per hardware thread).
+void set_exr_decode_threads(int threads);
 
 // Writes by extension: .exr and .tif/.tiff as float32 (negative values and
 // full precision kept), .png/.ppm/.pgm/.jpg as 8-bit. 8-bit outputs clamp to [0,1] and
