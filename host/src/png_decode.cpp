@@ -38,9 +38,11 @@ struct FileClose {
 
 // A decoder context: CRC errors refused in critical chunks (image_io.cpp
 // found those already, with its own message), ancillary chunks with a bad
-// CRC dropped, as libpng does.
-Ctx new_context() {
-  Ctx ctx(spng_ctx_new(0));
+// CRC dropped, as libpng does. `checked`: the file's chunk CRCs were checked
+// (every IDAT byte is as written), so the zlib stream's Adler-32 of the
+// decompressed bytes, a tenth of the decoding time, is not computed again.
+Ctx new_context(bool checked) {
+  Ctx ctx(spng_ctx_new(checked ? SPNG_CTX_IGNORE_ADLER32 : 0));
   if (ctx) spng_set_crc_action(ctx.get(), SPNG_CRC_ERROR, SPNG_CRC_DISCARD);
   return ctx;
 }
@@ -112,7 +114,7 @@ bool is_png_signature(const unsigned char* data, std::size_t size) {
 std::optional<ImageSpec> png_spec(const std::string& path) {
   std::unique_ptr<FILE, FileClose> f(std::fopen(path.c_str(), "rb"));
   if (!f) return std::nullopt;
-  Ctx ctx = new_context();
+  Ctx ctx = new_context(false);
   if (!ctx || spng_set_png_file(ctx.get(), f.get()) != 0) return std::nullopt;
   Layout l;
   if (!layout_of(ctx.get(), l)) return std::nullopt;
@@ -121,7 +123,7 @@ std::optional<ImageSpec> png_spec(const std::string& path) {
 
 std::optional<ImageSpec> decode_png(const std::string&, const unsigned char* data, std::size_t size,
                                     const Destination& dest) {
-  Ctx ctx = new_context();
+  Ctx ctx = new_context(true);
   if (!ctx || spng_set_png_buffer(ctx.get(), data, size) != 0) return std::nullopt;
   Layout l;
   if (!layout_of(ctx.get(), l)) return std::nullopt;

@@ -16,3 +16,13 @@ if(TARGET bench_resample)
   target_compile_definitions(bench_resample PRIVATE
     ACCUMCL_OIIO_FLOOR_PATH="$<TARGET_FILE:bench_resample_oiio_floor>")
 endif()
+
+# bench_resample's decode table: the decoders alone, in a program linked
+# against libspng and OpenEXR only (resample_decode_bare.cpp).
+if(TARGET bench_resample)
+  add_executable(bench_resample_decode_bare ${CMAKE_CURRENT_SOURCE_DIR}/resample_decode_bare.cpp)
+  target_link_libraries(bench_resample_decode_bare PRIVATE PkgConfig::SPNG PkgConfig::OPENEXR)
+  add_dependencies(bench_resample bench_resample_decode_bare)
+  target_compile_definitions(bench_resample PRIVATE
+    ACCUMCL_DECODE_BARE_PATH="$<TARGET_FILE:bench_resample_decode_bare>")
+endif()
