@@ -253,12 +253,26 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
 
 // Opens the device on a thread of its own, so that loading the OpenCL
 // platform (PoCL and LLVM) and creating the context overlap reading the
-// input frames' headers; where no thread can be started, opens it at get().
+// input frames' headers and decoding the first frames; where no thread can
+// be started, opens it at get(). The same thread then builds the
+// accumulation program for `accum` (from the program cache, as AccumBuffer
+// would at the first frame: Device keeps it), also while frames decode; a
+// build that fails is left for AccumBuffer to report.
 class DeviceOpener {
  public:
-  explicit DeviceOpener(int index) : index_(index) {
+  DeviceOpener(int index, AccumFormat accum) : index_(index) {
     try {
-      future_ = std::async(std::launch::async, [index] { return Device::open(index); });
+      future_ = std::async(std::launch::async, [index, accum] {
+        Device device = Device::open(index);
+        AccumConfig config;
+        config.accum = accum;
+        config.color = ColorFormat::Fp32;  // as resample's AccumBuffers
+        try {
+          device.program({"accum_ops.cl", "accum.cl"}, accum_build_options(config));
+        } catch (...) {
+        }
+        return device;
+      });
     } catch (const std::system_error&) {
     }
   }
@@ -293,7 +307,7 @@ int run(const Options& o) {
   std::optional<DeviceOpener> opener;
   session.step([&] {
     s = resolve(o);
-    opener.emplace(o.device);
+    opener.emplace(o.device, s.accum);
     w = plan(o, s, session);
   });
   w.skipped = session.sum(w.skipped);
@@ -305,8 +319,12 @@ int run(const Options& o) {
     if (show) std::cout << "every output frame is already present (--skip-existing): nothing to do\n";
     return 0;
   }
+  // The device is taken once the first frames are decoding (resample_sequence).
   std::optional<Device> device;
-  session.step([&] { device.emplace(opener->get()); });
+  const auto get_device = [&]() -> const Device& {
+    if (!device) device.emplace(opener->get());
+    return *device;
+  };
   const bool tty = show && ::isatty(STDERR_FILENO);
   FrameWriter writer(o.out, s.write);
   const auto start = std::chrono::steady_clock::now();
@@ -331,7 +349,7 @@ int run(const Options& o) {
   session.step([&] {
     if (w.plans.empty()) return;
     try {
-      stats = resample_sequence(*device, w.plans, run);
+      stats = resample_sequence(get_device, w.plans, run);
     } catch (...) {
       // The frames finished before the failure are still written; the
       // failure is what the command reports.

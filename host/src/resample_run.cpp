@@ -3,6 +3,7 @@
 #include "accumcl/resample_run.hpp"
 
 #include "accumcl/error.hpp"
+#include "accumcl/image_io.hpp"
 #include "accumcl/work_queue.hpp"
 
 #include <algorithm>
@@ -249,13 +250,18 @@ class Decoder {
         load_(frame_loader(run, blocks_)),
         queue_(threads, 2 * static_cast<std::size_t>(threads)) {}
 
-  // The next frame, waiting for it; queues the ones behind it first.
-  // `held`: the decoded frames the mixer holds, counted in the peak.
-  Decoded next(ResampleStats& stats, std::size_t held) {
+  // Queues frames until the ring is full (or every frame is queued).
+  void fill() {
     while (submitted_ < frames_.size() && !queue_.full()) {
       const std::int64_t j = frames_[submitted_++];
       queue_.submit([this, j] { return load_(j); });
     }
+  }
+
+  // The next frame, waiting for it; queues the ones behind it first.
+  // `held`: the decoded frames the mixer holds, counted in the peak.
+  Decoded next(ResampleStats& stats, std::size_t held) {
+    fill();
     const Clock::time_point t0 = Clock::now();
     Decoded d = queue_.next();
     stats.wait_seconds += seconds_since(t0);
@@ -473,13 +479,25 @@ void hand_on(Mixer& mixer, const std::vector<OutputPlan>& plans, const ResampleR
 
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
                                 const ResampleRun& run) {
+  return resample_sequence([&device]() -> const Device& { return device; }, plans, run);
+}
+
+ResampleStats resample_sequence(const std::function<const Device&()>& get_device,
+                                const std::vector<OutputPlan>& plans, const ResampleRun& run) {
   const Clock::time_point start = Clock::now();
   ResampleStats stats;
   if (plans.empty()) return stats;
   if (run.files.empty() && !run.load) throw InputError("resample: no input frames (files or load)");
 
   const InputOrder inputs = order_inputs(plans);
-  Decoder decoder(run, inputs.frames, resample_decode_threads(run.decode_threads));
+  const int threads = resample_decode_threads(run.decode_threads);
+  // EXR frames decode one per worker thread; OpenEXR's own pool (used for
+  // the layouts decoded through Imf::InputFile) gets the hardware threads
+  // the workers leave, none on a machine with no more cores than workers.
+  set_exr_decode_threads(std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - threads));
+  Decoder decoder(run, inputs.frames, threads);
+  decoder.fill();  // the first frames decode while the device opens
+  const Device& device = get_device();
   QueueDrain drain{device};  // destroyed before the decoder: no kernel reads a block it frees
   Mixer mixer(device, run.accum, inputs, run.pattern.empty() ? run.files : run.pattern);
   for (std::size_t n = 0; n < inputs.frames.size(); ++n) {

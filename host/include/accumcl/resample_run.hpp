@@ -84,5 +84,12 @@ struct ResampleRun {
 // the one being taken included, and up to B - 1 gathered by the mixer.
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
                                 const ResampleRun& run);
+// The same, with the device not yet at hand: the first input frames start
+// decoding (the decoder's ring, 2 * T frames) before device() is called, so
+// that their decoding overlaps opening the device (issue 30: a short job
+// waited for PoCL before it read a frame). device() is called once, on the
+// calling thread; what it throws ends the run.
+ResampleStats resample_sequence(const std::function<const Device&()>& device, const std::vector<OutputPlan>& plans,
+                                const ResampleRun& run);
 
 }  // namespace accumcl
