@@ -252,9 +252,14 @@ void print_summary(const Options& o, const Settings& s, const Work& w, const Res
 }
 
 // Opens the device on a thread of its own, so that loading the OpenCL
-// platform (PoCL and LLVM) and creating the context overlap reading the
-// input frames' headers and decoding the first frames; where no thread can
-// be started, opens it at get(). The same thread then builds the
+// platform (PoCL and LLVM) and creating the context overlap decoding the
+// first frames; where no thread can be started, opens it at get(). The
+// thread starts at once but begins only at go() (or get()): PoCL's dlopen
+// holds the dynamic loader's TLS lock for its whole length, and every
+// pthread_create of the process waits for that lock, so the run's own
+// threads (the writer, the decoding workers) are created first (issue 30:
+// under strace on a loaded machine the decoding threads were created 0.4 s
+// late, after PoCL had loaded). The same thread then builds the
 // accumulation program for `accum` (from the program cache, as AccumBuffer
 // would at the first frame: Device keeps it), also while frames decode; a
 // build that fails is left for AccumBuffer to report.
@@ -262,7 +267,9 @@ class DeviceOpener {
  public:
   DeviceOpener(int index, AccumFormat accum) : index_(index) {
     try {
-      future_ = std::async(std::launch::async, [index, accum] {
+      std::shared_future<void> go = go_.get_future().share();
+      future_ = std::async(std::launch::async, [index, accum, go] {
+        go.wait();
         Device device = Device::open(index);
         AccumConfig config;
         config.accum = accum;
@@ -276,11 +283,26 @@ class DeviceOpener {
     } catch (const std::system_error&) {
     }
   }
-  Device get() { return future_.valid() ? future_.get() : Device::open(index_); }
+  DeviceOpener(const DeviceOpener&) = delete;
+  DeviceOpener& operator=(const DeviceOpener&) = delete;
+  // Lets the thread begin, and waits for it there (future_'s destructor).
+  ~DeviceOpener() { go(); }
+  void go() {
+    if (!gone_) {
+      gone_ = true;
+      go_.set_value();
+    }
+  }
+  Device get() {
+    go();
+    return future_.valid() ? future_.get() : Device::open(index_);
+  }
 
  private:
   int index_;
-  std::future<Device> future_;  // its destructor waits for the thread
+  bool gone_ = false;
+  std::promise<void> go_;
+  std::future<Device> future_;  // last: its destructor waits for the thread, after go()
 };
 
 // The job's statistics on every rank (one process: its own): the counts
@@ -334,6 +356,7 @@ int run(const Options& o) {
   const std::int64_t largest_block = session.max(static_cast<std::int64_t>(w.plans.size()));
   std::int64_t agreed = 0;
   ResampleRun run;
+  run.started = [&] { opener->go(); };
   run.accum = s.accum;
   run.decode_threads = s.threads;
   run.files = o.in;

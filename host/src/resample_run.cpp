@@ -497,6 +497,7 @@ ResampleStats resample_sequence(const std::function<const Device&()>& get_device
   set_exr_decode_threads(std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - threads));
   Decoder decoder(run, inputs.frames, threads);
   decoder.fill();  // the first frames decode while the device opens
+  if (run.started) run.started();
   const Device& device = get_device();
   QueueDrain drain{device};  // destroyed before the decoder: no kernel reads a block it frees
   Mixer mixer(device, run.accum, inputs, run.pattern.empty() ? run.files : run.pattern);

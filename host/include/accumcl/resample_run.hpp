@@ -71,6 +71,13 @@ struct ResampleRun {
   std::function<void(std::int64_t, Image&&)> store;
   // Called after each output with (done, total).
   std::function<void(std::int64_t, std::int64_t)> progress;
+  // Called once the decoding threads exist and the first frames are queued,
+  // before the device is asked for (resample_sequence with a device getter):
+  // where the device opens on another thread, the time to begin. Loading
+  // PoCL (dlopen of LLVM) holds the dynamic loader's TLS lock, which
+  // pthread_create takes: threads created while it loads waited for it
+  // (0.4 s under load: issue 30).
+  std::function<void()> started;
 };
 
 // Runs the plans in order on the device: each output frame is CLEAR 0, then
