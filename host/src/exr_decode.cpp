@@ -1,12 +1,12 @@
-// EXR frames through OpenEXR's own C++ API (image_decode.hpp): the half or
-// float channels read by Imf::InputFile straight into the interleaved floats
-// the mixer takes (OpenEXR converts half to float exactly, in its decoding
-// threads), with OpenEXR's thread pool sized by the caller. OpenImageIO's
-// read of the same file gives the same floats (its half-to-float conversion
-// is exact too; tests/test_image_decode.cpp compares both readers on float
-// and half, RGB, RGBA and one-channel, scanline and tiled files of every
-// lossless compression); what it spends beyond this reader is its own layer
-// (docs/performance.md, "Resample: the decoders").
+// EXR frames for resample (image_decode.hpp), the floats OpenImageIO's read
+// gives: ZIP, ZIPS and uncompressed scanline files decoded here (below:
+// 5.9 ms of CPU per rendered 1024^2 float frame against OpenImageIO's 22.2
+// and Imf::InputFile's 30.6, docs/performance.md, "Resample"); tiled files
+// and RLE, PIZ and PXR24 through OpenEXR's C++ API, the half or float
+// channels read by Imf::InputFile straight into the interleaved floats the
+// mixer takes (half to float exactly), its thread pool sized by the caller.
+// tests/test_image_decode.cpp compares both readers on float and half, RGB,
+// RGBA and one-channel, scanline and tiled files of every compression.
 #include "image_decode.hpp"
 
 #include <ImfChannelList.h>

@@ -1,5 +1,6 @@
 // The fast decoders behind read_image_into (image_io.cpp): PNG through
-// libspng (png_decode.cpp), EXR through OpenEXR's own API (exr_decode.cpp).
+// libdeflate or libspng (png_decode.cpp), EXR through OpenEXR's core library
+// and libdeflate or its C++ API (exr_decode.cpp).
 // Each gives the pixels OpenImageIO's read gives, bit for bit
 // (tests/test_image_decode.cpp), and leaves to OpenImageIO what it does not take.
 #pragma once
@@ -34,7 +35,8 @@ std::optional<ImageSpec> decode_png(const std::string& path, const unsigned char
 
 // Decodes the EXR file `path` into dest's memory as floats, when its layout
 // is one this reader takes (one part, scanline or tiled, no subsampling,
-// channels R,G,B[,A] or Y or Y,A or A, each half or float: OpenImageIO's order);
+// channels R,G,B[,A] or a single one, each half or float, compression none,
+// RLE, ZIPS, ZIP, PIZ or PXR24: OpenImageIO's order);
 // nullopt, before dest is called, for any other (OpenImageIO reads those).
 // Throws InputError "PATH: cannot read pixels (...)" for a damaged file.
 std::optional<ImageSpec> decode_exr(const std::string& path, const Destination& dest);

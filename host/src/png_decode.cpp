@@ -1,6 +1,8 @@
-// PNG frames through libspng (image_decode.hpp): the pixels OpenImageIO's
-// libpng-based reader gives, in its layout, for about half its time per frame
-// (docs/performance.md, "Resample: the decoders").
+// PNG frames for resample (image_decode.hpp): the pixels OpenImageIO's
+// libpng-based reader gives, in its layout. The common layout (8-bit, not
+// interlaced, no tRNS) is decoded here with libdeflate (below), every other
+// one through libspng: 3.8 ms of CPU per rendered 1024^2 RGB frame against
+// OpenImageIO's 10.0 and bare libspng's 8.8 (docs/performance.md, "Resample").
 //
 // OpenImageIO 2.4's PNG reader (with oiio:UnassociatedAlpha, as the readers
 // here ask) expands a palette to RGB, a grey sample of 1, 2 or 4 bits to 8
