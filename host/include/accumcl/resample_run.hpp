@@ -71,6 +71,13 @@ struct ResampleRun {
   std::function<void(std::int64_t, Image&&)> store;
   // Called after each output with (done, total).
   std::function<void(std::int64_t, std::int64_t)> progress;
+  // Called once the decoding threads exist and the first frames are queued,
+  // before the device is asked for (resample_sequence with a device getter):
+  // where the device opens on another thread, the time to begin. Loading
+  // PoCL (dlopen of LLVM) holds the dynamic loader's TLS lock, which
+  // pthread_create takes: threads created while it loads waited for it
+  // (0.4 s under load: issue 30).
+  std::function<void()> started;
 };
 
 // Runs the plans in order on the device: each output frame is CLEAR 0, then
@@ -83,6 +90,13 @@ struct ResampleRun {
 // resample_batch_frames of the frame size): 2 * T in flight in the decoder,
 // the one being taken included, and up to B - 1 gathered by the mixer.
 ResampleStats resample_sequence(const Device& device, const std::vector<OutputPlan>& plans,
+                                const ResampleRun& run);
+// The same, with the device not yet at hand: the first input frames start
+// decoding (the decoder's ring, 2 * T frames) before device() is called, so
+// that their decoding overlaps opening the device (issue 30: a short job
+// waited for PoCL before it read a frame). device() is called once, on the
+// calling thread; what it throws ends the run.
+ResampleStats resample_sequence(const std::function<const Device&()>& device, const std::vector<OutputPlan>& plans,
                                 const ResampleRun& run);
 
 }  // namespace accumcl
