@@ -47,8 +47,6 @@ find_package(tinyobjloader REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 # OpenEXR's own API (Debian libopenexr-dev): resample's EXR decoder.
 pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
-# libdeflate (Debian libdeflate-dev): the zlib decompression of EXR's ZIP chunks.
-pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 if(ACCUMCL_MPI)
   # Only the C API is used (from C++): no C++ bindings.
   set(MPI_CXX_SKIP_MPICXX ON)
@@ -117,7 +115,7 @@ target_compile_definitions(accumcl PUBLIC
 target_link_libraries(accumcl
   PUBLIC OpenCL::Headers OpenCL::HeadersCpp OpenCL::OpenCL Threads::Threads
   PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json ZLIB::ZLIB TinyGLTF::TinyGLTF
-          tinyobjloader::tinyobjloader PkgConfig::SPNG PkgConfig::OPENEXR PkgConfig::DEFLATE)
+          tinyobjloader::tinyobjloader PkgConfig::SPNG PkgConfig::OPENEXR)
 
 # --- the command ------------------------------------------------------------
 file(GLOB ACCUMCL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/*.cpp)

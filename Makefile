@@ -10,7 +10,7 @@ DEPS = cmake g++ make pkg-config \
        libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev librandom123-dev \
        zlib1g-dev libboost-dev libosmesa6-dev ffmpeg python3 python3-numpy python3-matplotlib \
        clang-14 libfuzzer-14-dev libopenmpi-dev openmpi-bin \
-       libtinygltf-dev libtinyobjloader-dev libspng-dev libopenexr-dev libdeflate-dev pybind11-dev python3-dev python3-venv python3-pytest
+       libtinygltf-dev libtinyobjloader-dev libspng-dev libopenexr-dev pybind11-dev python3-dev python3-venv python3-pytest
 
 # `make fuzz`: every libFuzzer target of tests/fuzz/ for FUZZ_SECONDS each,
 # built with clang-14 in build-fuzz/ (docs/sanitizers.md); FUZZ_TARGETS picks

@@ -327,7 +327,7 @@ TEST(ImageDecode, WrittenFrameEqualsOpenImageIO) {
   for (float& v : img.pixels) v = static_cast<float>(lcg(seed) % 256) / 255.0f;
   for (int level : {0, 1, 9}) {
     WriteOptions o;
-    o.png_compression = level;
+    o.png_level = level;
     const std::string path = dir + "/f" + std::to_string(level) + ".png";
     write_image(path, img, o);
     const Read fast = read_via(path, ImageDecoder::Fastest), oiio = read_via(path, ImageDecoder::OpenImageIO);

@@ -1,8 +1,7 @@
 // PNG frames for resample (image_decode.hpp): the pixels OpenImageIO's
-// libpng-based reader gives, in its layout. The common layout (8-bit, not
-// interlaced, no tRNS) is decoded here with libdeflate (below), every other
-// one through libspng: 3.8 ms of CPU per rendered 1024^2 RGB frame against
-// OpenImageIO's 10.0 and bare libspng's 8.8 (docs/performance.md, "Resample").
+// libpng-based reader gives, in its layout, decoded by libspng: 8.8 ms of
+// CPU per rendered 1024^2 RGB frame against OpenImageIO's 10.0
+// (docs/performance.md, "Resample").
 //
 // OpenImageIO 2.4's PNG reader (with oiio:UnassociatedAlpha, as the readers
 // here ask) expands a palette to RGB, a grey sample of 1, 2 or 4 bits to 8
@@ -17,12 +16,7 @@
 
 #include "accumcl/error.hpp"
 
-#include <libdeflate.h>
 #include <spng.h>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include <cstdint>
 #include <cstdio>
@@ -112,141 +106,6 @@ unsigned char* scratch_bytes(std::size_t n) {
   return scratch.data();
 }
 
-// --- the common case decoded here --------------------------------------------
-//
-// 8-bit grey, grey+alpha, RGB or RGBA without tRNS, not interlaced (what
-// accumcl, OpenImageIO and ffmpeg write): the IDAT data inflated in one call
-// by libdeflate (about twice zlib's speed; its Adler-32 is checked, unlike
-// libspng's path above, which leaves it to the chunk CRCs), and the rows
-// unfiltered here, the Paeth filter (every other row of a rendered frame) in
-// SSE2 for 3- and 4-byte pixels: Debian's libspng is built without its SIMD
-// filters, and its scalar Paeth was about 40% of its decoding time. The
-// unfiltering follows the PNG specification (ISO/IEC 15948, 9.2-9.4).
-
-struct DecompressorFree {
-  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
-};
-
-inline unsigned paeth_scalar(unsigned a, unsigned b, unsigned c) {
-  const int p = static_cast<int>(a + b) - static_cast<int>(c);
-  const int pa = std::abs(p - static_cast<int>(a)), pb = std::abs(p - static_cast<int>(b)),
-            pc = std::abs(p - static_cast<int>(c));
-  return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
-}
-
-#if defined(__SSE2__)
-// One row of Paeth for `bpp` 3 or 4, pixel after pixel in 16-bit lanes.
-template <int bpp>
-void paeth_row_sse2(const unsigned char* raw, const unsigned char* prev, unsigned char* dst, std::size_t pixels) {
-  const __m128i zero = _mm_setzero_si128();
-  __m128i a = zero, c = zero;  // left, up-left (none at the row's start)
-  for (std::size_t x = 0; x < pixels; ++x) {
-    // Four bytes at once where the row goes on (the fourth is the next
-    // pixel's, unused, and overwritten by it), else the last pixel's three.
-    const bool inside = bpp == 4 || x + 1 < pixels;
-    std::uint32_t up = 0, in = 0;
-    if (inside) {
-      std::memcpy(&up, prev + x * bpp, 4);
-      std::memcpy(&in, raw + x * bpp, 4);
-    } else {
-      std::memcpy(&up, prev + x * bpp, bpp);
-      std::memcpy(&in, raw + x * bpp, bpp);
-    }
-    const __m128i b = _mm_unpacklo_epi8(_mm_cvtsi32_si128(static_cast<int>(up)), zero);
-    const __m128i bc = _mm_sub_epi16(b, c), ac = _mm_sub_epi16(a, c), abc = _mm_add_epi16(bc, ac);
-    const __m128i pa = _mm_max_epi16(bc, _mm_sub_epi16(zero, bc));  // |p - a| = |b - c|
-    const __m128i pb = _mm_max_epi16(ac, _mm_sub_epi16(zero, ac));  // |p - b| = |a - c|
-    const __m128i pc = _mm_max_epi16(abc, _mm_sub_epi16(zero, abc));
-    const __m128i least = _mm_min_epi16(pc, _mm_min_epi16(pa, pb));
-    const __m128i take_a = _mm_cmpeq_epi16(pa, least);
-    const __m128i take_b = _mm_andnot_si128(take_a, _mm_cmpeq_epi16(pb, least));
-    const __m128i take_c = _mm_andnot_si128(_mm_or_si128(take_a, take_b), _mm_set1_epi16(-1));
-    const __m128i pred = _mm_or_si128(_mm_or_si128(_mm_and_si128(take_a, a), _mm_and_si128(take_b, b)),
-                                      _mm_and_si128(take_c, c));
-    const __m128i out = _mm_add_epi8(_mm_packus_epi16(pred, zero), _mm_cvtsi32_si128(static_cast<int>(in)));
-    const std::uint32_t o = static_cast<std::uint32_t>(_mm_cvtsi128_si32(out));
-    std::memcpy(dst + x * bpp, &o, inside ? 4 : bpp);
-    a = _mm_unpacklo_epi8(out, zero);
-    c = b;
-  }
-}
-#endif
-
-// Unfilters one row of `n` bytes (`bpp` bytes a pixel) into dst; prev is the
-// row above, unfiltered (zeros above the first). False for an unknown filter.
-bool unfilter_row(int filter, const unsigned char* raw, const unsigned char* prev, unsigned char* dst, std::size_t n,
-                  std::size_t bpp) {
-  switch (filter) {
-    case 0: std::memcpy(dst, raw, n); return true;
-    case 1:
-      for (std::size_t i = 0; i < n; ++i)
-        dst[i] = static_cast<unsigned char>(raw[i] + (i >= bpp ? dst[i - bpp] : 0));
-      return true;
-    case 2:
-      for (std::size_t i = 0; i < n; ++i) dst[i] = static_cast<unsigned char>(raw[i] + prev[i]);
-      return true;
-    case 3:
-      for (std::size_t i = 0; i < n; ++i)
-        dst[i] = static_cast<unsigned char>(raw[i] + ((i >= bpp ? dst[i - bpp] : 0u) + prev[i]) / 2);
-      return true;
-    case 4:
-#if defined(__SSE2__)
-      if (bpp == 3) {
-        paeth_row_sse2<3>(raw, prev, dst, n / 3);
-        return true;
-      }
-      if (bpp == 4) {
-        paeth_row_sse2<4>(raw, prev, dst, n / 4);
-        return true;
-      }
-#endif
-      for (std::size_t i = 0; i < n; ++i)
-        dst[i] = static_cast<unsigned char>(
-            raw[i] + paeth_scalar(i >= bpp ? dst[i - bpp] : 0u, prev[i], i >= bpp ? prev[i - bpp] : 0u));
-      return true;
-    default: return false;
-  }
-}
-
-thread_local std::vector<unsigned char> idat_bytes, filtered, zero_row;
-
-// The pixels of an 8-bit, non-interlaced PNG without tRNS into dst (w * h * c
-// bytes); false where anything is amiss (libspng then decodes it, and says
-// what is wrong).
-bool decode_plain8(const unsigned char* data, std::size_t size, const Layout& l, unsigned char* dst) {
-  const std::size_t w = l.ihdr.width, h = l.ihdr.height, c = static_cast<std::size_t>(l.channels);
-  const std::size_t row = w * c;
-  // The IDAT chunks' data, in order (image_io.cpp checked the chunk structure).
-  idat_bytes.clear();
-  for (std::size_t at = 8; at + 12 <= size;) {
-    const std::size_t length = (std::size_t(data[at]) << 24) | (std::size_t(data[at + 1]) << 16) |
-                               (std::size_t(data[at + 2]) << 8) | std::size_t(data[at + 3]);
-    if (length > size - at - 12) return false;
-    if (std::memcmp(data + at + 4, "IDAT", 4) == 0) idat_bytes.insert(idat_bytes.end(), data + at + 8, data + at + 8 + length);
-    if (std::memcmp(data + at + 4, "IEND", 4) == 0) break;
-    at += 12 + length;
-  }
-  if (idat_bytes.empty()) return false;
-  thread_local std::unique_ptr<libdeflate_decompressor, DecompressorFree> inflater(libdeflate_alloc_decompressor());
-  if (!inflater) return false;
-  const std::size_t need = h * (row + 1);
-  filtered.resize(need);
-  std::size_t got = 0;
-  if (libdeflate_zlib_decompress(inflater.get(), idat_bytes.data(), idat_bytes.size(), filtered.data(), need, &got) !=
-          LIBDEFLATE_SUCCESS ||
-      got != need)
-    return false;
-  if (zero_row.size() < row) zero_row.assign(row, 0);
-  const unsigned char* prev = zero_row.data();
-  for (std::size_t y = 0; y < h; ++y) {
-    const unsigned char* in = filtered.data() + y * (row + 1);
-    unsigned char* out = dst + y * row;
-    if (!unfilter_row(in[0], in + 1, prev, out, row, c)) return false;
-    prev = out;
-  }
-  return true;
-}
-
 }  // namespace
 
 bool is_png_signature(const unsigned char* data, std::size_t size) {
@@ -304,9 +163,6 @@ std::optional<ImageSpec> decode_png(const std::string&, const unsigned char* dat
       return out;
     }
     if (!l.has_trns) {
-      if (l.ihdr.bit_depth == 8 && l.ihdr.interlace_method == 0 && l.ihdr.filter_method == 0 &&
-          l.ihdr.compression_method == 0 && decode_plain8(data, size, l, dst))
-        return out;
       if (!decode_as(s, dst, n, SPNG_FMT_PNG, 0)) return std::nullopt;
       return out;
     }
