@@ -23,3 +23,14 @@ endfunction()
 if(TARGET test_mesa)
   accumcl_use_osmesa(test_mesa)
 endif()
+
+# 3D scenes against Mesa: tests/mesa_world.cpp draws an accumcl::World with
+# OSMesa's llvmpipe and glAccum (a library of its own, for test_mesa_3d and
+# the benchmark bench_mesa_3d); without OSMesa it says so and the suite skips.
+if(TARGET test_mesa_3d)
+  add_library(accumcl_mesa_world STATIC ${CMAKE_CURRENT_SOURCE_DIR}/mesa_world.cpp)
+  target_include_directories(accumcl_mesa_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(accumcl_mesa_world PUBLIC accumcl::accumcl)
+  accumcl_use_osmesa(accumcl_mesa_world)
+  target_link_libraries(test_mesa_3d PRIVATE accumcl_mesa_world)
+endif()
