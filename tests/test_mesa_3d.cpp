@@ -120,22 +120,32 @@ World flat_world(const std::vector<FlatTri>& tris, int w, int h) {
   return world;
 }
 
-// Random triangles with vertices on the 1/64 px grid, some past the frame's
-// edges, at distinct depths, in distinct colours; and axis-aligned ones with
-// edges through sample points (pixel centres).
-std::vector<FlatTri> grid_triangles(std::mt19937& rng, int w, int h, int n) {
-  std::uniform_int_distribution<int> gx(-8 * 64, (w + 8) * 64), gy(-8 * 64, (h + 8) * 64);
+// Random triangles with vertices on the 1/64 px grid inside the frame
+// (`margin` px past its edges: llvmpipe clips what crosses them, and the
+// clipped polygon's new vertices snap off the grid), at distinct depths, in
+// distinct colours; and axis-aligned ones with edges through sample points
+// (pixel centres).
+std::vector<FlatTri> grid_triangles(std::mt19937& rng, int w, int h, int n, int margin = 0) {
+  std::uniform_int_distribution<int> gx(-margin * 64, (w + margin) * 64), gy(-margin * 64, (h + margin) * 64);
   std::uniform_int_distribution<int> byte(1, 255);
   std::vector<FlatTri> tris;
   for (int i = 0; i < n; ++i) {
     FlatTri t{};
     if (i % 4 == 3) {
       // Right triangle, legs on pixel-centre lines: samples exactly on edges.
-      const double x0 = std::uniform_int_distribution<int>(0, w - 8)(rng) + 0.5;
-      const double y0 = std::uniform_int_distribution<int>(0, h - 8)(rng) + 0.5;
-      const double a = std::uniform_int_distribution<int>(2, 20)(rng), b = std::uniform_int_distribution<int>(2, 20)(rng);
+      const double x0 = std::uniform_int_distribution<int>(0, w - 1)(rng) + 0.5;
+      const double y0 = std::uniform_int_distribution<int>(0, h - 1)(rng) + 0.5;
       const int turn = static_cast<int>(rng() % 4);
       const double sx = (turn & 1) ? -1 : 1, sy = (turn & 2) ? -1 : 1;
+      // Legs of 2 to 20 px that stay inside the frame.
+      const int amax = static_cast<int>(std::floor(sx > 0 ? w - x0 : x0));
+      const int bmax = static_cast<int>(std::floor(sy > 0 ? h - y0 : y0));
+      if (amax < 2 || bmax < 2) {
+        --i;
+        continue;
+      }
+      const double a = std::uniform_int_distribution<int>(2, std::min(20, amax))(rng);
+      const double b = std::uniform_int_distribution<int>(2, std::min(20, bmax))(rng);
       t.p = {{{x0, y0}, {x0 + sx * a, y0}, {x0, y0 + sy * b}}};
     } else {
       for (auto& p : t.p) p = {gx(rng) / 64.0, gy(rng) / 64.0};
