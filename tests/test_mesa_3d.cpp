@@ -121,25 +121,25 @@ World flat_world(const std::vector<FlatTri>& tris, int w, int h) {
 }
 
 // Random triangles with vertices on the 1/64 px grid inside the frame
-// (`margin` px past its edges: llvmpipe clips what crosses them, and the
+// (`inset` px from its edges: llvmpipe clips what crosses them, and the
 // clipped polygon's new vertices snap off the grid), at distinct depths, in
 // distinct colours; and axis-aligned ones with edges through sample points
 // (pixel centres).
-std::vector<FlatTri> grid_triangles(std::mt19937& rng, int w, int h, int n, int margin = 0) {
-  std::uniform_int_distribution<int> gx(-margin * 64, (w + margin) * 64), gy(-margin * 64, (h + margin) * 64);
+std::vector<FlatTri> grid_triangles(std::mt19937& rng, int w, int h, int n, int inset = 0) {
+  std::uniform_int_distribution<int> gx(inset * 64, (w - inset) * 64), gy(inset * 64, (h - inset) * 64);
   std::uniform_int_distribution<int> byte(1, 255);
   std::vector<FlatTri> tris;
   for (int i = 0; i < n; ++i) {
     FlatTri t{};
     if (i % 4 == 3) {
       // Right triangle, legs on pixel-centre lines: samples exactly on edges.
-      const double x0 = std::uniform_int_distribution<int>(0, w - 1)(rng) + 0.5;
-      const double y0 = std::uniform_int_distribution<int>(0, h - 1)(rng) + 0.5;
+      const double x0 = std::uniform_int_distribution<int>(inset, w - 1 - inset)(rng) + 0.5;
+      const double y0 = std::uniform_int_distribution<int>(inset, h - 1 - inset)(rng) + 0.5;
       const int turn = static_cast<int>(rng() % 4);
       const double sx = (turn & 1) ? -1 : 1, sy = (turn & 2) ? -1 : 1;
       // Legs of 2 to 20 px that stay inside the frame.
-      const int amax = static_cast<int>(std::floor(sx > 0 ? w - x0 : x0));
-      const int bmax = static_cast<int>(std::floor(sy > 0 ? h - y0 : y0));
+      const int amax = static_cast<int>(std::floor(sx > 0 ? w - inset - x0 : x0 - inset));
+      const int bmax = static_cast<int>(std::floor(sy > 0 ? h - inset - y0 : y0 - inset));
       if (amax < 2 || bmax < 2) {
         --i;
         continue;
@@ -353,7 +353,7 @@ TEST(MesaVsAccumcl, ExactCaseIsBitIdentical) {
   REQUIRE_MESA();
   const int w = 64, h = 64;
   std::mt19937 rng(77);
-  World world = flat_world(grid_triangles(rng, w, h, 20), w, h);
+  World world = flat_world(grid_triangles(rng, w, h, 20, /*inset=*/1), w, h);  // the moving ones stay inside
   world.meshes[3].motion.velocity = {2, 0, 0};
   world.meshes[7].motion.velocity = {0, -2, 0};
   const Scene scene = scene_of(world, w, h, {0.2f, 0.4f, 0.6f});
