@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 
@@ -26,12 +28,6 @@ Image MesaFrame::to_image(int channels) const {
       for (int c = 0; c < channels; ++c) im.at(x, y, c) = static_cast<float>(at(x, y, c)) / 255.0f;
   return im;
 }
-
-namespace {
-double g_last_seconds = 0;
-}
-
-double mesa_last_render_seconds() { return g_last_seconds; }
 
 #if ACCUMCL_HAVE_OSMESA
 
@@ -243,22 +239,29 @@ void set_material(const Material& m) {
   glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, static_cast<GLfloat>(m.shininess));
 }
 
-// One GL texture per accumcl Texture, texels x 255 rounded into RGBA8, row 0
-// first (t = 0), GL_LINEAR without mipmaps, the texture's wraps.
-class Textures {
+// What a session keeps between passes and frames, as a program of the era
+// did: one GL texture per accumcl Texture (texels x 255 rounded into RGBA8,
+// row 0 first: t = 0; GL_LINEAR without mipmaps, the texture's wraps), and
+// one display list per primitive's geometry (glNewList(GL_COMPILE) of its
+// glBegin(GL_TRIANGLES) ... glEnd, compiled on first use).
+class Cache {
  public:
-  ~Textures() {
-    for (auto& [tex, name] : names_) glDeleteTextures(1, &name);
+  Cache() = default;
+  Cache(const Cache&) = delete;
+  Cache& operator=(const Cache&) = delete;
+  ~Cache() {
+    for (auto& [tex, name] : textures_) glDeleteTextures(1, &name);
+    for (auto& [key, list] : lists_) glDeleteLists(list.name, 1);
   }
   void bind(const Texture& tex) {
-    auto it = names_.find(&tex);
-    if (it == names_.end()) {
+    auto it = textures_.find(&tex);
+    if (it == textures_.end()) {
       GLuint name = 0;
       glGenTextures(1, &name);
       glBindTexture(GL_TEXTURE_2D, name);
       std::vector<std::uint8_t> bytes(tex.texels.size() * 4);
       for (std::size_t i = 0; i < tex.texels.size(); ++i)
-        for (int c = 0; c < 4; ++c) {
+        for (std::size_t c = 0; c < 4; ++c) {
           const float v = std::fmin(1.0f, std::fmax(0.0f, tex.texels[i][c]));
           bytes[i * 4 + c] = static_cast<std::uint8_t>(std::lround(v * 255.0f));
         }
@@ -269,13 +272,74 @@ class Textures {
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, tex.wrap_s == Wrap::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, tex.wrap_t == Wrap::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE);
       check_gl("glTexImage2D");
-      it = names_.emplace(&tex, name).first;
+      // Held alive, so that its address names it.
+      it = textures_.emplace(&tex, name).first;
     }
     glBindTexture(GL_TEXTURE_2D, it->second);
   }
+  // Calls the display list of `prim`'s geometry, compiling it first.
+  void draw(const Primitive& prim, bool count) {
+    const Key key{prim.data.get(), prim.color, prim.lit, count};
+    auto it = lists_.find(key);
+    if (it == lists_.end()) {
+      const GLuint name = glGenLists(1);
+      glNewList(name, GL_COMPILE);
+      emit(prim, count);
+      glEndList();
+      check_gl("glNewList");
+      // The entry holds the data alive, so that its address names it.
+      it = lists_.emplace(key, List{name, prim.data}).first;
+    }
+    glCallList(it->second.name);
+  }
 
  private:
-  std::map<const Texture*, GLuint> names_;
+  struct Key {
+    const MeshData* data;
+    std::array<float, 4> color;
+    bool lit, count;
+    bool operator<(const Key& o) const {
+      return std::tie(data, color, lit, count) < std::tie(o.data, o.color, o.lit, o.count);
+    }
+  };
+  struct List {
+    GLuint name;
+    std::shared_ptr<const MeshData> data;
+  };
+  std::map<const Texture*, GLuint> textures_;
+  std::map<Key, List> lists_;
+
+  // glNormal / glColor / glTexCoord / glVertex per vertex, in file order.
+  static void emit(const Primitive& prim, bool count) {
+    const MeshData& d = *prim.data;
+    const bool normals = d.normals.size() == d.positions.size();
+    const bool colors = d.colors.size() == d.positions.size();
+    const bool uvs = d.uvs.size() == d.positions.size();
+    glBegin(GL_TRIANGLES);
+    for (const auto& tri : d.triangles) {
+      if (!normals && prim.lit && !count) {
+        // No normals in the file: the face's, as the triangle winds (CCW front).
+        const auto& a = d.positions[tri[0]];
+        const auto& b = d.positions[tri[1]];
+        const auto& c = d.positions[tri[2]];
+        const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+        const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+        glNormal3d(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]);
+      }
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::uint32_t i = tri[k];
+        if (normals) glNormal3f(d.normals[i][0], d.normals[i][1], d.normals[i][2]);
+        std::array<float, 4> c = prim.color;
+        if (colors)
+          for (std::size_t j = 0; j < 4; ++j) c[j] *= d.colors[i][j];
+        if (count) c = {1.0f / 255.0f, 1.0f / 255.0f, 1.0f / 255.0f, 1.0f / 255.0f};
+        glColor4f(c[0], c[1], c[2], c[3]);
+        if (uvs) glTexCoord2f(d.uvs[i][0], d.uvs[i][1]);
+        glVertex3f(d.positions[i][0], d.positions[i][1], d.positions[i][2]);
+      }
+    }
+    glEnd();
+  }
 };
 
 // Object to world of a glTF node at `seconds`: the parents' local matrices
@@ -308,7 +372,7 @@ void multiply_node(const std::vector<GltfNode>& nodes, int node, double seconds)
 bool g_count = false;  // mesa_coverage_count: every vertex in 1/255, no lighting or textures
 
 // Draws one mesh under the current (view) modelview at time t.
-void draw_mesh(const World& world, const MeshObject& mesh, double t, Textures& textures) {
+void draw_mesh(const World& world, const MeshObject& mesh, double t, Cache& textures) {
   glFrontFace(mesh.front_face == FrontFace::Ccw ? GL_CCW : GL_CW);
   if (mesh.cull == FaceCull::None) {
     glDisable(GL_CULL_FACE);
@@ -320,7 +384,6 @@ void draw_mesh(const World& world, const MeshObject& mesh, double t, Textures& t
   for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
     const Primitive& prim = mesh.primitives[p];
     if (!prim.data) continue;
-    const MeshData& d = *prim.data;
     glPushMatrix();
     // model = T(translation + motion) * R(axis, turn at t) * R(rotation) * S(scale) [* node]
     const Vec3 off = mesh.motion.offset_at(t);
@@ -348,33 +411,7 @@ void draw_mesh(const World& world, const MeshObject& mesh, double t, Textures& t
     } else {
       glDisable(GL_TEXTURE_2D);
     }
-    const bool normals = d.normals.size() == d.positions.size();
-    const bool colors = d.colors.size() == d.positions.size();
-    const bool uvs = d.uvs.size() == d.positions.size();
-    glBegin(GL_TRIANGLES);
-    for (const auto& tri : d.triangles) {
-      if (!normals && prim.lit) {
-        // No normals in the file: the face's, as the triangle winds (CCW front).
-        const auto& a = d.positions[tri[0]];
-        const auto& b = d.positions[tri[1]];
-        const auto& c = d.positions[tri[2]];
-        const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-        const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-        glNormal3d(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]);
-      }
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t i = tri[static_cast<std::size_t>(k)];
-        if (normals) glNormal3f(d.normals[i][0], d.normals[i][1], d.normals[i][2]);
-        std::array<float, 4> c = prim.color;
-        if (colors)
-          for (int j = 0; j < 4; ++j) c[static_cast<std::size_t>(j)] *= d.colors[i][static_cast<std::size_t>(j)];
-        if (g_count) c = {1.0f / 255.0f, 1.0f / 255.0f, 1.0f / 255.0f, 1.0f / 255.0f};
-        glColor4f(c[0], c[1], c[2], c[3]);
-        if (uvs) glTexCoord2f(d.uvs[i][0], d.uvs[i][1]);
-        glVertex3f(d.positions[i][0], d.positions[i][1], d.positions[i][2]);
-      }
-    }
-    glEnd();
+    textures.draw(prim, g_count);
     glPopMatrix();
   }
 }
@@ -394,7 +431,7 @@ void setup(int width, int height, const std::array<float, 3>& background) {
   check_gl("setup");
 }
 
-void draw_pass(const World& world, int width, int height, const MesaPass& pass, Textures& textures) {
+void draw_pass(const World& world, int width, int height, const MesaPass& pass, Cache& textures) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   load_projection(world.camera, width, height, pass);  // leaves the modelview: lens translation
   multiply_view(world.camera, pass.t);
@@ -426,48 +463,76 @@ bool mesa_available(std::string* why) {
   }
 }
 
-MesaFrame mesa_render(const World& world, int width, int height, const std::array<float, 3>& background,
-                      const std::vector<MesaPass>& passes) {
-  Context ctx(width, height);
-  Textures textures;
-  setup(width, height, background);
+struct MesaSession::Impl {
+  Impl(int w, int h) : width(w), height(h), ctx(w, h) {}
+  int width, height;
+  Context ctx;
+  Cache cache;  // destroyed before the context
+  double seconds = 0;
+};
+
+MesaSession::MesaSession(int width, int height) : impl_(std::make_unique<Impl>(width, height)) {}
+MesaSession::~MesaSession() = default;
+
+MesaFrame MesaSession::render(const World& world, const std::array<float, 3>& background,
+                              const std::vector<MesaPass>& passes) {
+  Impl& s = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
+  setup(s.width, s.height, background);
   for (const MesaPass& pass : passes) {
-    draw_pass(world, width, height, pass, textures);
+    ::accumcl::testing::draw_pass(world, s.width, s.height, pass, s.cache);
     glAccum(GL_ACCUM, static_cast<GLfloat>(pass.weight));
   }
   glAccum(GL_RETURN, 1.0f);
-  glFinish();
-  g_last_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   check_gl("glAccum");
-  return ctx.read();
+  MesaFrame f = s.ctx.read();
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return f;
 }
 
-MesaFrame mesa_draw_pass(const World& world, int width, int height, const std::array<float, 3>& background,
-                         const MesaPass& pass) {
-  Context ctx(width, height);
-  Textures textures;
-  setup(width, height, background);
-  draw_pass(world, width, height, pass, textures);
-  return ctx.read();
+MesaFrame MesaSession::draw_pass(const World& world, const std::array<float, 3>& background, const MesaPass& pass) {
+  Impl& s = *impl_;
+  setup(s.width, s.height, background);
+  ::accumcl::testing::draw_pass(world, s.width, s.height, pass, s.cache);
+  return s.ctx.read();
 }
 
-MesaFrame mesa_coverage_count(const World& world, int width, int height, const MesaPass& pass) {
-  Context ctx(width, height);
-  Textures textures;
-  setup(width, height, {0, 0, 0});
+MesaFrame MesaSession::coverage_count(const World& world, const MesaPass& pass) {
+  Impl& s = *impl_;
+  setup(s.width, s.height, {0, 0, 0});
   glDisable(GL_DEPTH_TEST);
   glEnable(GL_BLEND);
   glBlendFunc(GL_ONE, GL_ONE);
   g_count = true;
   try {
-    draw_pass(world, width, height, pass, textures);
+    ::accumcl::testing::draw_pass(world, s.width, s.height, pass, s.cache);
   } catch (...) {
     g_count = false;
+    glDisable(GL_BLEND);
     throw;
   }
   g_count = false;
-  return ctx.read();
+  glDisable(GL_BLEND);
+  return s.ctx.read();
+}
+
+double MesaSession::last_render_seconds() const { return impl_->seconds; }
+
+MesaFrame mesa_render(const World& world, int width, int height, const std::array<float, 3>& background,
+                      const std::vector<MesaPass>& passes) {
+  MesaSession s(width, height);
+  return s.render(world, background, passes);
+}
+
+MesaFrame mesa_draw_pass(const World& world, int width, int height, const std::array<float, 3>& background,
+                         const MesaPass& pass) {
+  MesaSession s(width, height);
+  return s.draw_pass(world, background, pass);
+}
+
+MesaFrame mesa_coverage_count(const World& world, int width, int height, const MesaPass& pass) {
+  MesaSession s(width, height);
+  return s.coverage_count(world, pass);
 }
 
 #else  // !ACCUMCL_HAVE_OSMESA
@@ -477,14 +542,20 @@ bool mesa_available(std::string* why) {
   return false;
 }
 
+struct MesaSession::Impl {};
+MesaSession::MesaSession(int, int) { throw std::runtime_error("built without OSMesa"); }
+MesaSession::~MesaSession() = default;
+MesaFrame MesaSession::render(const World&, const std::array<float, 3>&, const std::vector<MesaPass>&) { return {}; }
+MesaFrame MesaSession::draw_pass(const World&, const std::array<float, 3>&, const MesaPass&) { return {}; }
+MesaFrame MesaSession::coverage_count(const World&, const MesaPass&) { return {}; }
+double MesaSession::last_render_seconds() const { return 0; }
+
 MesaFrame mesa_render(const World&, int, int, const std::array<float, 3>&, const std::vector<MesaPass>&) {
   throw std::runtime_error("built without OSMesa");
 }
-
 MesaFrame mesa_draw_pass(const World&, int, int, const std::array<float, 3>&, const MesaPass&) {
   throw std::runtime_error("built without OSMesa");
 }
-
 MesaFrame mesa_coverage_count(const World&, int, int, const MesaPass&) {
   throw std::runtime_error("built without OSMesa");
 }

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -68,9 +69,28 @@ MesaFrame mesa_draw_pass(const World& world, int width, int height, const std::a
 // The count of pixel (x, y) is at(x, y, 0).
 MesaFrame mesa_coverage_count(const World& world, int width, int height, const MesaPass& pass);
 
-// Wall-clock time of the last mesa_render's passes and RETURN (seconds),
-// context creation and read-back excluded (for the benchmark).
-double mesa_last_render_seconds();
+// One OSMesa context of width x height kept across frames, with its
+// textures and display lists (one per primitive's geometry, compiled on
+// first use), as an interactive program kept them: for the benchmark and
+// for tests that draw many frames. The functions above make one each call.
+class MesaSession {
+ public:
+  MesaSession(int width, int height);  // throws std::runtime_error without OSMesa
+  ~MesaSession();
+  MesaSession(const MesaSession&) = delete;
+  MesaSession& operator=(const MesaSession&) = delete;
+
+  MesaFrame render(const World& world, const std::array<float, 3>& background, const std::vector<MesaPass>& passes);
+  MesaFrame draw_pass(const World& world, const std::array<float, 3>& background, const MesaPass& pass);
+  MesaFrame coverage_count(const World& world, const MesaPass& pass);
+  // Wall-clock seconds of the last render(): passes, glAccum and the
+  // read-back of the frame (display lists compiled in it included).
+  double last_render_seconds() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // The Red Book's 8-point jitter table (jitter.h, j8), in pixels: the
 // accPerspective's pixdx, pixdy of each pass.
