@@ -16,3 +16,10 @@ if(TARGET bench_resample)
   target_compile_definitions(bench_resample PRIVATE
     ACCUMCL_OIIO_FLOOR_PATH="$<TARGET_FILE:bench_resample_oiio_floor>")
 endif()
+
+# 3D scenes against llvmpipe (tests/bench/mesh_vs_llvmpipe.sh runs it): a
+# plain program, not a Google Benchmark one, beside tests/mesa_world.cpp.
+if(TARGET accumcl_mesa_world)
+  add_executable(mesh_vs_llvmpipe ${CMAKE_CURRENT_SOURCE_DIR}/mesh_vs_llvmpipe.cpp)
+  target_link_libraries(mesh_vs_llvmpipe PRIVATE accumcl_mesa_world)
+endif()
