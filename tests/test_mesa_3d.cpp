@@ -235,6 +235,80 @@ TEST(MesaWorld, AccumulatesPassesAsGlAccumWould) {
   EXPECT_EQ(f.at(0, 3, 0), 0);
 }
 
+// The oracle's jitter and lens against the contract, derived here: a camera
+// with yfov 90 on a 64 x 64 frame maps eye-space (X, Y, -d) to image
+// x = (X/d + 1) 32, y = (1 - Y/d) 32.
+World quad_world(double d, double x_left, double y_top, double aperture = 0, double focus = 1) {
+  World w;
+  w.camera.type = Projection::Perspective;
+  w.camera.yfov = 90;
+  w.camera.near = 1;
+  w.camera.far = 100;
+  w.camera.aperture = aperture;
+  w.camera.focus = focus;
+  // The quad's left edge at image x = x_left, its top edge at image y = y_top,
+  // reaching well past the frame's right and bottom edges.
+  const float X0 = static_cast<float>(d * (x_left / 32.0 - 1)), Y0 = static_cast<float>(d * (1 - y_top / 32.0));
+  auto q = std::make_shared<MeshData>();
+  const float z = static_cast<float>(-d), far_x = static_cast<float>(3 * d), low_y = static_cast<float>(-3 * d);
+  q->positions = {{X0, low_y, z}, {far_x, low_y, z}, {far_x, Y0, z}, {X0, Y0, z}};
+  q->triangles = {{0, 1, 2}, {0, 2, 3}};
+  w.meshes.push_back(testing::unlit_mesh(q, {1, 1, 1, 1}));
+  return w;
+}
+
+bool lit_at(const MesaFrame& f, int x, int y) { return f.at(x, y, 0) == 255; }
+
+TEST(MesaWorld, SubpixelOffsetMovesTheSamplePointRightAndDown) {
+  // Left edge at x = 20.6, top edge at y = 15.6: pixel (20, 30)'s centre is
+  // 0.1 px left of the edge, (40, 15)'s 0.1 px above the top. dx = +1/4
+  // moves the sample to 20.75 (inside), dy = +1/4 to 15.75 (inside).
+  REQUIRE_MESA();
+  const World w = quad_world(4, 20.6, 15.6);
+  auto draw = [&](double dx, double dy) {
+    MesaPass p;
+    p.dx = dx;
+    p.dy = dy;
+    return testing::mesa_draw_pass(w, 64, 64, {0, 0, 0}, p);
+  };
+  const MesaFrame still = draw(0, 0), right = draw(0.25, 0), left = draw(-0.25, 0), down = draw(0, 0.25),
+                  up = draw(0, -0.25);
+  EXPECT_FALSE(lit_at(still, 20, 30));
+  EXPECT_TRUE(lit_at(still, 21, 30));
+  EXPECT_TRUE(lit_at(right, 20, 30));
+  EXPECT_FALSE(lit_at(left, 20, 30));
+  EXPECT_FALSE(lit_at(still, 40, 15));
+  EXPECT_TRUE(lit_at(still, 40, 16));
+  EXPECT_TRUE(lit_at(down, 40, 15));
+  EXPECT_FALSE(lit_at(up, 40, 15));
+}
+
+TEST(MesaWorld, LensOffsetKeepsTheFocusPlaneAndShiftsTheRest) {
+  // Aperture 1/2, focus 4: the eye moves by lu/2; a point at distance d
+  // moves by (lu/2)(1/4 - 1/d) near-plane units, 32 px each: 0 at d = 4,
+  // +2 px at d = 8 for lu = 1 (farther than the focus: with the eye).
+  REQUIRE_MESA();
+  for (double lu : {1.0, -1.0}) {
+    SCOPED_TRACE("lu " + std::to_string(lu));
+    MesaPass p;
+    p.lu = lu;
+    const MesaFrame in_focus = testing::mesa_draw_pass(quad_world(4, 20.6, 15.6, 0.5, 4), 64, 64, {0, 0, 0}, p);
+    EXPECT_FALSE(lit_at(in_focus, 20, 30));
+    EXPECT_TRUE(lit_at(in_focus, 21, 30));
+    const MesaFrame far = testing::mesa_draw_pass(quad_world(8, 20.6, 15.6, 0.5, 4), 64, 64, {0, 0, 0}, p);
+    // The edge at 20.6 + 2 lu.
+    const double edge = 20.6 + 2 * lu;
+    for (int x = 16; x < 26; ++x) EXPECT_EQ(lit_at(far, x, 30), x + 0.5 > edge) << "x " << x;
+    // lv: vertical, the same way (up on the lens disk: the eye moves up,
+    // the far edge moves up in the image).
+    MesaPass v;
+    v.lv = lu;
+    const MesaFrame farv = testing::mesa_draw_pass(quad_world(8, 20.6, 15.6, 0.5, 4), 64, 64, {0, 0, 0}, v);
+    const double top = 15.6 - 2 * lu;
+    for (int y = 11; y < 21; ++y) EXPECT_EQ(lit_at(farv, 40, y), y + 0.5 > top) << "y " << y;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // accumcl against Mesa.
 
