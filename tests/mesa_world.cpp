@@ -278,13 +278,13 @@ class Cache {
     glBindTexture(GL_TEXTURE_2D, it->second);
   }
   // Calls the display list of `prim`'s geometry, compiling it first.
-  void draw(const Primitive& prim, bool count) {
-    const Key key{prim.data.get(), prim.color, prim.lit, count};
+  void draw(const Primitive& prim, bool count, bool cw) {
+    const Key key{prim.data.get(), prim.color, prim.lit, count, cw};
     auto it = lists_.find(key);
     if (it == lists_.end()) {
       const GLuint name = glGenLists(1);
       glNewList(name, GL_COMPILE);
-      emit(prim, count);
+      emit(prim, count, cw);
       glEndList();
       check_gl("glNewList");
       // The entry holds the data alive, so that its address names it.
@@ -297,9 +297,9 @@ class Cache {
   struct Key {
     const MeshData* data;
     std::array<float, 4> color;
-    bool lit, count;
+    bool lit, count, cw;
     bool operator<(const Key& o) const {
-      return std::tie(data, color, lit, count) < std::tie(o.data, o.color, o.lit, o.count);
+      return std::tie(data, color, lit, count, cw) < std::tie(o.data, o.color, o.lit, o.count, o.cw);
     }
   };
   struct List {
@@ -310,7 +310,7 @@ class Cache {
   std::map<Key, List> lists_;
 
   // glNormal / glColor / glTexCoord / glVertex per vertex, in file order.
-  static void emit(const Primitive& prim, bool count) {
+  static void emit(const Primitive& prim, bool count, bool cw) {
     const MeshData& d = *prim.data;
     const bool normals = d.normals.size() == d.positions.size();
     const bool colors = d.colors.size() == d.positions.size();
@@ -318,10 +318,11 @@ class Cache {
     glBegin(GL_TRIANGLES);
     for (const auto& tri : d.triangles) {
       if (!normals && prim.lit && !count) {
-        // No normals in the file: the face's, as the triangle winds (CCW front).
+        // No normals in the file: the face's, out of its front face
+        // (docs/render.md): as the triangle winds, reversed for cw fronts.
         const auto& a = d.positions[tri[0]];
-        const auto& b = d.positions[tri[1]];
-        const auto& c = d.positions[tri[2]];
+        const auto& b = d.positions[tri[cw ? 2 : 1]];
+        const auto& c = d.positions[tri[cw ? 1 : 2]];
         const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
         const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
         glNormal3d(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]);
@@ -411,7 +412,7 @@ void draw_mesh(const World& world, const MeshObject& mesh, double t, Cache& text
     } else {
       glDisable(GL_TEXTURE_2D);
     }
-    textures.draw(prim, g_count);
+    textures.draw(prim, g_count, mesh.front_face == FrontFace::Cw);
     glPopMatrix();
   }
 }
