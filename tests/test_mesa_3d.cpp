@@ -389,7 +389,8 @@ Agreement compare(const MesaFrame& mesa, const Image& got) {
         a.max_diff = d;
         std::ostringstream s;
         s << "(" << x << "," << y << ") Mesa " << int(mesa.at(x, y, 0)) << "," << int(mesa.at(x, y, 1)) << ","
-          << int(mesa.at(x, y, 2));
+          << int(mesa.at(x, y, 2)) << " accumcl";
+        for (int c = 0; c < 3; ++c) s << (c ? "," : " ") << int(unorm8_from_float(got.at(x, y, got.channels == 1 ? 0 : c)));
         a.worst = s.str();
       }
     }
@@ -452,23 +453,28 @@ World perspective_world(double yfov = 40) {
   return w;
 }
 
-TEST(MesaVsAccumcl, PerspectiveTransformsAndMotion) {
-  // Unlit coloured solids under perspective, rotated, scaled, moving and
-  // spinning; the camera moves too. Vertices can round to the other side of
-  // a 1/256 px boundary on one side: >= 99.9 % identical, no pixel beyond
-  // one pass's share.
-  REQUIRE_MESA();
-  const int w = 160, h = 120;
+// A colour of whole 8-bit levels (k / 255): perspective-correct
+// interpolation of a constant colour is not exact in llvmpipe's float
+// arithmetic, so a colour halfway between two levels (0.9 * 255 = 229.5)
+// comes out on either side of the tie; whole levels stay put.
+std::array<float, 4> byte_colour(int r, int g, int b) { return {r / 255.0f, g / 255.0f, b / 255.0f, 1.0f}; }
+constexpr std::array<float, 3> kMovingBackground{13 / 255.0f, 13 / 255.0f, 26 / 255.0f};
+
+// Unlit solids under perspective, rotated, scaled, moving and spinning; the
+// camera moves too. `gradient`: the sphere's colour interpolated from its
+// vertices' (Gouraud), else every mesh in one colour of whole 8-bit levels.
+World moving_world(bool gradient) {
   World world = perspective_world();
   auto sphere = testing::uv_sphere(0.5, 12, 24);
   auto box = testing::cube(0.35);
-  // Per-vertex colours: a smooth unlit gradient.
   auto coloured = std::make_shared<MeshData>(*sphere);
-  for (const auto& p : coloured->positions) coloured->colors.push_back({0.5f + p[0], 0.5f + p[1], 0.5f + p[2], 1});
-  MeshObject a = testing::unlit_mesh(coloured, {1, 1, 1, 1}, "sphere");
+  if (gradient)
+    for (const auto& p : coloured->positions) coloured->colors.push_back({0.5f + p[0], 0.5f + p[1], 0.5f + p[2], 1});
+  MeshObject a = testing::unlit_mesh(coloured, gradient ? std::array<float, 4>{1, 1, 1, 1}
+                                                        : byte_colour(204, 77, 128), "sphere");
   a.translation = {-0.6, 0, -0.5};
   a.motion.velocity = {0.3, 0, 0};
-  MeshObject b = testing::unlit_mesh(box, {0.9f, 0.6f, 0.1f, 1}, "box");
+  MeshObject b = testing::unlit_mesh(box, byte_colour(230, 153, 26), "box");
   b.translation = {0.6, 0.1, 0};
   b.rotation_axis = {1, 1, 0};
   b.rotation_degrees = 30;
@@ -476,19 +482,48 @@ TEST(MesaVsAccumcl, PerspectiveTransformsAndMotion) {
   b.motion.angular_velocity = 0.05;
   b.motion.axis = {0, 1, 0};
   b.cull = FaceCull::Back;
-  MeshObject c = testing::unlit_mesh(testing::torus(0.5, 0.15, 24, 12), {0.2f, 0.7f, 0.9f, 1}, "torus");
+  MeshObject c = testing::unlit_mesh(testing::torus(0.5, 0.15, 24, 12), byte_colour(51, 179, 230), "torus");
   c.translation = {0, -0.4, -1.5};
   c.rotation_axis = {1, 0, 0};
   c.rotation_degrees = 60;
   world.meshes = {a, b, c};
   world.camera.motion.velocity = {0.05, 0.02, 0};
-  const Scene scene = scene_of(world, w, h, {0.05f, 0.05f, 0.1f});
+  return world;
+}
+
+TEST(MesaVsAccumcl, PerspectiveTransformsAndMotion) {
+  // One colour per mesh, so that only coverage and depth can differ: a
+  // vertex within a rounding step of a 1/256 px boundary may snap to the
+  // other side on one side: >= 99.9 % identical, no pixel beyond one pass's
+  // share.
+  REQUIRE_MESA();
+  const int w = 160, h = 120;
+  const World world = moving_world(false);
+  const Scene scene = scene_of(world, w, h, kMovingBackground);
   RENDER_OR_SKIP(got, scene, mesa_options("box:width=1", 8), 0);
   const MesaFrame mesa = testing::mesa_render(world, w, h, scene.background, got->passes);
   const Agreement ag = compare(mesa, got->image);
   const int share = one_pass_share(got->passes);
   report("general", ag, share);
   EXPECT_GE(ag.identical_pct(), 99.9);
+  EXPECT_LE(ag.max_diff, share) << "at " << ag.worst;
+}
+
+TEST(MesaVsAccumcl, InterpolatedVertexColours) {
+  // The same scene with the sphere's colours interpolated from its
+  // vertices': Gouraud interpolation rounds on both sides (float on Mesa's),
+  // so it is held to the shaded scenes' bound: within one 8-bit level on >=
+  // 99.5 % of pixels, none beyond one pass's share.
+  REQUIRE_MESA();
+  const int w = 160, h = 120;
+  const World world = moving_world(true);
+  const Scene scene = scene_of(world, w, h, kMovingBackground);
+  RENDER_OR_SKIP(got, scene, mesa_options("box:width=1", 8), 0);
+  const MesaFrame mesa = testing::mesa_render(world, w, h, scene.background, got->passes);
+  const Agreement ag = compare(mesa, got->image);
+  const int share = one_pass_share(got->passes);
+  report("vertex_colours", ag, share);
+  EXPECT_GE(ag.within_one_pct(), 99.5);
   EXPECT_LE(ag.max_diff, share) << "at " << ag.worst;
 }
 
