@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -409,6 +410,203 @@ TEST(MeshPipelineMesa, DirectionalSpotLight) {
     compare(ours, mesa.draw(w, {}), diff, 1e-4, false, "case " + std::to_string(i));
   }
   std::printf("directional spot: %d triangles, largest colour difference %.3g\n", diff.triangles, diff.color);
+}
+
+// A crumpled sheet: vertices shared by triangles facing either way, so a
+// vertex may need its front colour, its back colour or both (two-sided
+// lighting), each lit once. Every triangle is compared with Mesa's in
+// submission order.
+TEST(MeshPipelineMesa, CrumpledSheetSharedVertices) {
+  MesaFeedback mesa;
+  if (!mesa.ok()) GTEST_SKIP() << "no OSMesa context";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const bool two_side : {false, true})
+    for (const Shading shading : {Shading::Smooth, Shading::Flat}) {
+      World w = random_world(rng, true, false);
+      w.camera.position = {0, 0, 8};
+      w.camera.target = {0, 0, 0};
+      w.camera.near = 1;
+      w.camera.yfov = 60;
+      w.light_model.two_side = two_side;
+      MeshObject& m = w.meshes[0];
+      m.shading = shading;
+      m.cull = FaceCull::None;
+      m.scale = {1, 1, 1};
+      auto d = std::make_shared<MeshData>();
+      constexpr int kN = 9;
+      for (int y = 0; y < kN; ++y)
+        for (int x = 0; x < kN; ++x) {
+          d->positions.push_back({float(x * 0.4 - 1.6 + 0.15 * u(rng)), float(y * 0.4 - 1.6 + 0.15 * u(rng)),
+                                  float(0.8 * u(rng))});
+          d->normals.push_back({float(0.5 * u(rng)), float(0.5 * u(rng)), 1});
+        }
+      for (std::uint32_t y = 0; y + 1 < kN; ++y)
+        for (std::uint32_t x = 0; x + 1 < kN; ++x) {
+          const std::uint32_t i = y * kN + x;
+          d->triangles.push_back({i, i + 1, i + kN + 1});
+          // Every other one wound the other way: back-facing.
+          if ((x + y) % 2) d->triangles.push_back({i, i + kN, i + kN + 1});
+          else d->triangles.push_back({i, i + kN + 1, i + kN});
+        }
+      m.primitives[0].data = d;
+      std::vector<ScreenTriangle> ours;
+      PipelineStats stats;
+      const PassView v = random_pass(rng);
+      vertex_stage(w, kW, kH, v, ours, stats);
+      const auto theirs = mesa.draw(w, v);
+      ASSERT_EQ(stats.drawn, static_cast<std::int64_t>(d->triangles.size() - stats.degenerate));
+      ASSERT_EQ(ours.size(), theirs.size());
+      double worst = 0;
+      for (std::size_t t = 0; t < ours.size(); ++t) {
+        ASSERT_EQ(theirs[t].size(), 3u);
+        const auto& fb = theirs[t];
+        for (int k = 0; k < 3; ++k) {
+          // Our corner k at Mesa's corner nearest it; flat: Mesa's last.
+          const ScreenVertex& o = ours[t].v[k];
+          int near_k = 0;
+          for (int j = 1; j < 3; ++j)
+            if (std::hypot(fb[j].x - o.x / 256.0, fb[j].y - o.y / 256.0) <
+                std::hypot(fb[near_k].x - o.x / 256.0, fb[near_k].y - o.y / 256.0))
+              near_k = j;
+          EXPECT_LE(std::hypot(fb[near_k].x - o.x / 256.0, fb[near_k].y - o.y / 256.0), 0.003);
+          int ref = near_k;
+          if (shading == Shading::Flat) {
+            ref = 0;  // Mesa's vertex at our last corner
+            const ScreenVertex& last = ours[t].v[2];
+            for (int j = 1; j < 3; ++j)
+              if (std::hypot(fb[j].x - last.x / 256.0, fb[j].y - last.y / 256.0) <
+                  std::hypot(fb[ref].x - last.x / 256.0, fb[ref].y - last.y / 256.0))
+                ref = j;
+          }
+          for (int c = 0; c < 4; ++c) {
+            worst = std::max(worst, std::fabs(o.color[c] - fb[ref].color[c]));
+            EXPECT_LE(std::fabs(o.color[c] - fb[ref].color[c]), 1e-4) << "triangle " << t << " corner " << k;
+          }
+        }
+      }
+      std::printf("sheet (two_side %d, flat %d): %zu triangles, largest colour difference %.3g\n", two_side,
+                  shading == Shading::Flat, ours.size(), worst);
+    }
+}
+
+// A sliver that snapping turns over: counter-clockwise as given (in
+// 1/256-px steps, A (1024, 2688), B (5024, 2688.6), C (3024, 2688.4): C lies
+// 0.1 step above AB), clockwise once B and C are snapped, with eight pixel
+// centres on its snapped bottom edge (row 10). llvmpipe draws it as the
+// back face it has become; so must the vertex stage keep it, or cull it.
+TEST(MeshPipelineMesa, TurnedOverSliverIsFacedAsSnapped) {
+  constexpr int kS = 64;
+  std::vector<std::uint8_t> frame(kS * kS * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!ctx || !OSMesaMakeCurrent(ctx, frame.data(), GL_UNSIGNED_BYTE, kS, kS)) {
+    if (ctx) OSMesaDestroyContext(ctx);
+    GTEST_SKIP() << "no OSMesa context";
+  }
+  const double s = 1.0 / 256;
+  const double p[3][2] = {{1024 * s, 2688 * s}, {5024 * s, 2688.6 * s}, {3024 * s, 2688.4 * s}};
+  // Ours: an orthographic camera of one unit per pixel with the window's
+  // origin at the bottom-left corner, as glOrtho(0, 64, 0, 64) (GL's y up).
+  World w;
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kS / 2.0;
+  w.camera.ymag = kS / 2.0;
+  w.camera.near = 0.5;
+  w.camera.far = 2;
+  auto d = std::make_shared<MeshData>();
+  for (const auto& q : p) d->positions.push_back({float(q[0] - kS / 2.0), float(q[1] - kS / 2.0), -1});
+  d->triangles = {{0, 1, 2}};
+  MeshObject m;
+  Primitive prim;
+  prim.data = d;
+  m.primitives.push_back(prim);
+  w.meshes.push_back(m);
+  for (const FaceCull cull : {FaceCull::None, FaceCull::Back, FaceCull::Front}) {
+    std::fill(frame.begin(), frame.end(), 0);
+    glViewport(0, 0, kS, kS);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glOrtho(0, kS, 0, kS, -1, 1);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    if (cull == FaceCull::None) {
+      glDisable(GL_CULL_FACE);
+    } else {
+      glEnable(GL_CULL_FACE);
+      glCullFace(cull == FaceCull::Back ? GL_BACK : GL_FRONT);
+    }
+    glColor3f(1, 1, 1);
+    glBegin(GL_TRIANGLES);
+    for (const auto& q : p) glVertex2d(q[0], q[1]);
+    glEnd();
+    glFinish();
+    int lit = 0;
+    for (int i = 0; i < kS * kS; ++i) lit += frame[i * 4] > 0;
+    w.meshes[0].cull = cull;
+    std::vector<ScreenTriangle> ours;
+    PipelineStats stats;
+    vertex_stage(w, kS, kS, {}, ours, stats);
+    EXPECT_EQ(!ours.empty(), lit > 0) << "cull " << static_cast<int>(cull) << ": Mesa drew " << lit << " pixels";
+    EXPECT_EQ(lit, cull == FaceCull::Back ? 0 : 8);  // the premise: the sliver covers 8 pixel centres
+  }
+  OSMesaDestroyContext(ctx);
+}
+
+// Snapping at exact halves of a step, against llvmpipe's coverage: a
+// rectangle's left edge at x = 2688.5 steps (10.5 px + 1/512) covers pixel
+// column 10 (centre 2688) exactly when it snaps to 2688 (a sample on a left
+// edge is inside); half to even gives 2688, half up 2689.
+TEST(MeshPipelineMesa, SnappingTiesAsLlvmpipe) {
+  constexpr int kS = 64;
+  std::vector<std::uint8_t> frame(kS * kS * 4);
+  OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
+  if (!ctx || !OSMesaMakeCurrent(ctx, frame.data(), GL_UNSIGNED_BYTE, kS, kS)) {
+    if (ctx) OSMesaDestroyContext(ctx);
+    GTEST_SKIP() << "no OSMesa context";
+  }
+  World w;
+  w.camera.type = Projection::Orthographic;
+  w.camera.xmag = kS / 2.0;
+  w.camera.ymag = kS / 2.0;
+  w.camera.near = 0.5;
+  w.camera.far = 2;
+  MeshObject m;
+  m.primitives.emplace_back();
+  w.meshes.push_back(m);
+  for (const double steps : {2687.5, 2688.5, 2689.5, 2688.25, 2688.75}) {
+    const double x = steps / 256;
+    glViewport(0, 0, kS, kS);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glOrtho(0, kS, 0, kS, -1, 1);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glDisable(GL_CULL_FACE);
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glColor3f(1, 1, 1);
+    glBegin(GL_TRIANGLES);
+    glVertex2d(x, 2);
+    glVertex2d(40, 2);
+    glVertex2d(x, 30);
+    glEnd();
+    glFinish();
+    bool drawn = false;
+    for (int y = 0; y < kS; ++y) drawn |= frame[(y * kS + 10) * 4] > 0;
+    auto d = std::make_shared<MeshData>();
+    d->positions = {{float(x - kS / 2.0), 2 - kS / 2.0f, -1}, {40 - kS / 2.0f, 2 - kS / 2.0f, -1},
+                    {float(x - kS / 2.0), 30 - kS / 2.0f, -1}};
+    d->triangles = {{0, 1, 2}};
+    w.meshes[0].primitives[0].data = d;
+    std::vector<ScreenTriangle> ours;
+    PipelineStats stats;
+    vertex_stage(w, kS, kS, {}, ours, stats);
+    ASSERT_EQ(ours.size(), 1u);
+    EXPECT_EQ(ours[0].v[0].x <= 2688, drawn) << "edge at " << steps << " steps: ours snapped to " << ours[0].v[0].x;
+  }
+  OSMesaDestroyContext(ctx);
 }
 
 TEST(MeshPipelineMesa, UnlitPerspectiveFeedbackMatches) { run_random(false, false, 300, 2e-6); }
