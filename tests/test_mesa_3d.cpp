@@ -349,6 +349,12 @@ std::optional<Rendered> render_accumcl(const Scene& scene, const RenderOptions& 
                                        std::string* why) {
   try {
     Renderer r(testing::shared_device(), scene, o);
+    if (r.rasterizer() != nullptr) {
+      // The 2D scenes' rasterizer: this build has no triangle pipeline
+      // behind the Renderer, and would draw the background alone.
+      *why = "the Renderer draws 3D scenes with the 2D rasterizer (no triangle pipeline in this build)";
+      return std::nullopt;
+    }
     Rendered out;
     const Schedule s = r.schedule(frame);
     for (const Pass& p : s.passes)

@@ -55,6 +55,10 @@ int run(const std::string& path, int passes, int frames) {
   o.accum = AccumConfig{0, 0, 0, ColorFormat::Unorm8, AccumFormat::Snorm16, Overflow::Wrap};
   static Device device = Device::open();
   Renderer r(device, scene, o);
+  if (r.rasterizer() != nullptr) {
+    std::fprintf(stderr, "mesh_vs_llvmpipe: this build draws 3D scenes with the 2D rasterizer (no triangle pipeline)\n");
+    return 77;
+  }
   const World& world = *scene.world;
   const int w = scene.width, h = scene.height;
   const double tris = static_cast<double>(world.triangles());
@@ -100,7 +104,7 @@ int run(const std::string& path, int passes, int frames) {
   std::printf("  llvmpipe (OSMesa glAccum):   %8.1f ms/frame  %7.1f Mtri/s  %7.1f Msamples/s\n", m * 1e3,
               tris * passes / m / 1e6, samples / m / 1e6);
   std::printf("  llvmpipe / accumcl: %.2fx (median of %d frames each, after a warm-up frame)\n", m / a, frames);
-  std::printf("  last frame: %.3f %% of pixels identical, %.3f %% within 1 level, max diff %d\n",
+  std::printf("  last frame: %.4f %% of pixels identical, %.4f %% within 1 level, max diff %d\n",
               100.0 * same / (double(w) * h), 100.0 * within1 / (double(w) * h), maxd);
   return 0;
 }
