@@ -624,6 +624,119 @@ TEST(MesaVsAccumcl, Textured) {
   EXPECT_LE(a.max_diff, share) << "at " << a.worst;
 }
 
+// The two classic programs (the Red Book's accpersp.c and accdof.c, Haeberli
+// & Akeley's antialiasing and depth of field): passes replayed from a table
+// (ScheduleOptions::table, as --schedule FILE) on both sides.
+std::shared_ptr<const std::vector<Pass>> red_book_table(bool lens) {
+  auto t = std::make_shared<std::vector<Pass>>();
+  for (const auto& j : testing::kRedBookJitter8) {
+    Pass p;
+    p.t = 0;
+    p.weight = 1.0 / 8;
+    if (lens) {
+      // accdof.c: accPerspective(..., 0, 0, 0.33 j.x, 0.33 j.y, 5): the eye
+      // jittered, the pixel not; (lu, lv) = j with aperture 0.33.
+      p.lu = j[0];
+      p.lv = j[1];
+    } else {
+      // accpersp.c: accPerspective(..., j.x, j.y, 0, 0, 1): pixdx = j.x,
+      // pixdy = j.y, i.e. dx = -j.x, dy = +j.y.
+      p.dx = -j[0];
+      p.dy = j[1];
+    }
+    t->push_back(p);
+  }
+  return t;
+}
+
+void classic_case(const World& world, int w, int h, bool lens, const char* name) {
+  RenderOptions o = mesa_options("box:width=1", 8);
+  o.schedule.table = red_book_table(lens);
+  const Scene scene = scene_of(world, w, h, {0.1f, 0.1f, 0.12f});
+  std::string why;
+  const std::optional<Rendered> got = render_accumcl(scene, o, 0, &why);
+  if (!got) GTEST_SKIP() << "accumcl does not render this 3D scene: " << why;
+  ASSERT_EQ(got->passes.size(), 8u);
+  const MesaFrame mesa = testing::mesa_render(world, w, h, scene.background, got->passes);
+  const Agreement a = compare(mesa, got->image);
+  const int share = one_pass_share(got->passes);
+  report(name, a, share);
+  EXPECT_GE(a.within_one_pct(), 99.5);
+  EXPECT_LE(a.max_diff, share) << "at " << a.worst;
+}
+
+TEST(MesaVsAccumcl, RedBookAntialiasingEightJitters) {
+  // accpersp.c's scene: a few lit solids, still, 8 jittered projections.
+  REQUIRE_MESA();
+  World world = lit_world();
+  MeshObject t = testing::lit_mesh(testing::torus(0.35, 0.12, 32, 16), shiny({0.8, 0.7, 0.2}), "torus");
+  t.translation = {-0.7, 0.3, 0};
+  t.rotation_axis = {1, 0, 0};
+  t.rotation_degrees = 70;
+  MeshObject s = testing::lit_mesh(testing::uv_sphere(0.35, 16, 32), shiny({0.2, 0.5, 0.9}), "sphere");
+  s.translation = {0.1, -0.3, -0.4};
+  MeshObject c = testing::lit_mesh(testing::cube(0.25), shiny({0.3, 0.8, 0.3}), "cube");
+  c.translation = {0.75, 0.25, 0.2};
+  c.rotation_axis = {1, 1, 0};
+  c.rotation_degrees = 40;
+  c.shading = Shading::Flat;
+  world.meshes = {t, s, c};
+  classic_case(world, 160, 120, false, "redbook_aa");
+}
+
+TEST(MesaVsAccumcl, RedBookDepthOfFieldEightLensPositions) {
+  // accdof.c's setup: perspective 45 degrees, near 1, far 15, the eye
+  // jittered by 0.33 j8 and focused at 5; solids at 3, 4, 5, 6 and 7 units,
+  // the one at 5 in focus.
+  REQUIRE_MESA();
+  World world = lit_world();
+  world.camera.yfov = 45;
+  world.camera.near = 1;
+  world.camera.far = 15;
+  world.camera.position = {0, 0, 0};
+  world.camera.target = {0, 0, -5};
+  world.camera.aperture = 0.33;
+  world.camera.focus = 5;
+  const std::array<std::array<double, 3>, 5> colours{{{0.8, 0.2, 0.2}, {0.8, 0.6, 0.2}, {0.9, 0.9, 0.9},
+                                                       {0.2, 0.7, 0.3}, {0.2, 0.4, 0.9}}};
+  for (int i = 0; i < 5; ++i) {
+    MeshObject m = testing::lit_mesh(testing::uv_sphere(0.45, 16, 32), shiny(colours[static_cast<std::size_t>(i)]), "sphere");
+    m.translation = {-1.1 + 0.55 * i, -0.4 + 0.2 * i, -3.0 - i};
+    world.meshes.push_back(m);
+  }
+  classic_case(world, 160, 120, true, "redbook_dof");
+}
+
+// The examples (examples/*_3d.json) through the scene loader: their meshes
+// have the triangles their scripts define, and the spinning teapot and the
+// depth-of-field scene match Mesa as the shaded scenes do.
+TEST(MesaVsAccumcl, ExampleScenes) {
+  REQUIRE_MESA();
+  const std::string dir = std::string(ACCUMCL_SOURCE_DIR) + "/examples/";
+  // make_fence_3d.py: 80 boards, each two pentagons (3 triangles) and five
+  // sides (2); make_teapot.py: 32 patches x 2 x 12^2, less the 12 triangles
+  // of each of the 8 patches (lid and bottom) with a row collapsed to a pole.
+  EXPECT_EQ(load_scene(dir + "fence_3d.json").world->triangles(), 80 * (2 * 3 + 5 * 2));
+  const std::int64_t teapot = 32 * 2 * 12 * 12 - 8 * 12;
+  EXPECT_EQ(load_scene(dir + "teapot_3d.json").world->triangles(), teapot);
+  EXPECT_EQ(load_scene(dir + "dof_3d.json").world->triangles(), 3 * teapot + 2);
+  for (const char* name : {"teapot_3d", "dof_3d"}) {
+    SCOPED_TRACE(name);
+    Scene scene = load_scene(dir + name + ".json");
+    scene.width /= 2;  // 240 x 160: seconds, not tens of them
+    scene.height /= 2;
+    std::string why;
+    const std::optional<Rendered> got = render_accumcl(scene, mesa_options("box:width=1", 8), 0, &why);
+    if (!got) GTEST_SKIP() << "accumcl does not render this 3D scene: " << why;
+    const MesaFrame mesa = testing::mesa_render(*scene.world, scene.width, scene.height, scene.background, got->passes);
+    const Agreement a = compare(mesa, got->image);
+    const int share = one_pass_share(got->passes);
+    report(std::string("example_") + name, a, share);
+    EXPECT_GE(a.within_one_pct(), 99.5);
+    EXPECT_LE(a.max_diff, share) << "at " << a.worst;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Fill rule: shared edges drawn once.
 
