@@ -2,8 +2,8 @@
 // (docs/performance.md, "3D: accumcl against llvmpipe"; the scenes come from
 // tests/bench/mesh_vs_llvmpipe.sh). For each scene file: accumcl's Renderer
 // (in this process, --color unorm8 --accum snorm16, one spatial sample at the
-// pixel centre, N passes of the box shutter) renders frames 1..K after a
-// warm-up frame 0; llvmpipe through OSMesa draws the same passes of the same
+// pixel centre, N passes of the box shutter; multi-pass and --fused) renders
+// frames 1..K after a warm-up frame 0; llvmpipe through OSMesa draws the same passes of the same
 // frames (tests/mesa_world.cpp: display lists, glAccum) after its own
 // warm-up. Prints the median ms per frame of each, triangles per second
 // (triangles x passes / s), samples per second (pixels x passes / s), the
@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,25 +55,43 @@ int run(const std::string& path, int passes, int frames) {
   o.spatial_samples = 1;
   o.accum = AccumConfig{0, 0, 0, ColorFormat::Unorm8, AccumFormat::Snorm16, Overflow::Wrap};
   static Device device = Device::open();
-  Renderer r(device, scene, o);
-  if (r.rasterizer() != nullptr) {
-    std::fprintf(stderr, "mesh_vs_llvmpipe: this build draws 3D scenes with the 2D rasterizer (no triangle pipeline)\n");
-    return 77;
-  }
   const World& world = *scene.world;
   const int w = scene.width, h = scene.height;
   const double tris = static_cast<double>(world.triangles());
 
-  std::vector<double> ours, theirs;
-  Image last;
-  std::vector<testing::MesaPass> last_passes;
-  for (int f = 0; f <= frames; ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    Image im = r.render(f);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (f > 0) ours.push_back(s);
-    last = std::move(im);
+  // accumcl's two ways through the passes: multi-pass (the default) and
+  // --fused, each timed over frames 1..K after its own warm-up frame.
+  struct Side {
+    const char* name = "";
+    double seconds = 0;
+    Image last;
+  };
+  std::vector<Side> sides(2);
+  sides[0].name = "multi-pass";
+  sides[1].name = "--fused";
+  std::unique_ptr<Renderer> first;
+  for (std::size_t k = 0; k < sides.size(); ++k) {
+    RenderOptions ok = o;
+    ok.fused = k == 1;
+    auto r = std::make_unique<Renderer>(device, scene, ok);
+    if (r->rasterizer() != nullptr) {
+      std::fprintf(stderr, "mesh_vs_llvmpipe: this build draws 3D scenes with the 2D rasterizer (no triangle pipeline)\n");
+      return 77;
+    }
+    std::vector<double> times;
+    for (int f = 0; f <= frames; ++f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      Image im = r->render(f);
+      const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (f > 0) times.push_back(sec);
+      sides[k].last = std::move(im);
+    }
+    sides[k].seconds = median(times);
+    if (!first) first = std::move(r);
   }
+  Renderer& r = *first;
+  const Image& last = sides[0].last;
+  std::vector<double> theirs;
   testing::MesaSession mesa(w, h);
   testing::MesaFrame mf;
   for (int f = 0; f <= frames; ++f) {
@@ -96,15 +115,16 @@ int run(const std::string& path, int passes, int frames) {
       within1 += d <= 1;
       maxd = std::max(maxd, d);
     }
-  const double a = median(ours), m = median(theirs);
+  const double m = median(theirs);
   const double samples = static_cast<double>(w) * h * passes;
   std::printf("%s: %dx%d, %d passes, %.0f triangles\n", path.c_str(), w, h, passes, tris);
-  std::printf("  accumcl (Renderer, %s):  %8.1f ms/frame  %7.1f Mtri/s  %7.1f Msamples/s\n",
-              device.info().name.c_str(), a * 1e3, tris * passes / a / 1e6, samples / a / 1e6);
-  std::printf("  llvmpipe (OSMesa glAccum):   %8.1f ms/frame  %7.1f Mtri/s  %7.1f Msamples/s\n", m * 1e3,
+  for (const Side& sd : sides)
+    std::printf("  accumcl %-11s %8.1f ms/frame  %7.2f Mtri/s  %7.1f Msamples/s  (llvmpipe / accumcl %.2fx)\n", sd.name,
+                sd.seconds * 1e3, tris * passes / sd.seconds / 1e6, samples / sd.seconds / 1e6, m / sd.seconds);
+  std::printf("  llvmpipe glAccum    %8.1f ms/frame  %7.2f Mtri/s  %7.1f Msamples/s\n", m * 1e3,
               tris * passes / m / 1e6, samples / m / 1e6);
-  std::printf("  llvmpipe / accumcl: %.2fx (median of %d frames each, after a warm-up frame)\n", m / a, frames);
-  std::printf("  last frame: %.4f %% of pixels identical, %.4f %% within 1 level, max diff %d\n",
+  std::printf("  (medians of %d frames each after a warm-up frame; %s)\n", frames, device.info().name.c_str());
+  std::printf("  last frame, multi-pass against llvmpipe: %.4f %% of pixels identical, %.4f %% within 1 level, max diff %d\n",
               100.0 * same / (double(w) * h), 100.0 * within1 / (double(w) * h), maxd);
   return 0;
 }
