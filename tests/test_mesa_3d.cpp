@@ -426,23 +426,41 @@ void report(const std::string& name, const Agreement& a, int share) {
   if (!var) GTEST_SKIP() << "accumcl does not render this 3D scene: " << why_render_
 
 TEST(MesaVsAccumcl, ExactCaseIsBitIdentical) {
-  // Orthographic camera, one scene unit per pixel, vertices and motion on
-  // the 1/64 px grid (velocity 2 px/frame at grid times (i + 1/2)/8 - 1/2:
-  // offsets on a 1/8 px grid), a power-of-two frame, unlit overlapping
-  // triangles at distinct depths: every pass's coverage and depth test is
+  // Orthographic camera, one scene unit per pixel, vertices, motion and
+  // jitters on the 1/64 px grid (velocity 2 px/frame at the times
+  // (i + 1/2)/8 - 1/2: offsets on a 1/8 px grid; sub-pixel offsets k/64 from
+  // a table, as --schedule FILE gives them), a power-of-two frame, unlit
+  // overlapping triangles at distinct depths, all 2 px inside the frame
+  // (clear of llvmpipe's clipping): every pass's coverage and depth test is
   // exact on both sides, so Mesa's glAccum frame bit for bit.
   REQUIRE_MESA();
   const int w = 64, h = 64;
   std::mt19937 rng(77);
-  World world = flat_world(grid_triangles(rng, w, h, 20, /*inset=*/1), w, h);  // the moving ones stay inside
+  World world = flat_world(grid_triangles(rng, w, h, 20, /*inset=*/2), w, h);
   world.meshes[3].motion.velocity = {2, 0, 0};
   world.meshes[7].motion.velocity = {0, -2, 0};
-  const Scene scene = scene_of(world, w, h, {0.2f, 0.4f, 0.6f});
-  RENDER_OR_SKIP(got, scene, mesa_options("box:width=1", 8), 0);
+  const Scene scene = scene_of(world, w, h, {51 / 255.0f, 102 / 255.0f, 153 / 255.0f});
+  auto table = std::make_shared<std::vector<Pass>>();
+  std::uniform_int_distribution<int> jitter(-31, 31);
+  for (int i = 0; i < 8; ++i) {
+    Pass p;
+    p.t = (i + 0.5) / 8 - 0.5;
+    p.weight = 1.0 / 8;
+    p.dx = jitter(rng) / 64.0;
+    p.dy = jitter(rng) / 64.0;
+    table->push_back(p);
+  }
+  RenderOptions o = mesa_options("box:width=1", 8);
+  o.schedule.table = table;
+  RENDER_OR_SKIP(got, scene, o, 0);
   const MesaFrame mesa = testing::mesa_render(world, w, h, scene.background, got->passes);
   const Agreement a = compare(mesa, got->image);
   report("exact", a, one_pass_share(got->passes));
   EXPECT_EQ(a.identical, a.pixels) << "max diff " << a.max_diff << " at " << a.worst;
+  // The table's jitters reached both sides: without them Mesa's frame differs.
+  std::vector<MesaPass> unjittered = got->passes;
+  for (MesaPass& p : unjittered) p.dx = p.dy = 0;
+  EXPECT_LT(compare(testing::mesa_render(world, w, h, scene.background, unjittered), got->image).identical, a.pixels);
 }
 
 // A perspective world: the camera at (0, 0.3, 2.5) looking at the origin,
