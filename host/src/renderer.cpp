@@ -159,6 +159,7 @@ Renderer::Renderer(const Device& device, Scene scene, RenderOptions options)
                      to_string(options_.integrate) + (options_.auto_samples ? " with --samples auto" : "") +
                      " does not draw it");
   kind_->check(options_, config_);
+  kind_->check_scene(scene_, options_);
   const int rows = plan_rows(device, config_, kind_->row_bytes(options_, config_), max_alloc);
   kind_->check_bands(config_, rows);
   AccumConfig band = config_;

@@ -23,3 +23,9 @@ if(TARGET accumcl_mesa_world)
   add_executable(mesh_vs_llvmpipe ${CMAKE_CURRENT_SOURCE_DIR}/mesh_vs_llvmpipe.cpp)
   target_link_libraries(mesh_vs_llvmpipe PRIVATE accumcl_mesa_world)
 endif()
+
+# bench_mesh_raster times llvmpipe (OSMesa) drawing the same triangles and
+# glAccum-ing the same passes in the same run.
+if(TARGET bench_mesh_raster)
+  accumcl_use_osmesa(bench_mesh_raster)
+endif()
