@@ -305,7 +305,7 @@ def resample(input, in_rate, out_rate, filter, out=None, *, edges=None, normaliz
 
     resample(input, in_rate, out_rate, filter, out=None, *, edges="renormalize", normalize="sum",
              accum="fp32", in_frames=None, out_frames=None, shutter_offset=0.0, threads=None,
-             allow_missing=False, png_compression=2, exr_compression="zip", device=None,
+             allow_missing=False, png_compression=2, exr_compression="piz", device=None,
              progress=None)
 
     input: the input pattern ("render/f.####.exr"); in_rate, out_rate: rates (240, "23.976",

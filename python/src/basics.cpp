@@ -229,21 +229,20 @@ void bind_images(py::module_& m) {
   m.def(
       "write_image",
       [](const std::string& path, const py::handle& image, const std::string& transfer,
-         const std::string& exr_compression, int png_compression) {
+         const std::string& exr_compression, int png_level) {
         WriteOptions w;
         if (transfer == "linear") w.transfer = Transfer::Linear;
         else if (transfer == "srgb") w.transfer = Transfer::Srgb;
         else throw InputError("--transfer " + transfer + ": expected linear or srgb");
         check_exr_compression(exr_compression);
         w.exr_compression = exr_compression;
-        w.png_compression = static_cast<int>(cli::parse_integer_option("--png-compression",
-                                                                       std::to_string(png_compression), 0, 9));
+        w.png_level = static_cast<int>(cli::parse_integer_option("--png-level", std::to_string(png_level), 0, 9));
         check_image_extension(path);
         const Image im = from_array(image, "image");
         without_gil([&] { write_image(path, im, w); });
       },
-      py::arg("path"), py::arg("image"), py::arg("transfer") = "linear", py::arg("exr_compression") = "zip",
-      py::arg("png_compression") = 0,
+      py::arg("path"), py::arg("image"), py::arg("transfer") = "linear",
+      py::arg("exr_compression") = kDefaultExrCompression, py::arg("png_level") = kDefaultPngLevel,
       "Writes an array (height, width, channels) by extension, as `accumcl render` writes its frames: .exr and "
       ".tif as float32 (negative values and full precision kept), .png/.ppm/.pgm/.jpg as 8 bits (clamped, "
       "rounded to nearest; transfer='srgb' encodes first). Written under a temporary name and renamed: no "
