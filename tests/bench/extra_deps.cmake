@@ -17,6 +17,13 @@ if(TARGET bench_resample)
     ACCUMCL_OIIO_FLOOR_PATH="$<TARGET_FILE:bench_resample_oiio_floor>")
 endif()
 
+# 3D scenes against llvmpipe (tests/bench/mesh_vs_llvmpipe.sh runs it): a
+# plain program, not a Google Benchmark one, beside tests/mesa_world.cpp.
+if(TARGET accumcl_mesa_world)
+  add_executable(mesh_vs_llvmpipe ${CMAKE_CURRENT_SOURCE_DIR}/mesh_vs_llvmpipe.cpp)
+  target_link_libraries(mesh_vs_llvmpipe PRIVATE accumcl_mesa_world)
+endif()
+
 # bench_mesh_raster times llvmpipe (OSMesa) drawing the same triangles and
 # glAccum-ing the same passes in the same run.
 if(TARGET bench_mesh_raster)
