@@ -317,8 +317,8 @@ TEST(Gltf, Cameras) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(error(R"({"gltf": "wide"})").find("camera.gltf: m.gltf: camera \"wide\" has no zfar (an infinite projection): give camera.far"),
-            std::string::npos) << error(R"({"gltf": "wide"})");
+  // Without zfar and without far: glTF's infinite projection.
+  EXPECT_EQ(scene_of(dir, "m.gltf", "", "", R"({"gltf": "wide"})").world->camera.far, std::numeric_limits<double>::infinity());
   EXPECT_NE(error(R"({"gltf": "back"})").find("camera.gltf: no glTF camera or camera node named \"back\""), std::string::npos);
   EXPECT_NE(error(R"({"gltf": true, "position": [0, 0, 1]})").find("camera.position: the glTF camera's node places the camera"),
             std::string::npos);

@@ -95,7 +95,7 @@ struct Camera {
   double xmag = 1;   // orthographic: half the view's width and height in scene units (glTF)
   double ymag = 1;
   double near = 1;
-  double far = 100;
+  double far = 100;  // +inf: a glTF perspective camera without zfar (the infinite projection)
   // The eye at rest: gluLookAt(position, target, up).
   Vec3 position{0, 0, 0};
   Vec3 target{0, 0, -1};

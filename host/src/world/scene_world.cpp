@@ -481,12 +481,9 @@ std::string resolve_gltf_camera(Camera& c, const Node& n, const std::string& wan
   if (!n.has("xmag")) c.xmag = f.xmag;
   if (!n.has("ymag")) c.ymag = f.ymag;
   if (!n.has("near")) c.near = f.near;
-  if (!n.has("far")) {
-    if (found->camera.infinite)
-      g.fail(found->file + ": camera \"" + found->camera.name +
-             "\" has no zfar (an infinite projection): give camera.far");
-    c.far = f.far;
-  }
+  // A perspective camera without zfar: glTF's infinite projection (the
+  // vertex stage takes far = inf as the limit), unless the scene gives far.
+  if (!n.has("far")) c.far = found->camera.infinite ? std::numeric_limits<double>::infinity() : f.far;
   const MeshObject& mesh = world.meshes[found->mesh];
   const Mat4 object = translate(mesh.translation) * rotate(mesh.rotation_axis, mesh.rotation_degrees) * scale(mesh.scale);
   const Mat4 to_world = object * rest_world(*mesh.nodes, found->camera.node);
