@@ -8,6 +8,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -23,8 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string_view> tokens_of(std::string_view line) {
-  std::vector<std::string_view> out;
+// The whitespace-separated tokens of `line`, into `out` (reused: no
+// allocation per line).
+void tokens_of(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
   std::size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
@@ -32,7 +35,6 @@ std::vector<std::string_view> tokens_of(std::string_view line) {
     while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
     if (i > b) out.push_back(line.substr(b, i - b));
   }
-  return out;
 }
 
 // What the scan found, for the bound and for reading the rest.
@@ -66,7 +68,8 @@ class Scanner {
 
   void line(std::string_view text) {
     if (const std::size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
-    const std::vector<std::string_view> t = tokens_of(text);
+    tokens_of(text, tokens_);
+    const std::vector<std::string_view>& t = tokens_;
     if (t.empty()) return;
     if (t[0] == "v") numbers(t, 3, 7, "vertex"), ++vertices_;
     else if (t[0] == "vn") numbers(t, 3, 3, "normal"), ++normals_;
@@ -81,13 +84,14 @@ class Scanner {
       fail(std::string(what) + ": " + std::to_string(n) + " numbers (expected " + std::to_string(min) +
            (min == max ? "" : " to " + std::to_string(max)) + ")");
     for (std::size_t i = 1; i < t.size(); ++i) {
-      const std::string s(t[i]);
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(s.c_str(), &end);
-      if (end != s.c_str() + s.size() || s.empty()) fail(std::string(what) + ": '" + echo(s) + "' is not a number");
-      if (!std::isfinite(v) || std::abs(v) > 3.4028234663852886e38)
-        fail(std::string(what) + ": " + echo(s) + " is not a finite number (of float range)");
+      std::string_view s = t[i];
+      if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);  // strtod's '+', which from_chars lacks
+      double v = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (ec == std::errc::invalid_argument || end != s.data() + s.size())
+        fail(std::string(what) + ": '" + echo(std::string(t[i])) + "' is not a number");
+      if (ec == std::errc::result_out_of_range || !std::isfinite(v) || std::abs(v) > 3.4028234663852886e38)
+        fail(std::string(what) + ": " + echo(std::string(t[i])) + " is not a finite number (of float range)");
     }
   }
 
@@ -160,6 +164,7 @@ class Scanner {
   std::int64_t line_ = 0;
   std::int64_t vertices_ = 0, normals_ = 0, uvs_ = 0;
   First first_uv_, first_normal_;
+  std::vector<std::string_view> tokens_;
 };
 
 // .mtl files beside the .obj, opened by name (tinyobjloader's own reader
