@@ -240,6 +240,8 @@ TEST(Gltf, MaterialsTexturesAndUnlit) {
   g.write_gltf(dir + "/m.gltf");
 
   const Scene lit = scene_of(dir, "m.gltf", R"(, "lights": [{}])");
+  // The files read: the glTF and its external image (the buffer is a data URI).
+  EXPECT_EQ(lit.world->files, (std::vector<std::string>{dir + "/m.gltf", dir + "/tex.png"}));
   const MeshObject& o = lit.world->meshes[0];
   ASSERT_EQ(o.primitives.size(), 3u);
   const Primitive& a = o.primitives[0];

@@ -60,6 +60,8 @@ TEST(Obj, ReadsPositionsNormalsUvsAndMaterials) {
   const Scene s = load_obj_scene(dir, obj, true);
   const MeshObject& m = s.world->meshes[0];
   EXPECT_EQ(m.name, "m.obj");
+  // The files read, for caches keyed by the scene's text: the OBJ, its .mtl, the texture once.
+  EXPECT_EQ(s.world->files, (std::vector<std::string>{dir + "/m.obj", dir + "/m.mtl", dir + "/tex.png"}));
   ASSERT_EQ(m.primitives.size(), 2u);  // one per material, in the order first used
   const Primitive& red = m.primitives[0];
   const MeshData& d = *red.data;

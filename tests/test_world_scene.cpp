@@ -127,6 +127,7 @@ TEST(WorldScene, ParsesEveryKey) {
   // No indices: the positions in threes.
   EXPECT_EQ(u.primitives[0].data->triangles, (std::vector<std::array<std::uint32_t, 3>>{{0, 1, 2}}));
   EXPECT_EQ(w.triangles(), 3);
+  EXPECT_TRUE(w.files.empty());  // inline meshes read no file
 }
 
 TEST(WorldScene, DefaultsAreWorldHpps) {
@@ -283,6 +284,7 @@ TEST(WorldScene, TexturesReadThroughTheImageReader) {
   const std::string uvs = R"(, "uvs": [[0, 0], [1, 0], [0, 1]])";
   const Scene s = parse_scene(scene3d("{}", "", uvs + R"(, "texture": {"path": "t.png", "wrap": "clamp"})"), dir);
   const Primitive& p = s.world->meshes[0].primitives[0];
+  EXPECT_EQ(s.world->files, (std::vector<std::string>{dir + "/t.png"}));
   ASSERT_TRUE(p.texture);
   EXPECT_EQ(p.texture->width, 2);
   EXPECT_EQ(p.texture->height, 1);

@@ -255,6 +255,11 @@ struct World {
   std::vector<Light> lights;  // at most kMaxLights
   std::vector<MeshObject> meshes;
   double fps = 24;  // frames per second: frame time to glTF animation seconds
+  // Every file the loader read for it (mesh files, .mtl files, textures, a
+  // glTF's external buffers and images), as opened, each once: what a cache
+  // keyed by the scene's text must also hash (the study's references do so
+  // for sprites).
+  std::vector<std::string> files;
 
   bool moves() const;  // the camera or some mesh moves
   std::int64_t triangles() const;

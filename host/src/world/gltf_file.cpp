@@ -8,6 +8,8 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -457,12 +459,42 @@ tinygltf::Model parse_file(const std::string& path, const std::string& name) {
   return model;
 }
 
+// A URI's %XX escapes decoded (glTF URIs are URI-encoded file names).
+std::string decode_uri(const std::string& uri) {
+  std::string out;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      out += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// The file itself and its external buffers and images (World::files).
+std::vector<std::string> files_of(const tinygltf::Model& model, const std::string& path) {
+  std::vector<std::string> files{path};
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  auto add = [&](const std::string& uri) {
+    if (uri.empty() || uri.rfind("data:", 0) == 0) return;
+    const std::string full = (dir / decode_uri(uri)).string();
+    if (std::find(files.begin(), files.end(), full) == files.end()) files.push_back(full);
+  };
+  for (const tinygltf::Buffer& b : model.buffers) add(b.uri);
+  for (const tinygltf::Image& i : model.images) add(i.uri);
+  return files;
+}
+
 }  // namespace
 
 MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_t max_triangles) {
   const tinygltf::Model model = parse_file(path, name);
   const Reader r(model, name);
   MeshFile file;
+  file.files = files_of(model, path);
   file.nodes = read_nodes(r);
   const std::vector<int> order = scene_nodes(r, file.nodes);
   // The bound first, from the accessors' counts.

@@ -39,6 +39,7 @@ struct MeshFile {
   std::vector<FileCamera> cameras;
   std::vector<FileAnimation> animations;
   std::int64_t triangles = 0;  // summed over primitives
+  std::vector<std::string> files;  // every file read, as opened (World::files)
 };
 
 // `path` is opened, `name` goes in front of messages; at most

@@ -40,6 +40,7 @@ void tokens_of(std::string_view line, std::vector<std::string_view>& out) {
 // What the scan found, for the bound and for reading the rest.
 struct Scan {
   std::int64_t triangles = 0;
+  std::vector<std::string> mtl_files;  // as opened
 };
 
 class Scanner {
@@ -155,6 +156,8 @@ class Scanner {
       const fs::path p = dir_ / std::string(t[i]);
       std::error_code ec;
       if (!fs::is_regular_file(p, ec)) fail("mtllib " + echo(std::string(t[i])) + ": no such file");
+      if (std::find(scan_.mtl_files.begin(), scan_.mtl_files.end(), p.string()) == scan_.mtl_files.end())
+        scan_.mtl_files.push_back(p.string());
     }
   }
 
@@ -311,6 +314,8 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   }
 
   MeshFile file;
+  file.files.push_back(path);
+  file.files.insert(file.files.end(), scan.mtl_files.begin(), scan.mtl_files.end());
   std::map<std::string, std::shared_ptr<Texture>> textures;
   for (std::size_t s = 0; s < built.size(); ++s) {
     MeshData& d = built[s].data;
@@ -332,7 +337,11 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
         const Wrap wrap = m.diffuse_texopt.clamp ? Wrap::Clamp : Wrap::Repeat;
         const std::string key = m.diffuse_texname + (m.diffuse_texopt.clamp ? "#clamp" : "");
         auto& t = textures[key];
-        if (!t) t = read_texture((dir / m.diffuse_texname).string(), name + ": map_Kd " + echo(m.diffuse_texname), wrap, wrap);
+        if (!t) {
+          const std::string full = (dir / m.diffuse_texname).string();
+          t = read_texture(full, name + ": map_Kd " + echo(m.diffuse_texname), wrap, wrap);
+          if (std::find(file.files.begin(), file.files.end(), full) == file.files.end()) file.files.push_back(full);
+        }
         p.texture = t;
       }
     }

@@ -330,7 +330,12 @@ struct CameraSource {
   std::string file;
 };
 
-MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_dir, const World& world,
+void add_files(std::vector<std::string>& files, const std::vector<std::string>& more) {
+  for (const std::string& f : more)
+    if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+}
+
+MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_dir, World& world,
                       std::int64_t max_triangles, std::vector<CameraSource>& cameras) {
   n.check_keys({"type", "path", "positions", "indices", "normals", "colors", "uvs", "translation", "rotation",
                 "scale", "front_face", "cull", "shading", "material", "color", "texture", "lit", "motion",
@@ -352,6 +357,7 @@ MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_
       p.fail(e.what());
     }
     m.name = path;
+    add_files(world.files, file.files);
   } else {
     for (const char* key : {"indices", "normals", "colors", "uvs"})
       if (n.has(key) && !n.has("positions")) n.at(key).fail("inline geometry needs \"positions\"");
@@ -426,7 +432,11 @@ MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_
   std::optional<std::array<float, 3>> colour;
   if (n.has("color")) colour = n.at("color").color();
   std::shared_ptr<const Texture> texture;
-  if (n.has("texture")) texture = parse_texture(n.at("texture"), base_dir);
+  if (n.has("texture")) {
+    texture = parse_texture(n.at("texture"), base_dir);
+    const Node t = n.at("texture");
+    add_files(world.files, {resolve(base_dir, t.value().is_string() ? t.string() : t.at("path").string())});
+  }
   for (std::size_t i = 0; i < file.primitives.size(); ++i) {
     Primitive& p = file.primitives[i];
     p.lit = !world.lights.empty() && !file.marked_unlit[i];
