@@ -603,6 +603,30 @@ TEST(StudyCache, AnEditedShutterCurveOrSpriteMakesNewReferencesAndRows) {
   }
 }
 
+TEST(StudyCache, AnEditedMeshFileOrMaterialMakesNewReferencesAndRows) {
+  // A 3D scene's files (World::files) are hashed into the key as sprites are.
+  const std::string dir = temp_dir("study_mesh_files");
+  const std::string scene = dir + "/mesh.json";
+  std::ofstream(scene) << R"({"width": 16, "height": 4, "frames": [0, 0], "camera": {}, "lights": [{}],
+    "objects": [{"type": "mesh", "path": "t.obj", "motion": {"velocity": [0.1, 0, 0]}}]})";
+  std::ofstream(dir + "/t.mtl") << "newmtl a\nKd 1 0 0\n";
+  std::ofstream(dir + "/t.obj") << "mtllib t.mtl\nv 0 0 -2\nv 1 0 -2\nv 0 1 -2\nusemtl a\nf 1 2 3\n";
+  const std::string cmd = "study '" + scene + "' --out '" + dir + "/out' --filters box" + kSmallSweep;
+  const auto first = run_cli(cmd);
+  ASSERT_EQ(first.status, 0) << first.err;
+  EXPECT_NE(first.out.find("frame 0: exact (computed)"), std::string::npos) << first.out;
+  const auto same = run_cli(cmd);
+  EXPECT_NE(same.out.find("2 from an earlier study, 0 run now"), std::string::npos) << same.out;
+  for (const auto& [file, text] : {std::pair<std::string, std::string>{"t.obj", "mtllib t.mtl\nv 0 0 -2\nv 2 0 -2\nv 0 1 -2\nusemtl a\nf 1 2 3\n"},
+                                   {"t.mtl", "newmtl a\nKd 0 1 0\n"}}) {
+    std::ofstream(dir + "/" + file, std::ios::trunc) << text;
+    const auto edited = run_cli(cmd);
+    ASSERT_EQ(edited.status, 0) << edited.err;
+    EXPECT_NE(edited.out.find("frame 0: exact (computed)"), std::string::npos) << file << ": " << edited.out;
+    EXPECT_NE(edited.out.find("0 from an earlier study, 2 run now"), std::string::npos) << file << ": " << edited.out;
+  }
+}
+
 TEST(StudyCache, ARefusalOfTheEnvironmentIsNotRemembered) {
   // ACCUMCL_MAX_ALLOC_BYTES=200 leaves exact mode (and then the runs) no room:
   // that refusal is the environment's, and the next study, without the

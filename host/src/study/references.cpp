@@ -75,6 +75,9 @@ ReferenceCache::ReferenceCache(const Device& device, const Plan& plan, const Sce
       const fs::path p = fs::path(s->path).is_relative() ? base / s->path : fs::path(s->path);
       k << file_line("objects[" + std::to_string(i) + "].path", p.string());
     }
+  // A 3D scene's mesh files, .mtl files, textures, glTF buffers and images.
+  if (scene.world)
+    for (const std::string& f : scene.world->files) k << file_line("world", f);
   k << "scene=\n" << scene_text;
   common_ = k.str();
 }
