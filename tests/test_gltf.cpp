@@ -391,6 +391,28 @@ TEST(Gltf, AnimationChannelsAgainstHandComputedPoses) {
   EXPECT_TRUE(scene_of(dir, "m.gltf", "", R"(, "animation": 1)").world->meshes[0].moves());
 }
 
+// The header of a PNG of width x height (no pixels to speak of): enough for
+// a reader to learn its size, which is all the texture bound needs.
+std::string png_header(std::uint32_t width, std::uint32_t height) {
+  auto crc32 = [](const std::string& bytes) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  auto be32 = [](std::uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return be32(std::uint32_t(data.size())) + type + data + be32(crc32(type + data));
+  };
+  const std::string ihdr = be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", std::string("\x78\x9c\x03\x00", 4)) +
+         chunk("IEND", "");
+}
+
 // One broken element per case, each in a file of its own.
 TEST(Gltf, RefusesBadFilesNamingTheElement) {
   const std::string dir = testing::temp_dir("gltf_bad");
@@ -459,6 +481,10 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
          g.doc["meshes"][0]["primitives"][0]["material"] = 0;
        }, "m.gltf: images[0]: cannot read its image \"gone.png\""},
       {"undecodable image", [](Gltf& g) { g.add("images", {{"uri", "data:image/png;base64," + base64({0x89, 'P', 'N', 'G', 1, 2, 3})}}); }, "m.gltf: "},
+      {"texture beyond its bound", [](Gltf& g) {
+         const std::string png = png_header(16384, 8192);
+         g.add("images", {{"uri", "data:image/png;base64," + base64(std::vector<std::uint8_t>(png.begin(), png.end()))}});
+       }, "m.gltf: images[0]: 16384x8192 texels is beyond the bound of 67108864 for a texture"},
       {"beyond the triangle bound", [](Gltf& g) { g.add("accessors", {{"bufferView", 1}, {"componentType", kUInt}, {"count", 3 * (std::int64_t(1) << 24) + 3}, {"type", "SCALAR"}});
                                                   g.doc["meshes"][0]["primitives"][0]["indices"] = 2; },
        "m.gltf: more than 16777216 triangles (the bound of a scene: 16777216 in all)"},

@@ -194,6 +194,28 @@ TEST(WorldScene, LitWithLightsInGlsDefaultMaterial) {
   EXPECT_TRUE(parse_scene(scene3d("{}", "", R"(, "lit": true)")).world->meshes[0].primitives[0].lit);
 }
 
+// The header of a PNG of width x height (no pixels to speak of): enough for
+// a reader to learn its size, which is all the texture bound needs.
+std::string png_header(std::uint32_t width, std::uint32_t height) {
+  auto crc32 = [](const std::string& bytes) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  auto be32 = [](std::uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return be32(std::uint32_t(data.size())) + type + data + be32(crc32(type + data));
+  };
+  const std::string ihdr = be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", std::string("\x78\x9c\x03\x00", 4)) +
+         chunk("IEND", "");
+}
+
 struct BadCase {
   const char* what;
   std::string json;
@@ -301,6 +323,11 @@ TEST(WorldScene, TexturesReadThroughTheImageReader) {
   EXPECT_EQ(bad.find('\n'), std::string::npos) << bad;
   const std::string missing = error_of(scene3d("{}", "", uvs + R"(, "texture": {"path": "gone.png"})"), dir);
   EXPECT_NE(missing.find("s.json: objects[0].texture.path: gone.png: texture: "), std::string::npos) << missing;
+  // 2^26 + 8192 texels: refused from the header, before 1 GiB of pixels is read.
+  std::ofstream(dir + "/huge.png", std::ios::binary) << png_header(8192, 8193);
+  const std::string huge = error_of(scene3d("{}", "", uvs + R"(, "texture": "huge.png")"), dir);
+  EXPECT_NE(huge.find("objects[0].texture: huge.png: 8192x8193 texels is beyond the bound of 67108864 for a texture"),
+            std::string::npos) << huge;
   const std::string no_uvs = error_of(scene3d("{}", "", R"(, "texture": "t.png")"), dir);
   EXPECT_NE(no_uvs.find("objects[0].texture: objects[0] has no texture coordinates (uvs)"), std::string::npos) << no_uvs;
 }

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 namespace accumcl {
 namespace {
@@ -428,6 +429,46 @@ FileCamera read_camera(const Reader& r, int node) {
   return f;
 }
 
+// An image's width and height from its header, where it is a PNG (IHDR) or
+// a JPEG (its SOF marker); nothing for other formats.
+std::optional<std::pair<std::int64_t, std::int64_t>> image_size(const unsigned char* b, std::size_t n) {
+  auto be = [&](std::size_t at, int bytes) {
+    std::int64_t v = 0;
+    for (int k = 0; k < bytes; ++k) v = (v << 8) | b[at + std::size_t(k)];
+    return v;
+  };
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::memcmp(b, png, 8) == 0 && std::memcmp(b + 12, "IHDR", 4) == 0) return std::pair{be(16, 4), be(20, 4)};
+  if (n >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
+    for (std::size_t at = 2; at + 9 <= n;) {
+      if (b[at] != 0xFF) return std::nullopt;
+      const unsigned char marker = b[at + 1];
+      if (marker == 0xFF) {
+        ++at;
+        continue;
+      }
+      const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+      if (sof) return std::pair{be(at + 7, 2), be(at + 5, 2)};
+      at += 2 + std::size_t(be(at + 2, 2));
+    }
+  }
+  return std::nullopt;
+}
+
+// tinygltf's own decoder (stb_image) behind the texture bound, checked on the
+// header before any pixel is decoded.
+bool bounded_image_loader(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int width,
+                          int height, const unsigned char* bytes, int size, void* user) {
+  if (const auto wh = image_size(bytes, size > 0 ? std::size_t(size) : 0);
+      wh && wh->first * wh->second > kMaxTextureTexels) {
+    if (err)
+      *err += "images[" + std::to_string(index) + "]: " + std::to_string(wh->first) + "x" + std::to_string(wh->second) +
+              " texels is beyond the bound of " + std::to_string(kMaxTextureTexels) + " for a texture\n";
+    return false;
+  }
+  return tinygltf::LoadImageData(image, index, err, warn, width, height, bytes, size, user);
+}
+
 tinygltf::Model parse_file(const std::string& path, const std::string& name) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(name + ": no such file");
@@ -438,6 +479,7 @@ tinygltf::Model parse_file(const std::string& path, const std::string& name) {
     in.read(magic, 4);
   }
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(bounded_image_loader, nullptr);
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;

@@ -31,15 +31,21 @@ std::array<float, 4> rgba(const float* c, int components) {
 
 std::shared_ptr<Texture> read_texture(const std::string& path, const std::string& name, Wrap wrap_s,
                                       Wrap wrap_t) {
-  Image image;
-  try {
-    image = read_image(path);
-  } catch (const InputError& e) {
-    // read_image names the full path; the message names the texture as given.
-    std::string why = e.what();
-    if (why.rfind(path + ": ", 0) == 0) why = why.substr(path.size() + 2);
-    throw InputError(name + ": texture: " + why);
-  }
+  // The size from the header first: a texture beyond the bound is refused
+  // before its pixels are read.
+  auto readable = [&](auto read) {
+    try {
+      return read();
+    } catch (const InputError& e) {
+      // read_image names the full path; the message names the texture as given.
+      std::string why = e.what();
+      if (why.rfind(path + ": ", 0) == 0) why = why.substr(path.size() + 2);
+      throw InputError(name + ": texture: " + why);
+    }
+  };
+  const ImageSpec spec = readable([&] { return read_image_spec(path); });
+  check_size(name, spec.width, spec.height);
+  const Image image = readable([&] { return read_image(path); });
   check_size(name, image.width, image.height);
   if (image.channels < 1 || image.channels > 4)
     throw InputError(name + ": texture: " + std::to_string(image.channels) +
