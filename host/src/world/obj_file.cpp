@@ -170,6 +170,15 @@ class Scanner {
   std::vector<std::string_view> tokens_;
 };
 
+// An istream over a string without copying it.
+class TextBuf final : public std::streambuf {
+ public:
+  explicit TextBuf(const std::string& text) {
+    char* p = const_cast<char*>(text.data());  // read only: get area
+    setg(p, p, p + text.size());
+  }
+};
+
 // .mtl files beside the .obj, opened by name (tinyobjloader's own reader
 // splits its directory at ':').
 class MtlReader final : public tinyobj::MaterialReader {
@@ -218,9 +227,15 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   if (!fs::exists(path, ec)) throw InputError(name + ": no such file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(name + ": cannot open the file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  // One copy of the file in memory: the scan and tinyobjloader both read it.
+  std::error_code size_ec;
+  const std::uintmax_t bytes = fs::file_size(path, size_ec);
+  std::string text;
+  if (!size_ec && bytes > 0) {
+    text.resize(static_cast<std::size_t>(bytes));
+    in.read(text.data(), static_cast<std::streamsize>(bytes));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
   if (text.find('\0') != std::string::npos) throw InputError(name + ": not a Wavefront OBJ file (it holds NUL bytes)");
   const fs::path dir = fs::path(path).parent_path();
   const Scan scan = Scanner(name, dir).run(text, max_triangles);
@@ -230,7 +245,8 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  std::istringstream stream(text);
+  TextBuf view(text);
+  std::istream stream(&view);
   MtlReader mtl(dir, name);
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &mtl, true, false);
   if (!ok || !err.empty()) throw InputError(name + ": " + first_line(err.empty() ? "cannot read the file" : err));
