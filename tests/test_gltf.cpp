@@ -165,6 +165,7 @@ TEST(Gltf, NodeHierarchyTrsAndMatrix) {
   expect_point(apply(o.model_at(2, 0, 24), 1, 0, 0), {18, 2, 3}, "matrix: 2x + 5");
   EXPECT_FALSE(o.moves());
   EXPECT_EQ(s.world->triangles(), 3);
+  EXPECT_TRUE(s.world->notes.empty());
   // The same file as .glb.
   g.write_glb(dir + "/m.glb");
   const Scene b = scene_of(dir, "m.glb");
@@ -367,6 +368,9 @@ TEST(Gltf, AnimationChannelsAgainstHandComputedPoses) {
   const Scene s = scene_of(dir, "m.gltf", R"(, "fps": 10)");
   const MeshObject& o = s.world->meshes[0];
   EXPECT_TRUE(o.moves());
+  // The weights channel is left out, and said so.
+  EXPECT_EQ(s.world->notes, (std::vector<std::string>{"m.gltf: morph targets are not drawn (0 primitives with targets, 1 weights "
+                                                      "channels ignored): meshes keep their base shape"}));
   ASSERT_EQ(o.primitives.size(), 3u);
   const double fps = s.world->fps;
   // Frame 5 at 10 fps = 0.5 s: node 0 at (1, 0, 0) turned 45 degrees about z (slerp).

@@ -118,6 +118,7 @@ TEST(Obj, ReadsPositionsNormalsUvsAndMaterials) {
   EXPECT_EQ(shiny.data->positions[2], (V3{1, 1, 0}));  // -3 of 5: the third
   EXPECT_EQ(shiny.data->normals[0], (V3{0, 1, 0}));
   EXPECT_EQ(shiny.material.shininess, 128);  // Ns 900: glMaterial's largest
+  EXPECT_EQ(s.world->notes, (std::vector<std::string>{"m.obj: material shiny: Ns 900 clamped to 128 (glMaterial's range)"}));
   ASSERT_TRUE(shiny.texture);
   EXPECT_EQ(shiny.texture->width, 2);
   EXPECT_EQ(shiny.texture->wrap_s, Wrap::Clamp);  // -clamp on
@@ -192,6 +193,14 @@ TEST(Obj, RefusesBadFilesNamingTheLine) {
     EXPECT_NE(e.find(c.expect), std::string::npos) << c.what << ": got " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << c.what << ": one line: " << e;
   }
+  // The loader's notes reach the command's stderr, before the render.
+  std::ofstream(dir + "/n.mtl") << "newmtl shiny\nKd 1 1 1\nNs 900\n";
+  std::ofstream(dir + "/m.obj") << "mtllib n.mtl\nv 0 0 -2\nv 1 0 -2\nv 0 1 -2\nusemtl shiny\nf 1 2 3\n";
+  std::ofstream(dir + "/s.json") << R"({"width": 8, "height": 8, "camera": {}, "objects": [{"type": "mesh", "path": "m.obj"}]})";
+  const testing::CliResult noted = testing::run_cli("render '" + dir + "/s.json' --out '" + dir + "/n.png' --quiet");
+  EXPECT_EQ(noted.status, 0) << noted.err;
+  EXPECT_NE(noted.err.find("accumcl: note: m.obj: material shiny: Ns 900 clamped to 128 (glMaterial's range)"),
+            std::string::npos) << noted.err;
   std::filesystem::remove(dir + "/m.obj");
   std::ofstream(dir + "/s.json") << R"({"width": 16, "height": 16, "camera": {}, "objects": [{"type": "mesh", "path": "m.obj"}]})";
   const testing::CliResult r = testing::run_cli("render '" + dir + "/s.json' --out '" + dir + "/o.png' --quiet");

@@ -138,6 +138,7 @@ RenderJob RenderArgs::resolve() const {
   RenderJob job;
   job.write = resolve_write();
   job.scene = load_scene(scene);
+  if (job.scene.world) job.notes.insert(job.notes.end(), job.scene.world->notes.begin(), job.scene.world->notes.end());
   resolve_output(job);
   job.options = resolve_options(sched, buf);
   const IntegratorKind& kind = integrator_kind_of(job.options);

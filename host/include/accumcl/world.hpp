@@ -260,6 +260,9 @@ struct World {
   // keyed by the scene's text must also hash (the study's references do so
   // for sprites).
   std::vector<std::string> files;
+  // What the loader read and left out, for the command to print as notes
+  // ("m.glb: morph targets ... ignored").
+  std::vector<std::string> notes;
 
   bool moves() const;  // the camera or some mesh moves
   std::int64_t triangles() const;

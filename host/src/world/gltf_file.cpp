@@ -605,6 +605,22 @@ MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_
     }
   }
   file.animations = read_animations(r);
+  // What is read and left out, said once per file.
+  std::size_t targets = 0, weights = 0, skins = 0;
+  for (int node : order) {
+    const tinygltf::Node& n = model.nodes[std::size_t(node)];
+    if (n.skin >= 0 && n.mesh >= 0) ++skins;
+    if (n.mesh >= 0)
+      for (const tinygltf::Primitive& p : model.meshes[std::size_t(n.mesh)].primitives) targets += p.targets.empty() ? 0 : 1;
+  }
+  for (const tinygltf::Animation& a : model.animations)
+    for (const tinygltf::AnimationChannel& c : a.channels) weights += c.target_path == "weights" ? 1 : 0;
+  if (targets + weights > 0)
+    file.notes.push_back(name + ": morph targets are not drawn (" + std::to_string(targets) + " primitives with targets, " +
+                         std::to_string(weights) + " weights channels ignored): meshes keep their base shape");
+  if (skins > 0)
+    file.notes.push_back(name + ": skins are not applied (" + std::to_string(skins) +
+                         " skinned nodes drawn at their nodes' transforms)");
   if (file.primitives.empty() && file.cameras.empty()) throw InputError(name + ": no meshes in its scene");
   return file;
 }

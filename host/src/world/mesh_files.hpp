@@ -40,6 +40,7 @@ struct MeshFile {
   std::vector<FileAnimation> animations;
   std::int64_t triangles = 0;  // summed over primitives
   std::vector<std::string> files;  // every file read, as opened (World::files)
+  std::vector<std::string> notes;  // what was left out (World::notes)
 };
 
 // `path` is opened, `name` goes in front of messages; at most

@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -203,7 +204,7 @@ std::string first_line(const std::string& text) {
   return s;
 }
 
-Material material_of(const tinyobj::material_t& m, const std::string& where) {
+Material material_of(const tinyobj::material_t& m, const std::string& where, std::vector<std::string>* notes) {
   auto vec = [&](const tinyobj::real_t* v, const char* key) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(v[k])) throw InputError(where + ": " + key + " is not finite");
@@ -217,6 +218,12 @@ Material material_of(const tinyobj::material_t& m, const std::string& where) {
   if (!std::isfinite(m.shininess)) throw InputError(where + ": Ns is not finite");
   // MTL's Ns runs to 1000; glMaterial's shininess stops at 128.
   out.shininess = std::clamp(double(m.shininess), 0.0, 128.0);
+  if (out.shininess != double(m.shininess) && notes) {
+    char ns[32];
+    std::snprintf(ns, sizeof ns, "%g", double(m.shininess));
+    notes->push_back(where + ": Ns " + ns + " clamped to " + (out.shininess == 0 ? "0" : "128") +
+                     " (glMaterial's range)");
+  }
   return out;
 }
 
@@ -342,7 +349,7 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
     if (mat >= 0 && std::size_t(mat) < materials.size()) {
       const tinyobj::material_t& m = materials[std::size_t(mat)];
       const std::string where = name + ": material " + echo(m.name);
-      p.material = material_of(m, where);
+      p.material = material_of(m, where, &file.notes);
       has_material = true;
       p.color = {float(p.material.diffuse[0]), float(p.material.diffuse[1]), float(p.material.diffuse[2]),
                  std::isfinite(m.dissolve) ? std::clamp(float(m.dissolve), 0.0f, 1.0f) : 1.0f};

@@ -358,6 +358,7 @@ MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_
     }
     m.name = path;
     add_files(world.files, file.files);
+    add_files(world.notes, file.notes);
   } else {
     for (const char* key : {"indices", "normals", "colors", "uvs"})
       if (n.has(key) && !n.has("positions")) n.at(key).fail("inline geometry needs \"positions\"");
