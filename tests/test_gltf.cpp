@@ -504,6 +504,12 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
          g.add("animations", {{"samplers", json::array({{{"input", t}, {"output", v}, {"interpolation", "CUBICSPLINE"}}})},
                               {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}})}});
        }, "m.gltf: animations[0].samplers[0].output: 2 values for 2 keys (expected 6)"},
+      {"zero quaternion key", [](Gltf& g) {
+         const int t = g.scalars({0, 1});
+         const int v = g.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0}, kFloat, "VEC4", 4);
+         g.add("animations", {{"samplers", json::array({{{"input", t}, {"output", v}}})},
+                              {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}})}});
+       }, "m.gltf: animations[0].samplers[0].output: key 1: a zero quaternion is no rotation"},
       {"NaN key", [&](Gltf& g) {
          const int t = g.scalars({0, nan});
          const int v = g.vec3({0, 0, 0, 1, 0, 0});

@@ -391,6 +391,12 @@ std::vector<FileAnimation> read_animations(const Reader& r) {
         r.fail(sw + ".output", std::to_string(values.count) + " values for " + std::to_string(times.count) + " keys (expected " +
                                    std::to_string(per_key * times.count) + ")");
       out_ch.values = values.v;
+      if (width == 4)  // each key's value (a CUBICSPLINE's tangents may be zero) a rotation
+        for (std::size_t k = 0; k < times.count; ++k) {
+          const double* q = &out_ch.values[(k * per_key + (per_key == 3 ? 1 : 0)) * 4];
+          if (!(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] > 0))
+            r.fail(sw + ".output", "key " + std::to_string(k) + ": a zero quaternion is no rotation");
+        }
       fa.channels.emplace_back(ch.target_node, std::move(out_ch));
     }
     out.push_back(std::move(fa));
@@ -601,7 +607,6 @@ MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_
       file.triangles += std::int64_t(g->triangles.size());
       file.primitives.push_back(std::move(p));
       file.marked_unlit.push_back(unlit);
-      file.has_material.push_back(tp.material >= 0);
     }
   }
   file.animations = read_animations(r);

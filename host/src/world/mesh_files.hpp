@@ -33,7 +33,6 @@ struct FileAnimation {
 struct MeshFile {
   std::vector<Primitive> primitives;  // lit = false; the scene decides (scene_world.cpp)
   std::vector<bool> marked_unlit;     // per primitive: KHR_materials_unlit
-  std::vector<bool> has_material;     // per primitive: the file gave its material
   // glTF: every node of the file (parent set, no channels yet).
   std::vector<GltfNode> nodes;
   std::vector<FileCamera> cameras;

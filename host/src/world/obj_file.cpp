@@ -344,13 +344,11 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
     MeshData& d = built[s].data;
     check_mesh(d, name);
     Primitive p;
-    bool has_material = false;
     const int mat = material_ids[s];
     if (mat >= 0 && std::size_t(mat) < materials.size()) {
       const tinyobj::material_t& m = materials[std::size_t(mat)];
       const std::string where = name + ": material " + echo(m.name);
       p.material = material_of(m, where, &file.notes);
-      has_material = true;
       p.color = {float(p.material.diffuse[0]), float(p.material.diffuse[1]), float(p.material.diffuse[2]),
                  std::isfinite(m.dissolve) ? std::clamp(float(m.dissolve), 0.0f, 1.0f) : 1.0f};
       if (!m.diffuse_texname.empty()) {
@@ -372,7 +370,6 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
     p.data = std::make_shared<const MeshData>(std::move(d));
     file.primitives.push_back(std::move(p));
     file.marked_unlit.push_back(false);
-    file.has_material.push_back(has_material);
   }
   return file;
 }

@@ -368,7 +368,6 @@ MeshObject parse_mesh(const Node& n, std::size_t index, const std::string& base_
     file.triangles = static_cast<std::int64_t>(prim.data->triangles.size());
     file.primitives.push_back(std::move(prim));
     file.marked_unlit.push_back(false);
-    file.has_material.push_back(false);
     m.name = "objects[" + std::to_string(index) + "]";
   }
 
