@@ -417,6 +417,55 @@ std::string png_header(std::uint32_t width, std::uint32_t height) {
          chunk("IEND", "");
 }
 
+// The bound of 2^24 triangles is summed over a glTF's nodes and the scene's
+// objects: one mesh of 4096 triangles under 4096 nodes is the whole bound
+// (loaded), and one triangle more, in the same file or an OBJ after it, is
+// refused naming the file.
+TEST(Gltf, TriangleBoundIsSummedOverNodesAndObjects) {
+  const std::string dir = testing::temp_dir("gltf_bound");
+  auto write = [&](int nodes) {
+    Gltf g;
+    g.triangle_mesh(kTriangle, std::vector<std::uint8_t>(3 * 4096, 0), kUByte);  // degenerate, but triangles
+    std::vector<int> roots;
+    for (int i = 0; i < nodes; ++i) {
+      g.add("nodes", {{"mesh", 0}});
+      roots.push_back(i);
+    }
+    g.scene(roots);
+    g.write_gltf(dir + "/m" + std::to_string(nodes) + ".gltf");
+  };
+  write(4096);
+  write(4097);
+  write(1);
+  std::ofstream(dir + "/one.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\n# a face\nf 1 2 3\n";
+  auto error = [&](const std::string& objects) {
+    std::ofstream(dir + "/s.json") << R"({"width": 8, "height": 8, "camera": {}, "objects": [)" << objects << "]}";
+    try {
+      load_scene(dir + "/s.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  std::ofstream(dir + "/s.json") << R"({"width": 8, "height": 8, "camera": {}, "objects": [{"type": "mesh", "path": "m4096.gltf"}]})";
+  const Scene full = load_scene(dir + "/s.json");
+  EXPECT_EQ(full.world->triangles(), std::int64_t(1) << 24);
+  EXPECT_EQ(full.world->meshes[0].primitives.size(), 4096u);
+  EXPECT_EQ(full.world->meshes[0].primitives[0].data, full.world->meshes[0].primitives[4095].data);  // shared
+  const std::string gltf = R"({"type": "mesh", "path": "m4096.gltf"})";
+  EXPECT_NE(error(R"({"type": "mesh", "path": "m4097.gltf"})")
+                .find("objects[0].path: m4097.gltf: more than 16777216 triangles (the bound of a scene)"),
+            std::string::npos) << error(R"({"type": "mesh", "path": "m4097.gltf"})");
+  const std::string obj = error(gltf + R"(, {"type": "mesh", "path": "one.obj"})");
+  EXPECT_NE(obj.find("objects[1].path: one.obj: line 5: more than the 0 triangles left of the bound of a scene "
+                     "(16777216 in all, over its meshes)"), std::string::npos) << obj;
+  const std::string second = error(gltf + R"(, {"type": "mesh", "path": "m1.gltf"})");
+  EXPECT_NE(second.find("objects[1].path: m1.gltf: more than the 0 triangles left of the bound"), std::string::npos) << second;
+  const std::string inline_mesh = error(gltf + R"(, {"type": "mesh", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]})");
+  EXPECT_NE(inline_mesh.find("objects[1].positions: beyond the bound of 16777216 triangles in a scene"), std::string::npos)
+      << inline_mesh;
+}
+
 // One broken element per case, each in a file of its own.
 TEST(Gltf, RefusesBadFilesNamingTheElement) {
   const std::string dir = testing::temp_dir("gltf_bad");
@@ -491,7 +540,7 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
        }, "m.gltf: images[0]: 16384x8192 texels is beyond the bound of 67108864 for a texture"},
       {"beyond the triangle bound", [](Gltf& g) { g.add("accessors", {{"bufferView", 1}, {"componentType", kUInt}, {"count", 3 * (std::int64_t(1) << 24) + 3}, {"type", "SCALAR"}});
                                                   g.doc["meshes"][0]["primitives"][0]["indices"] = 2; },
-       "m.gltf: more than 16777216 triangles (the bound of a scene: 16777216 in all)"},
+       "m.gltf: more than 16777216 triangles (the bound of a scene)"},
       {"times not increasing", [](Gltf& g) {
          const int t = g.scalars({0, 1, 1});
          const int v = g.vec3({0, 0, 0, 1, 0, 0, 2, 0, 0});

@@ -554,8 +554,7 @@ MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_
     for (std::size_t p = 0; p < m.primitives.size(); ++p)
       triangles += triangles_of(r, m.primitives[p], "meshes[" + std::to_string(mesh) + "].primitives[" + std::to_string(p) + "]");
     if (triangles > max_triangles)
-      throw InputError(name + ": more than " + std::to_string(max_triangles) + " triangles (the bound of a scene: " +
-                       std::to_string(kMaxWorldTriangles) + " in all)");
+      throw InputError(name + ": " + triangle_bound_text(max_triangles));
   }
   std::map<std::pair<int, int>, std::shared_ptr<const MeshData>> geometry;
   std::map<int, std::shared_ptr<const Texture>> textures;

@@ -56,6 +56,9 @@ std::shared_ptr<Texture> read_texture(const std::string& path, const std::string
 std::shared_ptr<Texture> texture_from_texels(const std::string& name, int width, int height, int components,
                                              int bits, const unsigned char* data, Wrap wrap_s, Wrap wrap_t);
 
+// "more than N triangles (...)": the bound's words, for `max_triangles` left of it.
+std::string triangle_bound_text(std::int64_t max_triangles);
+
 // Throws "WHERE: ..." unless every value is finite and every index names a
 // position.
 void check_mesh(const MeshData& mesh, const std::string& where);

@@ -56,8 +56,7 @@ class Scanner {
       ++line_;
       line(std::string_view(text).substr(at, end - at));
       if (scan_.triangles > max_triangles)
-        fail("more than " + std::to_string(max_triangles) + " triangles (the bound of a scene: " +
-             std::to_string(kMaxWorldTriangles) + " in all)");
+        fail(triangle_bound_text(max_triangles));
       at = end + 1;
     }
     return scan_;

@@ -96,6 +96,13 @@ std::shared_ptr<Texture> texture_from_texels(const std::string& name, int width,
   return t;
 }
 
+std::string triangle_bound_text(std::int64_t max_triangles) {
+  const std::string bound = std::to_string(kMaxWorldTriangles);
+  if (max_triangles >= kMaxWorldTriangles) return "more than " + bound + " triangles (the bound of a scene)";
+  return "more than the " + std::to_string(max_triangles) + " triangles left of the bound of a scene (" + bound +
+         " in all, over its meshes)";
+}
+
 void check_mesh(const MeshData& mesh, const std::string& where) {
   const std::size_t n = mesh.positions.size();
   auto finite = [&](const auto& list, const char* what) {
