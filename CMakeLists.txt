@@ -16,6 +16,9 @@ option(ACCUMCL_FUZZ "Build the libFuzzer targets (clang), everything with ASan +
 # ranks of mpirun/srun when an MPI is found; without one the command is the
 # same, single-process, and refuses --mpi.
 option(ACCUMCL_MPI "Build MPI support when an MPI library is found" ON)
+# The Python package `import accumcl` (python/, docs/python.md): pybind11 and
+# Python's headers (pybind11-dev, python3-dev). The default preset turns it on.
+option(ACCUMCL_PYTHON "Build the Python extension module (python/)" OFF)
 
 include(GNUInstallDirs)
 
@@ -85,7 +88,7 @@ add_library(accumcl STATIC ${ACCUMCL_SOURCES} ${ACCUMCL_EMBEDDED})
 add_library(accumcl::accumcl ALIAS accumcl)
 # The accumulation-buffer references must equal the kernels bit for bit: no a*b+c -> FMA.
 set_source_files_properties(host/src/accum_buffer.cpp host/src/reference_accum.cpp host/src/tbuffer.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  host/src/mesh_raster.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(accumcl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME accumcl)
 target_include_directories(accumcl PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/host/include>
@@ -152,4 +155,8 @@ endif()
 
 if(ACCUMCL_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+if(ACCUMCL_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -24,6 +24,11 @@ if(TARGET test_mesa)
   accumcl_use_osmesa(test_mesa)
 endif()
 
+# test_mesh_raster checks the fill rule against llvmpipe's coverage.
+if(TARGET test_mesh_raster)
+  accumcl_use_osmesa(test_mesh_raster)
+endif()
+
 # test_mesh_pipeline_mesa checks the vertex stage against Mesa's feedback mode.
 if(TARGET test_mesh_pipeline_mesa)
   accumcl_use_osmesa(test_mesh_pipeline_mesa)
