@@ -614,7 +614,8 @@ TEST(StudyCache, AnEditedMeshFileOrMaterialMakesNewReferencesAndRows) {
   const std::string cmd = "study '" + scene + "' --out '" + dir + "/out' --filters box" + kSmallSweep;
   const auto first = run_cli(cmd);
   ASSERT_EQ(first.status, 0) << first.err;
-  EXPECT_NE(first.out.find("frame 0: exact (computed)"), std::string::npos) << first.out;
+  // The reference is the pass render's (exact integration does not take meshes): computed, whatever its method.
+  EXPECT_NE(first.out.find("frame 0: sobol:N=64,fp64 (computed)"), std::string::npos) << first.out;
   const auto same = run_cli(cmd);
   EXPECT_NE(same.out.find("2 from an earlier study, 0 run now"), std::string::npos) << same.out;
   for (const auto& [file, text] : {std::pair<std::string, std::string>{"t.obj", "mtllib t.mtl\nv 0 0 -2\nv 2 0 -2\nv 0 1 -2\nusemtl a\nf 1 2 3\n"},
@@ -622,7 +623,7 @@ TEST(StudyCache, AnEditedMeshFileOrMaterialMakesNewReferencesAndRows) {
     std::ofstream(dir + "/" + file, std::ios::trunc) << text;
     const auto edited = run_cli(cmd);
     ASSERT_EQ(edited.status, 0) << edited.err;
-    EXPECT_NE(edited.out.find("frame 0: exact (computed)"), std::string::npos) << file << ": " << edited.out;
+    EXPECT_NE(edited.out.find("frame 0: sobol:N=64,fp64 (computed)"), std::string::npos) << file << ": " << edited.out;
     EXPECT_NE(edited.out.find("0 from an earlier study, 2 run now"), std::string::npos) << file << ": " << edited.out;
   }
 }
