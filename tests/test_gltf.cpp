@@ -165,6 +165,7 @@ TEST(Gltf, NodeHierarchyTrsAndMatrix) {
   expect_point(apply(o.model_at(2, 0, 24), 1, 0, 0), {18, 2, 3}, "matrix: 2x + 5");
   EXPECT_FALSE(o.moves());
   EXPECT_EQ(s.world->triangles(), 3);
+  EXPECT_TRUE(s.world->notes.empty());
   // The same file as .glb.
   g.write_glb(dir + "/m.glb");
   const Scene b = scene_of(dir, "m.glb");
@@ -240,6 +241,8 @@ TEST(Gltf, MaterialsTexturesAndUnlit) {
   g.write_gltf(dir + "/m.gltf");
 
   const Scene lit = scene_of(dir, "m.gltf", R"(, "lights": [{}])");
+  // The files read: the glTF and its external image (the buffer is a data URI).
+  EXPECT_EQ(lit.world->files, (std::vector<std::string>{dir + "/m.gltf", dir + "/tex.png"}));
   const MeshObject& o = lit.world->meshes[0];
   ASSERT_EQ(o.primitives.size(), 3u);
   const Primitive& a = o.primitives[0];
@@ -317,8 +320,8 @@ TEST(Gltf, Cameras) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(error(R"({"gltf": "wide"})").find("camera.gltf: m.gltf: camera \"wide\" has no zfar (an infinite projection): give camera.far"),
-            std::string::npos) << error(R"({"gltf": "wide"})");
+  // Without zfar and without far: glTF's infinite projection.
+  EXPECT_EQ(scene_of(dir, "m.gltf", "", "", R"({"gltf": "wide"})").world->camera.far, std::numeric_limits<double>::infinity());
   EXPECT_NE(error(R"({"gltf": "back"})").find("camera.gltf: no glTF camera or camera node named \"back\""), std::string::npos);
   EXPECT_NE(error(R"({"gltf": true, "position": [0, 0, 1]})").find("camera.position: the glTF camera's node places the camera"),
             std::string::npos);
@@ -365,6 +368,9 @@ TEST(Gltf, AnimationChannelsAgainstHandComputedPoses) {
   const Scene s = scene_of(dir, "m.gltf", R"(, "fps": 10)");
   const MeshObject& o = s.world->meshes[0];
   EXPECT_TRUE(o.moves());
+  // The weights channel is left out, and said so.
+  EXPECT_EQ(s.world->notes, (std::vector<std::string>{"m.gltf: morph targets are not drawn (0 primitives with targets, 1 weights "
+                                                      "channels ignored): meshes keep their base shape"}));
   ASSERT_EQ(o.primitives.size(), 3u);
   const double fps = s.world->fps;
   // Frame 5 at 10 fps = 0.5 s: node 0 at (1, 0, 0) turned 45 degrees about z (slerp).
@@ -387,6 +393,77 @@ TEST(Gltf, AnimationChannelsAgainstHandComputedPoses) {
   const Scene none = scene_of(dir, "m.gltf", "", R"(, "animation": false)");
   EXPECT_FALSE(none.world->meshes[0].moves());
   EXPECT_TRUE(scene_of(dir, "m.gltf", "", R"(, "animation": 1)").world->meshes[0].moves());
+}
+
+// The header of a PNG of width x height (no pixels to speak of): enough for
+// a reader to learn its size, which is all the texture bound needs.
+std::string png_header(std::uint32_t width, std::uint32_t height) {
+  auto crc32 = [](const std::string& bytes) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  auto be32 = [](std::uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return be32(std::uint32_t(data.size())) + type + data + be32(crc32(type + data));
+  };
+  const std::string ihdr = be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", std::string("\x78\x9c\x03\x00", 4)) +
+         chunk("IEND", "");
+}
+
+// The bound of 2^24 triangles is summed over a glTF's nodes and the scene's
+// objects: one mesh of 4096 triangles under 4096 nodes is the whole bound
+// (loaded), and one triangle more, in the same file or an OBJ after it, is
+// refused naming the file.
+TEST(Gltf, TriangleBoundIsSummedOverNodesAndObjects) {
+  const std::string dir = testing::temp_dir("gltf_bound");
+  auto write = [&](int nodes) {
+    Gltf g;
+    g.triangle_mesh(kTriangle, std::vector<std::uint8_t>(3 * 4096, 0), kUByte);  // degenerate, but triangles
+    std::vector<int> roots;
+    for (int i = 0; i < nodes; ++i) {
+      g.add("nodes", {{"mesh", 0}});
+      roots.push_back(i);
+    }
+    g.scene(roots);
+    g.write_gltf(dir + "/m" + std::to_string(nodes) + ".gltf");
+  };
+  write(4096);
+  write(4097);
+  write(1);
+  std::ofstream(dir + "/one.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\n# a face\nf 1 2 3\n";
+  auto error = [&](const std::string& objects) {
+    std::ofstream(dir + "/s.json") << R"({"width": 8, "height": 8, "camera": {}, "objects": [)" << objects << "]}";
+    try {
+      load_scene(dir + "/s.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  std::ofstream(dir + "/s.json") << R"({"width": 8, "height": 8, "camera": {}, "objects": [{"type": "mesh", "path": "m4096.gltf"}]})";
+  const Scene full = load_scene(dir + "/s.json");
+  EXPECT_EQ(full.world->triangles(), std::int64_t(1) << 24);
+  EXPECT_EQ(full.world->meshes[0].primitives.size(), 4096u);
+  EXPECT_EQ(full.world->meshes[0].primitives[0].data, full.world->meshes[0].primitives[4095].data);  // shared
+  const std::string gltf = R"({"type": "mesh", "path": "m4096.gltf"})";
+  EXPECT_NE(error(R"({"type": "mesh", "path": "m4097.gltf"})")
+                .find("objects[0].path: m4097.gltf: more than 16777216 triangles (the bound of a scene)"),
+            std::string::npos) << error(R"({"type": "mesh", "path": "m4097.gltf"})");
+  const std::string obj = error(gltf + R"(, {"type": "mesh", "path": "one.obj"})");
+  EXPECT_NE(obj.find("objects[1].path: one.obj: line 5: more than the 0 triangles left of the bound of a scene "
+                     "(16777216 in all, over its meshes)"), std::string::npos) << obj;
+  const std::string second = error(gltf + R"(, {"type": "mesh", "path": "m1.gltf"})");
+  EXPECT_NE(second.find("objects[1].path: m1.gltf: more than the 0 triangles left of the bound"), std::string::npos) << second;
+  const std::string inline_mesh = error(gltf + R"(, {"type": "mesh", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]})");
+  EXPECT_NE(inline_mesh.find("objects[1].positions: beyond the bound of 16777216 triangles in a scene"), std::string::npos)
+      << inline_mesh;
 }
 
 // One broken element per case, each in a file of its own.
@@ -457,9 +534,13 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
          g.doc["meshes"][0]["primitives"][0]["material"] = 0;
        }, "m.gltf: images[0]: cannot read its image \"gone.png\""},
       {"undecodable image", [](Gltf& g) { g.add("images", {{"uri", "data:image/png;base64," + base64({0x89, 'P', 'N', 'G', 1, 2, 3})}}); }, "m.gltf: "},
+      {"texture beyond its bound", [](Gltf& g) {
+         const std::string png = png_header(16384, 8192);
+         g.add("images", {{"uri", "data:image/png;base64," + base64(std::vector<std::uint8_t>(png.begin(), png.end()))}});
+       }, "m.gltf: images[0]: 16384x8192 texels is beyond the bound of 67108864 for a texture"},
       {"beyond the triangle bound", [](Gltf& g) { g.add("accessors", {{"bufferView", 1}, {"componentType", kUInt}, {"count", 3 * (std::int64_t(1) << 24) + 3}, {"type", "SCALAR"}});
                                                   g.doc["meshes"][0]["primitives"][0]["indices"] = 2; },
-       "m.gltf: more than 16777216 triangles (the bound of a scene: 16777216 in all)"},
+       "m.gltf: more than 16777216 triangles (the bound of a scene)"},
       {"times not increasing", [](Gltf& g) {
          const int t = g.scalars({0, 1, 1});
          const int v = g.vec3({0, 0, 0, 1, 0, 0, 2, 0, 0});
@@ -472,6 +553,12 @@ TEST(Gltf, RefusesBadFilesNamingTheElement) {
          g.add("animations", {{"samplers", json::array({{{"input", t}, {"output", v}, {"interpolation", "CUBICSPLINE"}}})},
                               {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}})}});
        }, "m.gltf: animations[0].samplers[0].output: 2 values for 2 keys (expected 6)"},
+      {"zero quaternion key", [](Gltf& g) {
+         const int t = g.scalars({0, 1});
+         const int v = g.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0}, kFloat, "VEC4", 4);
+         g.add("animations", {{"samplers", json::array({{{"input", t}, {"output", v}}})},
+                              {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}})}});
+       }, "m.gltf: animations[0].samplers[0].output: key 1: a zero quaternion is no rotation"},
       {"NaN key", [&](Gltf& g) {
          const int t = g.scalars({0, nan});
          const int v = g.vec3({0, 0, 0, 1, 0, 0});

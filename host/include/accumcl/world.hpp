@@ -95,7 +95,7 @@ struct Camera {
   double xmag = 1;   // orthographic: half the view's width and height in scene units (glTF)
   double ymag = 1;
   double near = 1;
-  double far = 100;
+  double far = 100;  // +inf: a glTF perspective camera without zfar (the infinite projection)
   // The eye at rest: gluLookAt(position, target, up).
   Vec3 position{0, 0, 0};
   Vec3 target{0, 0, -1};
@@ -255,6 +255,14 @@ struct World {
   std::vector<Light> lights;  // at most kMaxLights
   std::vector<MeshObject> meshes;
   double fps = 24;  // frames per second: frame time to glTF animation seconds
+  // Every file the loader read for it (mesh files, .mtl files, textures, a
+  // glTF's external buffers and images), as opened, each once: what a cache
+  // keyed by the scene's text must also hash (the study's references do so
+  // for sprites).
+  std::vector<std::string> files;
+  // What the loader read and left out, for the command to print as notes
+  // ("m.glb: morph targets ... ignored").
+  std::vector<std::string> notes;
 
   bool moves() const;  // the camera or some mesh moves
   std::int64_t triangles() const;

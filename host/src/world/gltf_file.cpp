@@ -8,11 +8,14 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
 namespace accumcl {
 namespace {
@@ -388,6 +391,12 @@ std::vector<FileAnimation> read_animations(const Reader& r) {
         r.fail(sw + ".output", std::to_string(values.count) + " values for " + std::to_string(times.count) + " keys (expected " +
                                    std::to_string(per_key * times.count) + ")");
       out_ch.values = values.v;
+      if (width == 4)  // each key's value (a CUBICSPLINE's tangents may be zero) a rotation
+        for (std::size_t k = 0; k < times.count; ++k) {
+          const double* q = &out_ch.values[(k * per_key + (per_key == 3 ? 1 : 0)) * 4];
+          if (!(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] > 0))
+            r.fail(sw + ".output", "key " + std::to_string(k) + ": a zero quaternion is no rotation");
+        }
       fa.channels.emplace_back(ch.target_node, std::move(out_ch));
     }
     out.push_back(std::move(fa));
@@ -426,6 +435,46 @@ FileCamera read_camera(const Reader& r, int node) {
   return f;
 }
 
+// An image's width and height from its header, where it is a PNG (IHDR) or
+// a JPEG (its SOF marker); nothing for other formats.
+std::optional<std::pair<std::int64_t, std::int64_t>> image_size(const unsigned char* b, std::size_t n) {
+  auto be = [&](std::size_t at, int bytes) {
+    std::int64_t v = 0;
+    for (int k = 0; k < bytes; ++k) v = (v << 8) | b[at + std::size_t(k)];
+    return v;
+  };
+  static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::memcmp(b, png, 8) == 0 && std::memcmp(b + 12, "IHDR", 4) == 0) return std::pair{be(16, 4), be(20, 4)};
+  if (n >= 4 && b[0] == 0xFF && b[1] == 0xD8) {
+    for (std::size_t at = 2; at + 9 <= n;) {
+      if (b[at] != 0xFF) return std::nullopt;
+      const unsigned char marker = b[at + 1];
+      if (marker == 0xFF) {
+        ++at;
+        continue;
+      }
+      const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+      if (sof) return std::pair{be(at + 7, 2), be(at + 5, 2)};
+      at += 2 + std::size_t(be(at + 2, 2));
+    }
+  }
+  return std::nullopt;
+}
+
+// tinygltf's own decoder (stb_image) behind the texture bound, checked on the
+// header before any pixel is decoded.
+bool bounded_image_loader(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int width,
+                          int height, const unsigned char* bytes, int size, void* user) {
+  if (const auto wh = image_size(bytes, size > 0 ? std::size_t(size) : 0);
+      wh && wh->first * wh->second > kMaxTextureTexels) {
+    if (err)
+      *err += "images[" + std::to_string(index) + "]: " + std::to_string(wh->first) + "x" + std::to_string(wh->second) +
+              " texels is beyond the bound of " + std::to_string(kMaxTextureTexels) + " for a texture\n";
+    return false;
+  }
+  return tinygltf::LoadImageData(image, index, err, warn, width, height, bytes, size, user);
+}
+
 tinygltf::Model parse_file(const std::string& path, const std::string& name) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(name + ": no such file");
@@ -436,6 +485,7 @@ tinygltf::Model parse_file(const std::string& path, const std::string& name) {
     in.read(magic, 4);
   }
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(bounded_image_loader, nullptr);
   tinygltf::Model model;
   std::string err, warn;
   bool ok = false;
@@ -457,12 +507,42 @@ tinygltf::Model parse_file(const std::string& path, const std::string& name) {
   return model;
 }
 
+// A URI's %XX escapes decoded (glTF URIs are URI-encoded file names).
+std::string decode_uri(const std::string& uri) {
+  std::string out;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      out += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// The file itself and its external buffers and images (World::files).
+std::vector<std::string> files_of(const tinygltf::Model& model, const std::string& path) {
+  std::vector<std::string> files{path};
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  auto add = [&](const std::string& uri) {
+    if (uri.empty() || uri.rfind("data:", 0) == 0) return;
+    const std::string full = (dir / decode_uri(uri)).string();
+    if (std::find(files.begin(), files.end(), full) == files.end()) files.push_back(full);
+  };
+  for (const tinygltf::Buffer& b : model.buffers) add(b.uri);
+  for (const tinygltf::Image& i : model.images) add(i.uri);
+  return files;
+}
+
 }  // namespace
 
 MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_t max_triangles) {
   const tinygltf::Model model = parse_file(path, name);
   const Reader r(model, name);
   MeshFile file;
+  file.files = files_of(model, path);
   file.nodes = read_nodes(r);
   const std::vector<int> order = scene_nodes(r, file.nodes);
   // The bound first, from the accessors' counts.
@@ -474,8 +554,7 @@ MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_
     for (std::size_t p = 0; p < m.primitives.size(); ++p)
       triangles += triangles_of(r, m.primitives[p], "meshes[" + std::to_string(mesh) + "].primitives[" + std::to_string(p) + "]");
     if (triangles > max_triangles)
-      throw InputError(name + ": more than " + std::to_string(max_triangles) + " triangles (the bound of a scene: " +
-                       std::to_string(kMaxWorldTriangles) + " in all)");
+      throw InputError(name + ": " + triangle_bound_text(max_triangles));
   }
   std::map<std::pair<int, int>, std::shared_ptr<const MeshData>> geometry;
   std::map<int, std::shared_ptr<const Texture>> textures;
@@ -527,10 +606,25 @@ MeshFile load_gltf(const std::string& path, const std::string& name, std::int64_
       file.triangles += std::int64_t(g->triangles.size());
       file.primitives.push_back(std::move(p));
       file.marked_unlit.push_back(unlit);
-      file.has_material.push_back(tp.material >= 0);
     }
   }
   file.animations = read_animations(r);
+  // What is read and left out, said once per file.
+  std::size_t targets = 0, weights = 0, skins = 0;
+  for (int node : order) {
+    const tinygltf::Node& n = model.nodes[std::size_t(node)];
+    if (n.skin >= 0 && n.mesh >= 0) ++skins;
+    if (n.mesh >= 0)
+      for (const tinygltf::Primitive& p : model.meshes[std::size_t(n.mesh)].primitives) targets += p.targets.empty() ? 0 : 1;
+  }
+  for (const tinygltf::Animation& a : model.animations)
+    for (const tinygltf::AnimationChannel& c : a.channels) weights += c.target_path == "weights" ? 1 : 0;
+  if (targets + weights > 0)
+    file.notes.push_back(name + ": morph targets are not drawn (" + std::to_string(targets) + " primitives with targets, " +
+                         std::to_string(weights) + " weights channels ignored): meshes keep their base shape");
+  if (skins > 0)
+    file.notes.push_back(name + ": skins are not applied (" + std::to_string(skins) +
+                         " skinned nodes drawn at their nodes' transforms)");
   if (file.primitives.empty() && file.cameras.empty()) throw InputError(name + ": no meshes in its scene");
   return file;
 }

@@ -33,12 +33,13 @@ struct FileAnimation {
 struct MeshFile {
   std::vector<Primitive> primitives;  // lit = false; the scene decides (scene_world.cpp)
   std::vector<bool> marked_unlit;     // per primitive: KHR_materials_unlit
-  std::vector<bool> has_material;     // per primitive: the file gave its material
   // glTF: every node of the file (parent set, no channels yet).
   std::vector<GltfNode> nodes;
   std::vector<FileCamera> cameras;
   std::vector<FileAnimation> animations;
   std::int64_t triangles = 0;  // summed over primitives
+  std::vector<std::string> files;  // every file read, as opened (World::files)
+  std::vector<std::string> notes;  // what was left out (World::notes)
 };
 
 // `path` is opened, `name` goes in front of messages; at most
@@ -54,6 +55,9 @@ std::shared_ptr<Texture> read_texture(const std::string& path, const std::string
 // The texture from decoded 8- or 16-bit texels (components 1 to 4).
 std::shared_ptr<Texture> texture_from_texels(const std::string& name, int width, int height, int components,
                                              int bits, const unsigned char* data, Wrap wrap_s, Wrap wrap_t);
+
+// "more than N triangles (...)": the bound's words, for `max_triangles` left of it.
+std::string triangle_bound_text(std::int64_t max_triangles);
 
 // Throws "WHERE: ..." unless every value is finite and every index names a
 // position.

@@ -8,8 +8,10 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -23,8 +25,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string_view> tokens_of(std::string_view line) {
-  std::vector<std::string_view> out;
+// The whitespace-separated tokens of `line`, into `out` (reused: no
+// allocation per line).
+void tokens_of(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
   std::size_t i = 0;
   while (i < line.size()) {
     while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
@@ -32,12 +36,12 @@ std::vector<std::string_view> tokens_of(std::string_view line) {
     while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
     if (i > b) out.push_back(line.substr(b, i - b));
   }
-  return out;
 }
 
 // What the scan found, for the bound and for reading the rest.
 struct Scan {
   std::int64_t triangles = 0;
+  std::vector<std::string> mtl_files;  // as opened
 };
 
 class Scanner {
@@ -52,8 +56,7 @@ class Scanner {
       ++line_;
       line(std::string_view(text).substr(at, end - at));
       if (scan_.triangles > max_triangles)
-        fail("more than " + std::to_string(max_triangles) + " triangles (the bound of a scene: " +
-             std::to_string(kMaxWorldTriangles) + " in all)");
+        fail(triangle_bound_text(max_triangles));
       at = end + 1;
     }
     return scan_;
@@ -66,7 +69,8 @@ class Scanner {
 
   void line(std::string_view text) {
     if (const std::size_t hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
-    const std::vector<std::string_view> t = tokens_of(text);
+    tokens_of(text, tokens_);
+    const std::vector<std::string_view>& t = tokens_;
     if (t.empty()) return;
     if (t[0] == "v") numbers(t, 3, 7, "vertex"), ++vertices_;
     else if (t[0] == "vn") numbers(t, 3, 3, "normal"), ++normals_;
@@ -81,13 +85,14 @@ class Scanner {
       fail(std::string(what) + ": " + std::to_string(n) + " numbers (expected " + std::to_string(min) +
            (min == max ? "" : " to " + std::to_string(max)) + ")");
     for (std::size_t i = 1; i < t.size(); ++i) {
-      const std::string s(t[i]);
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(s.c_str(), &end);
-      if (end != s.c_str() + s.size() || s.empty()) fail(std::string(what) + ": '" + echo(s) + "' is not a number");
-      if (!std::isfinite(v) || std::abs(v) > 3.4028234663852886e38)
-        fail(std::string(what) + ": " + echo(s) + " is not a finite number (of float range)");
+      std::string_view s = t[i];
+      if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);  // strtod's '+', which from_chars lacks
+      double v = 0;
+      const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (ec == std::errc::invalid_argument || end != s.data() + s.size())
+        fail(std::string(what) + ": '" + echo(std::string(t[i])) + "' is not a number");
+      if (ec == std::errc::result_out_of_range || !std::isfinite(v) || std::abs(v) > 3.4028234663852886e38)
+        fail(std::string(what) + ": " + echo(std::string(t[i])) + " is not a finite number (of float range)");
     }
   }
 
@@ -151,6 +156,8 @@ class Scanner {
       const fs::path p = dir_ / std::string(t[i]);
       std::error_code ec;
       if (!fs::is_regular_file(p, ec)) fail("mtllib " + echo(std::string(t[i])) + ": no such file");
+      if (std::find(scan_.mtl_files.begin(), scan_.mtl_files.end(), p.string()) == scan_.mtl_files.end())
+        scan_.mtl_files.push_back(p.string());
     }
   }
 
@@ -160,6 +167,16 @@ class Scanner {
   std::int64_t line_ = 0;
   std::int64_t vertices_ = 0, normals_ = 0, uvs_ = 0;
   First first_uv_, first_normal_;
+  std::vector<std::string_view> tokens_;
+};
+
+// An istream over a string without copying it.
+class TextBuf final : public std::streambuf {
+ public:
+  explicit TextBuf(const std::string& text) {
+    char* p = const_cast<char*>(text.data());  // read only: get area
+    setg(p, p, p + text.size());
+  }
 };
 
 // .mtl files beside the .obj, opened by name (tinyobjloader's own reader
@@ -186,7 +203,7 @@ std::string first_line(const std::string& text) {
   return s;
 }
 
-Material material_of(const tinyobj::material_t& m, const std::string& where) {
+Material material_of(const tinyobj::material_t& m, const std::string& where, std::vector<std::string>* notes) {
   auto vec = [&](const tinyobj::real_t* v, const char* key) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(v[k])) throw InputError(where + ": " + key + " is not finite");
@@ -200,6 +217,12 @@ Material material_of(const tinyobj::material_t& m, const std::string& where) {
   if (!std::isfinite(m.shininess)) throw InputError(where + ": Ns is not finite");
   // MTL's Ns runs to 1000; glMaterial's shininess stops at 128.
   out.shininess = std::clamp(double(m.shininess), 0.0, 128.0);
+  if (out.shininess != double(m.shininess) && notes) {
+    char ns[32];
+    std::snprintf(ns, sizeof ns, "%g", double(m.shininess));
+    notes->push_back(where + ": Ns " + ns + " clamped to " + (out.shininess == 0 ? "0" : "128") +
+                     " (glMaterial's range)");
+  }
   return out;
 }
 
@@ -210,9 +233,15 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   if (!fs::exists(path, ec)) throw InputError(name + ": no such file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(name + ": cannot open the file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  // One copy of the file in memory: the scan and tinyobjloader both read it.
+  std::error_code size_ec;
+  const std::uintmax_t bytes = fs::file_size(path, size_ec);
+  std::string text;
+  if (!size_ec && bytes > 0) {
+    text.resize(static_cast<std::size_t>(bytes));
+    in.read(text.data(), static_cast<std::streamsize>(bytes));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
   if (text.find('\0') != std::string::npos) throw InputError(name + ": not a Wavefront OBJ file (it holds NUL bytes)");
   const fs::path dir = fs::path(path).parent_path();
   const Scan scan = Scanner(name, dir).run(text, max_triangles);
@@ -222,7 +251,8 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  std::istringstream stream(text);
+  TextBuf view(text);
+  std::istream stream(&view);
   MtlReader mtl(dir, name);
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &mtl, true, false);
   if (!ok || !err.empty()) throw InputError(name + ": " + first_line(err.empty() ? "cannot read the file" : err));
@@ -306,18 +336,18 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
   }
 
   MeshFile file;
+  file.files.push_back(path);
+  file.files.insert(file.files.end(), scan.mtl_files.begin(), scan.mtl_files.end());
   std::map<std::string, std::shared_ptr<Texture>> textures;
   for (std::size_t s = 0; s < built.size(); ++s) {
     MeshData& d = built[s].data;
     check_mesh(d, name);
     Primitive p;
-    bool has_material = false;
     const int mat = material_ids[s];
     if (mat >= 0 && std::size_t(mat) < materials.size()) {
       const tinyobj::material_t& m = materials[std::size_t(mat)];
       const std::string where = name + ": material " + echo(m.name);
-      p.material = material_of(m, where);
-      has_material = true;
+      p.material = material_of(m, where, &file.notes);
       p.color = {float(p.material.diffuse[0]), float(p.material.diffuse[1]), float(p.material.diffuse[2]),
                  std::isfinite(m.dissolve) ? std::clamp(float(m.dissolve), 0.0f, 1.0f) : 1.0f};
       if (!m.diffuse_texname.empty()) {
@@ -327,7 +357,11 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
         const Wrap wrap = m.diffuse_texopt.clamp ? Wrap::Clamp : Wrap::Repeat;
         const std::string key = m.diffuse_texname + (m.diffuse_texopt.clamp ? "#clamp" : "");
         auto& t = textures[key];
-        if (!t) t = read_texture((dir / m.diffuse_texname).string(), name + ": map_Kd " + echo(m.diffuse_texname), wrap, wrap);
+        if (!t) {
+          const std::string full = (dir / m.diffuse_texname).string();
+          t = read_texture(full, name + ": map_Kd " + echo(m.diffuse_texname), wrap, wrap);
+          if (std::find(file.files.begin(), file.files.end(), full) == file.files.end()) file.files.push_back(full);
+        }
         p.texture = t;
       }
     }
@@ -335,7 +369,6 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
     p.data = std::make_shared<const MeshData>(std::move(d));
     file.primitives.push_back(std::move(p));
     file.marked_unlit.push_back(false);
-    file.has_material.push_back(has_material);
   }
   return file;
 }

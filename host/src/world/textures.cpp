@@ -31,15 +31,21 @@ std::array<float, 4> rgba(const float* c, int components) {
 
 std::shared_ptr<Texture> read_texture(const std::string& path, const std::string& name, Wrap wrap_s,
                                       Wrap wrap_t) {
-  Image image;
-  try {
-    image = read_image(path);
-  } catch (const InputError& e) {
-    // read_image names the full path; the message names the texture as given.
-    std::string why = e.what();
-    if (why.rfind(path + ": ", 0) == 0) why = why.substr(path.size() + 2);
-    throw InputError(name + ": texture: " + why);
-  }
+  // The size from the header first: a texture beyond the bound is refused
+  // before its pixels are read.
+  auto readable = [&](auto read) {
+    try {
+      return read();
+    } catch (const InputError& e) {
+      // read_image names the full path; the message names the texture as given.
+      std::string why = e.what();
+      if (why.rfind(path + ": ", 0) == 0) why = why.substr(path.size() + 2);
+      throw InputError(name + ": texture: " + why);
+    }
+  };
+  const ImageSpec spec = readable([&] { return read_image_spec(path); });
+  check_size(name, spec.width, spec.height);
+  const Image image = readable([&] { return read_image(path); });
   check_size(name, image.width, image.height);
   if (image.channels < 1 || image.channels > 4)
     throw InputError(name + ": texture: " + std::to_string(image.channels) +
@@ -88,6 +94,13 @@ std::shared_ptr<Texture> texture_from_texels(const std::string& name, int width,
     t->texels[i] = rgba(c, components);
   }
   return t;
+}
+
+std::string triangle_bound_text(std::int64_t max_triangles) {
+  const std::string bound = std::to_string(kMaxWorldTriangles);
+  if (max_triangles >= kMaxWorldTriangles) return "more than " + bound + " triangles (the bound of a scene)";
+  return "more than the " + std::to_string(max_triangles) + " triangles left of the bound of a scene (" + bound +
+         " in all, over its meshes)";
 }
 
 void check_mesh(const MeshData& mesh, const std::string& where) {
