@@ -80,7 +80,9 @@ class Renderer:
     default. None (the default of most) is "not given": the command's default shown above,
     which can depend on other options as the command's does: samples="auto[:TOL]" takes sobol
     points, importance weighting and an fp64 buffer unless they are given, spatial_samples is 1
-    with joint=True, and integrate="exact" notes the options it ignores only when given.
+    with joint=True, integrate="exact" notes the options it ignores only when given, and
+    integrate="passes" given with samples="auto[:TOL]" keeps every tile on passes (not given,
+    tiles choose between exact integration and passes).
     filter and spatial take a spec or a Filter; samples an int or "auto[:TOL]"; hardware
     "accum" or "tbuffer:M"; integrate "passes" or "exact" (the N = infinity limit). The
     kernels are built (once per device and options) when it is made.
@@ -88,7 +90,7 @@ class Renderer:
 
     def __init__(self, scene, *, filter="box", samples=None, weighting=None, points=None, seed=None,
                  normalize=None, scramble=None, joint=False, spatial=None, spatial_samples=None,
-                 shutter_offset=None, integrate="passes", fused=False, hardware="accum", color=None,
+                 shutter_offset=None, integrate=None, fused=False, hardware="accum", color=None,
                  accum=None, overflow=None, channels=None, full=False, rolling_shutter=None,
                  max_samples=None, device=None):
         options = dict(filter=filter, samples=samples, weighting=weighting, points=points, seed=seed,

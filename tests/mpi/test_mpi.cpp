@@ -79,7 +79,8 @@ TEST(MpiRender, FramesOnTwoAndThreeRanksEqualTheSingleProcess) {
 // --samples auto: frames on 2 ranks equal the single process, and the summary
 // (passes per tile over every frame) and the cap's note are the job's, once.
 TEST(MpiRender, SamplesAutoOnTwoRanksEqualsTheSingleProcess) {
-  const std::string args = " --frames 0-2 --samples auto:1/64 --max-samples 64 --spatial-samples 4";
+  // --integrate passes: every tile by passes, so that the cap binds.
+  const std::string args = " --frames 0-2 --samples auto:1/64 --max-samples 64 --spatial-samples 4 --integrate passes";
   const std::string one = temp_dir("mpi_auto_1"), two = temp_dir("mpi_auto_2");
   const auto r1 = run_cli("render '" + kScene + "' --out '" + one + "/f.####.exr'" + args);
   ASSERT_EQ(r1.status, 0) << r1.err;
@@ -88,10 +89,10 @@ TEST(MpiRender, SamplesAutoOnTwoRanksEqualsTheSingleProcess) {
   ASSERT_EQ(names_in(one).size(), 3u);  // frames 0-2, else the comparison below compares nothing
   EXPECT_EQ(names_in(two), names_in(one));
   for (const std::string& f : names_in(one)) EXPECT_TRUE(same_pixels(one + "/" + f, two + "/" + f));
-  // "passes per tile A min, B mean, C max over T tiles": the same words.
+  // "--samples auto:TOL, of T tiles per frame ... still": the same words.
   auto passes = [](const std::string& out) {
-    const auto at = out.find("passes per tile");
-    return at == std::string::npos ? std::string() : out.substr(at, out.find(" tiles", at) - at);
+    const auto at = out.find("--samples auto:");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find(" still", at) - at);
   };
   EXPECT_FALSE(passes(r1.out).empty()) << r1.out;
   EXPECT_EQ(passes(r2.out), passes(r1.out)) << r2.out;
