@@ -143,6 +143,18 @@ for scene in "$ex/fence_1080p.json:3" "$ex/fence_objects_1080p.json:3" "$ex/spri
   add "$name.snorm16.unorm8.fused" "" "$common $q --filter triangle --accum snorm16 --color unorm8 --fused"
   add "$name.exact" "" "$common --integrate exact --filter box:width=0.5 --spatial-samples 1"
 done
+# The 3D examples (the triangle pipeline; exact integration does not reach
+# meshes), at one frame: multi-pass, and the integer formats fused, which
+# equal the multi-pass frames bit for bit.
+for scene in "$ex/dof_3d.json:0" "$ex/fence_3d.json:3" "$ex/teapot_3d.json:2"; do
+  file="${scene%:*}"; frame="${scene##*:}"
+  name="$(basename "$file" .json)"
+  common="$file --frames $frame --quiet --samples 8 --spatial-samples 1"
+  add "$name.multi" "" "$common --filter gaussian"
+  add "$name.snorm16.unorm8.multi" "" "$common --filter triangle --accum snorm16 --color unorm8"
+  add "$name.snorm16.unorm8.fused" "" "$common --filter triangle --accum snorm16 --color unorm8 --fused"
+  same "$name.snorm16.unorm8.multi" "$name.snorm16.unorm8.fused"
+done
 for f in "$ex"/*.json; do
   grep -q -F "|$f " "$cases" || fail "example scene $f is not rendered here: add it"
 done
