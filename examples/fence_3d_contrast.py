@@ -25,6 +25,9 @@ import re
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from analyze_paper import filter_response as response  # noqa: E402
+
 PIXEL = re.compile(r"\s*Pixel \((\d+), (\d+)\):\s*(.*)")
 
 
@@ -39,20 +42,6 @@ def middle_row(path, width, height):
         if p and int(p.group(2)) == y:
             row[int(p.group(1))] = float(p.group(3).split()[0])
     return row
-
-
-def response(accumcl, spec, f):
-    csv = subprocess.run([accumcl, "filters", "--filter", spec, "--csv", "-", "--fmax", "10", "--samples", "1001"],
-                         check=True, capture_output=True, text=True).stdout
-    best = None
-    for line in csv.splitlines()[1:]:
-        parts = line.rsplit(",", 3)
-        if parts[1] != "H":
-            continue
-        x, v = float(parts[2]), float(parts[3])
-        if best is None or abs(x - f) < abs(best[0] - f):
-            best = (x, v)
-    return best[1]
 
 
 def contrast(row, period_px, centre_px):

@@ -15,18 +15,6 @@
 namespace accumcl {
 namespace {
 
-template <class T>
-void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
-                 const std::vector<T>& data) {
-  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
-  if (bytes > capacity) {
-    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
-    capacity = bytes;
-  }
-  if (!data.empty())
-    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

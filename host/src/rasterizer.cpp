@@ -17,19 +17,6 @@ namespace {
 
 double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
-// Writes `data` into `buffer`, growing it (to at least 16 bytes) when needed.
-template <class T>
-void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
-                 const std::vector<T>& data) {
-  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
-  if (bytes > capacity) {
-    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
-    capacity = bytes;
-  }
-  if (!data.empty())
-    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
-}
-
 }  // namespace
 
 std::vector<SpatialSample> make_spatial_pattern(const Filter* filter, int samples) {

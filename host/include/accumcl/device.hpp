@@ -123,4 +123,19 @@ class Device {
   std::shared_ptr<Impl> impl_;
 };
 
+// Writes `data` into `buffer` (device read-only), first growing it to the
+// data's size (at least 16 bytes) where `capacity`, its size in bytes, is
+// smaller: the per-frame uploads of the pass renderers.
+template <class T>
+void upload_into(const Device& device, cl::Buffer& buffer, std::size_t& capacity,
+                 const std::vector<T>& data) {
+  const std::size_t bytes = std::max<std::size_t>(data.size() * sizeof(T), 16);
+  if (bytes > capacity) {
+    buffer = cl::Buffer(device.context(), CL_MEM_READ_ONLY, bytes);
+    capacity = bytes;
+  }
+  if (!data.empty())
+    device.queue().enqueueWriteBuffer(buffer, CL_TRUE, 0, data.size() * sizeof(T), data.data());
+}
+
 }  // namespace accumcl
