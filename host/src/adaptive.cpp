@@ -382,26 +382,25 @@ void AdaptiveIntegrator::set_region(const Rect& region) {
   rasterizer_.set_region(region);
 }
 
-Image AdaptiveIntegrator::tile_choice_image() const {
+// A frame-sized one-channel image holding at each pixel value(k) of its tile k.
+template <class F>
+Image AdaptiveIntegrator::per_tile_image(F&& value) const {
   const Scene& scene = rasterizer_.scene();
   Image img(scene.width, scene.height, 1);
   for (int y = 0; y < scene.height; ++y)
     for (int x = 0; x < scene.width; ++x) {
       const std::size_t k = static_cast<std::size_t>((y / kTileSize) * cols_ + x / kTileSize);
-      img.at(x, y, 0) = k < tile_choice_.size() ? static_cast<float>(tile_choice_[k]) : 0.0f;
+      img.at(x, y, 0) = k < tile_passes_.size() ? value(k) : 0.0f;
     }
   return img;
 }
 
+Image AdaptiveIntegrator::tile_choice_image() const {
+  return per_tile_image([&](std::size_t k) { return static_cast<float>(tile_choice_[k]); });
+}
+
 Image AdaptiveIntegrator::tile_pass_image() const {
-  const Scene& scene = rasterizer_.scene();
-  Image img(scene.width, scene.height, 1);
-  for (int y = 0; y < scene.height; ++y)
-    for (int x = 0; x < scene.width; ++x) {
-      const std::size_t k = static_cast<std::size_t>((y / kTileSize) * cols_ + x / kTileSize);
-      img.at(x, y, 0) = k < tile_passes_.size() ? static_cast<float>(tile_passes_[k]) : 0.0f;
-    }
-  return img;
+  return per_tile_image([&](std::size_t k) { return static_cast<float>(tile_passes_[k]); });
 }
 
 }  // namespace accumcl

@@ -148,6 +148,8 @@ class AdaptiveIntegrator final : public Integrator {
   cl::Buffer tile_list_;
   std::size_t tile_list_capacity_ = 0;
   TileSet upload_tiles(const std::vector<std::int32_t>& tiles);
+  template <class F>
+  Image per_tile_image(F&& value) const;
   // enqueue()'s steps.
   template <class F>
   void for_elements(const TileBounds& b, std::int32_t tile, F&& f) const;  // f(element) of each of its elements
