@@ -31,6 +31,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
+// A still mesh's triangles (shared by the passes with its offset).
+struct MeshRenderer::StillMesh {
+  bool valid = false;
+  double dx = 0, dy = 0, lu = 0, lv = 0;
+  int begin = 0, end = 0, range = 0;
+  PipelineStats stats;
+  std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
+
+  // Made at pass p's jitter and lens offset.
+  bool at(const Pass& p) const { return valid && dx == p.dx && dy == p.dy && lu == p.lu && lv == p.lv; }
+};
+
 struct MeshRenderer::Impl {
   cl::Program program;
   cl::Kernel raster, fused, fused_tbuffer, raster_tiles, fused_tiles, fused_tbuffer_tiles, accum_tiles;
@@ -49,19 +61,12 @@ struct MeshRenderer::Impl {
   // ranges it draws, in submission order (a shared range binned once).
   std::vector<std::pair<int, int>> ranges;
   std::vector<std::vector<int>> segments;
-  // A still mesh's triangles (shared by the passes with its offset).
-  struct Made {
-    bool valid = false;
-    double dx = 0, dy = 0, lu = 0, lv = 0;
-    int begin = 0, end = 0, range = 0;
-    PipelineStats stats;
-    std::vector<std::vector<int>> rows;  // rolling shutter: its triangles by region row
-  };
+  std::vector<ScreenTriangle> scratch;  // the vertex stage's output for one mesh
   // Kept from call to call (no rolling shutter): the still meshes at the
   // first pass's offset, triangles [0, prefix_end), ranges [0,
   // prefix_ranges), the triangles on the device, their bins for bins_region
   // and bins_reach.
-  std::vector<Made> kept;
+  std::vector<StillMesh> kept;
   std::size_t prefix_end = 0, prefix_ranges = 0, device_prefix = 0;
   std::vector<MeshBins> prefix_bins;
   Rect bins_region;
@@ -144,151 +149,156 @@ void MeshRenderer::set_pattern(const std::vector<SpatialSample>& pattern) {
   if (m.reach != before) rebin();
 }
 
-void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
+namespace {
+
+PassView view_of(std::int64_t frame, const Pass& p) {
+  return {static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
+}
+
+}  // namespace
+
+// A still mesh seen by a still camera gives the same triangles in every
+// pass (and row) with the same jitter and lens offset: made once, shared.
+bool MeshRenderer::shared_mesh(int k) const {
+  return !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
+}
+
+// Whether a triangle spanning sample rows [ymin, ymax] (1/256 px) can reach
+// a sample of region row y: the rows its samples lie in, with a margin of
+// two steps for the snap.
+bool MeshRenderer::reaches_row(double ymin, double ymax, int y) const {
+  const double reach = impl_->reach;
+  return ymin <= (region_.y + y + 0.5 + reach) * 256.0 + 2.0 && ymax >= (region_.y + y + 0.5 - reach) * 256.0 - 2.0;
+}
+
+// Mesh k at `view` set up and appended; only the triangles reaching region
+// row `row` (-1: every one).
+void MeshRenderer::append_mesh(int k, const PassView& view, int row, PipelineStats& st) {
   Impl& m = *impl_;
-  const auto t0 = std::chrono::steady_clock::now();
-  m.frame = frame;
-  m.passes.assign(passes.begin(), passes.end());
-  m.order.clear();
-  m.segments.clear();
-  pipeline_ = {};
-  // A still mesh seen by a still camera gives the same triangles in every
-  // pass (and row) with the same jitter and lens offset: made once, shared.
-  using Made = Impl::Made;
-  const bool rolling = rolling_shutter_ != 0;
-  const int units = rolling ? region_.height : 1;  // orders per pass
-  std::vector<Made> made(static_cast<std::size_t>(info_.meshes));
-  std::vector<ScreenTriangle> out;
-  std::vector<cl_float4> pass_info;
-  // The sample rows a region row's samples can lie in, 1/256 px (a margin
-  // of two steps for the snap).
-  auto row_lo = [&](int y) { return (region_.y + y + 0.5 - m.reach) * 256.0 - 2.0; };
-  auto row_hi = [&](int y) { return (region_.y + y + 0.5 + m.reach) * 256.0 + 2.0; };
-  // Mesh k at `view` set up and appended; only the triangles reaching region
-  // row `row` (-1: every one).
-  auto make = [&](int k, const PassView& view, int row, PipelineStats& st) {
-    out.clear();
-    source_(k, view, out, st);
-    for (const ScreenTriangle& s : out) {
-      MeshTri t;
-      MeshAttr a;
-      if (!make_mesh_tri(s, t, a)) {
-        ++st.degenerate;
-        --st.drawn;
-      } else if (row < 0 || (t.ymin <= row_hi(row) && t.ymax >= row_lo(row))) {
-        m.host_tris.push_back(t);
-        m.host_attrs.push_back(a);
-      }
+  m.scratch.clear();
+  source_(k, view, m.scratch, st);
+  for (const ScreenTriangle& s : m.scratch) {
+    MeshTri t;
+    MeshAttr a;
+    if (!make_mesh_tri(s, t, a)) {
+      ++st.degenerate;
+      --st.drawn;
+    } else if (row < 0 || reaches_row(t.ymin, t.ymax, row)) {
+      m.host_tris.push_back(t);
+      m.host_attrs.push_back(a);
     }
-    if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
-      throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
-  };
-  // Without a rolling shutter, the still meshes at the first pass's jitter
-  // and lens offset stay from one call to the next (frames, chunks of
-  // passes): they lead the triangles, on the host and the device, with
-  // their bins, and are made again only when that offset changes.
-  bool keep = !rolling && !passes.empty() && static_cast<int>(m.kept.size()) == info_.meshes;
-  for (int k = 0; keep && k < info_.meshes; ++k) {
-    const Made& c = m.kept[static_cast<std::size_t>(k)];
-    const Pass& p = passes[0];
-    if (!info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)])
-      keep = c.valid && c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv;
   }
-  if (!keep) {
-    m.host_tris.clear();
-    m.host_attrs.clear();
-    m.ranges.clear();
-    m.kept.assign(static_cast<std::size_t>(info_.meshes), Made{});
-    m.device_prefix = 0;
-    m.prefix_bins.clear();
-    if (!rolling && !passes.empty()) {
-      const Pass& p = passes[0];
-      const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
-      for (int k = 0; k < info_.meshes; ++k) {
-        if (info_.camera_moves || info_.moving[static_cast<std::size_t>(k)]) continue;
-        Made& c = m.kept[static_cast<std::size_t>(k)];
-        c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, 0, {}, {}};
-        make(k, view, -1, c.stats);
-        c.end = static_cast<int>(m.host_tris.size());
-        c.range = static_cast<int>(m.ranges.size());
-        m.ranges.emplace_back(c.begin, c.end);
-      }
-    }
-    m.prefix_end = m.host_tris.size();
-    m.prefix_ranges = m.ranges.size();
-  } else {
+  if (m.host_tris.size() > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+    throw InputError("a pass set holds more than 2^30 triangles; use fewer passes per launch");
+}
+
+// Still mesh k made at pass p into c: its triangles one range (and, with a
+// rolling shutter, sorted by the region rows they reach).
+void MeshRenderer::make_shared(int k, std::int64_t frame, const Pass& p, StillMesh& c) {
+  Impl& m = *impl_;
+  c = StillMesh{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, 0, {}, {}};
+  append_mesh(k, view_of(frame, p), -1, c.stats);
+  c.end = static_cast<int>(m.host_tris.size());
+  c.range = static_cast<int>(m.ranges.size());
+  m.ranges.emplace_back(c.begin, c.end);
+  if (rolling_shutter_ == 0) return;
+  const int units = region_.height;
+  c.rows.assign(static_cast<std::size_t>(units), {});
+  for (int i = c.begin; i < c.end; ++i) {
+    const MeshTri& t = m.host_tris[static_cast<std::size_t>(i)];
+    for (int y = 0; y < units; ++y)
+      if (reaches_row(t.ymin, t.ymax, y)) c.rows[static_cast<std::size_t>(y)].push_back(i);
+  }
+}
+
+// Without a rolling shutter, the still meshes at the first pass's jitter
+// and lens offset stay from one call to the next (frames, chunks of
+// passes): they lead the triangles, on the host and the device, with
+// their bins, and are made again only when that offset changes.
+void MeshRenderer::keep_shared_prefix(std::int64_t frame, std::span<const Pass> passes) {
+  Impl& m = *impl_;
+  const bool rolling = rolling_shutter_ != 0;
+  bool keep = !rolling && !passes.empty() && static_cast<int>(m.kept.size()) == info_.meshes;
+  for (int k = 0; keep && k < info_.meshes; ++k)
+    if (shared_mesh(k)) keep = m.kept[static_cast<std::size_t>(k)].at(passes[0]);
+  if (keep) {
     m.host_tris.resize(m.prefix_end);
     m.host_attrs.resize(m.prefix_end);
     m.ranges.resize(m.prefix_ranges);
+    return;
   }
-  made = m.kept;
-  for (const Pass& p : passes) {
-    const PassView view{static_cast<double>(frame) + p.t, p.dx, p.dy, p.lu, p.lv};
-    const std::size_t base = m.order.size();
-    if (rolling) m.order.resize(base + static_cast<std::size_t>(units));
-    std::vector<int>& segments = m.segments.emplace_back();
-    for (int k = 0; k < info_.meshes; ++k) {
-      Made& c = made[static_cast<std::size_t>(k)];
-      const bool shared = !info_.camera_moves && !info_.moving[static_cast<std::size_t>(k)];
-      if (shared) {
-        if (!(c.valid && c.dx == p.dx && c.dy == p.dy && c.lu == p.lu && c.lv == p.lv)) {
-          c = Made{true, p.dx, p.dy, p.lu, p.lv, static_cast<int>(m.host_tris.size()), 0, 0, {}, {}};
-          make(k, view, -1, c.stats);
-          c.end = static_cast<int>(m.host_tris.size());
-          c.range = static_cast<int>(m.ranges.size());
-          m.ranges.emplace_back(c.begin, c.end);
-          if (rolling) {
-            c.rows.assign(static_cast<std::size_t>(units), {});
-            for (int i = c.begin; i < c.end; ++i) {
-              const MeshTri& t = m.host_tris[static_cast<std::size_t>(i)];
-              for (int y = 0; y < units; ++y)
-                if (t.ymin <= row_hi(y) && t.ymax >= row_lo(y)) c.rows[static_cast<std::size_t>(y)].push_back(i);
-            }
-          }
-        }
-        add_stats(pipeline_, c.stats);
-        add_stats(untaken_, c.stats);
-        if (rolling) {
-          for (int y = 0; y < units; ++y) {
-            std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
-            o.insert(o.end(), c.rows[static_cast<std::size_t>(y)].begin(), c.rows[static_cast<std::size_t>(y)].end());
-          }
-        } else {
-          segments.push_back(c.range);
-        }
+  m.host_tris.clear();
+  m.host_attrs.clear();
+  m.ranges.clear();
+  m.kept.assign(static_cast<std::size_t>(info_.meshes), StillMesh{});
+  m.device_prefix = 0;
+  m.prefix_bins.clear();
+  if (!rolling && !passes.empty())
+    for (int k = 0; k < info_.meshes; ++k)
+      if (shared_mesh(k)) make_shared(k, frame, passes[0], m.kept[static_cast<std::size_t>(k)]);
+  m.prefix_end = m.host_tris.size();
+  m.prefix_ranges = m.ranges.size();
+}
+
+// Pass p's triangles: the shared meshes' ranges (made where this offset is
+// new), the moving meshes made at the pass's time (with a rolling shutter,
+// at each region row's time).
+void MeshRenderer::add_pass(std::int64_t frame, const Pass& p, std::vector<StillMesh>& made) {
+  Impl& m = *impl_;
+  const bool rolling = rolling_shutter_ != 0;
+  const int units = rolling ? region_.height : 1;  // orders per pass
+  const PassView view = view_of(frame, p);
+  const std::size_t base = m.order.size();
+  if (rolling) m.order.resize(base + static_cast<std::size_t>(units));
+  std::vector<int>& segments = m.segments.emplace_back();
+  for (int k = 0; k < info_.meshes; ++k) {
+    if (shared_mesh(k)) {
+      StillMesh& c = made[static_cast<std::size_t>(k)];
+      if (!c.at(p)) make_shared(k, frame, p, c);
+      add_stats(pipeline_, c.stats);
+      add_stats(untaken_, c.stats);
+      if (!rolling) {
+        segments.push_back(c.range);
         continue;
       }
-      if (!rolling) {
-        PipelineStats st;
-        const int begin = static_cast<int>(m.host_tris.size());
-        make(k, view, -1, st);
+      for (int y = 0; y < units; ++y) {
+        std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
+        o.insert(o.end(), c.rows[static_cast<std::size_t>(y)].begin(), c.rows[static_cast<std::size_t>(y)].end());
+      }
+      continue;
+    }
+    if (!rolling) {
+      PipelineStats st;
+      const int begin = static_cast<int>(m.host_tris.size());
+      append_mesh(k, view, -1, st);
+      add_stats(pipeline_, st);
+      add_stats(untaken_, st);
+      segments.push_back(static_cast<int>(m.ranges.size()));
+      m.ranges.emplace_back(begin, static_cast<int>(m.host_tris.size()));
+      continue;
+    }
+    // Rolling shutter: each row of the region at its own time, the
+    // triangles that reach it; the pass's counts are its centre row's.
+    for (int y = 0; y < units; ++y) {
+      PassView at = view;
+      at.time += rolling_shutter_shift(rolling_shutter_, region_.y + y, scene_.height);
+      PipelineStats st;
+      const int begin = static_cast<int>(m.host_tris.size());
+      append_mesh(k, at, y, st);
+      if (y == units / 2) {
         add_stats(pipeline_, st);
         add_stats(untaken_, st);
-        segments.push_back(static_cast<int>(m.ranges.size()));
-        m.ranges.emplace_back(begin, static_cast<int>(m.host_tris.size()));
-        continue;
       }
-      // Rolling shutter: each row of the region at its own time, the
-      // triangles that reach it; the pass's counts are its centre row's.
-      for (int y = 0; y < units; ++y) {
-        PassView at = view;
-        at.time += rolling_shutter_shift(rolling_shutter_, region_.y + y, scene_.height);
-        PipelineStats st;
-        const int begin = static_cast<int>(m.host_tris.size());
-        make(k, at, y, st);
-        if (y == units / 2) {
-          add_stats(pipeline_, st);
-          add_stats(untaken_, st);
-        }
-        std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
-        for (int i = begin; i < static_cast<int>(m.host_tris.size()); ++i) o.push_back(i);
-      }
+      std::vector<int>& o = m.order[base + static_cast<std::size_t>(y)];
+      for (int i = begin; i < static_cast<int>(m.host_tris.size()); ++i) o.push_back(i);
     }
-    pass_info.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
-                                   static_cast<float>(p.weight), static_cast<float>(p.t)}});
   }
-  m.num_passes = static_cast<int>(passes.size());
-  // The kept prefix is on the device already when the buffers did not grow.
+}
+
+// The triangles to the device: only those past the kept prefix when it is
+// there already and the buffers did not grow.
+void MeshRenderer::upload_triangles() {
+  Impl& m = *impl_;
   const std::size_t tri_bytes = std::max<std::size_t>(m.host_tris.size() * sizeof(MeshTri), 16);
   if (tri_bytes > m.tris_cap || m.device_prefix != m.prefix_end) {
     upload_into(device_, m.tris, m.tris_cap, m.host_tris);
@@ -301,6 +311,26 @@ void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) 
     device_.queue().enqueueWriteBuffer(m.attrs, CL_TRUE, m.prefix_end * sizeof(MeshAttr), n * sizeof(MeshAttr),
                                        m.host_attrs.data() + m.prefix_end);
   }
+}
+
+void MeshRenderer::set_passes(std::int64_t frame, std::span<const Pass> passes) {
+  Impl& m = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  m.frame = frame;
+  m.passes.assign(passes.begin(), passes.end());
+  m.order.clear();
+  m.segments.clear();
+  pipeline_ = {};
+  keep_shared_prefix(frame, passes);
+  std::vector<StillMesh> made = m.kept;
+  std::vector<cl_float4> pass_info;
+  for (const Pass& p : passes) {
+    add_pass(frame, p, made);
+    pass_info.push_back(cl_float4{{static_cast<float>(p.dx), static_cast<float>(p.dy),
+                                   static_cast<float>(p.weight), static_cast<float>(p.t)}});
+  }
+  m.num_passes = static_cast<int>(passes.size());
+  upload_triangles();
   upload_into(device_, m.pass_info, m.info_cap, pass_info);
   vertex_seconds_ = seconds_since(t0);
   rebin();

@@ -109,6 +109,15 @@ class MeshRenderer final : public PassRenderer {
 
  private:
   struct Impl;
+  struct StillMesh;
+  // set_passes' steps.
+  bool shared_mesh(int k) const;
+  bool reaches_row(double ymin, double ymax, int y) const;  // a triangle's rows, 1/256 px
+  void append_mesh(int k, const PassView& view, int row, PipelineStats& st);
+  void make_shared(int k, std::int64_t frame, const Pass& p, StillMesh& c);
+  void keep_shared_prefix(std::int64_t frame, std::span<const Pass> passes);
+  void add_pass(std::int64_t frame, const Pass& p, std::vector<StillMesh>& made);
+  void upload_triangles();
   void rebin();
   int launch_args(cl::Kernel& k) const;
   void launch_tiles(cl::Kernel& k, int pass_or_count, const TileSet& tiles, const cl::Buffer& target);
