@@ -226,14 +226,12 @@ Material material_of(const tinyobj::material_t& m, const std::string& where, std
   return out;
 }
 
-}  // namespace
-
-MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t max_triangles) {
+// The file's bytes, one copy (the scan and tinyobjloader both read it).
+std::string read_obj_text(const std::string& path, const std::string& name) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(name + ": no such file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(name + ": cannot open the file");
-  // One copy of the file in memory: the scan and tinyobjloader both read it.
   std::error_code size_ec;
   const std::uintmax_t bytes = fs::file_size(path, size_ec);
   std::string text;
@@ -243,18 +241,23 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
     text.resize(static_cast<std::size_t>(in.gcount()));
   }
   if (text.find('\0') != std::string::npos) throw InputError(name + ": not a Wavefront OBJ file (it holds NUL bytes)");
-  const fs::path dir = fs::path(path).parent_path();
-  const Scan scan = Scanner(name, dir).run(text, max_triangles);
-  if (scan.triangles == 0) throw InputError(name + ": no faces (an OBJ mesh needs at least one 'f' line)");
+  return text;
+}
 
+// What tinyobjloader reads of the text (after our scan passed it).
+struct ObjRead {
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
+};
+
+ObjRead read_with_tinyobj(const std::string& text, const fs::path& dir, const std::string& name) {
+  ObjRead r;
   std::string warn, err;
   TextBuf view(text);
   std::istream stream(&view);
   MtlReader mtl(dir, name);
-  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &mtl, true, false);
+  const bool ok = tinyobj::LoadObj(&r.attrib, &r.shapes, &r.materials, &warn, &err, &stream, &mtl, true, false);
   if (!ok || !err.empty()) throw InputError(name + ": " + first_line(err.empty() ? "cannot read the file" : err));
   // usemtl naming no material of the .mtl files.
   std::istringstream warnings(warn);
@@ -264,30 +267,63 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
       const std::string m = a != std::string::npos && b > a ? w.substr(a + 1, b - a - 1) : w;
       throw InputError(name + ": usemtl " + echo(m) + ": no such material in its .mtl files");
     }
+  return r;
+}
 
+// One primitive per material, in the order first used; vertices shared
+// where a (v, vt, vn) triple repeats.
+struct Corner {
+  int v, t, n;
+  bool operator==(const Corner&) const = default;
+};
+struct CornerHash {
+  std::size_t operator()(const Corner& c) const {
+    return std::hash<std::uint64_t>{}((std::uint64_t(std::uint32_t(c.v)) << 32) ^
+                                      (std::uint64_t(std::uint32_t(c.t)) * 0x9E3779B97F4A7C15ull) ^
+                                      (std::uint64_t(std::uint32_t(c.n)) * 0xC2B2AE3D27D4EB4Full));
+  }
+};
+struct Building {
+  int material = -1;
+  MeshData data;
+  std::unordered_map<Corner, std::uint32_t, CornerHash> index;  // (v, vt, vn) -> vertex
+};
+
+// Corner i of a face into b: its vertex, made on first use.
+std::uint32_t corner_vertex(const ObjRead& r, const tinyobj::index_t& i, bool colours, Building& b,
+                            const std::string& name) {
+  const tinyobj::attrib_t& attrib = r.attrib;
   const std::size_t nv = attrib.vertices.size() / 3;
-  const bool colours = attrib.colors.size() == attrib.vertices.size() && !attrib.colors.empty();
-  // One primitive per material, in the order first used; vertices shared
-  // where a (v, vt, vn) triple repeats.
-  struct Corner {
-    int v, t, n;
-    bool operator==(const Corner&) const = default;
-  };
-  struct CornerHash {
-    std::size_t operator()(const Corner& c) const {
-      return std::hash<std::uint64_t>{}((std::uint64_t(std::uint32_t(c.v)) << 32) ^
-                                        (std::uint64_t(std::uint32_t(c.t)) * 0x9E3779B97F4A7C15ull) ^
-                                        (std::uint64_t(std::uint32_t(c.n)) * 0xC2B2AE3D27D4EB4Full));
-    }
-  };
-  struct Building {
-    MeshData data;
-    std::unordered_map<Corner, std::uint32_t, CornerHash> index;  // (v, vt, vn) -> vertex
-  };
+  if (i.vertex_index < 0 || std::size_t(i.vertex_index) >= nv)
+    throw InputError(name + ": index " + std::to_string(i.vertex_index + 1) + " out of range (" +
+                     std::to_string(nv) + " vertices)");
+  auto [slot, added] = b.index.try_emplace(Corner{i.vertex_index, i.texcoord_index, i.normal_index},
+                                           std::uint32_t(b.data.positions.size()));
+  if (!added) return slot->second;
+  const std::size_t v = std::size_t(i.vertex_index);
+  b.data.positions.push_back(
+      {float(attrib.vertices[3 * v]), float(attrib.vertices[3 * v + 1]), float(attrib.vertices[3 * v + 2])});
+  if (colours)
+    b.data.colors.push_back(
+        {float(attrib.colors[3 * v]), float(attrib.colors[3 * v + 1]), float(attrib.colors[3 * v + 2]), 1.0f});
+  if (i.normal_index >= 0) {
+    const std::size_t q = std::size_t(i.normal_index);
+    b.data.normals.push_back(
+        {float(attrib.normals[3 * q]), float(attrib.normals[3 * q + 1]), float(attrib.normals[3 * q + 2])});
+  }
+  if (i.texcoord_index >= 0) {
+    const std::size_t q = std::size_t(i.texcoord_index);
+    // OBJ's v counts from the bottom; world.hpp's t from the top row.
+    b.data.uvs.push_back({float(attrib.texcoords[2 * q]), 1.0f - float(attrib.texcoords[2 * q + 1])});
+  }
+  return slot->second;
+}
+
+std::vector<Building> build_by_material(const ObjRead& r, const std::string& name) {
+  const bool colours = r.attrib.colors.size() == r.attrib.vertices.size() && !r.attrib.colors.empty();
   std::map<int, std::size_t> slot_of;
-  std::vector<int> material_ids;
   std::vector<Building> built;
-  for (const tinyobj::shape_t& shape : shapes) {
+  for (const tinyobj::shape_t& shape : r.shapes) {
     const tinyobj::mesh_t& m = shape.mesh;
     std::size_t corner = 0;
     for (std::size_t f = 0; f < m.num_face_vertices.size(); ++f) {
@@ -298,52 +334,37 @@ MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t
       }
       const int mat = f < m.material_ids.size() ? m.material_ids[f] : -1;
       auto [it, fresh] = slot_of.try_emplace(mat, built.size());
-      if (fresh) {
-        built.emplace_back();
-        material_ids.push_back(mat);
-      }
+      if (fresh) built.emplace_back().material = mat;
       Building& b = built[it->second];
       std::array<std::uint32_t, 3> tri{};
-      for (int k = 0; k < 3; ++k) {
-        const tinyobj::index_t& i = m.indices[corner + k];
-        if (i.vertex_index < 0 || std::size_t(i.vertex_index) >= nv)
-          throw InputError(name + ": index " + std::to_string(i.vertex_index + 1) + " out of range (" +
-                           std::to_string(nv) + " vertices)");
-        auto [slot, added] = b.index.try_emplace(Corner{i.vertex_index, i.texcoord_index, i.normal_index},
-                                                 std::uint32_t(b.data.positions.size()));
-        tri[k] = slot->second;
-        if (!added) continue;
-        const std::size_t v = std::size_t(i.vertex_index);
-        b.data.positions.push_back({float(attrib.vertices[3 * v]), float(attrib.vertices[3 * v + 1]),
-                                    float(attrib.vertices[3 * v + 2])});
-        if (colours)
-          b.data.colors.push_back({float(attrib.colors[3 * v]), float(attrib.colors[3 * v + 1]),
-                                   float(attrib.colors[3 * v + 2]), 1.0f});
-        if (i.normal_index >= 0) {
-          const std::size_t q = std::size_t(i.normal_index);
-          b.data.normals.push_back({float(attrib.normals[3 * q]), float(attrib.normals[3 * q + 1]),
-                                    float(attrib.normals[3 * q + 2])});
-        }
-        if (i.texcoord_index >= 0) {
-          const std::size_t q = std::size_t(i.texcoord_index);
-          // OBJ's v counts from the bottom; world.hpp's t from the top row.
-          b.data.uvs.push_back({float(attrib.texcoords[2 * q]), 1.0f - float(attrib.texcoords[2 * q + 1])});
-        }
-      }
+      for (int k = 0; k < 3; ++k) tri[k] = corner_vertex(r, m.indices[corner + k], colours, b, name);
       b.data.triangles.push_back(tri);
       corner += 3;
     }
   }
+  return built;
+}
+
+}  // namespace
+
+MeshFile load_obj(const std::string& path, const std::string& name, std::int64_t max_triangles) {
+  const std::string text = read_obj_text(path, name);
+  const fs::path dir = fs::path(path).parent_path();
+  const Scan scan = Scanner(name, dir).run(text, max_triangles);
+  if (scan.triangles == 0) throw InputError(name + ": no faces (an OBJ mesh needs at least one 'f' line)");
+  const ObjRead r = read_with_tinyobj(text, dir, name);
+  std::vector<Building> built = build_by_material(r, name);
+  const std::vector<tinyobj::material_t>& materials = r.materials;
 
   MeshFile file;
   file.files.push_back(path);
   file.files.insert(file.files.end(), scan.mtl_files.begin(), scan.mtl_files.end());
   std::map<std::string, std::shared_ptr<Texture>> textures;
-  for (std::size_t s = 0; s < built.size(); ++s) {
-    MeshData& d = built[s].data;
+  for (Building& b : built) {
+    MeshData& d = b.data;
     check_mesh(d, name);
     Primitive p;
-    const int mat = material_ids[s];
+    const int mat = b.material;
     if (mat >= 0 && std::size_t(mat) < materials.size()) {
       const tinyobj::material_t& m = materials[std::size_t(mat)];
       const std::string where = name + ": material " + echo(m.name);
