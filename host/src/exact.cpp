@@ -342,8 +342,18 @@ int ExactIntegrator::set_scene_args(cl::Kernel& k, std::int64_t frame) {
   pack_frame(frame);
   const Window w = window_of(*filter_, {frame, offset_});
   const ExactCdf F{cdf_.knots.data(), cdf_.coeffs.data(), cdf_pieces_};
-  if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))
-    throw InputError(overflow_message(scene_, o, type_names_[std::size_t(o - 1)]));
+  // The host's probe once per frame and region (--samples auto launches the
+  // list and tile kernels for one frame).
+  const bool probed = probed_ && probed_frame_ == frame && probed_region_.x == region_.x &&
+                      probed_region_.y == region_.y && probed_region_.width == region_.width &&
+                      probed_region_.height == region_.height;
+  if (!probed) {
+    if (const int o = probe_exact(scene_, F, w, region_, height_, rolling_, flat_pattern_))
+      throw InputError(overflow_message(scene_, o, type_names_[std::size_t(o - 1)]));
+    probed_ = true;
+    probed_frame_ = frame;
+    probed_region_ = region_;
+  }
   const cl_int zero = 0;
   device_.queue().enqueueFillBuffer(overflow_, zero, 0, sizeof zero);
   int a = 0;

@@ -127,6 +127,10 @@ class ExactIntegrator final : public Integrator {
   const Scene& source_;
   ExactScene scene_;
   std::int64_t packed_frame_ = 0;
+  // The frame and region the host's probe last passed.
+  bool probed_ = false;
+  std::int64_t probed_frame_ = 0;
+  Rect probed_region_;
   PiecewisePolynomial cdf_;
   std::vector<double> flat_pattern_;
   int num_objects_ = 0;
